@@ -1,14 +1,20 @@
 #include <cmath>
+#include <cstdio>
 #include <iomanip>
 #include <iostream>
 #include <memory>
 #include <sstream>
 
+#include "common/atomic_file.hpp"
 #include "common/error.hpp"
+#include "common/progress.hpp"
 #include "tools/cli/app.hpp"
 #include "tools/engine/engine_plant.hpp"
 #include "tools/engine/engine_steady.hpp"
 #include "tools/engine/engine_trace.hpp"
+#include "tools/engine/full_load.hpp"
+#include "tools/engine/open_loop.hpp"
+#include "tools/engine/whtc.hpp"
 
 namespace empc::cli {
 
@@ -198,6 +204,121 @@ void register_step(CLI::App* engine_cmd) {
   });
 }
 
+nlohmann::json gtr4_json(const engine::Gtr4Speeds& g) {
+  return {{"n_idle_rpm", g.n_idle},   {"n_lo_rpm", g.n_lo},
+          {"n_pref_rpm", g.n_pref},   {"n_hi_rpm", g.n_hi},
+          {"n_95h_rpm", g.n_95h},     {"P_max_kW", g.P_max_kW},
+          {"n_P_max_rpm", g.n_P_max}, {"M_max_Nm", g.M_max_Nm},
+          {"n_M_max_rpm", g.n_M_max}, {"capped_at_top", g.capped_at_top}};
+}
+
+void register_fullload(CLI::App* engine_cmd) {
+  auto o = std::make_shared<CommonOptions>();
+  auto idle = std::make_shared<double>(600);
+  auto step = std::make_shared<double>(50);
+  CLI::App* sub = engine_cmd->add_subcommand(
+      "fullload", "The full-load torque curve (NLopt, lambda >= 1.2) and the GTR 4 speeds");
+  sub->add_option("--idle", *idle, "Idle speed n_idle [rpm]")->capture_default_str();
+  sub->add_option("--step", *step, "Speed step of the curve [rpm]")->capture_default_str();
+  add_common(sub, *o);
+  sub->callback([o, idle, step] {
+    const EngineParameters p = load(*o);
+    check_range("--idle", *idle, p.ranges.n_e_min, p.ranges.n_e_max);
+    check_range("--step", *step, 1, p.ranges.n_e_max - p.ranges.n_e_min);
+    engine::FullLoadOptions fo;
+    fo.n_min = p.ranges.n_e_min;
+    fo.n_max = p.ranges.n_e_max;
+    fo.n_step = *step;
+    const engine::FullLoadCurve curve = engine::compute_full_load(p, fo);
+    const engine::Gtr4Speeds g = engine::gtr4_speeds(curve, *idle);
+    Output out(o->json);
+    std::ostream& t = out.text();
+    t << "full-load curve (lambda >= " << fo.lambda_min << ", u_delta <= " << p.ranges.u_delta_max
+      << " mg)\n"
+      << "  n_e[rpm]  M_e[Nm]   P[kW]  u_delta[mg] u_egr[%] u_vgt[%] lambda  p_im[kPa] "
+         "p_em[kPa] omega_t[rad/s]\n";
+    nlohmann::json pts = nlohmann::json::array();
+    bool all = true;
+    for (const auto& pt : curve.points()) {
+      all = all && pt.converged;
+      char buf[256];
+      std::snprintf(
+          buf, sizeof buf, "  %7.0f %8.1f %7.1f %10.2f %8.2f %8.2f %7.3f %9.1f %9.1f %10.0f%s\n",
+          pt.n_rpm, pt.M_e_Nm, pt.P_kW, pt.u_delta_mg, pt.u_egr_pct, pt.u_vgt_pct, pt.lambda,
+          pt.p_im_Pa / 1e3, pt.p_em_Pa / 1e3, pt.omega_t_rad_s, pt.converged ? "" : "  (failed)");
+      t << buf;
+      pts.push_back({{"n_e_rpm", pt.n_rpm},
+                     {"M_e_Nm", pt.M_e_Nm},
+                     {"P_kW", pt.P_kW},
+                     {"u_delta_mg", pt.u_delta_mg},
+                     {"u_egr_pct", pt.u_egr_pct},
+                     {"u_vgt_pct", pt.u_vgt_pct},
+                     {"lambda", pt.lambda},
+                     {"p_im_Pa", pt.p_im_Pa},
+                     {"p_em_Pa", pt.p_em_Pa},
+                     {"omega_t_rad_s", pt.omega_t_rad_s},
+                     {"converged", pt.converged},
+                     {"steady_states", pt.evaluations}});
+    }
+    t << std::setprecision(5) << "GTR 4 speeds: n_idle " << g.n_idle << ", n_lo " << g.n_lo
+      << ", n_pref " << g.n_pref << ", n_hi " << g.n_hi << ", n_95h " << g.n_95h << " rpm\n"
+      << "  maximum power " << g.P_max_kW << " kW at " << g.n_P_max << " rpm, maximum torque "
+      << g.M_max_Nm << " Nm at " << g.n_M_max << " rpm\n";
+    for (const auto& c : g.capped_at_top)
+      t << "  note: " << c << " is the top of the model's speed range (power is still above its "
+        << "level there)\n";
+    out.emit({{"curve", pts}, {"gtr4", gtr4_json(g)}, {"lambda_min", fo.lambda_min}});
+    if (!all) throw Exit(kExitFailure, "empc engine fullload: some speeds failed");
+  });
+}
+
+struct CycleOptions {
+  std::string cycle_file, out = "whtc.csv";
+  double idle = 600;
+};
+
+void register_cycle(CLI::App* engine_cmd) {
+  auto o = std::make_shared<CommonOptions>();
+  auto co = std::make_shared<CycleOptions>();
+  CLI::App* cycle =
+      engine_cmd->add_subcommand("cycle", "Drive cycles de-normalised for the engine");
+  cycle->require_subcommand(1);
+  CLI::App* sub = cycle->add_subcommand(
+      "whtc", "WHTC as 20 ms series of speed, torque and the fuel that gives it");
+  sub->add_option("--cycle", co->cycle_file, "Normalised cycle CSV (default: the shipped WHTC)");
+  sub->add_option("-o,--output", co->out, "Output CSV")->capture_default_str();
+  sub->add_option("--idle", co->idle, "Idle speed n_idle [rpm]")->capture_default_str();
+  add_common(sub, *o);
+  sub->callback([o, co] {
+    const EngineParameters p = load(*o);
+    check_range("--idle", co->idle, p.ranges.n_e_min, p.ranges.n_e_max);
+    const engine::DriveCycle c = engine::make_whtc(p, co->cycle_file, co->idle);
+    write_file_atomic(co->out, engine::drive_cycle_csv(c));
+    double fuel_mg_s = 0, work_pos = 0, t_max = 0;
+    long motoring = 0;
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      fuel_mg_s += c.u_delta_mg[k] * c.dt_s;
+      if (c.torque_Nm[k] > 0) work_pos += c.torque_Nm[k] * c.n_e_rpm[k] * M_PI / 30 * c.dt_s;
+      t_max = std::max(t_max, c.torque_Nm[k]);
+      motoring += c.motoring[k];
+    }
+    Output out(o->json);
+    out.text() << std::setprecision(5) << "wrote " << co->out << ": " << c.size() << " rows at "
+               << c.dt_s * 1000 << " ms, " << motoring << " motoring (fuel cut)\n"
+               << "  GTR 4 speeds: n_idle " << c.speeds.n_idle << ", n_lo " << c.speeds.n_lo
+               << ", n_pref " << c.speeds.n_pref << ", n_hi " << c.speeds.n_hi << " rpm\n"
+               << "  positive work " << work_pos / 3.6e6 << " kWh, peak torque " << t_max
+               << " Nm\n";
+    out.emit({{"csv", co->out},
+              {"rows", c.size()},
+              {"dt_s", c.dt_s},
+              {"motoring_rows", motoring},
+              {"gtr4", gtr4_json(c.speeds)},
+              {"positive_work_kWh", work_pos / 3.6e6},
+              {"peak_torque_Nm", t_max}});
+  });
+}
+
 }  // namespace
 
 void register_engine(CLI::App& app) {
@@ -206,10 +327,57 @@ void register_engine(CLI::App& app) {
   engine_cmd->require_subcommand(1);
   register_steady(engine_cmd);
   register_step(engine_cmd);
+  register_fullload(engine_cmd);
+  register_cycle(engine_cmd);
 }
 
 void register_bench_engine(CLI::App& bench) {
-  register_pending(bench, "engine", "The engine model's real-time factor on WHTC", 4);
+  auto o = std::make_shared<CommonOptions>();
+  auto cycle_file = std::make_shared<std::string>();
+  auto seconds = std::make_shared<double>(0);
+  CLI::App* sub = bench.add_subcommand(
+      "engine", "The engine model on the open-loop 1800 s WHTC: real-time factor, RHS calls");
+  sub->add_option("--cycle", *cycle_file, "Normalised cycle CSV (default: the shipped WHTC)");
+  sub->add_option("--seconds", *seconds, "Simulate only the first S seconds (0 = all)");
+  add_common(sub, *o);
+  sub->callback([o, cycle_file, seconds] {
+    const EngineParameters p = load(*o);
+    Output out(o->json);
+    out.text() << "preparing the cycle (full-load curve, torque map)...\n" << std::flush;
+    const engine::DriveCycle c = engine::make_whtc(p, *cycle_file);
+    engine::EnginePlant plant(p);
+    const long samples = *seconds > 0 ? std::lround(*seconds / c.dt_s) : 0;
+    const engine::OpenLoopResult r = engine::run_open_loop(plant, c, samples);
+    const std::string bad = engine::check_physical(r, p);
+    const double rhs_per_s = static_cast<double>(r.rhs_evaluations) / r.simulated_s;
+    out.text() << std::setprecision(4) << "open-loop WHTC: " << r.simulated_s << " s simulated in "
+               << r.wall_s << " s wall: " << r.real_time_factor() << " x real time (" << r.cpu_s
+               << " s CPU: " << r.cpu_real_time_factor() << " x)\n"
+               << "  RHS evaluations " << r.rhs_evaluations << " (" << rhs_per_s
+               << " per simulated s, " << static_cast<double>(r.rhs_evaluations) / r.samples
+               << " per 20 ms sample), steps " << r.steps << ", rejected " << r.rejected_steps
+               << "\n  " << (r.wall_s * 1e9 / static_cast<double>(r.rhs_evaluations))
+               << " ns per RHS evaluation (including the stepper)\n"
+               << "  torque vs. cycle demand (open loop): rms error " << r.torque_rms_error_Nm
+               << " Nm\n"
+               << "  states " << (bad.empty() ? "finite and in range" : "OUT OF RANGE: " + bad)
+               << "\n";
+    out.emit({{"simulated_s", r.simulated_s},
+              {"wall_s", r.wall_s},
+              {"real_time_factor", r.real_time_factor()},
+              {"cpu_s", r.cpu_s},
+              {"cpu_real_time_factor", r.cpu_real_time_factor()},
+              {"rhs_evaluations", r.rhs_evaluations},
+              {"rhs_per_simulated_s", rhs_per_s},
+              {"steps", r.steps},
+              {"rejected_steps", r.rejected_steps},
+              {"samples", r.samples},
+              {"stepper", "runge_kutta_dopri5 (controlled, abs 1e-6, rel 1e-6)"},
+              {"torque_rms_error_Nm", r.torque_rms_error_Nm},
+              {"states_in_range", bad.empty()},
+              {"range_problems", bad}});
+    if (!bad.empty()) throw Exit(kExitFailure, "empc bench engine: states out of range");
+  });
 }
 
 }  // namespace empc::cli

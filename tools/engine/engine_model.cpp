@@ -103,10 +103,14 @@ void EngineModel::evaluate(const State& x, const ModelInputs& u, State& dxdt, Si
   for (; it < 50; ++it) {
     const double q_in = q_fuel * (1 - x_r);
     const double T1c = T_1 * rc_g1_;
-    const double x_p = 1 + q_in * p.x_cv / (p.c_va * T1c);
+    const double eps_p = q_in * p.x_cv / (p.c_va * T1c);
+    const double x_p = 1 + eps_p;
     const double x_v = 1 + q_in * (1 - p.x_cv) / (p.c_pa * (q_in * p.x_cv / p.c_va + T1c));
-    const double log_xp = std::log(x_p);
-    const double xp_a = std::exp(-inv_ga_ * log_xp);  // x_p^(-1/gamma_a)
+    // x_p^(-1/gamma_a). The shipped x_cv is ~1e-14, so x_p - 1 is tiny and the first-order
+    // series is exact in double precision (the next term is below 1e-16 when |eps| < 1e-8);
+    // it saves two transcendental calls per iteration.
+    const double xp_a = std::abs(eps_p) < 1e-8 ? 1 - inv_ga_ * eps_p
+                                               : std::exp(-inv_ga_ * std::log1p(eps_p));
     const double xr_new = std::clamp(Pi_e_a * xp_a / (p.r_c * x_v), 0.0, 1.0);
     const double xp_b = 1 / (x_p * xp_a);  // x_p^(1/gamma_a - 1)
     T_e = std::min(lim_.T_e_max, p.eta_sc * Pi_e_b * rc_1g_ * xp_b *

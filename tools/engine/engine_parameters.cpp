@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <vector>
 
+#include "common/atomic_file.hpp"
 #include "common/error.hpp"
 #include "common/json_read.hpp"
 
@@ -65,8 +66,42 @@ fs::path default_whtc_path() {
   return locate("data/cycles/whtc.csv", "EMPC_WHTC_FILE");
 }
 
+namespace {
+
+// A number too large for a double ("1e999", the only way JSON spells a non-finite value) makes
+// nlohmann throw out_of_range without saying where; find the literal and name its key.
+[[noreturn]] void number_overflow(const std::string& source, const std::string& text,
+                                  const std::string& message) {
+  const auto q1 = message.find('\''), q2 = message.rfind('\'');
+  std::string key = "?";
+  if (q1 != std::string::npos && q2 > q1) {
+    const std::string literal = message.substr(q1 + 1, q2 - q1 - 1);
+    const auto at = text.find(literal);
+    const auto colon = at == std::string::npos ? std::string::npos : text.rfind(':', at);
+    const auto close = colon == std::string::npos ? std::string::npos : text.rfind('"', colon);
+    const auto open =
+        close == std::string::npos || close == 0 ? std::string::npos : text.rfind('"', close - 1);
+    if (open != std::string::npos) key = text.substr(open + 1, close - open - 1);
+  }
+  throw InputError(source + ": key '" + key + "': expected a finite number, got " + message);
+}
+
+JsonReader read_document(const fs::path& path) {
+  const std::string text = read_file(path);
+  try {
+    return JsonReader(nlohmann::json::parse(text), path.string());
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(path.string() + ": not valid JSON (byte " + std::to_string(e.byte) +
+                     "): " + e.what());
+  } catch (const nlohmann::json::out_of_range& e) {
+    number_overflow(path.string(), text, e.what());
+  }
+}
+
+}  // namespace
+
 EngineParameters load_engine_parameters(const fs::path& path) {
-  const JsonReader doc = JsonReader::from_file(path);
+  const JsonReader doc = read_document(path);
   EngineParameters p{};
   p.source = path.string();
 
