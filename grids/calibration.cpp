@@ -1,0 +1,166 @@
+#include "grids/calibration.hpp"
+
+#include <cmath>
+#include <limits>
+#include <nlopt.hpp>
+#include <vector>
+
+namespace empc::grids {
+
+namespace {
+
+constexpr double kFeasTol = 1e-4;
+constexpr int kConstraints = 5;
+
+// One calibration problem: evaluates the steady state once per decision point and serves the
+// objective and all constraints from that evaluation (COBYLA asks for them at the same point).
+struct Problem {
+  const SteadyStateModel* model = nullptr;
+  double n_e = 0, fuel = 0;
+  const CalibrationSettings* s = nullptr;
+  int evals = 0;
+  std::vector<double> last_v;
+  SteadyState last;
+  Eigen::VectorXd last_g;
+  double last_f = 0;
+  // Best feasible and least violating points seen in any start.
+  bool have_feasible = false;
+  double best_f = std::numeric_limits<double>::infinity();
+  Eigen::Vector2d best_u{0, 0}, least_u{0, 0};
+  SteadyState best_ss, least_ss;
+  double least_violation = std::numeric_limits<double>::infinity();
+
+  Eigen::Vector2d to_u(const double* v) const {
+    return s->u_lo + (s->u_hi - s->u_lo).cwiseProduct(Eigen::Vector2d(v[0], v[1]));
+  }
+
+  void evaluate(const double* v) {
+    if (last_v.size() == 2 && last_v[0] == v[0] && last_v[1] == v[1]) return;
+    last_v.assign(v, v + 2);
+    const Eigen::Vector2d u = to_u(v);
+    PlantInputs in;
+    in.n_e_rpm = n_e;
+    in.u_delta_mg = fuel;
+    in.u_egr_pct = u(0);
+    in.u_vgt_pct = u(1);
+    last = model->steady(in);
+    ++evals;
+    if (!last.converged) {
+      // No equilibrium: push the search away with a large violation and a poor objective.
+      last_g = Eigen::VectorXd::Constant(kConstraints, 1.0);
+      last_f = 10.0;
+    } else {
+      last_g = calibration_constraints(last.y, *s);
+      last_f = -last.y.x_egr + s->pump_weight * (last.y.p_em_Pa - last.y.p_im_Pa) / 1e5;
+    }
+    const double viol = last.converged ? last_g.maxCoeff() : std::numeric_limits<double>::max();
+    if (viol <= kFeasTol && last_f < best_f) {
+      have_feasible = true;
+      best_f = last_f;
+      best_u = u;
+      best_ss = last;
+    }
+    if (viol < least_violation) {
+      least_violation = viol;
+      least_u = u;
+      least_ss = last;
+    }
+  }
+};
+
+double objective(unsigned, const double* v, double*, void* data) {
+  auto* p = static_cast<Problem*>(data);
+  p->evaluate(v);
+  return p->last_f;
+}
+
+struct ConstraintRef {
+  Problem* p;
+  int k;
+};
+
+double constraint(unsigned, const double* v, double*, void* data) {
+  auto* c = static_cast<ConstraintRef*>(data);
+  c->p->evaluate(v);
+  return c->p->last_g(c->k);
+}
+
+void run_start(Problem& p, const Eigen::Vector2d& u0) {
+  const CalibrationSettings& s = *p.s;
+  nlopt::opt opt(nlopt::LN_COBYLA, 2);
+  opt.set_lower_bounds(std::vector<double>{0.0, 0.0});
+  opt.set_upper_bounds(std::vector<double>{1.0, 1.0});
+  opt.set_min_objective(objective, &p);
+  std::vector<ConstraintRef> refs;
+  refs.reserve(kConstraints);
+  for (int k = 0; k < kConstraints; ++k) refs.push_back({&p, k});
+  for (auto& r : refs) opt.add_inequality_constraint(constraint, &r, 1e-6);
+  opt.set_maxeval(s.max_evals);
+  opt.set_xtol_abs(1e-5);  // 1e-5 of the search box: about 1e-3 % of valve travel
+  opt.set_initial_step(std::vector<double>{0.08, 0.08});
+  Eigen::Vector2d v0 = (u0 - s.u_lo).cwiseQuotient(s.u_hi - s.u_lo);
+  v0 = v0.cwiseMax(0.0).cwiseMin(1.0);
+  std::vector<double> v{v0(0), v0(1)};
+  double f = 0;
+  try {
+    opt.optimize(v, f);
+  } catch (const std::exception&) {
+    // COBYLA's roundoff/forced stops leave the best points recorded in the Problem; use them.
+  }
+}
+
+}  // namespace
+
+Eigen::VectorXd calibration_constraints(const PlantOutputs& y, const CalibrationSettings& s) {
+  Eigen::VectorXd g(kConstraints);
+  g(0) = (s.lambda_target - y.lambda_O) / s.lambda_target;
+  g(1) = (y.p_em_Pa - y.p_im_Pa) / 1e5 - s.dp_pump_max_bar;
+  g(2) = y.omega_t_rad_s / s.omega_t_max_rad_s - 1.0;
+  g(3) = y.p_em_Pa / 1e5 / s.p_em_max_bar - 1.0;
+  g(4) = y.x_egr - s.x_egr_max;
+  return g;
+}
+
+CalibrationResult calibrate_point(const SteadyStateModel& model, double n_e_rpm, double fuel_mg,
+                                  const CalibrationSettings& settings,
+                                  const Eigen::Vector2d* warm) {
+  Problem p;
+  p.model = &model;
+  p.n_e = n_e_rpm;
+  p.fuel = fuel_mg;
+  p.s = &settings;
+  // Starts: the neighbour's solution, the configured guess, and finally EGR closed with the VGT
+  // half way, the point most likely to meet the smoke limit.
+  std::vector<std::pair<Eigen::Vector2d, std::string>> starts;
+  if (warm) starts.emplace_back(*warm, "warm start");
+  starts.emplace_back(settings.u_start, "configured start");
+  starts.emplace_back(
+      Eigen::Vector2d(settings.u_lo(0), 0.5 * (settings.u_lo(1) + settings.u_hi(1))),
+      "EGR-closed start");
+  CalibrationResult r;
+  for (const auto& [u0, name] : starts) {
+    run_start(p, u0);
+    if (p.have_feasible) {
+      r.note = name;
+      break;
+    }
+  }
+  r.evaluations = p.evals;
+  r.feasible = p.have_feasible;
+  if (p.have_feasible) {
+    r.u = p.best_u;
+    r.steady = p.best_ss;
+    r.max_violation = calibration_constraints(p.best_ss.y, settings).maxCoeff();
+  } else {
+    r.u = p.least_u;
+    r.steady = p.least_ss;
+    r.max_violation = p.least_violation;
+    r.note = p.least_ss.converged
+                 ? "no steady state meets the calibration constraints (least violation " +
+                       std::to_string(p.least_violation) + ")"
+                 : "no steady state found";
+  }
+  return r;
+}
+
+}  // namespace empc::grids

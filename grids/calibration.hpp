@@ -1,0 +1,40 @@
+#pragma once
+// Steady-state calibration of one operating point: the set-point x_ss = (p_im, x_egr) and the
+// look-up feedforward u_ss = (u_egr, u_vgt) that a calibration engineer would choose, found with
+// NLopt (COBYLA, derivative-free, because each evaluation is a steady-state solve of the engine).
+//
+//   maximise   x_egr - pump_weight (p_em - p_im)/1e5
+//   subject to lambda_O >= lambda_target            (smoke limit lambda_min plus a margin)
+//              p_em - p_im <= dp_pump_max          (pumping loss, i.e. fuel consumption)
+//              omega_t <= omega_t_max, p_em <= p_em_max, x_egr <= x_egr_max
+//              u_lo <= (u_egr, u_vgt) <= u_hi
+//
+// Much EGR lowers NOx; the smoke limit bounds it at high load, the EGR cap at low load, and the
+// pumping price picks the most open VGT among equally good points. Warm-starting each point from
+// its neighbour along the fuel axis keeps the maps smooth across the grid.
+#include <Eigen/Dense>
+#include <string>
+
+#include "grids/grid_config.hpp"
+#include "grids/plant.hpp"
+
+namespace empc::grids {
+
+struct CalibrationResult {
+  bool feasible = false;     // a sampled steady state met every constraint (within 1e-4)
+  Eigen::Vector2d u{0, 0};   // (u_egr, u_vgt) %, the best feasible (else least violating) point
+  SteadyState steady;        // the engine's steady state at u
+  double max_violation = 0;  // of the normalised constraints at u (<= 0 when feasible)
+  int evaluations = 0;       // steady-state solves used
+  std::string note;          // why a point is infeasible, or which start won
+};
+
+// `warm` (may be null) is tried first. Thread-safe if `model.steady` is.
+CalibrationResult calibrate_point(const SteadyStateModel& model, double n_e_rpm, double fuel_mg,
+                                  const CalibrationSettings& settings,
+                                  const Eigen::Vector2d* warm = nullptr);
+
+// The normalised constraint values g(y) <= 0 of the calibration, in the order above (5 entries).
+Eigen::VectorXd calibration_constraints(const PlantOutputs& y, const CalibrationSettings& s);
+
+}  // namespace empc::grids

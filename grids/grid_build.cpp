@@ -1,0 +1,266 @@
+#include "grids/grid_build.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <stdexcept>
+
+#include "common/parallel.hpp"
+#include "common/progress.hpp"
+#include "grids/calibration.hpp"
+#include "grids/excitation.hpp"
+#include "grids/identification.hpp"
+#include "grids/limits.hpp"
+
+namespace empc::grids {
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// A pool of plant clones: each parallel item borrows one and gives it back.
+class PlantPool {
+ public:
+  PlantPool(const Plant& prototype, unsigned n) {
+    for (unsigned k = 0; k < n; ++k) free_.push_back(prototype.clone());
+  }
+  std::unique_ptr<Plant> take() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (free_.empty()) throw std::logic_error("PlantPool: more borrowers than clones");
+    auto p = std::move(free_.back());
+    free_.pop_back();
+    return p;
+  }
+  void give(std::unique_ptr<Plant> p) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    free_.push_back(std::move(p));
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<Plant>> free_;
+};
+
+std::string fmt(double v, int digits = 1) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+}  // namespace
+
+void identify_point(GridPoint& p, Plant& plant, const GridConfig& config) {
+  const auto& es = config.excitation;
+  const int n_train = static_cast<int>(std::lround(es.train_s / config.dt_s));
+  const int n_valid = static_cast<int>(std::lround(es.valid_s / config.dt_s));
+  const unsigned seed = es.seed ^ (0x9E3779B9u * static_cast<unsigned>(p.i * kFuels + p.j + 1));
+  const Excitation ex = make_excitation(p.u_ss, p.w_ss, config.dt_s, n_train + n_valid, es,
+                                        config.calibration.u_lo, config.calibration.u_hi, seed);
+  const Record rec = run_experiment(plant, p.n_e_rpm, p.u_ss, p.w_ss, ex, config.dt_s);
+  const OperatingPoint op{p.x_ss, p.u_ss, p.w_ss};
+  const auto nt = static_cast<std::size_t>(n_train);
+  const auto nv = static_cast<std::size_t>(n_train + n_valid);
+  const Identified id = identify(rec, op, 0, nt);
+  p.A = id.model.A;
+  p.B = id.model.B;
+  p.B_f = id.model.B_f;
+  p.rank = id.rank;
+  const Fit one = one_step_fit(id.model, op, rec, nt, nv);
+  const Fit free = free_run_fit(id.model, op, rec, nt, nv);
+  p.fit_onestep_p_im = one.p_im;
+  p.fit_onestep_x_egr = one.x_egr;
+  p.fit_free_p_im = free.p_im;
+  p.fit_free_x_egr = free.x_egr;
+  p.spectral_radius = spectral_radius(p.A);
+  const StateLimits lim = remap_limits(rec, op, 0, nt, config.limits);
+  p.C = lim.C;
+  p.d = lim.d;
+  p.lambda_grad = lim.lambda_grad;
+  p.lambda_r2 = lim.lambda_r2;
+  p.u_min = config.u_min;
+  p.u_max = config.u_max;
+  if (id.rank < 5)
+    p.warnings.push_back("identification regressors have rank " + std::to_string(id.rank) +
+                         " < 5 (an input or state did not move)");
+  if (!(p.spectral_radius < 1.0))
+    p.warnings.push_back("identified A is not stable (spectral radius " +
+                         fmt(p.spectral_radius, 4) + ")");
+  if (!(lim.d(0) - p.C.row(0).dot(p.x_ss) >= 0))
+    p.warnings.push_back("the smoke-limit row is violated at the set-point");
+}
+
+void carry_infeasible(std::vector<GridPoint>& points) {
+  std::vector<int> feasible;
+  for (std::size_t k = 0; k < points.size(); ++k)
+    if (points[k].feasible) feasible.push_back(static_cast<int>(k));
+  if (feasible.empty()) throw std::runtime_error("grid: no feasible point to carry values from");
+  for (auto& p : points) {
+    if (p.feasible) continue;
+    int best = -1;
+    long best_key = 0;
+    for (int k : feasible) {
+      const GridPoint& q = points[static_cast<std::size_t>(k)];
+      const long di = q.i - p.i, dj = q.j - p.j;
+      // Distance first, then prefer the lower fuel, then the lower speed.
+      const long key = (di * di + dj * dj) * 10000 + (dj + 50) * 100 + (di + 50);
+      if (best < 0 || key < best_key) {
+        best = k;
+        best_key = key;
+      }
+    }
+    const GridPoint& q = points[static_cast<std::size_t>(best)];
+    GridPoint c = q;
+    c.i = p.i;
+    c.j = p.j;
+    c.n_e_rpm = p.n_e_rpm;
+    c.fuel_mg = p.fuel_mg;
+    c.feasible = false;
+    c.carried_from = best;
+    c.note = p.note;
+    c.tuning = p.tuning;
+    c.warnings = q.warnings;
+    p = std::move(c);
+  }
+}
+
+Grid build_grid(const GridConfig& config, const Plant& prototype, const SteadyStateModel& model,
+                const BuildOptions& options, BuildStats* stats) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const unsigned threads = options.threads ? options.threads : default_threads();
+  std::vector<GridPoint> points(kPoints);
+  for (int i = 0; i < kSpeeds; ++i)
+    for (int j = 0; j < kFuels; ++j) {
+      GridPoint& p = points[static_cast<std::size_t>(i * kFuels + j)];
+      p.i = i;
+      p.j = j;
+      p.n_e_rpm = config.n_e_rpm[static_cast<std::size_t>(i)];
+      p.fuel_mg = config.fuel_mg[static_cast<std::size_t>(j)];
+      p.w_ss = p.fuel_mg;
+      p.u_min = config.u_min;
+      p.u_max = config.u_max;
+    }
+
+  // Calibration: one speed row per task, fuel rising, each point warm-started from the previous.
+  // Once the smoke limit cannot be met at some fuel, more fuel cannot meet it either.
+  std::mutex count_mutex;
+  long evaluations = 0;
+  {
+    Progress progress("grid calibrate", kPoints, "points", options.quiet);
+    parallel_for(
+        kSpeeds,
+        [&](std::size_t i) {
+          Eigen::Vector2d warm;
+          bool have_warm = false, failed = false;
+          long evals = 0;
+          for (int j = 0; j < kFuels; ++j) {
+            GridPoint& p = points[i * kFuels + static_cast<std::size_t>(j)];
+            const double full = full_load_fuel(config, p.n_e_rpm);
+            if (p.fuel_mg > full * (1 + 1e-9)) {
+              p.note = "above the full-load curve (" + fmt(full) + " mg at " + fmt(p.n_e_rpm, 0) +
+                       " rpm)";
+            } else if (failed) {
+              p.note = "above the smoke-limited full load (a lower fuel of this speed failed)";
+            } else {
+              const CalibrationResult c = calibrate_point(
+                  model, p.n_e_rpm, p.fuel_mg, config.calibration, have_warm ? &warm : nullptr);
+              evals += c.evaluations;
+              if (c.feasible) {
+                p.feasible = true;
+                p.u_ss = c.u;
+                p.x_ss = Eigen::Vector2d(c.steady.y.p_im_Pa / 1e5, c.steady.y.x_egr);
+                p.r = p.x_ss;
+                p.lambda_ss = c.steady.y.lambda_O;
+                p.p_em_ss_bar = c.steady.y.p_em_Pa / 1e5;
+                p.omega_t_ss_rad_s = c.steady.y.omega_t_rad_s;
+                warm = c.u;
+                have_warm = true;
+              } else {
+                p.note = "calibration: " + c.note;
+                failed = true;
+              }
+            }
+            progress.tick(fmt(p.n_e_rpm, 0) + " rpm " + fmt(p.fuel_mg) + " mg: " +
+                          (p.feasible ? "u_ss (" + fmt(p.u_ss(0)) + ", " + fmt(p.u_ss(1)) +
+                                            ") %, x_egr " + fmt(p.x_ss(1), 3)
+                                      : std::string("infeasible")));
+          }
+          std::lock_guard<std::mutex> lock(count_mutex);
+          evaluations += evals;
+        },
+        threads);
+    progress.finish();
+  }
+  const double t_cal = seconds_since(t0);
+
+  std::vector<std::size_t> todo;
+  for (std::size_t k = 0; k < points.size(); ++k)
+    if (points[k].feasible) todo.push_back(k);
+  if (todo.empty())
+    throw std::runtime_error(
+        "grid build: no point could be calibrated (check the config's "
+        "calibration constraints and the full-load curve)");
+  {
+    PlantPool pool(prototype, threads);
+    Progress progress("grid identify", static_cast<long>(todo.size()), "points", options.quiet);
+    parallel_for(
+        todo.size(),
+        [&](std::size_t t) {
+          GridPoint& p = points[todo[t]];
+          auto plant = pool.take();
+          try {
+            identify_point(p, *plant, config);
+          } catch (...) {
+            pool.give(std::move(plant));
+            throw;
+          }
+          pool.give(std::move(plant));
+          progress.tick(fmt(p.n_e_rpm, 0) + " rpm " + fmt(p.fuel_mg) + " mg: free-run fit " +
+                        fmt(p.fit_free_p_im) + " / " + fmt(p.fit_free_x_egr) + " %");
+        },
+        threads);
+    progress.finish();
+  }
+  for (auto& p : points)
+    p.tuning = tuning_variants(config.tuning, p.n_e_rpm, p.fuel_mg, p.feasible ? p.x_ss(1) : 0.0);
+  carry_infeasible(points);
+  // Carried points take their tuning from their own (speed, fuel) and the carried set-point.
+  for (auto& p : points)
+    if (!p.feasible) p.tuning = tuning_variants(config.tuning, p.n_e_rpm, p.fuel_mg, p.x_ss(1));
+
+  Grid g;
+  g.dt_s = config.dt_s;
+  g.n_e_rpm = config.n_e_rpm;
+  g.fuel_mg = config.fuel_mg;
+  for (double n : config.n_e_rpm) g.full_load_fuel_mg.push_back(full_load_fuel(config, n));
+  g.limit_names = {"smoke_lambda", "p_im_max"};
+  g.regions = config.tuning.regions;
+  g.boundary_band = config.tuning.boundary_band;
+  g.points = std::move(points);
+  int feasible = 0;
+  for (const auto& p : g.points) feasible += p.feasible ? 1 : 0;
+  const double total = seconds_since(t0);
+  g.provenance = {{"config", config.source},
+                  {"engine", options.engine},
+                  {"threads", threads},
+                  {"build_seconds", total},
+                  {"calibration_seconds", t_cal},
+                  {"steady_state_evaluations", evaluations},
+                  {"feasible_points", feasible},
+                  {"excitation",
+                   {{"train_s", config.excitation.train_s},
+                    {"valid_s", config.excitation.valid_s},
+                    {"levels", config.excitation.levels},
+                    {"seed", config.excitation.seed}}}};
+  if (stats) {
+    stats->calibration_s = t_cal;
+    stats->identification_s = total - t_cal;
+    stats->total_s = total;
+    stats->steady_evaluations = evaluations;
+    stats->feasible = feasible;
+  }
+  return g;
+}
+
+}  // namespace empc::grids

@@ -1,0 +1,97 @@
+#include "grids/grid_config.hpp"
+
+#include <algorithm>
+
+#include "common/json_read.hpp"
+
+namespace empc::grids {
+
+namespace {
+
+std::vector<double> increasing(const JsonReader& r, const std::string& key, int size) {
+  const Eigen::VectorXd v = r.vector(key, size);
+  for (Eigen::Index k = 1; k < v.size(); ++k)
+    if (!(v(k) > v(k - 1))) r.fail(key, "strictly increasing values");
+  return {v.data(), v.data() + v.size()};
+}
+
+Eigen::Vector2d pair(const JsonReader& r, const std::string& key) {
+  return r.vector(key, 2);
+}
+
+}  // namespace
+
+GridConfig load_grid_config(const std::filesystem::path& path) {
+  const JsonReader root = JsonReader::from_file(path);
+  GridConfig c;
+  c.source = path.string();
+  const int version = root.integer("version");
+  if (version != 1) root.fail("version", "1", std::to_string(version));
+  c.dt_s = root.number_in("sample_time_s", 1e-4, 1.0);
+
+  const JsonReader grid = root.object("grid");
+  c.n_e_rpm = increasing(grid, "n_e_rpm", kSpeeds);
+  c.fuel_mg = increasing(grid, "fuel_mg", kFuels);
+  if (c.fuel_mg.front() <= 0) grid.fail("fuel_mg", "positive fuel values");
+  const JsonReader fl = grid.object("full_load");
+  const Eigen::VectorXd fl_n = fl.vector("n_e_rpm");
+  c.full_load_n_e_rpm = increasing(fl, "n_e_rpm", static_cast<int>(fl_n.size()));
+  if (c.full_load_n_e_rpm.size() < 2) fl.fail("n_e_rpm", "at least two speeds");
+  const Eigen::VectorXd fl_q = fl.vector("fuel_mg", static_cast<int>(fl_n.size()));
+  c.full_load_fuel_mg.assign(fl_q.data(), fl_q.data() + fl_q.size());
+
+  const JsonReader act = root.object("actuators");
+  c.u_min = pair(act, "u_min_pct");
+  c.u_max = pair(act, "u_max_pct");
+  if (!(c.u_max.array() > c.u_min.array()).all()) act.fail("u_max_pct", "u_max > u_min");
+
+  const JsonReader cal = root.object("calibration");
+  auto& cs = c.calibration;
+  cs.lambda_target = cal.number_in("lambda_target", 1.0, 5.0);
+  cs.dp_pump_max_bar = cal.number_in("dp_pump_max_bar", 0.0, 10.0);
+  cs.omega_t_max_rad_s = cal.number_in("omega_t_max_rad_s", 100.0, 1e5);
+  cs.p_em_max_bar = cal.number_in("p_em_max_bar", 1.0, 30.0);
+  cs.x_egr_max = cal.number_in("x_egr_max", 0.0, 0.9);
+  cs.pump_weight = cal.number_in("pump_weight", 0.0, 10.0);
+  cs.u_lo = pair(cal, "u_lo_pct");
+  cs.u_hi = pair(cal, "u_hi_pct");
+  if (!(cs.u_hi.array() > cs.u_lo.array()).all()) cal.fail("u_hi_pct", "u_hi > u_lo");
+  cs.u_start = pair(cal, "u_start_pct");
+  cs.max_evals = cal.integer("max_evals");
+  if (cs.max_evals < 10) cal.fail("max_evals", "at least 10");
+
+  const JsonReader ex = root.object("excitation");
+  auto& es = c.excitation;
+  es.train_s = ex.number_in("train_s", 1.0, 3600.0);
+  es.valid_s = ex.number_in("valid_s", 1.0, 3600.0);
+  es.hold_min_s = ex.number_in("hold_min_s", c.dt_s, 100.0);
+  es.hold_max_s = ex.number_in("hold_max_s", es.hold_min_s, 100.0);
+  es.amp_egr_pct = ex.number_in("amp_egr_pct", 0.0, 50.0);
+  es.amp_vgt_pct = ex.number_in("amp_vgt_pct", 0.0, 50.0);
+  es.amp_fuel_rel = ex.number_in("amp_fuel_rel", 0.0, 0.5);
+  es.levels = ex.integer("levels");
+  if (es.levels < 2) ex.fail("levels", "at least 2 (2 = PRBS)");
+  es.seed = static_cast<unsigned>(ex.integer("seed"));
+
+  const JsonReader lim = root.object("limits");
+  c.limits.lambda_min = lim.number_in("lambda_min", 0.5, 5.0);
+  c.limits.p_im_max_bar = lim.number_in("p_im_max_bar", 1.0, 10.0);
+  if (cs.lambda_target <= c.limits.lambda_min)
+    cal.fail("lambda_target", "a value above limits.lambda_min (the margin must be positive)");
+
+  c.tuning = read_tuning_config(root.object("tuning"));
+  return c;
+}
+
+double full_load_fuel(const GridConfig& config, double n_e_rpm) {
+  const auto& n = config.full_load_n_e_rpm;
+  const auto& q = config.full_load_fuel_mg;
+  if (n_e_rpm <= n.front()) return q.front();
+  if (n_e_rpm >= n.back()) return q.back();
+  const auto it = std::upper_bound(n.begin(), n.end(), n_e_rpm);
+  const std::size_t k = static_cast<std::size_t>(it - n.begin());
+  const double t = (n_e_rpm - n[k - 1]) / (n[k] - n[k - 1]);
+  return q[k - 1] + t * (q[k] - q[k - 1]);
+}
+
+}  // namespace empc::grids

@@ -1,0 +1,73 @@
+#pragma once
+// What `empc grid build` is told: the grid axes, the full-load curve, the calibration targets, the
+// excitation used for identification, the engine limits and the tuning regions. Read from a JSON
+// config (data/config/grid.json is the documented default; docs/grid.md explains every field).
+#include <Eigen/Dense>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "grids/tuning_regions.hpp"
+
+namespace empc::grids {
+
+// The grid is fixed at 9 speeds x 11 fuel values (the paper's 99 points); the loader rejects
+// anything else so that every consumer can rely on it.
+constexpr int kSpeeds = 9;
+constexpr int kFuels = 11;
+constexpr int kPoints = kSpeeds * kFuels;
+
+// Steady-state calibration: which (u_egr, u_vgt) a calibration engineer would pick at a point.
+// Maximise x_egr minus a small price on pumping loss, subject to the smoke limit with a margin,
+// a pumping-loss bound, a turbo-speed bound, an exhaust-pressure bound and an EGR-rate cap.
+struct CalibrationSettings {
+  double lambda_target = 1.45;       // lambda_O >= this at the set-point (smoke limit + margin)
+  double dp_pump_max_bar = 0.8;      // p_em - p_im <= this
+  double omega_t_max_rad_s = 20000;  // turbo speed bound (about 191 000 rpm)
+  double p_em_max_bar = 3.5;         // exhaust manifold pressure bound
+  double x_egr_max = 0.35;           // EGR-rate cap of the calibration
+  double pump_weight = 0.05;         // objective: -x_egr + pump_weight (p_em - p_im)[bar]
+  Eigen::Vector2d u_lo{0, 20}, u_hi{100, 100};  // search box for (u_egr, u_vgt) in %
+  Eigen::Vector2d u_start{30, 60};  // first guess (later points warm-start from a neighbour)
+  int max_evals = 160;              // steady-state evaluations per start
+};
+
+// Identification experiment at one point: multi-level random holds on u_egr, u_vgt and fuel around
+// the steady state, sampled at dt; the first train_s seconds identify, the rest validate.
+struct ExcitationSettings {
+  double train_s = 60, valid_s = 30;
+  double hold_min_s = 0.3, hold_max_s = 1.5;  // how long each level is held (uniform)
+  double amp_egr_pct = 4, amp_vgt_pct = 4;    // largest deviation of each actuator, %
+  double amp_fuel_rel = 0.04;  // largest fuel deviation, fraction of the point's fuel
+  int levels = 5;              // levels evenly spread over [-amp, amp]
+  unsigned seed = 20220830;    // base seed; each point mixes in its index
+};
+
+// Engine limits that become C x <= d at every point (model units).
+struct LimitSettings {
+  double lambda_min = 1.2;    // smoke limit
+  double p_im_max_bar = 3.2;  // boost limit
+};
+
+struct GridConfig {
+  std::string source;  // file it came from (or "defaults")
+  double dt_s = 0.02;
+  std::vector<double> n_e_rpm;  // kSpeeds nodes, increasing
+  std::vector<double> fuel_mg;  // kFuels nodes, increasing
+  // Full-load curve: fuel limit (mg) at speeds (rpm), linear in between, clamped at the ends.
+  std::vector<double> full_load_n_e_rpm, full_load_fuel_mg;
+  Eigen::Vector2d u_min{0, 20}, u_max{100, 100};  // actuator limits given to the MPCs, %
+  CalibrationSettings calibration;
+  ExcitationSettings excitation;
+  LimitSettings limits;
+  TuningConfig tuning;
+};
+
+// Reads and validates a config; every key is required (the file is the one place the values live).
+// Throws InputError naming file and key.
+GridConfig load_grid_config(const std::filesystem::path& path);
+
+// The full-load fuel (mg) at a speed, from the config's curve.
+double full_load_fuel(const GridConfig& config, double n_e_rpm);
+
+}  // namespace empc::grids

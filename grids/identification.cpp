@@ -1,0 +1,107 @@
+#include "grids/identification.hpp"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace empc::grids {
+
+Identified identify(const Record& rec, const OperatingPoint& op, std::size_t k_begin,
+                    std::size_t k_end) {
+  if (k_end > rec.samples() || k_begin + 10 > k_end)
+    throw std::invalid_argument("identify: need at least 10 transitions inside the record");
+  const Eigen::Index n = static_cast<Eigen::Index>(k_end - k_begin);
+  Eigen::MatrixXd phi(n, 5), y(n, 2);
+  for (Eigen::Index r = 0; r < n; ++r) {
+    const std::size_t k = k_begin + static_cast<std::size_t>(r);
+    phi.row(r).head<2>() = (rec.x[k] - op.x_ss).transpose();
+    phi.row(r).segment<2>(2) = (rec.u[k] - op.u_ss).transpose();
+    phi(r, 4) = rec.w[k] - op.w_ss;
+    y.row(r) = (rec.x[k + 1] - op.x_ss).transpose();
+  }
+  // Column scaling: pressures in bar, EGR fractions, valve % and fuel mg differ by orders of
+  // magnitude; scaled columns keep the rank decision meaningful. A channel that never moved gives
+  // a zero column, whose coefficient the minimum-norm solution sets to 0.
+  Eigen::VectorXd scale(5);
+  for (int c = 0; c < 5; ++c) {
+    const double norm = phi.col(c).norm();
+    scale(c) = norm > 0 ? 1.0 / norm : 0.0;
+  }
+  const Eigen::MatrixXd phis = phi * scale.asDiagonal();
+  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(phis);
+  cod.setThreshold(1e-10);
+  const Eigen::MatrixXd theta = scale.asDiagonal() * cod.solve(y);  // 5 x 2
+  Identified out;
+  out.rank = static_cast<int>(cod.rank());
+  out.model.A = theta.topRows<2>().transpose();
+  out.model.B = theta.middleRows<2>(2).transpose();
+  out.model.B_f = theta.row(4).transpose();
+  const Eigen::MatrixXd res = y - phi * theta;
+  for (int c = 0; c < 2; ++c) out.rms_residual[c] = std::sqrt(res.col(c).squaredNorm() / n);
+  return out;
+}
+
+double fit_percent(const std::vector<double>& y, const std::vector<double>& y_hat) {
+  if (y.empty() || y.size() != y_hat.size()) return std::numeric_limits<double>::quiet_NaN();
+  double mean = 0;
+  for (double v : y) mean += v;
+  mean /= static_cast<double>(y.size());
+  double num = 0, den = 0;
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    num += (y[k] - y_hat[k]) * (y[k] - y_hat[k]);
+    den += (y[k] - mean) * (y[k] - mean);
+  }
+  // An output that does not move (relative to its size) has no defined fit.
+  const double size = std::max(1e-12, std::abs(mean));
+  if (!(std::sqrt(den / static_cast<double>(y.size())) > 1e-9 * size))
+    return std::numeric_limits<double>::quiet_NaN();
+  return 100.0 * (1.0 - std::sqrt(num) / std::sqrt(den));
+}
+
+namespace {
+
+Fit fits(const Record& rec, std::size_t k_begin, std::size_t k_end,
+         const std::vector<Eigen::Vector2d>& pred) {
+  std::vector<double> y0, y1, h0, h1;
+  for (std::size_t k = k_begin; k < k_end; ++k) {
+    y0.push_back(rec.x[k + 1](0));
+    y1.push_back(rec.x[k + 1](1));
+    h0.push_back(pred[k - k_begin](0));
+    h1.push_back(pred[k - k_begin](1));
+  }
+  return {fit_percent(y0, h0), fit_percent(y1, h1)};
+}
+
+void check_range(const Record& rec, std::size_t k_begin, std::size_t k_end) {
+  if (k_end > rec.samples() || k_begin >= k_end)
+    throw std::invalid_argument("fit: sample range outside the record");
+}
+
+}  // namespace
+
+Fit one_step_fit(const LinearModel& m, const OperatingPoint& op, const Record& rec,
+                 std::size_t k_begin, std::size_t k_end) {
+  check_range(rec, k_begin, k_end);
+  std::vector<Eigen::Vector2d> pred;
+  for (std::size_t k = k_begin; k < k_end; ++k)
+    pred.push_back(m.step(op, rec.x[k], rec.u[k], rec.w[k]));
+  return fits(rec, k_begin, k_end, pred);
+}
+
+Fit free_run_fit(const LinearModel& m, const OperatingPoint& op, const Record& rec,
+                 std::size_t k_begin, std::size_t k_end) {
+  check_range(rec, k_begin, k_end);
+  std::vector<Eigen::Vector2d> pred;
+  Eigen::Vector2d x = rec.x[k_begin];
+  for (std::size_t k = k_begin; k < k_end; ++k) {
+    x = m.step(op, x, rec.u[k], rec.w[k]);
+    pred.push_back(x);
+  }
+  return fits(rec, k_begin, k_end, pred);
+}
+
+double spectral_radius(const Eigen::Matrix2d& A) {
+  return Eigen::EigenSolver<Eigen::Matrix2d>(A, false).eigenvalues().cwiseAbs().maxCoeff();
+}
+
+}  // namespace empc::grids

@@ -1,0 +1,90 @@
+// Calibration against a smooth synthetic steady-state map with a lambda-like smoke limit.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "grids/calibration.hpp"
+#include "test_plants.hpp"
+
+namespace g = empc::grids;
+using empc::grids::test::SyntheticSteady;
+
+namespace {
+
+g::CalibrationSettings settings() {
+  g::CalibrationSettings s;
+  s.lambda_target = 1.45;
+  s.dp_pump_max_bar = 0.8;
+  s.omega_t_max_rad_s = 20000;
+  s.p_em_max_bar = 4.0;
+  s.x_egr_max = 0.35;
+  s.pump_weight = 0.05;
+  s.max_evals = 200;
+  return s;
+}
+
+double objective(const g::PlantOutputs& y, const g::CalibrationSettings& s) {
+  return y.x_egr - s.pump_weight * (y.p_em_Pa - y.p_im_Pa) / 1e5;
+}
+
+// Independent reference: the best feasible point of a dense lattice over the search box.
+double brute_force_best(const SyntheticSteady& m, double n_e, double fuel,
+                        const g::CalibrationSettings& s) {
+  double best = -1e9;
+  for (int a = 0; a <= 400; ++a)
+    for (int b = 0; b <= 400; ++b) {
+      g::PlantInputs in;
+      in.n_e_rpm = n_e;
+      in.u_delta_mg = fuel;
+      in.u_egr_pct = s.u_lo(0) + (s.u_hi(0) - s.u_lo(0)) * a / 400.0;
+      in.u_vgt_pct = s.u_lo(1) + (s.u_hi(1) - s.u_lo(1)) * b / 400.0;
+      const auto y = m.steady(in).y;
+      if (g::calibration_constraints(y, s).maxCoeff() <= 0) best = std::max(best, objective(y, s));
+    }
+  return best;
+}
+
+}  // namespace
+
+TEST(Calibration, LandsOnTheSmokeLimitAtHighLoad) {
+  const SyntheticSteady m;
+  const auto s = settings();
+  const auto r = g::calibrate_point(m, 1500, 150, s);
+  ASSERT_TRUE(r.feasible) << r.note;
+  // At this load the EGR cap is out of reach: the smoke limit is what bounds EGR.
+  EXPECT_LT(r.steady.y.x_egr, s.x_egr_max - 0.01);
+  EXPECT_NEAR(r.steady.y.lambda_O, s.lambda_target, 2e-3);
+  EXPECT_LE(r.max_violation, 1e-4);
+  // At least as good as the lattice optimum (up to the lattice's own resolution).
+  EXPECT_GE(objective(r.steady.y, s), brute_force_best(m, 1500, 150, s) - 2e-3);
+}
+
+TEST(Calibration, LowLoadIsBoundedByTheEgrCap) {
+  const SyntheticSteady m;
+  const auto s = settings();
+  const auto r = g::calibrate_point(m, 1500, 40, s);
+  ASSERT_TRUE(r.feasible) << r.note;
+  EXPECT_NEAR(r.steady.y.x_egr, s.x_egr_max, 1e-3);
+  EXPECT_GT(r.steady.y.lambda_O, s.lambda_target);
+  EXPECT_GE(objective(r.steady.y, s), brute_force_best(m, 1500, 40, s) - 2e-3);
+}
+
+TEST(Calibration, WarmStartGivesTheSameAnswer) {
+  const SyntheticSteady m;
+  const auto s = settings();
+  const auto cold = g::calibrate_point(m, 1200, 120, s);
+  const Eigen::Vector2d warm = cold.u + Eigen::Vector2d(3, -2);
+  const auto hot = g::calibrate_point(m, 1200, 120, s, &warm);
+  ASSERT_TRUE(cold.feasible && hot.feasible);
+  EXPECT_NEAR(objective(cold.steady.y, s), objective(hot.steady.y, s), 1e-3);
+}
+
+TEST(Calibration, ReportsAnUnreachableSmokeLimit) {
+  const SyntheticSteady m;
+  const auto s = settings();
+  // So much fuel that even full boost with EGR closed leaves lambda below the target.
+  const auto r = g::calibrate_point(m, 600, 400, s);
+  EXPECT_FALSE(r.feasible);
+  EXPECT_GT(r.max_violation, 0);
+  EXPECT_NE(r.note.find("constraints"), std::string::npos) << r.note;
+}

@@ -1,0 +1,82 @@
+// Tuning regions: the default config, region lookup, boundary variants, and rejected configs.
+#include <gtest/gtest.h>
+
+#include "common/error.hpp"
+#include "common/json_read.hpp"
+#include "grids/grid_config.hpp"
+#include "grids/tuning_regions.hpp"
+
+namespace g = empc::grids;
+
+namespace {
+
+const std::filesystem::path kDefault =
+    std::filesystem::path(EMPC_SOURCE_DIR) / "data/config/grid.json";
+
+nlohmann::json default_tuning_json() {
+  return empc::JsonReader::from_file(kDefault).doc().at("tuning");
+}
+
+}  // namespace
+
+TEST(GridConfig, DefaultConfigLoadsAndCoversTheEngine) {
+  const g::GridConfig c = g::load_grid_config(kDefault);
+  ASSERT_EQ(c.n_e_rpm.size(), 9u);
+  ASSERT_EQ(c.fuel_mg.size(), 11u);
+  EXPECT_EQ(c.n_e_rpm.front(), 500);
+  EXPECT_EQ(c.n_e_rpm.back(), 2000);
+  EXPECT_EQ(c.dt_s, 0.02);
+  EXPECT_EQ(c.tuning.regions.size(), 7u);
+  EXPECT_GT(c.calibration.lambda_target, c.limits.lambda_min);
+  // The fuel axis reaches the highest full-load fuel, so the grid covers the whole engine map.
+  double top = 0;
+  for (double q : c.full_load_fuel_mg) top = std::max(top, q);
+  EXPECT_GE(c.fuel_mg.back(), top);
+  EXPECT_DOUBLE_EQ(g::full_load_fuel(c, 300), c.full_load_fuel_mg.front());  // clamped
+}
+
+TEST(Tuning, EveryOperatingPointFallsInExactlyOneRegion) {
+  const auto c = g::read_tuning_config(empc::JsonReader(default_tuning_json(), "grid.json"));
+  for (double n : {500.0, 1100.0, 1149.9, 1150.0, 2000.0, 2500.0})
+    for (double q : {10.0, 119.0, 120.0, 250.0})
+      for (double x : {0.0, 0.149, 0.15, 0.35, 0.95}) {
+        const int k = g::region_of(c, n, q, x);
+        ASSERT_GE(k, 0);
+        const auto& r = c.regions[static_cast<std::size_t>(k)];
+        EXPECT_TRUE(n >= r.n_e_lo && n < r.n_e_hi && q >= r.fuel_lo && q < r.fuel_hi &&
+                    x >= r.x_egr_lo && x < r.x_egr_hi);
+      }
+  // Outside the span: clamped onto it rather than lost.
+  EXPECT_GE(g::region_of(c, 5000, 1000, 2.0), 0);
+}
+
+TEST(Tuning, PointsNearAnEgrBoundaryNeedBothVariants) {
+  const auto c = g::read_tuning_config(empc::JsonReader(default_tuning_json(), "grid.json"));
+  // Low fuel, high speed: split at x_egr = 0.15 with a band of 0.02.
+  const auto near = g::tuning_variants(c, 1500, 50, 0.16);
+  ASSERT_EQ(near.size(), 2u);
+  EXPECT_EQ(near[0].region, g::region_of(c, 1500, 50, 0.16));
+  EXPECT_EQ(near[1].region, g::region_of(c, 1500, 50, 0.10));
+  EXPECT_DOUBLE_EQ(near[1].x_egr_hi, 0.15);
+  EXPECT_EQ(g::tuning_variants(c, 1500, 50, 0.30).size(), 1u);
+  // The low-speed high-fuel region has no x_egr split: one variant whatever x_egr is.
+  EXPECT_EQ(g::tuning_variants(c, 600, 200, 0.15).size(), 1u);
+}
+
+TEST(Tuning, RejectsGapsOverlapsWrongCountsAndIndefiniteWeights) {
+  auto j = default_tuning_json();
+  auto gap = j;
+  gap["regions"][0]["x_egr"] = {0.0, 0.10};  // leaves [0.10, 0.15) uncovered
+  EXPECT_THROW(g::read_tuning_config(empc::JsonReader(gap, "t")), empc::InputError);
+  auto six = j;
+  six["regions"].erase(6);
+  EXPECT_THROW(g::read_tuning_config(empc::JsonReader(six, "t")), empc::InputError);
+  auto bad_r = j;
+  bad_r["regions"][2]["R"] = {{1.0, 0.0}, {0.0, -1.0}};
+  try {
+    g::read_tuning_config(empc::JsonReader(bad_r, "t"));
+    FAIL() << "indefinite R accepted";
+  } catch (const empc::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("regions[2].R"), std::string::npos) << e.what();
+  }
+}
