@@ -20,28 +20,43 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// A pool of plant clones: each parallel item borrows one and gives it back.
-class PlantPool {
+// A pool of per-thread objects (plant clones, steady-state models): each parallel item borrows
+// one and gives it back, so no two threads ever share one.
+template <class T>
+class Pool {
  public:
-  PlantPool(const Plant& prototype, unsigned n) {
-    for (unsigned k = 0; k < n; ++k) free_.push_back(prototype.clone());
-  }
-  std::unique_ptr<Plant> take() {
+  void add(T* item) { free_.push_back(item); }
+  T* take() {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (free_.empty()) throw std::logic_error("PlantPool: more borrowers than clones");
-    auto p = std::move(free_.back());
+    if (free_.empty()) throw std::logic_error("Pool: more borrowers than items");
+    T* p = free_.back();
     free_.pop_back();
     return p;
   }
-  void give(std::unique_ptr<Plant> p) {
+  void give(T* p) {
     std::lock_guard<std::mutex> lock(mutex_);
-    free_.push_back(std::move(p));
+    free_.push_back(p);
   }
 
  private:
   std::mutex mutex_;
-  std::vector<std::unique_ptr<Plant>> free_;
+  std::vector<T*> free_;
 };
+
+// Borrows for one scope.
+template <class T>
+struct Borrowed {
+  Pool<T>& pool;
+  T* item;
+  explicit Borrowed(Pool<T>& p) : pool(p), item(p.take()) {}
+  ~Borrowed() { pool.give(item); }
+  Borrowed(const Borrowed&) = delete;
+  Borrowed& operator=(const Borrowed&) = delete;
+};
+
+Grid build_grid_impl(const GridConfig& config, const Plant& prototype,
+                     Pool<const SteadyStateModel>& models, unsigned threads,
+                     const BuildOptions& options, BuildStats* stats);
 
 std::string fmt(double v, int digits = 1) {
   char buf[32];
@@ -127,8 +142,30 @@ void carry_infeasible(std::vector<GridPoint>& points) {
 
 Grid build_grid(const GridConfig& config, const Plant& prototype, const SteadyStateModel& model,
                 const BuildOptions& options, BuildStats* stats) {
-  const auto t0 = std::chrono::steady_clock::now();
   const unsigned threads = options.threads ? options.threads : default_threads();
+  Pool<const SteadyStateModel> models;
+  for (unsigned k = 0; k < threads; ++k) models.add(&model);
+  return build_grid_impl(config, prototype, models, threads, options, stats);
+}
+
+Grid build_grid(const GridConfig& config, const Plant& prototype, const SteadyFactory& make_steady,
+                const BuildOptions& options, BuildStats* stats) {
+  const unsigned threads = options.threads ? options.threads : default_threads();
+  std::vector<std::unique_ptr<SteadyStateModel>> owned;
+  Pool<const SteadyStateModel> models;
+  for (unsigned k = 0; k < threads; ++k) {
+    owned.push_back(make_steady());
+    models.add(owned.back().get());
+  }
+  return build_grid_impl(config, prototype, models, threads, options, stats);
+}
+
+namespace {
+
+Grid build_grid_impl(const GridConfig& config, const Plant& prototype,
+                     Pool<const SteadyStateModel>& models, unsigned threads,
+                     const BuildOptions& options, BuildStats* stats) {
+  const auto t0 = std::chrono::steady_clock::now();
   std::vector<GridPoint> points(kPoints);
   for (int i = 0; i < kSpeeds; ++i)
     for (int j = 0; j < kFuels; ++j) {
@@ -151,6 +188,7 @@ Grid build_grid(const GridConfig& config, const Plant& prototype, const SteadySt
     parallel_for(
         kSpeeds,
         [&](std::size_t i) {
+          const Borrowed<const SteadyStateModel> model(models);
           Eigen::Vector2d warm;
           bool have_warm = false, failed = false;
           long evals = 0;
@@ -163,8 +201,9 @@ Grid build_grid(const GridConfig& config, const Plant& prototype, const SteadySt
             } else if (failed) {
               p.note = "above the smoke-limited full load (a lower fuel of this speed failed)";
             } else {
-              const CalibrationResult c = calibrate_point(
-                  model, p.n_e_rpm, p.fuel_mg, config.calibration, have_warm ? &warm : nullptr);
+              const CalibrationResult c =
+                  calibrate_point(*model.item, p.n_e_rpm, p.fuel_mg, config.calibration,
+                                  have_warm ? &warm : nullptr);
               evals += c.evaluations;
               if (c.feasible) {
                 p.feasible = true;
@@ -202,20 +241,21 @@ Grid build_grid(const GridConfig& config, const Plant& prototype, const SteadySt
         "grid build: no point could be calibrated (check the config's "
         "calibration constraints and the full-load curve)");
   {
-    PlantPool pool(prototype, threads);
+    std::vector<std::unique_ptr<Plant>> clones;
+    Pool<Plant> pool;
+    for (unsigned k = 0; k < threads; ++k) {
+      clones.push_back(prototype.clone());
+      pool.add(clones.back().get());
+    }
     Progress progress("grid identify", static_cast<long>(todo.size()), "points", options.quiet);
     parallel_for(
         todo.size(),
         [&](std::size_t t) {
           GridPoint& p = points[todo[t]];
-          auto plant = pool.take();
-          try {
-            identify_point(p, *plant, config);
-          } catch (...) {
-            pool.give(std::move(plant));
-            throw;
+          {
+            const Borrowed<Plant> plant(pool);
+            identify_point(p, *plant.item, config);
           }
-          pool.give(std::move(plant));
           progress.tick(fmt(p.n_e_rpm, 0) + " rpm " + fmt(p.fuel_mg) + " mg: free-run fit " +
                         fmt(p.fit_free_p_im) + " / " + fmt(p.fit_free_x_egr) + " %");
         },
@@ -262,5 +302,7 @@ Grid build_grid(const GridConfig& config, const Plant& prototype, const SteadySt
   }
   return g;
 }
+
+}  // namespace
 
 }  // namespace empc::grids

@@ -3,6 +3,8 @@
 // curve, an identification experiment at every feasible point (one Plant clone per thread),
 // validation fits, limit remapping, tuning variants, and the carrying of values into infeasible
 // points. Progress per point on stderr (empc::Progress); both phases run on empc::parallel_for.
+#include <functional>
+#include <memory>
 #include <string>
 
 #include "grids/grid.hpp"
@@ -23,9 +25,14 @@ struct BuildStats {
   int feasible = 0;
 };
 
-// `model.steady` is called from several threads at once (it is const); `prototype` is only
-// cloned.
+// `model.steady` is called from several threads at once, so it must be thread-safe; `prototype`
+// is only cloned (one clone per thread).
 Grid build_grid(const GridConfig& config, const Plant& prototype, const SteadyStateModel& model,
+                const BuildOptions& options = {}, BuildStats* stats = nullptr);
+
+// For steady-state models that are not thread-safe: one instance per thread from the factory.
+using SteadyFactory = std::function<std::unique_ptr<SteadyStateModel>()>;
+Grid build_grid(const GridConfig& config, const Plant& prototype, const SteadyFactory& make_steady,
                 const BuildOptions& options = {}, BuildStats* stats = nullptr);
 
 // Identification, validation and limits of one calibrated point (used by build_grid; exposed for

@@ -1,9 +1,304 @@
+// `empc grid build | show | plot`: the operating grid (calibration, LPV identification, limits,
+// tuning) from the engine model, its report, and heat maps of it.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <ostream>
+#include <sstream>
+
+#include "common/error.hpp"
+#include "common/json_read.hpp"
+#include "common/parallel.hpp"
+#include "grids/grid.hpp"
+#include "grids/grid_build.hpp"
+#include "grids/grid_config.hpp"
+#include "grids/grid_summary.hpp"
 #include "tools/cli/app.hpp"
+#if __has_include("tools/engine/engine_plant.hpp")
+#define EMPC_HAVE_ENGINE 1
+#include "tools/engine/engine_plant.hpp"
+#include "tools/engine/engine_steady.hpp"
+#endif
+#include "tools/plot/plot.hpp"
 
 namespace empc::cli {
 
+namespace {
+
+namespace fs = std::filesystem;
+using grids::Grid;
+using grids::GridPoint;
+
+fs::path default_config() {
+  return fs::path(EMPC_SOURCE_DIR) / "data" / "config" / "grid.json";
+}
+
+nlohmann::json nullable(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+std::string pct(double v) {
+  if (!std::isfinite(v)) return "   n/a";
+  char b[16];
+  std::snprintf(b, sizeof b, "%6.1f", v);
+  return b;
+}
+
+nlohmann::json quantiles_json(const grids::FitQuantiles& q) {
+  return {{"min", q.min},
+          {"p10", q.p10},
+          {"median", q.median},
+          {"max", q.max},
+          {"undefined", q.undefined}};
+}
+
+nlohmann::json summary_json(const Grid& g, const grids::FitSummary& s) {
+  nlohmann::json worst = nlohmann::json::array();
+  for (int k : s.worst) {
+    const GridPoint& p = g.points[static_cast<std::size_t>(k)];
+    worst.push_back({{"index", k},
+                     {"n_e_rpm", p.n_e_rpm},
+                     {"fuel_mg", p.fuel_mg},
+                     {"fit_free_p_im", nullable(p.fit_free_p_im)},
+                     {"fit_free_x_egr", nullable(p.fit_free_x_egr)}});
+  }
+  return {{"feasible_points", s.feasible},
+          {"goal_percent", s.goal_percent},
+          {"meeting_goal", s.meeting_goal},
+          {"fraction_meeting_goal", s.fraction_meeting_goal},
+          {"goal_met", s.fraction_meeting_goal >= 0.9},
+          {"unstable_points", s.unstable},
+          {"fit_free_p_im", quantiles_json(s.free_p_im)},
+          {"fit_free_x_egr", quantiles_json(s.free_x_egr)},
+          {"fit_onestep_p_im", quantiles_json(s.onestep_p_im)},
+          {"fit_onestep_x_egr", quantiles_json(s.onestep_x_egr)},
+          {"worst", worst}};
+}
+
+void print_summary(std::ostream& out, const Grid& g, const grids::FitSummary& s) {
+  out << "free-run fit >= " << s.goal_percent << " % for both outputs at " << s.meeting_goal
+      << " of " << s.feasible << " feasible points (" << std::fixed << std::setprecision(1)
+      << 100.0 * s.fraction_meeting_goal
+      << " %; goal 90 %: " << (s.fraction_meeting_goal >= 0.9 ? "met" : "NOT met") << ")\n";
+  const auto line = [&](const char* name, const grids::FitQuantiles& q) {
+    out << "  " << std::left << std::setw(18) << name << std::right << " min " << pct(q.min)
+        << "  p10 " << pct(q.p10) << "  median " << pct(q.median) << "  max " << pct(q.max);
+    if (q.undefined) out << "  (" << q.undefined << " undefined)";
+    out << "\n";
+  };
+  line("free-run p_im", s.free_p_im);
+  line("free-run x_egr", s.free_x_egr);
+  line("one-step p_im", s.onestep_p_im);
+  line("one-step x_egr", s.onestep_x_egr);
+  out << "worst points (free-run p_im / x_egr %):";
+  for (int k : s.worst) {
+    const GridPoint& p = g.points[static_cast<std::size_t>(k)];
+    out << "\n  " << std::setprecision(0) << p.n_e_rpm << " rpm " << p.fuel_mg
+        << " mg: " << pct(p.fit_free_p_im) << " / " << pct(p.fit_free_x_egr);
+  }
+  out << "\n";
+  if (s.unstable) out << s.unstable << " feasible points have an unstable identified A\n";
+}
+
+void print_table(std::ostream& out, const Grid& g) {
+  out << "  n_e   fuel  feas   p_im  x_egr   u_egr  u_vgt  lambda  rho(A)  onestep p/x     "
+         "free p/x       region\n";
+  for (const GridPoint& p : g.points) {
+    char b[256];
+    std::snprintf(b, sizeof b, "%5.0f %6.1f  %-4s %6.3f %6.3f  %6.1f %6.1f  %6.2f  %6.4f  ",
+                  p.n_e_rpm, p.fuel_mg, p.feasible ? "yes" : "no", p.x_ss(0), p.x_ss(1), p.u_ss(0),
+                  p.u_ss(1), p.lambda_ss, p.spectral_radius);
+    out << b << pct(p.fit_onestep_p_im) << pct(p.fit_onestep_x_egr) << "  " << pct(p.fit_free_p_im)
+        << pct(p.fit_free_x_egr) << "   ";
+    for (std::size_t v = 0; v < p.tuning.size(); ++v)
+      out << (v ? "+" : "") << p.tuning[v].region + 1;
+    if (!p.feasible) out << "   (from " << p.carried_from << ": " << p.note << ")";
+    out << "\n";
+  }
+}
+
+void run_build(const std::string& output, const std::string& engine_file,
+               const std::string& config_file, unsigned threads, bool quiet, const Output& out) {
+  const grids::GridConfig config =
+      grids::load_grid_config(config_file.empty() ? default_config() : fs::path(config_file));
+#ifndef EMPC_HAVE_ENGINE
+  (void)output;
+  (void)engine_file;
+  (void)config;
+  (void)threads;
+  (void)quiet;
+  (void)out;
+  throw Exit(kExitFailure, "empc grid build: the engine model (issue #4) is not in this build yet");
+#else
+  const fs::path engine_path = engine_file.empty() ? fs::path() : fs::path(engine_file);
+  const auto plant = engine::EnginePlant::from_file(engine_path);
+  const grids::SteadyFactory steady = [&engine_path]() -> std::unique_ptr<grids::SteadyStateModel> {
+    return engine::EngineSteadyState::from_file(engine_path);
+  };
+  grids::BuildOptions options;
+  options.threads = threads;
+  options.quiet = quiet;
+  options.engine = engine_file.empty() ? "shipped engine parameters" : engine_file;
+  grids::BuildStats stats;
+  const Grid grid = grids::build_grid(config, *plant, steady, options, &stats);
+  grids::save_grid(grid, output);
+  const auto summary = grids::summarize_fits(grid);
+  auto& text = out.text();
+  text << "wrote " << output << ": " << stats.feasible << " of 99 points feasible, built in "
+       << std::fixed << std::setprecision(1) << stats.total_s << " s (calibration "
+       << stats.calibration_s << " s, " << stats.steady_evaluations
+       << " steady states; identification " << stats.identification_s << " s) on "
+       << (threads ? threads : default_threads()) << " threads\n";
+  print_summary(text, grid, summary);
+  out.emit({{"output", output},
+            {"build_seconds", stats.total_s},
+            {"calibration_seconds", stats.calibration_s},
+            {"identification_seconds", stats.identification_s},
+            {"steady_state_evaluations", stats.steady_evaluations},
+            {"summary", summary_json(grid, summary)}});
+#endif
+}
+
+void run_show(const std::string& path, const Output& out) {
+  const Grid g = grids::load_grid(path);
+  const auto s = grids::summarize_fits(g);
+  auto& text = out.text();
+  text << path << ": empc grid version " << g.version << ", " << g.n_e_rpm.size() << " speeds x "
+       << g.fuel_mg.size() << " fuel values, dt " << g.dt_s << " s; limits C x <= d:";
+  for (const auto& n : g.limit_names) text << " " << n;
+  text << "\n";
+  print_table(text, g);
+  print_summary(text, g, s);
+  for (const auto& w : g.warnings) text << "warning: " << w << "\n";
+  for (const auto& p : g.points)
+    for (const auto& w : p.warnings)
+      if (p.feasible) text << "warning: point (" << p.i << ", " << p.j << "): " << w << "\n";
+  if (!out.json()) return;
+  nlohmann::json points = nlohmann::json::array();
+  for (const GridPoint& p : g.points) {
+    nlohmann::json regions = nlohmann::json::array();
+    for (const auto& v : p.tuning) regions.push_back(v.region);
+    points.push_back({{"n_e_rpm", p.n_e_rpm},
+                      {"fuel_mg", p.fuel_mg},
+                      {"feasible", p.feasible},
+                      {"carried_from", p.carried_from >= 0 ? nlohmann::json(p.carried_from)
+                                                           : nlohmann::json(nullptr)},
+                      {"fit_free_p_im", nullable(p.fit_free_p_im)},
+                      {"fit_free_x_egr", nullable(p.fit_free_x_egr)},
+                      {"fit_onestep_p_im", nullable(p.fit_onestep_p_im)},
+                      {"fit_onestep_x_egr", nullable(p.fit_onestep_x_egr)},
+                      {"spectral_radius", p.spectral_radius},
+                      {"x_ss", {p.x_ss(0), p.x_ss(1)}},
+                      {"u_ss", {p.u_ss(0), p.u_ss(1)}},
+                      {"lambda_ss", p.lambda_ss},
+                      {"C", empc::to_json(p.C)},
+                      {"d", empc::to_json_vector(p.d)},
+                      {"tuning_regions", regions},
+                      {"warnings", p.warnings}});
+  }
+  out.emit({{"file", path},
+            {"version", g.version},
+            {"limit_names", g.limit_names},
+            {"points", points},
+            {"summary", summary_json(g, s)},
+            {"warnings", g.warnings}});
+}
+
+// A heat map over (speed, fuel) of one per-point value; infeasible points are blank.
+plot::Heatmap map_of(const Grid& g, const std::string& title, const std::string& unit,
+                     double (*value)(const GridPoint&)) {
+  plot::Heatmap m;
+  m.title = title;
+  m.xlabel = "engine speed [rpm]";
+  m.ylabel = "fuel [mg/cycle/cyl]";
+  m.zlabel = unit;
+  m.x = g.n_e_rpm;
+  m.y = g.fuel_mg;
+  for (std::size_t j = 0; j < g.fuel_mg.size(); ++j)
+    for (std::size_t i = 0; i < g.n_e_rpm.size(); ++i) {
+      const GridPoint& p = g.at(static_cast<int>(i), static_cast<int>(j));
+      m.z.push_back(p.feasible ? value(p) : std::nan(""));
+    }
+  return m;
+}
+
+void run_plot(const std::string& path, const std::string& dir, const Output& out) {
+  const Grid g = grids::load_grid(path);
+  const fs::path d(dir);
+  const std::string blank = " (blank: infeasible)";
+  plot::heatmaps(d / "setpoints.png", "set-points r = x_ss" + blank,
+                 {map_of(g, "p_im set-point", "bar", [](const GridPoint& p) { return p.x_ss(0); }),
+                  map_of(g, "x_egr set-point", "-", [](const GridPoint& p) { return p.x_ss(1); })});
+  plot::heatmaps(d / "feedforward.png", "look-up feedforward u_ss" + blank,
+                 {map_of(g, "u_egr", "% open", [](const GridPoint& p) { return p.u_ss(0); }),
+                  map_of(g, "u_vgt", "% open", [](const GridPoint& p) { return p.u_ss(1); })});
+  plot::heatmaps(
+      d / "fit.png", "identification fit on held-out data" + blank,
+      {map_of(g, "free-run fit p_im", "%", [](const GridPoint& p) { return p.fit_free_p_im; }),
+       map_of(g, "free-run fit x_egr", "%", [](const GridPoint& p) { return p.fit_free_x_egr; }),
+       map_of(g, "one-step fit p_im", "%", [](const GridPoint& p) { return p.fit_onestep_p_im; }),
+       map_of(g, "one-step fit x_egr", "%",
+              [](const GridPoint& p) { return p.fit_onestep_x_egr; })});
+  plot::heatmaps(
+      d / "engine.png", "steady state at the set-point" + blank,
+      {map_of(g, "lambda_O", "-", [](const GridPoint& p) { return p.lambda_ss; }),
+       map_of(g, "p_em", "bar", [](const GridPoint& p) { return p.p_em_ss_bar; }),
+       map_of(g, "spectral radius of A", "-", [](const GridPoint& p) { return p.spectral_radius; }),
+       map_of(g, "omega_t", "rad/s", [](const GridPoint& p) { return p.omega_t_ss_rad_s; })});
+  const std::vector<std::string> files{"setpoints.png", "feedforward.png", "fit.png", "engine.png"};
+  for (const auto& f : files) out.text() << "wrote " << (d / f).string() << "\n";
+  out.emit({{"files", files}, {"dir", dir}});
+}
+
+}  // namespace
+
 void register_grid(CLI::App& app) {
-  register_pending(app, "grid", "(grid commands; issue #5)", 5);
+  CLI::App* grid = app.add_subcommand(
+      "grid", "The operating grid: calibration, LPV identification, limits and tuning regions");
+  grid->require_subcommand(1);
+
+  {
+    CLI::App* build = grid->add_subcommand(
+        "build", "Calibrate, identify and validate the 9 x 11 grid from the engine model");
+    auto output = std::make_shared<std::string>("grid.json");
+    auto engine_file = std::make_shared<std::string>();
+    auto config_file = std::make_shared<std::string>();
+    auto threads = std::make_shared<unsigned>(0);
+    auto quiet = std::make_shared<bool>(false);
+    auto json = std::make_shared<bool>(false);
+    build->add_option("-o,--output", *output, "grid file to write")->capture_default_str();
+    build->add_option("--engine", *engine_file, "engine parameter file (default: the shipped one)")
+        ->check(CLI::ExistingFile);
+    build
+        ->add_option("--config", *config_file,
+                     "grid config (default: data/config/grid.json of the source tree)")
+        ->check(CLI::ExistingFile);
+    build->add_option("--threads", *threads, "worker threads (default: all cores)");
+    build->add_flag("--quiet", *quiet, "no progress lines");
+    build->add_flag("--json", *json, "print a JSON report on stdout");
+    build->callback(
+        [=] { run_build(*output, *engine_file, *config_file, *threads, *quiet, Output(*json)); });
+  }
+  {
+    CLI::App* show = grid->add_subcommand("show", "The fit table, limits and flags of a grid file");
+    auto path = std::make_shared<std::string>();
+    auto json = std::make_shared<bool>(false);
+    show->add_option("grid", *path, "grid file")->required()->check(CLI::ExistingFile);
+    show->add_flag("--json", *json, "print a JSON object on stdout");
+    show->callback([=] { run_show(*path, Output(*json)); });
+  }
+  {
+    CLI::App* plotc =
+        grid->add_subcommand("plot", "PNG heat maps of set-points, feedforward and fits");
+    auto path = std::make_shared<std::string>();
+    auto dir = std::make_shared<std::string>();
+    auto json = std::make_shared<bool>(false);
+    plotc->add_option("grid", *path, "grid file")->required()->check(CLI::ExistingFile);
+    plotc->add_option("-o,--output", *dir, "folder for the PNGs")->required();
+    plotc->add_flag("--json", *json, "print a JSON object on stdout");
+    plotc->callback([=] { run_plot(*path, *dir, Output(*json)); });
+  }
 }
 
 }  // namespace empc::cli
