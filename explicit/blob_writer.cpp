@@ -1,0 +1,366 @@
+#include "explicit/blob_writer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <deque>
+#include <map>
+#include <string>
+
+#include "common/error.hpp"
+#include "empc/blob_format.h"
+#include "empc/crc32.h"
+
+namespace empc::expl {
+
+BlobScalar parse_blob_scalar(const std::string& name, const std::string& where) {
+  if (name == "float64") return BlobScalar::Float64;
+  if (name == "float32") return BlobScalar::Float32;
+  throw InputError(where + ": expected 'float64' or 'float32', got '" + name + "'");
+}
+
+const char* blob_scalar_name(BlobScalar s) {
+  return s == BlobScalar::Float32 ? "float32" : "float64";
+}
+
+namespace {
+
+// One controller in blob form, with indices local to it.
+struct Encoded {
+  std::uint32_t p = 0, depth = 0;
+  std::vector<double> box, hp, laws;  // rounded to the blob's scalar type
+  std::vector<std::uint32_t> tree;    // EMPC_TREE_WORDS per node
+  int hp_reused = 0;
+
+  // Identical encodings are stored once.
+  std::string key() const {
+    std::string k(reinterpret_cast<const char*>(&p), sizeof p);
+    for (const auto* v : {&box, &hp, &laws}) {
+      const std::uint64_t n = v->size();
+      k.append(reinterpret_cast<const char*>(&n), sizeof n);
+      k.append(reinterpret_cast<const char*>(v->data()), v->size() * sizeof(double));
+    }
+    k.append(reinterpret_cast<const char*>(tree.data()), tree.size() * sizeof(std::uint32_t));
+    return k;
+  }
+};
+
+class ControllerEncoder {
+ public:
+  ControllerEncoder(BlobScalar scalar, std::string where)
+      : scalar_(scalar), where_(std::move(where)) {}
+
+  Encoded encode(const ExplicitController& c, int p) {
+    Encoded e;
+    e.p = static_cast<std::uint32_t>(p);
+    if (c.theta_lb.size() != p || c.theta_ub.size() != p) {
+      fail("theta box", "dimension " + std::to_string(p));
+    }
+    for (int m = 0; m < p; ++m) e.box.push_back(value(c.theta_lb[m], "theta_lb"));
+    for (int m = 0; m < p; ++m) {
+      e.box.push_back(value(c.theta_ub[m], "theta_ub"));
+      if (!(e.box[m] <= e.box[p + m])) fail("theta box", "theta_lb <= theta_ub");
+    }
+    if (c.nodes.empty()) fail("tree", "at least one node");
+    std::map<std::vector<double>, std::uint32_t> hp_index, law_index;
+    // Breadth-first: the k-th internal node taken from the queue gets children 2k+1 and 2k+2,
+    // exactly the order in which they are queued.
+    struct Item {
+      int src;
+      std::uint32_t depth;
+    };
+    std::deque<Item> queue{{0, 0}};
+    std::uint32_t internal = 0;
+    while (!queue.empty()) {
+      const Item it = queue.front();
+      queue.pop_front();
+      const std::string at = "tree node " + std::to_string(it.src);
+      if (it.src < 0 || it.src >= static_cast<int>(c.nodes.size())) {
+        fail(at, "an index in [0, " + std::to_string(c.nodes.size()) + ")");
+      }
+      if (it.depth > EMPC_MAX_TREE_DEPTH) {
+        fail(at, "a tree without cycles and at most " + std::to_string(EMPC_MAX_TREE_DEPTH) +
+                     " levels deep");
+      }
+      e.depth = std::max(e.depth, it.depth);
+      const TreeNode& n = c.nodes[static_cast<std::size_t>(it.src)];
+      if (n.left < 0 && n.right < 0) {
+        if (n.law < 0 || n.law >= static_cast<int>(c.laws.size())) {
+          fail(at, "a law index in [0, " + std::to_string(c.laws.size()) + ")");
+        }
+        const std::uint32_t law = intern(law_index, law_values(c.laws[n.law], p), e.laws);
+        e.tree.push_back(EMPC_TREE_LEAF | law);
+        e.tree.push_back(0);
+        continue;
+      }
+      if (n.left < 0 || n.right < 0) fail(at, "both children or none");
+      if (n.a.size() != p) fail(at, "a hyperplane of dimension " + std::to_string(p));
+      std::vector<double> h;
+      for (int m = 0; m < p; ++m) h.push_back(value(n.a[m], at + " a"));
+      h.push_back(value(n.b, at + " b"));
+      const std::size_t before = hp_index.size();
+      e.tree.push_back(intern(hp_index, std::move(h), e.hp));
+      if (hp_index.size() == before) ++e.hp_reused;
+      e.tree.push_back(2 * internal + 1);
+      ++internal;
+      queue.push_back({n.left, it.depth + 1});
+      queue.push_back({n.right, it.depth + 1});
+      if (e.tree.size() / EMPC_TREE_WORDS + queue.size() > (1u << 24)) {
+        fail(at, "a tree of at most 2^24 nodes (or one without cycles)");
+      }
+    }
+    return e;
+  }
+
+  double value(double v, const std::string& what) const {
+    const double r =
+        scalar_ == BlobScalar::Float32 ? static_cast<double>(static_cast<float>(v)) : v;
+    if (!std::isfinite(r)) {
+      fail(what, std::string("a finite number in ") + blob_scalar_name(scalar_));
+    }
+    return r;
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& what, const std::string& expected) const {
+    throw InputError("controller table: " + where_ + ": " + what + ": expected " + expected);
+  }
+
+  std::vector<double> law_values(const ExplicitLaw& law, int p) const {
+    if (law.K.rows() != EMPC_NU || law.K.cols() != p || law.k.size() != EMPC_NU) {
+      fail("law", "K of " + std::to_string(EMPC_NU) + " x " + std::to_string(p) + " and k of " +
+                      std::to_string(EMPC_NU));
+    }
+    std::vector<double> v;
+    for (int i = 0; i < EMPC_NU; ++i) {
+      for (int m = 0; m < p; ++m) v.push_back(value(law.K(i, m), "law K"));
+    }
+    for (int i = 0; i < EMPC_NU; ++i) v.push_back(value(law.k[i], "law k"));
+    return v;
+  }
+
+  // The index of `v` among the records already in `pool`, appending it if new.
+  static std::uint32_t intern(std::map<std::vector<double>, std::uint32_t>& index,
+                              std::vector<double> v, std::vector<double>& pool) {
+    const auto found = index.find(v);
+    if (found != index.end()) return found->second;
+    const auto i = static_cast<std::uint32_t>(index.size());
+    pool.insert(pool.end(), v.begin(), v.end());
+    index.emplace(std::move(v), i);
+    return i;
+  }
+
+  BlobScalar scalar_;
+  std::string where_;
+};
+
+void put_u32(std::vector<std::uint8_t>& out, std::size_t at, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) out[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
+}
+
+void append_scalar(std::vector<std::uint8_t>& out, double v, BlobScalar s) {
+  if (s == BlobScalar::Float32) {
+    const float f = static_cast<float>(v);
+    std::uint32_t bits;
+    std::memcpy(&bits, &f, sizeof bits);
+    for (int i = 0; i < 4; ++i) out.push_back(static_cast<std::uint8_t>(bits >> (8 * i)));
+  } else {
+    std::uint64_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    for (int i = 0; i < 8; ++i) out.push_back(static_cast<std::uint8_t>(bits >> (8 * i)));
+  }
+}
+
+std::string node_name(std::size_t node, std::size_t nf) {
+  return "node (" + std::to_string(node / nf) + ", " + std::to_string(node % nf) + ")";
+}
+
+void check_axis(const std::vector<double>& axis, const char* name) {
+  if (axis.size() < 2 || axis.size() > EMPC_MAX_AXIS) {
+    throw InputError(std::string("controller table: ") + name + ": expected 2 to " +
+                     std::to_string(EMPC_MAX_AXIS) + " points");
+  }
+  for (std::size_t i = 0; i < axis.size(); ++i) {
+    if (!std::isfinite(axis[i]) || (i > 0 && !(axis[i - 1] < axis[i]))) {
+      throw InputError(std::string("controller table: ") + name +
+                       ": expected finite, strictly increasing values");
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> write_blob(const ControllerTable& table, BlobScalar scalar,
+                                     BlobStats* stats) {
+  check_axis(table.speed_rpm, "speed_rpm");
+  check_axis(table.fuel_mg, "fuel_mg");
+  const std::size_t ns = table.speed_rpm.size(), nf = table.fuel_mg.size();
+  if (table.nodes.size() != ns * nf) {
+    throw InputError("controller table: nodes: expected " + std::to_string(ns * nf) +
+                     " (speed x fuel), got " + std::to_string(table.nodes.size()));
+  }
+  ControllerEncoder top(scalar, "limits");
+  std::vector<double> scalars;  // rounded values, in section order
+  const std::uint32_t speed_axis = 0;
+  for (double v : table.speed_rpm) scalars.push_back(top.value(v, "speed_rpm"));
+  const auto fuel_axis = static_cast<std::uint32_t>(scalars.size());
+  for (double v : table.fuel_mg) scalars.push_back(top.value(v, "fuel_mg"));
+  for (std::size_t i = 1; i < scalars.size(); ++i) {
+    if (i != fuel_axis && !(scalars[i - 1] < scalars[i])) {
+      throw InputError(
+          "controller table: grid axes: expected values that stay strictly "
+          "increasing when rounded to " +
+          std::string(blob_scalar_name(scalar)));
+    }
+  }
+  const auto limits = static_cast<std::uint32_t>(scalars.size());
+  for (int i = 0; i < 2; ++i) scalars.push_back(top.value(table.u_min[i], "u_min"));
+  for (int i = 0; i < 2; ++i) scalars.push_back(top.value(table.u_max[i], "u_max"));
+  scalars.push_back(top.value(table.dt_s, "dt_s"));
+  for (int i = 0; i < 2; ++i) {
+    if (!(scalars[limits + i] <= scalars[limits + 2 + i]) || !(table.dt_s > 0)) {
+      throw InputError("controller table: limits: expected u_min <= u_max and dt_s > 0");
+    }
+  }
+  const auto node_scalars = static_cast<std::uint32_t>(scalars.size());
+
+  std::vector<Encoded> ctrls;
+  std::map<std::string, std::uint32_t> ctrl_index;
+  std::vector<std::uint32_t> node_words;
+  BlobStats st;
+  for (std::size_t n = 0; n < table.nodes.size(); ++n) {
+    const GridNodeTables& g = table.nodes[n];
+    const std::string where = node_name(n, nf);
+    ControllerEncoder enc(scalar, where);
+    for (int i = 0; i < 2; ++i) scalars.push_back(enc.value(g.x_ss[i], "x_ss"));
+    for (int i = 0; i < 2; ++i) scalars.push_back(enc.value(g.u_ss[i], "u_ss"));
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 0; j < 2; ++j) scalars.push_back(enc.value(g.A(i, j), "A"));
+    }
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 0; j < 2; ++j) scalars.push_back(enc.value(g.B(i, j), "B"));
+    }
+    for (int i = 0; i < 2; ++i) scalars.push_back(enc.value(g.Bf[i], "Bf"));
+    scalars.push_back(enc.value(g.x_egr_split, "x_egr_split"));
+    node_words.push_back(g.feasible ? EMPC_NODE_FEASIBLE : 0u);
+    for (const auto* set : {&g.fb, &g.ff}) {
+      const bool fb = set == &g.fb;
+      if (set->empty() || set->size() > 2) {
+        throw InputError("controller table: " + where + ": " + (fb ? "fb" : "ff") +
+                         ": expected 1 or 2 tuning variants, got " + std::to_string(set->size()));
+      }
+      std::uint32_t slot[2];
+      for (std::size_t v = 0; v < set->size(); ++v) {
+        ControllerEncoder venc(scalar,
+                               where + " " + (fb ? "fb" : "ff") + " variant " + std::to_string(v));
+        Encoded e = venc.encode((*set)[v], fb ? EMPC_P_FB : EMPC_P_FF);
+        const auto [it, added] =
+            ctrl_index.emplace(e.key(), static_cast<std::uint32_t>(ctrls.size()));
+        if (added) {
+          ctrls.push_back(std::move(e));
+        } else {
+          ++st.controllers_shared;
+        }
+        slot[v] = it->second;
+      }
+      if (set->size() == 1) slot[1] = slot[0];
+      node_words.push_back(slot[0]);
+      node_words.push_back(slot[1]);
+    }
+  }
+
+  // Controllers: box, hyperplanes and laws into the scalars; records and trees into the words.
+  std::vector<std::uint32_t> ctrl_words, tree_words;
+  for (const Encoded& e : ctrls) {
+    const auto box = static_cast<std::uint32_t>(scalars.size());
+    scalars.insert(scalars.end(), e.box.begin(), e.box.end());
+    const auto hp_first = static_cast<std::uint32_t>(scalars.size());
+    scalars.insert(scalars.end(), e.hp.begin(), e.hp.end());
+    const auto law_first = static_cast<std::uint32_t>(scalars.size());
+    scalars.insert(scalars.end(), e.laws.begin(), e.laws.end());
+    const auto n_nodes = static_cast<std::uint32_t>(e.tree.size() / EMPC_TREE_WORDS);
+    const auto n_hp = static_cast<std::uint32_t>(e.hp.size() / (e.p + 1));
+    const auto n_laws = static_cast<std::uint32_t>(e.laws.size() / (EMPC_NU * (e.p + 1)));
+    std::uint32_t rec[EMPC_CTRL_WORDS];
+    rec[EMPC_C_P] = e.p;
+    rec[EMPC_C_N_NODES] = n_nodes;
+    rec[EMPC_C_NODE_FIRST] = static_cast<std::uint32_t>(tree_words.size() / EMPC_TREE_WORDS);
+    rec[EMPC_C_N_HP] = n_hp;
+    rec[EMPC_C_HP_FIRST] = hp_first;
+    rec[EMPC_C_N_LAWS] = n_laws;
+    rec[EMPC_C_LAW_FIRST] = law_first;
+    rec[EMPC_C_BOX] = box;
+    rec[EMPC_C_DEPTH] = e.depth;
+    ctrl_words.insert(ctrl_words.end(), rec, rec + EMPC_CTRL_WORDS);
+    tree_words.insert(tree_words.end(), e.tree.begin(), e.tree.end());
+    st.tree_nodes += static_cast<int>(n_nodes);
+    st.hyperplanes += static_cast<int>(n_hp);
+    st.laws += static_cast<int>(n_laws);
+    st.hyperplanes_deduped += e.hp_reused;
+    st.max_depth = std::max(st.max_depth, static_cast<int>(e.depth));
+  }
+  std::vector<std::uint32_t> words = node_words;
+  const std::uint32_t node_words_at = 0;
+  const auto ctrl_words_at = static_cast<std::uint32_t>(words.size());
+  words.insert(words.end(), ctrl_words.begin(), ctrl_words.end());
+  const auto tree_words_at = static_cast<std::uint32_t>(words.size());
+  words.insert(words.end(), tree_words.begin(), tree_words.end());
+
+  const std::size_t ssize = scalar == BlobScalar::Float32 ? 4 : 8;
+  const std::size_t scalars_offset = EMPC_BLOB_HEADER_SIZE;
+  const std::size_t words_offset = (scalars_offset + scalars.size() * ssize + 7) / 8 * 8;
+  const std::size_t total = words_offset + words.size() * 4;
+  if (total > 0xFFFFFFF0u) throw InputError("controller table: expected a blob below 4 GB");
+
+  std::vector<std::uint8_t> out(EMPC_BLOB_HEADER_SIZE, 0);
+  for (double v : scalars) append_scalar(out, v, scalar);
+  out.resize(words_offset, 0);
+  for (std::uint32_t w : words) {
+    for (int i = 0; i < 4; ++i) out.push_back(static_cast<std::uint8_t>(w >> (8 * i)));
+  }
+  const auto u32 = [](std::size_t v) { return static_cast<std::uint32_t>(v); };
+  put_u32(out, EMPC_H_MAGIC, EMPC_BLOB_MAGIC);
+  put_u32(out, EMPC_H_VERSION, EMPC_BLOB_VERSION);
+  put_u32(out, EMPC_H_TOTAL_SIZE, u32(total));
+  put_u32(out, EMPC_H_HEADER_SIZE, EMPC_BLOB_HEADER_SIZE);
+  put_u32(out, EMPC_H_SCALAR_TYPE,
+          scalar == BlobScalar::Float32 ? EMPC_SCALAR_FLOAT32 : EMPC_SCALAR_FLOAT64);
+  put_u32(out, EMPC_H_NX, EMPC_NX);
+  put_u32(out, EMPC_H_NU, EMPC_NU);
+  put_u32(out, EMPC_H_P_FB, EMPC_P_FB);
+  put_u32(out, EMPC_H_P_FF, EMPC_P_FF);
+  put_u32(out, EMPC_H_N_SPEED, u32(ns));
+  put_u32(out, EMPC_H_N_FUEL, u32(nf));
+  put_u32(out, EMPC_H_N_CTRL, u32(ctrls.size()));
+  put_u32(out, EMPC_H_N_TREE_NODES, u32(tree_words.size() / EMPC_TREE_WORDS));
+  put_u32(out, EMPC_H_N_SCALARS, u32(scalars.size()));
+  put_u32(out, EMPC_H_N_WORDS, u32(words.size()));
+  put_u32(out, EMPC_H_SCALARS_OFFSET, u32(scalars_offset));
+  put_u32(out, EMPC_H_WORDS_OFFSET, u32(words_offset));
+  put_u32(out, EMPC_H_SPEED_AXIS, speed_axis);
+  put_u32(out, EMPC_H_FUEL_AXIS, fuel_axis);
+  put_u32(out, EMPC_H_LIMITS, limits);
+  put_u32(out, EMPC_H_NODE_SCALARS, node_scalars);
+  put_u32(out, EMPC_H_NODE_WORDS, node_words_at);
+  put_u32(out, EMPC_H_CTRL_WORDS, ctrl_words_at);
+  put_u32(out, EMPC_H_TREE_WORDS, tree_words_at);
+  put_u32(out, EMPC_H_MAX_DEPTH, u32(st.max_depth));
+  put_u32(out, EMPC_H_CRC32,
+          empc_crc32(0, out.data() + EMPC_H_CRC_START, total - EMPC_H_CRC_START));
+
+  if (stats) {
+    st.bytes = total;
+    st.scalar_bytes = scalars.size() * ssize;
+    st.word_bytes = words.size() * 4;
+    st.controllers = static_cast<int>(ctrls.size());
+    st.node_bytes = EMPC_TREE_WORDS * 4;
+    st.hyperplane_fb_bytes = (EMPC_P_FB + 1) * ssize;
+    st.hyperplane_ff_bytes = (EMPC_P_FF + 1) * ssize;
+    st.law_fb_bytes = EMPC_NU * (EMPC_P_FB + 1) * ssize;
+    st.law_ff_bytes = EMPC_NU * (EMPC_P_FF + 1) * ssize;
+    *stats = st;
+  }
+  return out;
+}
+
+}  // namespace empc::expl

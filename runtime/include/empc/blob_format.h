@@ -1,0 +1,127 @@
+#ifndef EMPC_BLOB_FORMAT_H
+#define EMPC_BLOB_FORMAT_H
+/* The controller blob: the binary form of explicit::ControllerTable, written by
+ * explicit/blob_writer.cpp and read in place by the runtime. docs/blob.md explains the choices.
+ *
+ * Everything is little-endian. The blob has three parts:
+ *
+ *   [header, EMPC_BLOB_HEADER_SIZE bytes][scalar section][word section]
+ *
+ * - The scalar section holds every real number, each as float64 or float32 (the header's
+ *   scalar_type), so one blob is all one precision. Scalars are addressed by index.
+ * - The word section holds every integer as a uint32, addressed by index.
+ * A blob may be followed by padding (flash images are padded to pages): the reader uses
+ * total_size, not the buffer length, once the buffer is at least that long.
+ *
+ * Header (all fields uint32, byte offsets given by EMPC_H_*):
+ *   magic "EMPC", version, total_size, crc32 of bytes [16, total_size) (the rest of the header
+ *   and all the data, so counts and offsets are covered too), header_size, scalar_type, the
+ *   dimensions nx, nu, p_fb, p_ff, the grid size n_speed x n_fuel, the number of controllers and
+ *   of tree nodes, the sizes and byte offsets of the two sections, the index of each table
+ *   inside its section, the deepest tree, and reserved words that must be zero.
+ *
+ * Scalar tables (indices into the scalar section):
+ *   speed axis [n_speed] rpm, fuel axis [n_fuel] mg/cycle, both strictly increasing;
+ *   limits [5]: u_min[2], u_max[2], dt;
+ *   node scalars [n_nodes][EMPC_NODE_SCALARS]: x_ss[2], u_ss[2], A[2][2], B[2][2] (row-major),
+ *     Bf[2], x_egr_split (variant 1 applies when the measured x_egr >= x_egr_split);
+ *   each controller's box (theta_lb[p], theta_ub[p]), its hyperplanes ([p] coefficients then the
+ *     offset b: a' theta <= b goes left), and its laws (K [nu][p] row-major, then k [nu]).
+ *
+ * Word tables (indices into the word section):
+ *   node words [n_nodes][EMPC_NODE_WORDS]: flags (bit 0: feasible), fb controller of variant 0
+ *     and 1, ff controller of variant 0 and 1 (a point with one variant names it twice);
+ *   controller records [n_ctrl][EMPC_CTRL_WORDS] (EMPC_C_* fields);
+ *   tree nodes [n_tree_nodes][EMPC_TREE_WORDS], each controller's nodes contiguous.
+ *
+ * Trees are stored breadth-first and full: the k-th internal node of a tree (counting internal
+ * nodes in storage order from 0) has its children at local indices 2k+1 (left) and 2k+2 (right).
+ * So a child's index is always greater than its parent's, the top levels share cache lines, and
+ * a reader can prove in one pass, without memory, that the nodes form one tree and find its
+ * depth. A tree node is two words:
+ *   internal: word 0 = hyperplane index (< the controller's n_hp), word 1 = left child index;
+ *   leaf:     word 0 = EMPC_TREE_LEAF | law index (< n_laws), word 1 = 0.
+ * Hyperplanes are deduplicated per controller and numbered in order of first use breadth-first,
+ * so the hyperplanes of the top levels are contiguous too. */
+
+#define EMPC_BLOB_MAGIC 0x43504D45u /* the bytes 'E' 'M' 'P' 'C' read as a little-endian uint32 */
+#define EMPC_BLOB_VERSION 1u
+#define EMPC_BLOB_HEADER_SIZE 128u
+
+#define EMPC_SCALAR_FLOAT64 1u
+#define EMPC_SCALAR_FLOAT32 2u
+
+/* The model's fixed dimensions (docs/conventions.md). */
+#define EMPC_NX 2
+#define EMPC_NU 2
+#define EMPC_P_FB 8 /* theta_fb = [dx, e, x_prev, ubar_prev] */
+#define EMPC_P_FF 4 /* theta_ff = [xt, rt] */
+#define EMPC_P_MAX 8
+
+/* Header fields: byte offsets of uint32 values. */
+#define EMPC_H_MAGIC 0u
+#define EMPC_H_VERSION 4u
+#define EMPC_H_TOTAL_SIZE 8u
+#define EMPC_H_CRC32 12u
+#define EMPC_H_CRC_START 16u /* the CRC covers [EMPC_H_CRC_START, total_size) */
+#define EMPC_H_HEADER_SIZE 16u
+#define EMPC_H_SCALAR_TYPE 20u
+#define EMPC_H_NX 24u
+#define EMPC_H_NU 28u
+#define EMPC_H_P_FB 32u
+#define EMPC_H_P_FF 36u
+#define EMPC_H_N_SPEED 40u
+#define EMPC_H_N_FUEL 44u
+#define EMPC_H_N_CTRL 48u
+#define EMPC_H_N_TREE_NODES 52u
+#define EMPC_H_N_SCALARS 56u
+#define EMPC_H_N_WORDS 60u
+#define EMPC_H_SCALARS_OFFSET 64u /* bytes from the blob start */
+#define EMPC_H_WORDS_OFFSET 68u   /* bytes from the blob start */
+#define EMPC_H_SPEED_AXIS 72u     /* scalar index */
+#define EMPC_H_FUEL_AXIS 76u      /* scalar index */
+#define EMPC_H_LIMITS 80u         /* scalar index */
+#define EMPC_H_NODE_SCALARS 84u   /* scalar index */
+#define EMPC_H_NODE_WORDS 88u     /* word index */
+#define EMPC_H_CTRL_WORDS 92u     /* word index */
+#define EMPC_H_TREE_WORDS 96u     /* word index */
+#define EMPC_H_MAX_DEPTH 100u     /* deepest tree (levels of hyperplanes), checked by the reader */
+#define EMPC_H_RESERVED 104u      /* reserved words up to the header's end, all zero */
+
+/* Per-node scalar record. */
+#define EMPC_NODE_SCALARS 15
+#define EMPC_NS_X_SS 0
+#define EMPC_NS_U_SS 2
+#define EMPC_NS_A 4
+#define EMPC_NS_B 8
+#define EMPC_NS_BF 12
+#define EMPC_NS_X_EGR_SPLIT 14
+
+/* Per-node word record. */
+#define EMPC_NODE_WORDS 5
+#define EMPC_NW_FLAGS 0
+#define EMPC_NW_FB 1 /* two words: variant 0, variant 1 */
+#define EMPC_NW_FF 3 /* two words: variant 0, variant 1 */
+#define EMPC_NODE_FEASIBLE 1u
+
+/* Controller record. */
+#define EMPC_CTRL_WORDS 9
+#define EMPC_C_P 0          /* parameter dimension: EMPC_P_FB or EMPC_P_FF */
+#define EMPC_C_N_NODES 1    /* tree nodes (odd: a full binary tree) */
+#define EMPC_C_NODE_FIRST 2 /* index of its first node in the tree table */
+#define EMPC_C_N_HP 3       /* hyperplanes */
+#define EMPC_C_HP_FIRST 4   /* scalar index of the first hyperplane, p + 1 scalars each */
+#define EMPC_C_N_LAWS 5
+#define EMPC_C_LAW_FIRST 6 /* scalar index of the first law, nu * (p + 1) scalars each */
+#define EMPC_C_BOX 7       /* scalar index of theta_lb[p] followed by theta_ub[p] */
+#define EMPC_C_DEPTH 8     /* levels of hyperplanes from the root to its deepest leaf */
+
+/* Tree node. */
+#define EMPC_TREE_WORDS 2
+#define EMPC_TREE_LEAF 0x80000000u
+
+/* Bounds the reader enforces (so every loop has a fixed worst case). */
+#define EMPC_MAX_AXIS 64        /* points per grid axis */
+#define EMPC_MAX_TREE_DEPTH 256 /* levels of a tree */
+
+#endif /* EMPC_BLOB_FORMAT_H */

@@ -1,0 +1,111 @@
+#ifndef EMPC_EMPC_H
+#define EMPC_EMPC_H
+/* The ECU runtime of empc: validates a controller blob once, then each 20 ms step locates theta
+ * in the four corner controllers of the operating point's grid cell, evaluates their first-move
+ * laws, blends them bilinearly and combines feedforward and feedback as the paper does:
+ *   ubar_(k-1) = u_(k-1) + u_ff,k - u_ff,(k-1),   u_k = clamp(ubar_(k-1) + du_0, u_min, u_max).
+ * No heap, no global state, no libm: all memory is the caller's empc_ctrl (fixed size) and the
+ * blob, which is read in place (any alignment) and must stay valid while it is used.
+ * Units are the model's (docs/conventions.md): p_im in bar, x_egr a fraction, u in percent. */
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum empc_status {
+  EMPC_OK = 0,
+  EMPC_E_NULL = 1,      /* a NULL argument */
+  EMPC_E_TRUNCATED = 2, /* the buffer is shorter than the header or than total_size */
+  EMPC_E_MAGIC = 3,     /* not an empc blob */
+  EMPC_E_VERSION = 4,   /* a blob version this runtime does not read */
+  EMPC_E_CRC = 5,       /* the CRC-32 does not match: corrupted */
+  EMPC_E_HEADER = 6,    /* header values wrong: scalar type, dimensions, counts, reserved */
+  EMPC_E_RANGE = 7,     /* a section or table lies outside the blob */
+  EMPC_E_INDEX = 8,     /* an index (controller, hyperplane, law) out of its range */
+  EMPC_E_TREE = 9,      /* a tree is not a full breadth-first tree or is too deep */
+  EMPC_E_VALUE = 10,    /* a non-finite number, axes not increasing, u_min > u_max, lb > ub */
+  EMPC_E_NOT_INIT = 11, /* empc_step on a controller that empc_init did not accept */
+  EMPC_E_MODE = 12      /* an unknown mode */
+} empc_status;
+
+typedef enum empc_mode {
+  EMPC_MODE_FB = 0,     /* feedback MPC only (u_ff = 0) */
+  EMPC_MODE_LUT_FF = 1, /* steady-state look-up feedforward u_ff = u_ss(rho), plus feedback */
+  EMPC_MODE_MPC_FF = 2  /* feedforward MPC on its own model state, plus feedback */
+} empc_mode;
+
+/* Status flags of a step (empc_outputs.flags): what the step had to do, never silently. */
+#define EMPC_F_BAD_INPUT 0x01u        /* a NaN or infinite input: the last command is held */
+#define EMPC_F_RHO_CLAMPED 0x02u      /* speed or fuel outside the grid: clamped onto it */
+#define EMPC_F_THETA_FB_CLAMPED 0x04u /* theta_fb outside some corner's box: clamped onto it */
+#define EMPC_F_THETA_FF_CLAMPED 0x08u /* theta_ff outside some corner's box: clamped onto it */
+#define EMPC_F_U_CLAMPED 0x10u        /* the command hit u_min or u_max */
+#define EMPC_F_INFEASIBLE_NODE 0x20u  /* a corner with weight > 0 lies above the full-load curve */
+#define EMPC_F_VARIANT1 0x40u         /* some corner used its second tuning variant */
+#define EMPC_F_FIRST_STEP 0x80u       /* no previous step: dx = 0 and the FF state starts at x */
+
+typedef struct empc_inputs {
+  double p_im;    /* measured intake manifold pressure [bar] */
+  double x_egr;   /* measured EGR fraction [-] */
+  double speed;   /* engine speed [rpm] */
+  double fuel;    /* injected fuel [mg/cycle/cylinder] */
+  double r_p_im;  /* set-point of p_im [bar] */
+  double r_x_egr; /* set-point of x_egr [-] */
+  int mode;       /* an empc_mode */
+} empc_inputs;
+
+typedef struct empc_outputs {
+  double u_egr, u_vgt; /* the commands [%] */
+  double u_ff[2];      /* the feedforward term of this step (0 in FB mode) */
+  double du0[2];       /* the blended feedback move */
+  uint32_t flags;      /* EMPC_F_* */
+  uint32_t levels;     /* tree levels descended in this step, all corners and trees */
+} empc_outputs;
+
+/* The controller: fixed size, owned by the caller. Its fields are the runtime's; read them only
+ * through the functions below. */
+typedef struct empc_ctrl {
+  const unsigned char* blob;
+  uint32_t total_size, scalar_type, scalar_size;
+  uint32_t n_speed, n_fuel, n_ctrl, n_tree_nodes, max_depth;
+  uint32_t scalars_offset, words_offset, n_scalars, n_words;
+  uint32_t speed_axis, fuel_axis, limits, node_scalars, node_words, ctrl_words, tree_words;
+  uint32_t ready; /* EMPC_READY after a successful empc_init */
+  /* step state */
+  int have_prev, last_mode;
+  double x_prev[2], u_prev[2], u_ff_prev[2], x_ff[2];
+} empc_ctrl;
+
+/* Validates the blob completely (magic, version, CRC-32, every count, offset, index and number,
+ * the shape and depth of every tree) and prepares `c`. Nothing is read from the blob outside what
+ * was validated here, so empc_step cannot loop or read out of bounds. On failure `c` is left
+ * unusable (empc_step returns EMPC_E_NOT_INIT). */
+empc_status empc_init(empc_ctrl* c, const void* blob, size_t len);
+
+/* Forgets the step state. The next step starts from dx = 0, the FF model at the measured x and
+ * the held command at u_ss of grid node (0, 0) (idle) until a step succeeds. */
+void empc_reset(empc_ctrl* c);
+
+/* As empc_reset, but the previous command (for the rate-based combination and for holding) is
+ * the actuators' present position: a bumpless start. */
+void empc_reset_to(empc_ctrl* c, double u_egr, double u_vgt);
+
+/* One control step. Returns EMPC_OK whenever `out` holds a command (check out->flags), or an
+ * error with `out` untouched. */
+empc_status empc_step(empc_ctrl* c, const empc_inputs* in, empc_outputs* out);
+
+/* Facts about an initialised controller, for tools and benchmarks. */
+typedef struct empc_info {
+  uint32_t scalar_type, n_speed, n_fuel, n_ctrl, n_tree_nodes, max_depth, total_size;
+} empc_info;
+empc_status empc_get_info(const empc_ctrl* c, empc_info* info);
+
+const char* empc_status_name(empc_status s);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* EMPC_EMPC_H */

@@ -1,0 +1,227 @@
+/* empc_init: the one place the blob is checked. Every value empc_step later reads is validated
+ * here, so a step does no checks of the blob and cannot go wrong on a corrupted one. */
+#include "blob_read.h"
+#include "empc/blob_format.h"
+#include "empc/crc32.h"
+
+/* A table of `count` records of `stride` entries starting at `first` fits in `size` entries.
+ * 64-bit arithmetic: the uint32 fields cannot overflow it. */
+static int fits(uint32_t first, uint32_t count, uint32_t stride, uint32_t size) {
+  return (uint64_t)first + (uint64_t)count * stride <= size;
+}
+
+static uint32_t hdr(const unsigned char* b, uint32_t field) {
+  return empc_rd_u32(b + field);
+}
+
+static empc_status check_header(empc_ctrl* c, const unsigned char* b) {
+  uint32_t f;
+  uint64_t scalars_end, words_end;
+  if (hdr(b, EMPC_H_HEADER_SIZE) != EMPC_BLOB_HEADER_SIZE) return EMPC_E_HEADER;
+  c->scalar_type = hdr(b, EMPC_H_SCALAR_TYPE);
+  if (c->scalar_type == EMPC_SCALAR_FLOAT64) {
+    c->scalar_size = 8;
+  } else if (c->scalar_type == EMPC_SCALAR_FLOAT32) {
+    c->scalar_size = 4;
+  } else {
+    return EMPC_E_HEADER;
+  }
+  if (hdr(b, EMPC_H_NX) != EMPC_NX || hdr(b, EMPC_H_NU) != EMPC_NU ||
+      hdr(b, EMPC_H_P_FB) != EMPC_P_FB || hdr(b, EMPC_H_P_FF) != EMPC_P_FF) {
+    return EMPC_E_HEADER;
+  }
+  c->n_speed = hdr(b, EMPC_H_N_SPEED);
+  c->n_fuel = hdr(b, EMPC_H_N_FUEL);
+  c->n_ctrl = hdr(b, EMPC_H_N_CTRL);
+  c->n_tree_nodes = hdr(b, EMPC_H_N_TREE_NODES);
+  c->max_depth = hdr(b, EMPC_H_MAX_DEPTH);
+  if (c->n_speed < 2 || c->n_speed > EMPC_MAX_AXIS || c->n_fuel < 2 || c->n_fuel > EMPC_MAX_AXIS ||
+      c->n_ctrl < 1 || c->n_tree_nodes < 1 || c->max_depth > EMPC_MAX_TREE_DEPTH) {
+    return EMPC_E_HEADER;
+  }
+  for (f = EMPC_H_RESERVED; f < EMPC_BLOB_HEADER_SIZE; f += 4) {
+    if (hdr(b, f) != 0) return EMPC_E_HEADER;
+  }
+  /* The two sections lie after the header, inside the blob, without overlapping. */
+  c->n_scalars = hdr(b, EMPC_H_N_SCALARS);
+  c->n_words = hdr(b, EMPC_H_N_WORDS);
+  c->scalars_offset = hdr(b, EMPC_H_SCALARS_OFFSET);
+  c->words_offset = hdr(b, EMPC_H_WORDS_OFFSET);
+  scalars_end = (uint64_t)c->scalars_offset + (uint64_t)c->n_scalars * c->scalar_size;
+  words_end = (uint64_t)c->words_offset + (uint64_t)c->n_words * 4u;
+  if (c->scalars_offset < EMPC_BLOB_HEADER_SIZE || c->words_offset < EMPC_BLOB_HEADER_SIZE ||
+      scalars_end > c->total_size || words_end > c->total_size ||
+      !(scalars_end <= c->words_offset || words_end <= c->scalars_offset)) {
+    return EMPC_E_RANGE;
+  }
+  /* Every table inside its section. */
+  c->speed_axis = hdr(b, EMPC_H_SPEED_AXIS);
+  c->fuel_axis = hdr(b, EMPC_H_FUEL_AXIS);
+  c->limits = hdr(b, EMPC_H_LIMITS);
+  c->node_scalars = hdr(b, EMPC_H_NODE_SCALARS);
+  c->node_words = hdr(b, EMPC_H_NODE_WORDS);
+  c->ctrl_words = hdr(b, EMPC_H_CTRL_WORDS);
+  c->tree_words = hdr(b, EMPC_H_TREE_WORDS);
+  if (!fits(c->speed_axis, c->n_speed, 1, c->n_scalars) ||
+      !fits(c->fuel_axis, c->n_fuel, 1, c->n_scalars) || !fits(c->limits, 5, 1, c->n_scalars) ||
+      !fits(c->node_scalars, c->n_speed * c->n_fuel, EMPC_NODE_SCALARS, c->n_scalars) ||
+      !fits(c->node_words, c->n_speed * c->n_fuel, EMPC_NODE_WORDS, c->n_words) ||
+      !fits(c->ctrl_words, c->n_ctrl, EMPC_CTRL_WORDS, c->n_words) ||
+      !fits(c->tree_words, c->n_tree_nodes, EMPC_TREE_WORDS, c->n_words)) {
+    return EMPC_E_RANGE;
+  }
+  return EMPC_OK;
+}
+
+static empc_status check_numbers(const empc_ctrl* c) {
+  uint32_t i;
+  for (i = 0; i < c->n_scalars; ++i) {
+    if (!empc_finite(empc_scalar(c, i))) return EMPC_E_VALUE;
+  }
+  for (i = 0; i + 1 < c->n_speed; ++i) {
+    if (!(empc_scalar(c, c->speed_axis + i) < empc_scalar(c, c->speed_axis + i + 1))) {
+      return EMPC_E_VALUE;
+    }
+  }
+  for (i = 0; i + 1 < c->n_fuel; ++i) {
+    if (!(empc_scalar(c, c->fuel_axis + i) < empc_scalar(c, c->fuel_axis + i + 1))) {
+      return EMPC_E_VALUE;
+    }
+  }
+  for (i = 0; i < EMPC_NU; ++i) {
+    if (!(empc_scalar(c, c->limits + i) <= empc_scalar(c, c->limits + EMPC_NU + i))) {
+      return EMPC_E_VALUE;
+    }
+  }
+  if (!(empc_scalar(c, c->limits + 2 * EMPC_NU) > 0.0)) return EMPC_E_VALUE;
+  return EMPC_OK;
+}
+
+/* One pass over a breadth-first full tree: the k-th internal node must have its left child at
+ * 2k+1 (> its own index), the children of all internal nodes must be exactly nodes 1..n-1, and
+ * the depth follows from where each level ends. Needs no memory and proves the descent in
+ * empc_step ends at a leaf within `depth` levels. */
+static empc_status check_tree(const empc_ctrl* c, uint32_t first, uint32_t n, uint32_t n_hp,
+                              uint32_t n_laws, uint32_t* depth) {
+  uint32_t i, internal = 0, level_end = 1, next_end = 1, levels = 0;
+  for (i = 0; i < n; ++i) {
+    const uint32_t w0 = empc_word(c, c->tree_words + (first + i) * EMPC_TREE_WORDS);
+    const uint32_t w1 = empc_word(c, c->tree_words + (first + i) * EMPC_TREE_WORDS + 1);
+    if (i == level_end) {
+      ++levels;
+      level_end = next_end;
+    }
+    if (w0 & EMPC_TREE_LEAF) {
+      if ((w0 & ~EMPC_TREE_LEAF) >= n_laws) return EMPC_E_INDEX;
+      if (w1 != 0) return EMPC_E_TREE;
+    } else {
+      if (w0 >= n_hp) return EMPC_E_INDEX;
+      if ((uint64_t)w1 != 2u * (uint64_t)internal + 1u || w1 <= i || (uint64_t)w1 + 1u >= n) {
+        return EMPC_E_TREE;
+      }
+      ++internal;
+      next_end = 2u * internal + 1u;
+    }
+  }
+  if ((uint64_t)n != 2u * (uint64_t)internal + 1u) return EMPC_E_TREE;
+  *depth = levels;
+  return EMPC_OK;
+}
+
+static empc_status check_controllers(const empc_ctrl* c) {
+  uint32_t k, m, deepest = 0;
+  for (k = 0; k < c->n_ctrl; ++k) {
+    const uint32_t w = c->ctrl_words + k * EMPC_CTRL_WORDS;
+    const uint32_t p = empc_word(c, w + EMPC_C_P);
+    const uint32_t n_nodes = empc_word(c, w + EMPC_C_N_NODES);
+    const uint32_t node_first = empc_word(c, w + EMPC_C_NODE_FIRST);
+    const uint32_t n_hp = empc_word(c, w + EMPC_C_N_HP);
+    const uint32_t n_laws = empc_word(c, w + EMPC_C_N_LAWS);
+    const uint32_t box = empc_word(c, w + EMPC_C_BOX);
+    uint32_t depth = 0;
+    empc_status s;
+    if (p != EMPC_P_FB && p != EMPC_P_FF) return EMPC_E_HEADER;
+    if (n_nodes < 1 || n_laws < 1) return EMPC_E_TREE;
+    if (!fits(node_first, n_nodes, 1, c->n_tree_nodes) ||
+        !fits(empc_word(c, w + EMPC_C_HP_FIRST), n_hp, p + 1, c->n_scalars) ||
+        !fits(empc_word(c, w + EMPC_C_LAW_FIRST), n_laws, EMPC_NU * (p + 1), c->n_scalars) ||
+        !fits(box, 2, p, c->n_scalars)) {
+      return EMPC_E_RANGE;
+    }
+    for (m = 0; m < p; ++m) {
+      if (!(empc_scalar(c, box + m) <= empc_scalar(c, box + p + m))) return EMPC_E_VALUE;
+    }
+    s = check_tree(c, node_first, n_nodes, n_hp, n_laws, &depth);
+    if (s != EMPC_OK) return s;
+    if (depth != empc_word(c, w + EMPC_C_DEPTH)) return EMPC_E_TREE;
+    if (depth > deepest) deepest = depth;
+  }
+  return deepest == c->max_depth ? EMPC_OK : EMPC_E_TREE;
+}
+
+static empc_status check_nodes(const empc_ctrl* c) {
+  const uint32_t n_nodes = c->n_speed * c->n_fuel;
+  uint32_t i, v;
+  for (i = 0; i < n_nodes; ++i) {
+    const uint32_t w = c->node_words + i * EMPC_NODE_WORDS;
+    if (empc_word(c, w + EMPC_NW_FLAGS) & ~EMPC_NODE_FEASIBLE) return EMPC_E_VALUE;
+    for (v = 0; v < 2; ++v) {
+      const uint32_t fb = empc_word(c, w + EMPC_NW_FB + v);
+      const uint32_t ff = empc_word(c, w + EMPC_NW_FF + v);
+      if (fb >= c->n_ctrl || ff >= c->n_ctrl) return EMPC_E_INDEX;
+      /* each slot must name a controller of its kind */
+      if (empc_word(c, c->ctrl_words + fb * EMPC_CTRL_WORDS + EMPC_C_P) != EMPC_P_FB ||
+          empc_word(c, c->ctrl_words + ff * EMPC_CTRL_WORDS + EMPC_C_P) != EMPC_P_FF) {
+        return EMPC_E_INDEX;
+      }
+    }
+  }
+  return EMPC_OK;
+}
+
+static empc_status validate(empc_ctrl* c, const unsigned char* b, size_t len) {
+  empc_status s;
+  if (len < EMPC_BLOB_HEADER_SIZE) return EMPC_E_TRUNCATED;
+  if (hdr(b, EMPC_H_MAGIC) != EMPC_BLOB_MAGIC) return EMPC_E_MAGIC;
+  if (hdr(b, EMPC_H_VERSION) != EMPC_BLOB_VERSION) return EMPC_E_VERSION;
+  c->total_size = hdr(b, EMPC_H_TOTAL_SIZE);
+  if (c->total_size < EMPC_BLOB_HEADER_SIZE || c->total_size > len) return EMPC_E_TRUNCATED;
+  if (empc_crc32(0, b + EMPC_H_CRC_START, c->total_size - EMPC_H_CRC_START) !=
+      hdr(b, EMPC_H_CRC32)) {
+    return EMPC_E_CRC;
+  }
+  c->blob = b;
+  s = check_header(c, b);
+  if (s == EMPC_OK) s = check_numbers(c);
+  if (s == EMPC_OK) s = check_controllers(c);
+  if (s == EMPC_OK) s = check_nodes(c);
+  return s;
+}
+
+empc_status empc_init(empc_ctrl* c, const void* blob, size_t len) {
+  empc_status s;
+  if (c == NULL) return EMPC_E_NULL;
+  memset(c, 0, sizeof *c);
+  if (blob == NULL) return EMPC_E_NULL;
+  s = validate(c, (const unsigned char*)blob, len);
+  if (s != EMPC_OK) {
+    memset(c, 0, sizeof *c);
+    return s;
+  }
+  c->ready = EMPC_READY;
+  empc_reset(c);
+  return EMPC_OK;
+}
+
+empc_status empc_get_info(const empc_ctrl* c, empc_info* info) {
+  if (c == NULL || info == NULL) return EMPC_E_NULL;
+  if (c->ready != EMPC_READY) return EMPC_E_NOT_INIT;
+  info->scalar_type = c->scalar_type;
+  info->n_speed = c->n_speed;
+  info->n_fuel = c->n_fuel;
+  info->n_ctrl = c->n_ctrl;
+  info->n_tree_nodes = c->n_tree_nodes;
+  info->max_depth = c->max_depth;
+  info->total_size = c->total_size;
+  return EMPC_OK;
+}
