@@ -61,7 +61,7 @@ class ControllerEncoder {
       e.box.push_back(value(c.theta_ub[m], "theta_ub"));
       if (!(e.box[m] <= e.box[p + m])) fail("theta box", "theta_lb <= theta_ub");
     }
-    if (c.nodes.empty()) fail("tree", "at least one node");
+    check_graph(c);
     std::map<std::vector<double>, std::uint32_t> hp_index, law_index;
     // Breadth-first: the k-th internal node taken from the queue gets children 2k+1 and 2k+2,
     // exactly the order in which they are queued.
@@ -75,25 +75,14 @@ class ControllerEncoder {
       const Item it = queue.front();
       queue.pop_front();
       const std::string at = "tree node " + std::to_string(it.src);
-      if (it.src < 0 || it.src >= static_cast<int>(c.nodes.size())) {
-        fail(at, "an index in [0, " + std::to_string(c.nodes.size()) + ")");
-      }
-      if (it.depth > EMPC_MAX_TREE_DEPTH) {
-        fail(at, "a tree without cycles and at most " + std::to_string(EMPC_MAX_TREE_DEPTH) +
-                     " levels deep");
-      }
       e.depth = std::max(e.depth, it.depth);
       const TreeNode& n = c.nodes[static_cast<std::size_t>(it.src)];
       if (n.left < 0 && n.right < 0) {
-        if (n.law < 0 || n.law >= static_cast<int>(c.laws.size())) {
-          fail(at, "a law index in [0, " + std::to_string(c.laws.size()) + ")");
-        }
         const std::uint32_t law = intern(law_index, law_values(c.laws[n.law], p), e.laws);
         e.tree.push_back(EMPC_TREE_LEAF | law);
         e.tree.push_back(0);
         continue;
       }
-      if (n.left < 0 || n.right < 0) fail(at, "both children or none");
       if (n.a.size() != p) fail(at, "a hyperplane of dimension " + std::to_string(p));
       std::vector<double> h;
       for (int m = 0; m < p; ++m) h.push_back(value(n.a[m], at + " a"));
@@ -105,9 +94,6 @@ class ControllerEncoder {
       ++internal;
       queue.push_back({n.left, it.depth + 1});
       queue.push_back({n.right, it.depth + 1});
-      if (e.tree.size() / EMPC_TREE_WORDS + queue.size() > (1u << 24)) {
-        fail(at, "a tree of at most 2^24 nodes (or one without cycles)");
-      }
     }
     return e;
   }
@@ -122,6 +108,60 @@ class ControllerEncoder {
   }
 
  private:
+  // Before the breadth-first copy: every index in range, no cycle (depth-first with colours),
+  // and the depth and the size of the copy (shared subtrees are copied) within the runtime's
+  // bounds.
+  void check_graph(const ExplicitController& c) const {
+    const int n = static_cast<int>(c.nodes.size());
+    if (n == 0) fail("tree", "at least one node");
+    for (int i = 0; i < n; ++i) {
+      const TreeNode& t = c.nodes[static_cast<std::size_t>(i)];
+      const std::string at = "tree node " + std::to_string(i);
+      if (t.left < 0 && t.right < 0) {
+        if (t.law < 0 || t.law >= static_cast<int>(c.laws.size())) {
+          fail(at, "a law index in [0, " + std::to_string(c.laws.size()) + ")");
+        }
+      } else if (t.left < 0 || t.right < 0) {
+        fail(at, "both children or none");
+      } else if (t.left >= n || t.right >= n) {
+        fail(at, "child indices in [0, " + std::to_string(n) + ")");
+      }
+    }
+    constexpr std::uint64_t kMaxCopy = 1u << 24;
+    std::vector<int> colour(static_cast<std::size_t>(n), 0);  // 0 new, 1 on the path, 2 done
+    std::vector<std::uint32_t> depth(static_cast<std::size_t>(n), 0);
+    std::vector<std::uint64_t> copies(static_cast<std::size_t>(n), 1);
+    std::vector<std::pair<int, int>> stack{{0, 0}};  // node, children visited so far
+    colour[0] = 1;
+    while (!stack.empty()) {
+      auto& [node, next] = stack.back();
+      const TreeNode& t = c.nodes[static_cast<std::size_t>(node)];
+      if (t.left >= 0 && next < 2) {
+        const int child = next++ == 0 ? t.left : t.right;
+        if (colour[static_cast<std::size_t>(child)] == 1) {
+          fail("tree node " + std::to_string(node), "a tree without cycles");
+        }
+        if (colour[static_cast<std::size_t>(child)] == 0) {
+          colour[static_cast<std::size_t>(child)] = 1;
+          stack.push_back({child, 0});
+        }
+        continue;
+      }
+      if (t.left >= 0) {
+        const auto l = static_cast<std::size_t>(t.left), r = static_cast<std::size_t>(t.right);
+        depth[static_cast<std::size_t>(node)] = 1 + std::max(depth[l], depth[r]);
+        copies[static_cast<std::size_t>(node)] = std::min(kMaxCopy + 1, 1 + copies[l] + copies[r]);
+      }
+      colour[static_cast<std::size_t>(node)] = 2;
+      stack.pop_back();
+    }
+    if (depth[0] > EMPC_MAX_TREE_DEPTH) {
+      fail("tree", "at most " + std::to_string(EMPC_MAX_TREE_DEPTH) + " levels, got " +
+                       std::to_string(depth[0]));
+    }
+    if (copies[0] > kMaxCopy) fail("tree", "at most 2^24 nodes once shared subtrees are copied");
+  }
+
   [[noreturn]] void fail(const std::string& what, const std::string& expected) const {
     throw InputError("controller table: " + where_ + ": " + what + ": expected " + expected);
   }

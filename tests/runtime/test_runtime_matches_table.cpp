@@ -139,12 +139,15 @@ TEST(RuntimeMatchesTable, Float32ErrorOfOneStepIsBounded) {
     empc_outputs out;
     ASSERT_EQ(empc_step(&c, &cin, &out), EMPC_OK);
     const expl::TableStepOutput want = ref.step(in);
-    const double e = std::max(std::abs(out.u_egr - want.u[0]), std::abs(out.u_vgt - want.u[1]));
+    const double e =
+        std::max({std::abs(out.u_egr - want.u[0]), std::abs(out.u_vgt - want.u[1]),
+                  std::abs(out.u_ff[0] - want.u_ff[0]), std::abs(out.u_ff[1] - want.u_ff[1])});
     worst = std::max(worst, e);
     worst_rel = std::max(worst_rel, e / (1.0 + want.u.cwiseAbs().maxCoeff()));
   }
-  std::printf("float32 blob, one step: max |u - u_ref| = %.3g %% (relative %.3g)\n", worst,
-              worst_rel);
+  std::printf(
+      "float32 blob, one step: max |u - u_ref|, |u_ff - u_ff_ref| = %.3g %% (relative %.3g)\n",
+      worst, worst_rel);
   EXPECT_LT(worst, 1e-4);  // a few float32 ulps of the 0..100 % commands
   EXPECT_GT(worst, 0.0);   // the rounding is really there: the comparison is not vacuous
 }

@@ -1,0 +1,298 @@
+// empc_init rejects every damaged blob with the status that names the damage, and the writer
+// refuses tables the runtime could not run.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "common/error.hpp"
+#include "empc/blob_format.h"
+#include "empc/crc32.h"
+#include "explicit/synthetic_table.hpp"
+#include "runtime_fixture.hpp"
+
+namespace empc::test {
+namespace {
+
+using expl::BlobScalar;
+
+std::vector<std::uint8_t> small_blob(BlobScalar s = BlobScalar::Float64) {
+  expl::SyntheticTableSpec spec;
+  spec.n_speed = 2;
+  spec.n_fuel = 2;
+  spec.depth = 2;
+  spec.laws = 2;
+  return expl::write_blob(expl::synthetic_table(spec), s);
+}
+
+std::uint32_t get(const std::vector<std::uint8_t>& b, std::size_t at) {
+  std::uint32_t v = 0;
+  for (int i = 0; i < 4; ++i) v |= std::uint32_t(b[at + i]) << (8 * i);
+  return v;
+}
+
+void set(std::vector<std::uint8_t>& b, std::size_t at, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) b[at + i] = std::uint8_t(v >> (8 * i));
+}
+
+// Forged damage: the CRC is made to match again, so the structural checks must catch it.
+void fix_crc(std::vector<std::uint8_t>& b) {
+  set(b, EMPC_H_CRC32,
+      empc_crc32(0, b.data() + EMPC_H_CRC_START, get(b, EMPC_H_TOTAL_SIZE) - EMPC_H_CRC_START));
+}
+
+empc_status init(const std::vector<std::uint8_t>& b, std::size_t len) {
+  empc_ctrl c;
+  const empc_status s = empc_init(&c, b.data(), len);
+  if (s != EMPC_OK) {
+    // a rejected controller refuses to step
+    empc_inputs in{1.2, 0.3, 1000, 20, 1.2, 0.3, EMPC_MODE_FB};
+    empc_outputs out;
+    EXPECT_EQ(empc_step(&c, &in, &out), EMPC_E_NOT_INIT);
+  }
+  return s;
+}
+empc_status init(const std::vector<std::uint8_t>& b) {
+  return init(b, b.size());
+}
+
+// Byte offset of word `index` of the word section, and of scalar `index`.
+std::size_t word_at(const std::vector<std::uint8_t>& b, std::uint32_t index) {
+  return get(b, EMPC_H_WORDS_OFFSET) + 4u * index;
+}
+std::size_t ctrl_field(const std::vector<std::uint8_t>& b, std::uint32_t ctrl, int field) {
+  return word_at(b, get(b, EMPC_H_CTRL_WORDS) + ctrl * EMPC_CTRL_WORDS + field);
+}
+
+TEST(BlobRejects, ValidBlobIsAcceptedAlsoUnalignedAndPadded) {
+  for (const BlobScalar s : {BlobScalar::Float64, BlobScalar::Float32}) {
+    const std::vector<std::uint8_t> b = small_blob(s);
+    EXPECT_EQ(init(b), EMPC_OK);
+    std::vector<std::uint8_t> shifted(b.size() + 3 + 64, 0xA5);
+    std::memcpy(shifted.data() + 3, b.data(), b.size());
+    empc_ctrl c;
+    // odd address and flash padding after total_size
+    EXPECT_EQ(empc_init(&c, shifted.data() + 3, b.size() + 64), EMPC_OK);
+  }
+}
+
+TEST(BlobRejects, EveryTruncation) {
+  const std::vector<std::uint8_t> b = small_blob();
+  for (std::size_t len = 0; len < b.size(); ++len) {
+    EXPECT_EQ(init(b, len), EMPC_E_TRUNCATED) << len;
+  }
+}
+
+TEST(BlobRejects, BitFlipsAtEveryBytePosition) {
+  const std::vector<std::uint8_t> good = small_blob(BlobScalar::Float32);
+  for (std::size_t i = 0; i < good.size(); ++i) {
+    for (const std::uint8_t mask : {0x01, 0x80}) {
+      std::vector<std::uint8_t> b = good;
+      b[i] ^= mask;
+      const empc_status s = init(b);
+      if (i < 4) {
+        EXPECT_EQ(s, EMPC_E_MAGIC) << i;
+      } else if (i < 8) {
+        EXPECT_EQ(s, EMPC_E_VERSION) << i;
+      } else if (i < 12) {  // total_size: beyond the buffer, or a shorter range the CRC misses
+        EXPECT_TRUE(s == EMPC_E_TRUNCATED || s == EMPC_E_CRC) << i << " " << s;
+      } else {
+        EXPECT_EQ(s, EMPC_E_CRC) << i;
+      }
+    }
+  }
+}
+
+TEST(BlobRejects, WrongMagicAndVersion) {
+  std::vector<std::uint8_t> b = small_blob();
+  b[0] = 'X';
+  EXPECT_EQ(init(b), EMPC_E_MAGIC);
+  b = small_blob();
+  set(b, EMPC_H_VERSION, EMPC_BLOB_VERSION + 1);
+  fix_crc(b);
+  EXPECT_EQ(init(b), EMPC_E_VERSION);
+  set(b, EMPC_H_VERSION, 0);
+  EXPECT_EQ(init(b), EMPC_E_VERSION);
+}
+
+TEST(BlobRejects, ForgedHeaderValues) {
+  const std::vector<std::uint8_t> good = small_blob();
+  const auto forged = [&](std::size_t field, std::uint32_t value) {
+    std::vector<std::uint8_t> b = good;
+    set(b, field, value);
+    fix_crc(b);
+    return init(b);
+  };
+  EXPECT_EQ(forged(EMPC_H_SCALAR_TYPE, 3), EMPC_E_HEADER);
+  EXPECT_EQ(forged(EMPC_H_HEADER_SIZE, 64), EMPC_E_HEADER);
+  EXPECT_EQ(forged(EMPC_H_P_FB, 6), EMPC_E_HEADER);
+  EXPECT_EQ(forged(EMPC_H_N_SPEED, 1), EMPC_E_HEADER);
+  EXPECT_EQ(forged(EMPC_H_N_FUEL, 100000), EMPC_E_HEADER);
+  EXPECT_EQ(forged(EMPC_H_RESERVED + 8, 1), EMPC_E_HEADER);
+  EXPECT_EQ(forged(EMPC_H_MAX_DEPTH, 1000), EMPC_E_HEADER);
+  EXPECT_EQ(forged(EMPC_H_MAX_DEPTH, get(good, EMPC_H_MAX_DEPTH) + 1), EMPC_E_TREE);
+  EXPECT_EQ(forged(EMPC_H_N_SCALARS, 0xFFFFFFFFu), EMPC_E_RANGE);
+  EXPECT_EQ(forged(EMPC_H_WORDS_OFFSET, 8), EMPC_E_RANGE);
+  EXPECT_EQ(forged(EMPC_H_SCALARS_OFFSET, get(good, EMPC_H_WORDS_OFFSET)), EMPC_E_RANGE);
+  EXPECT_EQ(forged(EMPC_H_TREE_WORDS, get(good, EMPC_H_N_WORDS)), EMPC_E_RANGE);
+  EXPECT_EQ(forged(EMPC_H_N_CTRL, 0x7FFFFFFFu), EMPC_E_RANGE);
+  EXPECT_EQ(forged(EMPC_H_LIMITS, get(good, EMPC_H_N_SCALARS) - 4), EMPC_E_RANGE);
+}
+
+TEST(BlobRejects, ForgedIndicesAndTrees) {
+  const std::vector<std::uint8_t> good = small_blob();
+  const auto forged = [&](std::size_t at, std::uint32_t value) {
+    std::vector<std::uint8_t> b = good;
+    set(b, at, value);
+    fix_crc(b);
+    return init(b);
+  };
+  const std::uint32_t n_ctrl = get(good, EMPC_H_N_CTRL);
+  const std::uint32_t node_words = get(good, EMPC_H_NODE_WORDS);
+  // grid node 0: its FB slot out of range, then naming an FF controller
+  EXPECT_EQ(forged(word_at(good, node_words + EMPC_NW_FB), n_ctrl), EMPC_E_INDEX);
+  const std::uint32_t ff0 = get(good, word_at(good, node_words + EMPC_NW_FF));
+  EXPECT_EQ(forged(word_at(good, node_words + EMPC_NW_FB + 1), ff0), EMPC_E_INDEX);
+  EXPECT_EQ(forged(word_at(good, node_words + EMPC_NW_FLAGS), 6), EMPC_E_VALUE);
+  // controller 0 (depth 2: nodes 0..6, node 0 internal with children 1 and 2)
+  const std::size_t tree0 =
+      word_at(good, get(good, EMPC_H_TREE_WORDS) +
+                        get(good, ctrl_field(good, 0, EMPC_C_NODE_FIRST)) * EMPC_TREE_WORDS);
+  ASSERT_EQ(get(good, tree0 + 4), 1u);
+  EXPECT_EQ(forged(tree0 + 4, 0), EMPC_E_TREE);  // root is its own child: a cycle
+  EXPECT_EQ(forged(tree0 + 4, 3), EMPC_E_TREE);  // not breadth-first
+  EXPECT_EQ(forged(tree0, get(good, ctrl_field(good, 0, EMPC_C_N_HP))), EMPC_E_INDEX);
+  EXPECT_EQ(forged(tree0, EMPC_TREE_LEAF | 0), EMPC_E_TREE);  // a leaf with a child word
+  const std::size_t leaf = tree0 + 3 * EMPC_TREE_WORDS * 4;   // node 3, on the last level
+  ASSERT_TRUE(get(good, leaf) & EMPC_TREE_LEAF);
+  EXPECT_EQ(forged(leaf, EMPC_TREE_LEAF | get(good, ctrl_field(good, 0, EMPC_C_N_LAWS))),
+            EMPC_E_INDEX);
+  EXPECT_EQ(forged(leaf, 0), EMPC_E_TREE);  // a leaf turned internal: children beyond the tree
+  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_N_NODES), 5), EMPC_E_TREE);
+  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_N_NODES), 0), EMPC_E_TREE);
+  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_DEPTH), 1), EMPC_E_TREE);
+  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_P), 5), EMPC_E_HEADER);
+  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_LAW_FIRST), get(good, EMPC_H_N_SCALARS)),
+            EMPC_E_RANGE);
+  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_NODE_FIRST), get(good, EMPC_H_N_TREE_NODES)),
+            EMPC_E_RANGE);
+}
+
+TEST(BlobRejects, ForgedNumbers) {
+  const std::vector<std::uint8_t> good = small_blob(BlobScalar::Float32);
+  const std::size_t scalars = get(good, EMPC_H_SCALARS_OFFSET);
+  const auto forged = [&](std::uint32_t index, float value) {
+    std::vector<std::uint8_t> b = good;
+    std::uint32_t bits;
+    std::memcpy(&bits, &value, 4);
+    set(b, scalars + 4u * index, bits);
+    fix_crc(b);
+    return init(b);
+  };
+  const std::uint32_t last = get(good, EMPC_H_N_SCALARS) - 1;
+  EXPECT_EQ(forged(last, std::nanf("")), EMPC_E_VALUE);
+  EXPECT_EQ(forged(last, INFINITY), EMPC_E_VALUE);
+  const std::uint32_t speed = get(good, EMPC_H_SPEED_AXIS);
+  EXPECT_EQ(forged(speed, 1e6f), EMPC_E_VALUE);  // axis no longer increasing
+  const std::uint32_t limits = get(good, EMPC_H_LIMITS);
+  EXPECT_EQ(forged(limits, 200.0f), EMPC_E_VALUE);      // u_min > u_max
+  EXPECT_EQ(forged(limits + 4, -0.02f), EMPC_E_VALUE);  // dt <= 0
+  const std::uint32_t box = get(good, ctrl_field(good, 0, EMPC_C_BOX));
+  EXPECT_EQ(forged(box, 1e9f), EMPC_E_VALUE);  // theta_lb > theta_ub
+}
+
+TEST(BlobRejects, NullArguments) {
+  const std::vector<std::uint8_t> b = small_blob();
+  empc_ctrl c;
+  EXPECT_EQ(empc_init(nullptr, b.data(), b.size()), EMPC_E_NULL);
+  EXPECT_EQ(empc_init(&c, nullptr, b.size()), EMPC_E_NULL);
+  empc_ctrl zero{};
+  empc_inputs in{};
+  empc_outputs out;
+  EXPECT_EQ(empc_step(&zero, &in, &out), EMPC_E_NOT_INIT);
+  ASSERT_EQ(empc_init(&c, b.data(), b.size()), EMPC_OK);
+  EXPECT_EQ(empc_step(&c, nullptr, &out), EMPC_E_NULL);
+  EXPECT_EQ(empc_step(&c, &in, nullptr), EMPC_E_NULL);
+  in.mode = 3;
+  EXPECT_EQ(empc_step(&c, &in, &out), EMPC_E_MODE);
+}
+
+expl::ControllerTable one_tree_table(const expl::ExplicitController& fb) {
+  expl::SyntheticTableSpec spec;
+  spec.n_speed = 2;
+  spec.n_fuel = 2;
+  spec.depth = 1;
+  expl::ControllerTable t = expl::synthetic_table(spec);
+  t.nodes[1].fb[0] = fb;
+  return t;
+}
+
+TEST(BlobWriterRejects, TablesTheRuntimeCouldNotRun) {
+  expl::SyntheticTableSpec spec;
+  spec.depth = 2;
+  const expl::ExplicitController base = expl::synthetic_table(spec).nodes[0].fb[0];
+  const auto rejects = [&](const expl::ExplicitController& c, const std::string& needle) {
+    try {
+      expl::write_blob(one_tree_table(c), BlobScalar::Float64);
+      ADD_FAILURE() << "accepted: " << needle;
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("node (0, 1) fb variant 0"), std::string::npos) << what;
+      EXPECT_NE(what.find(needle), std::string::npos) << what;
+    }
+  };
+  expl::ExplicitController c = base;
+  c.nodes[c.nodes[0].left].left = 0;  // a cycle back to the root
+  c.nodes[c.nodes[0].left].right = 0;
+  c.nodes[c.nodes[0].left].a = c.nodes[0].a;
+  rejects(c, "without cycles");
+  c = base;
+  c.nodes[0].right = 99;
+  rejects(c, "child indices in [0, 7)");
+  c = base;
+  c.nodes[0].right = -1;
+  rejects(c, "both children or none");
+  c = base;
+  c.nodes.back().law = 9;
+  rejects(c, "a law index");
+  c = base;
+  c.nodes[0].a.resize(4);
+  rejects(c, "dimension 8");
+  c = base;
+  c.laws[0].K(0, 0) = NAN;
+  c.laws[1].K(0, 0) = NAN;
+  rejects(c, "a finite number");
+  c = base;
+  c.theta_lb[3] = c.theta_ub[3] + 1;
+  rejects(c, "theta_lb <= theta_ub");
+  // float32 overflow is caught too
+  expl::ControllerTable t = one_tree_table(base);
+  t.nodes[2].u_ss[0] = 1e300;
+  EXPECT_NO_THROW(expl::write_blob(t, BlobScalar::Float64));
+  EXPECT_THROW(expl::write_blob(t, BlobScalar::Float32), InputError);
+}
+
+TEST(BlobWriter, DeduplicatesAndReportsSizes) {
+  expl::SyntheticTableSpec spec;
+  spec.depth = 6;
+  spec.reuse_hyperplane = 0.5;
+  expl::ControllerTable t = expl::synthetic_table(spec);
+  t.nodes[3].fb[0] = t.nodes[0].fb[0];  // an identical controller is stored once
+  expl::BlobStats st;
+  const std::vector<std::uint8_t> b = expl::write_blob(t, BlobScalar::Float32, &st);
+  EXPECT_EQ(st.bytes, b.size());
+  EXPECT_EQ(st.controllers, 11);
+  EXPECT_EQ(st.controllers_shared, 1);
+  EXPECT_GT(st.hyperplanes_deduped, 0);
+  EXPECT_EQ(st.tree_nodes, 11 * 127);
+  EXPECT_EQ(st.hyperplanes + st.hyperplanes_deduped, 11 * 63);
+  EXPECT_LE(st.laws, 11 * spec.laws);
+  EXPECT_EQ(st.max_depth, 6);
+  EXPECT_EQ(st.node_bytes, 8u);
+  EXPECT_EQ(st.law_fb_bytes, 72u);
+  EXPECT_EQ(st.hyperplane_fb_bytes, 36u);
+  EXPECT_EQ(init(b), EMPC_OK);
+}
+
+}  // namespace
+}  // namespace empc::test
