@@ -1,7 +1,13 @@
 # The ECU runtime: plain C99, no heap, no libm beyond fabs/sqrt. Nothing else is linked in.
 empc_folder_sources(sources ${CMAKE_CURRENT_SOURCE_DIR} "*.c")
-list(FILTER sources EXCLUDE REGEX "/examples/")
+list(FILTER sources EXCLUDE REGEX "/(examples|checks)/")
 add_library(empc_runtime STATIC ${sources})
 target_include_directories(empc_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 set_target_properties(empc_runtime PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
 target_compile_options(empc_runtime PRIVATE -pedantic -Wall -Wextra -Werror)
+
+# The example program and the no-heap / symbol checks (CTest tests; the root enables testing
+# only after this folder, so it is enabled here too).
+enable_testing()
+add_subdirectory(examples)
+add_subdirectory(checks)

@@ -28,7 +28,7 @@ static int locate_axis(const empc_ctrl* c, uint32_t axis, uint32_t n, double v, 
   b = empc_scalar(c, axis + i + 1);
   *cell = i;
   *t = (v - a) / (b - a);
-  if (*t < 0.0) *t = 0.0; /* rounding only: v is inside [a, b] */
+  if (!(*t >= 0.0)) *t = 0.0; /* rounding, or an overflowing b - a: v is inside [a, b] */
   if (*t > 1.0) *t = 1.0;
   return clamped;
 }
@@ -52,7 +52,7 @@ static int eval_controller(const empc_ctrl* c, uint32_t ctrl, double* theta, dou
   int clamped = 0;
   for (m = 0; m < p; ++m) {
     const double lb = empc_scalar(c, box + m), ub = empc_scalar(c, box + p + m);
-    if (theta[m] < lb) {
+    if (!(theta[m] >= lb)) { /* also catches NaN (from overflowing inputs): it becomes lb */
       theta[m] = lb;
       clamped = 1;
     } else if (theta[m] > ub) {
@@ -243,6 +243,20 @@ empc_status empc_step(empc_ctrl* c, const empc_inputs* in, empc_outputs* out) {
     }
   }
 
+  /* Numbers of a valid blob can still overflow (huge coefficients times huge theta): never let
+   * a non-finite value out or into the state; hold the last command instead. */
+  if (!empc_finite(u[0]) || !empc_finite(u[1]) || !empc_finite(u_ff[0]) || !empc_finite(u_ff[1]) ||
+      !empc_finite(ubar[0]) || !empc_finite(ubar[1])) {
+    out->u_egr = c->u_prev[0];
+    out->u_vgt = c->u_prev[1];
+    out->u_ff[0] = c->u_ff_prev[0];
+    out->u_ff[1] = c->u_ff_prev[1];
+    out->du0[0] = out->du0[1] = 0.0;
+    out->flags = flags | EMPC_F_NUMERIC;
+    out->levels = levels;
+    return EMPC_OK;
+  }
+
   /* FF model, with the bilinearly interpolated LPV model and steady state:
    * x_ff(k+1) = x_ss + A (x_ff - x_ss) + B (u_ff - u_ss). */
   if (in->mode == EMPC_MODE_MPC_FF) {
@@ -250,6 +264,11 @@ empc_status empc_step(empc_ctrl* c, const empc_inputs* in, empc_outputs* out) {
     const double ut0 = u_ff[0] - u_ss[0], ut1 = u_ff[1] - u_ss[1];
     c->x_ff[0] = x_ss[0] + A[0] * xt0 + A[1] * xt1 + B[0] * ut0 + B[1] * ut1;
     c->x_ff[1] = x_ss[1] + A[2] * xt0 + A[3] * xt1 + B[2] * ut0 + B[3] * ut1;
+    if (!empc_finite(c->x_ff[0]) || !empc_finite(c->x_ff[1])) {
+      c->x_ff[0] = x[0]; /* the model diverged: restart it at the measurement */
+      c->x_ff[1] = x[1];
+      flags |= EMPC_F_NUMERIC;
+    }
   }
 
   c->x_prev[0] = x[0];

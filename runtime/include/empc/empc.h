@@ -45,6 +45,9 @@ typedef enum empc_mode {
 #define EMPC_F_INFEASIBLE_NODE 0x20u  /* a corner with weight > 0 lies above the full-load curve */
 #define EMPC_F_VARIANT1 0x40u         /* some corner used its second tuning variant */
 #define EMPC_F_FIRST_STEP 0x80u       /* no previous step: dx = 0 and the FF state starts at x */
+#define EMPC_F_NUMERIC                                               \
+  0x100u /* an overflow to inf/NaN inside the step: the last command \
+            is held (or the FF model restarted at x) */
 
 typedef struct empc_inputs {
   double p_im;    /* measured intake manifold pressure [bar] */

@@ -1,0 +1,65 @@
+// Writes the fuzzer's seed corpus: a few tiny valid blobs from the blob writer (both scalar
+// types, one and two tuning variants, trees of depth 0 to 3), one with step inputs appended, and
+// a few mutations of them (truncated, a flipped byte, a forged index). Run by fuzz/run.sh --seeds.
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "common/atomic_file.hpp"
+#include "explicit/blob_writer.hpp"
+#include "explicit/synthetic_table.hpp"
+
+namespace {
+
+void save(const std::filesystem::path& dir, const std::string& name,
+          const std::vector<std::uint8_t>& b) {
+  empc::write_file_atomic(dir / name, {reinterpret_cast<const char*>(b.data()), b.size()});
+  std::printf("%s: %zu bytes\n", name.c_str(), b.size());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: make_seeds CORPUS_DIR\n");
+    return 2;
+  }
+  const std::filesystem::path dir = argv[1];
+  using empc::expl::BlobScalar;
+  std::vector<std::uint8_t> first;
+  for (int depth = 0; depth <= 3; ++depth) {
+    empc::expl::SyntheticTableSpec spec;
+    spec.n_speed = 2;
+    spec.n_fuel = 2;
+    spec.depth = depth;
+    spec.laws = 2;
+    spec.two_variants = depth % 2 == 1;
+    spec.seed = 100 + static_cast<unsigned>(depth);
+    const auto t = empc::expl::synthetic_table(spec);
+    const auto b32 = empc::expl::write_blob(t, BlobScalar::Float32);
+    save(dir, "valid_f32_depth" + std::to_string(depth) + ".blob", b32);
+    save(dir, "valid_f64_depth" + std::to_string(depth) + ".blob",
+         empc::expl::write_blob(t, BlobScalar::Float64));
+    if (depth == 1) first = b32;
+  }
+  // step inputs after the blob: 6 doubles and a mode byte per step
+  std::vector<std::uint8_t> with_steps = first;
+  const double steps[2][6] = {{1.3, 0.2, 900, 10, 1.4, 0.2}, {1.35, 0.22, 950, 12, 1.4, 0.2}};
+  for (int k = 0; k < 2; ++k) {
+    const auto* p = reinterpret_cast<const std::uint8_t*>(steps[k]);
+    with_steps.insert(with_steps.end(), p, p + sizeof steps[k]);
+    with_steps.push_back(2);
+  }
+  save(dir, "valid_f32_with_steps.blob", with_steps);
+  std::vector<std::uint8_t> m(first.begin(), first.begin() + first.size() / 2);
+  save(dir, "mut_truncated.blob", m);
+  m = first;
+  m[m.size() / 3] ^= 0x40;
+  save(dir, "mut_flipped.blob", m);
+  m = first;
+  m[m.size() - 8] = 0xFF;  // a tree word made huge
+  save(dir, "mut_tree_word.blob", m);
+  return 0;
+}
