@@ -1,0 +1,187 @@
+#include "explicit/detail/dense_lp.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace empc::expl::detail {
+
+namespace {
+constexpr double kPivotTol = 1e-10;       // smallest usable pivot
+constexpr double kOptimalityTol = 1e-11;  // reduced cost counted as improving
+constexpr double kFeasibilityTol = 1e-9;  // phase-1 infeasibility threshold
+constexpr int kDegenerateRunForBland = 20;
+}  // namespace
+
+void DenseLp::reset(int n, const double* lb, const double* ub) {
+  n_ = n;
+  m_ = 0;
+  lb_.assign(lb, lb + n);
+  ub_.assign(ub, ub + n);
+  rows_.clear();
+  rhs0_.clear();
+  // The upper bounds y_j <= ub_j - lb_j are ordinary rows; the lower bounds are y >= 0.
+  std::vector<double> e(n, 0.0);
+  for (int j = 0; j < n; ++j) {
+    e[j] = 1.0;
+    add_row(e.data(), ub[j]);
+    e[j] = 0.0;
+  }
+}
+
+void DenseLp::add_row(const double* a, double b) {
+  // a'x <= b with x = y + lb  <=>  a'y <= b - a'lb.
+  double shift = 0;
+  for (int j = 0; j < n_; ++j) {
+    rows_.push_back(a[j]);
+    shift += a[j] * lb_[j];
+  }
+  rhs0_.push_back(b - shift);
+  ++m_;
+}
+
+void DenseLp::pivot(int r, int q) {
+  const int c = cols_;
+  double* row_r = &D_[static_cast<std::size_t>(r) * c];
+  const double inv = 1.0 / row_r[q];
+  for (int k = 0; k < c; ++k) row_r[k] *= inv;
+  row_r[q] = inv;
+  rhs_[r] *= inv;
+  for (int i = 0; i < m_; ++i) {
+    if (i == r) continue;
+    double* row_i = &D_[static_cast<std::size_t>(i) * c];
+    const double f = row_i[q];
+    if (f == 0.0) continue;
+    for (int k = 0; k < c; ++k) row_i[k] -= f * row_r[k];
+    row_i[q] = -f * inv;
+    rhs_[i] -= f * rhs_[r];
+  }
+  const double f = obj_[q];
+  if (f != 0.0) {
+    for (int k = 0; k < c; ++k) obj_[k] -= f * row_r[k];
+    obj_[q] = -f * inv;
+    z0_ += f * rhs_[r];
+  }
+  std::swap(basic_[r], nonbasic_[q]);
+}
+
+bool DenseLp::iterate() {
+  const int c = cols_;
+  int degenerate_run = 0;
+  const int max_iterations = 50 * (m_ + c) + 100;
+  for (int it = 0; it < max_iterations; ++it) {
+    const bool bland = degenerate_run >= kDegenerateRunForBland;
+    int q = -1;
+    double best = kOptimalityTol;
+    for (int k = 0; k < c; ++k) {
+      if (obj_[k] > kOptimalityTol) {
+        if (bland) {
+          if (q < 0 || nonbasic_[k] < nonbasic_[q]) q = k;
+        } else if (obj_[k] > best) {
+          best = obj_[k];
+          q = k;
+        }
+      }
+    }
+    if (q < 0) return true;
+    int r = -1;
+    double ratio = 0;
+    for (int i = 0; i < m_; ++i) {
+      const double d = D_[static_cast<std::size_t>(i) * c + q];
+      if (d <= kPivotTol) continue;
+      const double t = std::max(rhs_[i], 0.0) / d;
+      if (r < 0 || t < ratio - 1e-15 || (t <= ratio + 1e-15 && basic_[i] < basic_[r])) {
+        r = i;
+        ratio = t;
+      }
+    }
+    if (r < 0) return false;  // unbounded: impossible with finite bounds, so numerical trouble
+    degenerate_run = ratio <= 1e-14 ? degenerate_run + 1 : 0;
+    pivot(r, q);
+  }
+  return false;
+}
+
+LpResult DenseLp::maximize(const double* c) {
+  LpResult result;
+  // Phase 1 needs one extra column (the artificial x0, variable index n + m).
+  cols_ = n_ + 1;
+  D_.assign(static_cast<std::size_t>(m_) * cols_, 0.0);
+  for (int i = 0; i < m_; ++i)
+    for (int j = 0; j < n_; ++j)
+      D_[static_cast<std::size_t>(i) * cols_ + j] = rows_[static_cast<std::size_t>(i) * n_ + j];
+  rhs_ = rhs0_;
+  basic_.resize(m_);
+  nonbasic_.resize(cols_);
+  for (int i = 0; i < m_; ++i) basic_[i] = n_ + i;
+  for (int j = 0; j < n_; ++j) nonbasic_[j] = j;
+  const int artificial = n_ + m_;
+  nonbasic_[n_] = artificial;
+  obj_.assign(cols_, 0.0);
+  z0_ = 0;
+
+  int worst = 0;
+  for (int i = 1; i < m_; ++i)
+    if (rhs_[i] < rhs_[worst]) worst = i;
+  if (m_ > 0 && rhs_[worst] < 0) {
+    // Phase 1: maximize -x0 over rows a'y - x0 <= rhs.
+    for (int i = 0; i < m_; ++i) D_[static_cast<std::size_t>(i) * cols_ + n_] = -1.0;
+    obj_[n_] = -1.0;
+    pivot(worst, n_);
+    if (!iterate()) return result;
+    if (z0_ < -kFeasibilityTol) {
+      result.status = LpStatus::infeasible;
+      return result;
+    }
+    // Drive x0 out of the basis if it stayed there (at zero).
+    for (int i = 0; i < m_; ++i) {
+      if (basic_[i] != artificial) continue;
+      int q = -1;
+      for (int k = 0; k < cols_; ++k) {
+        const double d = std::abs(D_[static_cast<std::size_t>(i) * cols_ + k]);
+        if (nonbasic_[k] != artificial && d > kPivotTol &&
+            (q < 0 || d > std::abs(D_[i * cols_ + q])))
+          q = k;
+      }
+      if (q < 0) return result;
+      pivot(i, q);
+    }
+  }
+  // Remove the artificial column by moving the last column into its place.
+  int qa = static_cast<int>(std::find(nonbasic_.begin(), nonbasic_.end(), artificial) -
+                            nonbasic_.begin());
+  const int last = cols_ - 1;
+  if (qa != last) {
+    for (int i = 0; i < m_; ++i)
+      D_[static_cast<std::size_t>(i) * cols_ + qa] = D_[static_cast<std::size_t>(i) * cols_ + last];
+    nonbasic_[qa] = nonbasic_[last];
+  }
+  // Compact the dictionary to n columns.
+  for (int i = 0; i < m_; ++i)
+    for (int k = 0; k < n_; ++k)
+      D_[static_cast<std::size_t>(i) * n_ + k] = D_[static_cast<std::size_t>(i) * cols_ + k];
+  cols_ = n_;
+  nonbasic_.resize(n_);
+
+  // Phase 2 objective c'y (+ c'lb) in terms of the current nonbasic variables.
+  obj_.assign(cols_, 0.0);
+  z0_ = 0;
+  for (int k = 0; k < cols_; ++k)
+    if (nonbasic_[k] < n_) obj_[k] += c[nonbasic_[k]];
+  for (int i = 0; i < m_; ++i) {
+    const int v = basic_[i];
+    if (v >= n_) continue;
+    z0_ += c[v] * rhs_[i];
+    for (int k = 0; k < cols_; ++k) obj_[k] -= c[v] * D_[static_cast<std::size_t>(i) * cols_ + k];
+  }
+  if (!iterate()) return result;
+
+  x_.assign(lb_.begin(), lb_.end());
+  for (int i = 0; i < m_; ++i)
+    if (basic_[i] < n_) x_[basic_[i]] += std::max(rhs_[i], 0.0);
+  result.status = LpStatus::optimal;
+  result.value = 0;
+  for (int j = 0; j < n_; ++j) result.value += c[j] * x_[j];
+  return result;
+}
+
+}  // namespace empc::expl::detail

@@ -1,0 +1,47 @@
+#pragma once
+// A small dense linear program for the point-location tree and the synthetic partitions:
+//   maximize c'x  subject to  G x <= h,  lb <= x <= ub   (lb, ub finite).
+// Sizes are those of one critical region: a few to ~10 variables, tens of rows. It is a
+// two-phase dictionary simplex (Chvatal's form, Dantzig pricing with Bland's rule after a run of
+// degenerate pivots), allocation-free once warmed up, so one object per thread can be reused for
+// millions of calls. Tolerances are absolute and assume the rows are scaled to unit norm over a
+// box of unit size (the tree works in such coordinates).
+// Private to explicit/: candidates for sharing with mpqp/ polytope operations later.
+#include <vector>
+
+namespace empc::expl::detail {
+
+enum class LpStatus { optimal, infeasible, failed };
+
+struct LpResult {
+  LpStatus status = LpStatus::failed;
+  double value = 0;  // c'x at the optimum
+};
+
+class DenseLp {
+ public:
+  // Starts a new problem with n variables and box bounds lb, ub (arrays of n).
+  void reset(int n, const double* lb, const double* ub);
+  // Adds the row a'x <= b (a has n entries).
+  void add_row(const double* a, double b);
+  int rows() const { return m_; }
+  // Maximizes c'x; the optimal point is available from x() afterwards.
+  LpResult maximize(const double* c);
+  const std::vector<double>& x() const { return x_; }
+
+ private:
+  void pivot(int r, int q);
+  // Runs the simplex on the current dictionary; false if it did not converge.
+  bool iterate();
+
+  int n_ = 0, m_ = 0, cols_ = 0;
+  std::vector<double> lb_, ub_;
+  std::vector<double> rows_, rhs0_;  // the problem as given (rows over the shifted y = x - lb)
+  // Dictionary: basic[i] = rhs[i] - sum_j D[i][j] nonbasic[j];  z = z0 + sum_j obj[j] nonbasic[j].
+  std::vector<double> D_, rhs_, obj_;
+  std::vector<int> basic_, nonbasic_;
+  double z0_ = 0;
+  std::vector<double> x_;
+};
+
+}  // namespace empc::expl::detail

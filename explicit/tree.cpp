@@ -1,0 +1,476 @@
+#include "explicit/tree.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <iterator>
+#include <map>
+#include <numeric>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "common/parallel.hpp"
+#include "common/progress.hpp"
+#include "explicit/detail/dense_lp.hpp"
+
+namespace empc::expl {
+
+namespace {
+
+using detail::DenseLp;
+using detail::LpStatus;
+
+// Which sides of a plane a region (restricted to a cell) reaches.
+enum Side : unsigned char { kNone = 0, kLeft = 1, kRight = 2, kBoth = 3 };
+
+// A region in box-normalized coordinates s = (theta - c) / r, s in [-1, 1]^p, rows of unit norm.
+struct Cell {
+  std::vector<double> rows, rhs;        // m x p, row-major
+  std::vector<int> facet_plane;         // sorted plane ids of its facets ...
+  std::vector<signed char> facet_side;  // ... +1: region on a's <= b, -1: on a's >= b
+  std::vector<double> lo, hi;           // outer bounding box
+  int law = -1;
+};
+
+// Distinct laws on each side of a plane, counted with stamps (no clearing between planes).
+struct LawCounter {
+  std::vector<unsigned> stamp[2];
+  unsigned now = 0;
+  int count[2] = {0, 0};
+  void start() {
+    ++now;
+    count[0] = count[1] = 0;
+  }
+  void add(int law, int side) {
+    std::vector<unsigned>& st = stamp[side];
+    if (st.size() <= static_cast<std::size_t>(law)) st.resize(2 * law + 16, 0);
+    if (st[law] != now) {
+      st[law] = now;
+      ++count[side];
+    }
+  }
+};
+
+LawCounter& law_counter() {
+  thread_local LawCounter counter;
+  return counter;
+}
+
+// Lower is better: first the larger number of distinct laws on a side (what leaves need), then
+// the larger number of regions on a side (TJB's balance), then the regions cut. A plane leaving
+// one side empty is useless.
+long score(int nl, int nr, int laws_left, int laws_right) {
+  if (nl == 0 || nr == 0) return 1L << 62;
+  return (static_cast<long>(std::max(laws_left, laws_right)) << 40) +
+         (static_cast<long>(std::max(nl, nr)) << 20) + nl + nr;
+}
+
+struct PathStep {
+  int plane;
+  signed char side;  // +1: a's <= b, -1: a's >= b
+};
+
+struct Work {
+  int node = 0, depth = 0;
+  std::vector<int> regions;
+  std::vector<PathStep> path;
+};
+
+// The result of processing one node.
+struct Split {
+  int plane = -1;  // -1: leaf
+  int law = -1;
+  bool unresolved = false;
+  std::vector<int> left, right;
+};
+
+class Builder {
+ public:
+  Builder(const ReducedPartition& reduced, const TreeOptions& options)
+      : reduced_(reduced), opt_(options), p_(static_cast<int>(reduced.theta_lb.size())) {
+    centre_ = 0.5 * (reduced.theta_lb + reduced.theta_ub);
+    half_ = 0.5 * (reduced.theta_ub - reduced.theta_lb);
+    lo_box_.assign(p_, -1.0);
+    hi_box_.assign(p_, 1.0);
+  }
+
+  TreeBuild run();
+
+ private:
+  void normalize_regions();
+  void bound_regions();
+  Split process(const Work& work, bool inner_parallel);
+  // Exact sides of `region` for each of `planes` within the cell of `path`.
+  void classify(int region, const std::vector<int>& planes, const std::vector<PathStep>& path,
+                DenseLp& lp, Side* out);
+  Side known_side(const Cell& cell, int plane) const;
+  const double* plane_a(int id) const { return &plane_a_[static_cast<std::size_t>(id) * p_]; }
+  void for_each(std::size_t n, bool parallel, const std::function<void(std::size_t)>& fn) const {
+    if (parallel && n > 1)
+      parallel_for(n, fn, opt_.threads);
+    else
+      for (std::size_t i = 0; i < n; ++i) fn(i);
+  }
+
+  const ReducedPartition& reduced_;
+  TreeOptions opt_;
+  int p_;
+  Eigen::VectorXd centre_, half_;
+  std::vector<double> lo_box_, hi_box_;
+  std::vector<Cell> cells_;
+  std::vector<double> plane_a_, plane_b_;
+  std::atomic<long> lp_calls_{0};
+};
+
+void Builder::normalize_regions() {
+  std::map<std::vector<long long>, int> plane_ids;
+  const int n = static_cast<int>(reduced_.regions.size());
+  cells_.resize(n);
+  std::vector<double> a(p_);
+  std::vector<long long> key(p_ + 1);
+  for (int i = 0; i < n; ++i) {
+    const LocatedRegion& reg = reduced_.regions[i];
+    Cell& cell = cells_[i];
+    cell.law = reg.law;
+    std::vector<std::pair<int, signed char>> facets;
+    for (int row = 0; row < reg.A.rows(); ++row) {
+      // a_theta' theta <= b_theta  <=>  (a_theta .* r)' s <= b_theta - a_theta' c.
+      double norm = 0, b = reg.b(row);
+      for (int j = 0; j < p_; ++j) {
+        a[j] = reg.A(row, j) * half_(j);
+        b -= reg.A(row, j) * centre_(j);
+        norm += a[j] * a[j];
+      }
+      norm = std::sqrt(norm);
+      if (!(norm > 1e-12)) continue;  // a zero row says nothing about theta
+      double l1 = 0;
+      int big = 0;
+      for (int j = 0; j < p_; ++j) {
+        a[j] /= norm;
+        l1 += std::abs(a[j]);
+        if (std::abs(a[j]) > std::abs(a[big])) big = j;
+      }
+      b /= norm;
+      cell.rows.insert(cell.rows.end(), a.begin(), a.end());
+      cell.rhs.push_back(b);
+      // Planes that do not cross the open box (its faces among them) never split anything.
+      if (std::abs(b) >= l1 - 1e-9) continue;
+      const signed char side = a[big] > 0 ? 1 : -1;
+      for (int j = 0; j < p_; ++j) key[j] = std::llround(side * a[j] * 1e8);
+      key[p_] = std::llround(side * b * 1e8);
+      auto [it, inserted] = plane_ids.emplace(key, static_cast<int>(plane_b_.size()));
+      if (inserted) {
+        for (int j = 0; j < p_; ++j) plane_a_.push_back(side * a[j]);
+        plane_b_.push_back(side * b);
+      }
+      facets.emplace_back(it->second, side);
+    }
+    std::sort(facets.begin(), facets.end());
+    facets.erase(std::unique(facets.begin(), facets.end(),
+                             [](auto& x, auto& y) { return x.first == y.first; }),
+                 facets.end());
+    for (auto& [id, side] : facets) {
+      cell.facet_plane.push_back(id);
+      cell.facet_side.push_back(side);
+    }
+  }
+}
+
+void Builder::bound_regions() {
+  parallel_for(
+      cells_.size(),
+      [&](std::size_t i) {
+        thread_local DenseLp lp;
+        Cell& cell = cells_[i];
+        lp.reset(p_, lo_box_.data(), hi_box_.data());
+        const int m = static_cast<int>(cell.rhs.size());
+        for (int r = 0; r < m; ++r)
+          lp.add_row(&cell.rows[static_cast<std::size_t>(r) * p_], cell.rhs[r]);
+        cell.lo.assign(p_, -1.0);
+        cell.hi.assign(p_, 1.0);
+        std::vector<double> e(p_, 0.0);
+        for (int j = 0; j < p_; ++j) {
+          for (double sign : {1.0, -1.0}) {
+            e[j] = sign;
+            const auto res = lp.maximize(e.data());
+            lp_calls_.fetch_add(1, std::memory_order_relaxed);
+            // An LP failure keeps the box bound: the bounding box stays an outer bound.
+            if (res.status != LpStatus::optimal) continue;
+            if (sign > 0)
+              cell.hi[j] = std::min(1.0, res.value + 1e-9);
+            else
+              cell.lo[j] = std::max(-1.0, -res.value - 1e-9);
+          }
+          e[j] = 0.0;
+        }
+      },
+      opt_.threads);
+}
+
+Side Builder::known_side(const Cell& cell, int plane) const {
+  auto it = std::lower_bound(cell.facet_plane.begin(), cell.facet_plane.end(), plane);
+  if (it != cell.facet_plane.end() && *it == plane)
+    return cell.facet_side[it - cell.facet_plane.begin()] > 0 ? kLeft : kRight;
+  // The bounding box decides when it lies on one side.
+  const double* a = plane_a(plane);
+  double mid = 0, spread = 0;
+  for (int j = 0; j < p_; ++j) {
+    mid += a[j] * 0.5 * (cell.lo[j] + cell.hi[j]);
+    spread += std::abs(a[j]) * 0.5 * (cell.hi[j] - cell.lo[j]);
+  }
+  const double b = plane_b_[plane];
+  if (mid + spread <= b + opt_.side_tol) return kLeft;
+  if (mid - spread >= b - opt_.side_tol) return kRight;
+  return kBoth;  // undecided
+}
+
+void Builder::classify(int region, const std::vector<int>& planes,
+                       const std::vector<PathStep>& path, DenseLp& lp, Side* out) {
+  const Cell& cell = cells_[region];
+  bool lp_ready = false;
+  std::vector<double> c(p_);
+  for (std::size_t q = 0; q < planes.size(); ++q) {
+    const Side quick = known_side(cell, planes[q]);
+    if (quick != kBoth) {
+      out[q] = quick;
+      continue;
+    }
+    if (!lp_ready) {
+      lp.reset(p_, lo_box_.data(), hi_box_.data());
+      const int m = static_cast<int>(cell.rhs.size());
+      for (int r = 0; r < m; ++r)
+        lp.add_row(&cell.rows[static_cast<std::size_t>(r) * p_], cell.rhs[r]);
+      for (const PathStep& step : path) {
+        const double* a = plane_a(step.plane);
+        for (int j = 0; j < p_; ++j) c[j] = step.side * a[j];
+        lp.add_row(c.data(), step.side * plane_b_[step.plane]);
+      }
+      lp_ready = true;
+    }
+    const double* a = plane_a(planes[q]);
+    const double b = plane_b_[planes[q]];
+    const auto hi = lp.maximize(a);
+    for (int j = 0; j < p_; ++j) c[j] = -a[j];
+    const auto lo = lp.maximize(c.data());
+    lp_calls_.fetch_add(2, std::memory_order_relaxed);
+    if (hi.status == LpStatus::infeasible || lo.status == LpStatus::infeasible) {
+      out[q] = kNone;
+      continue;
+    }
+    // A failed LP is answered conservatively: the region may be on that side.
+    const bool right = hi.status != LpStatus::optimal || hi.value > b + opt_.side_tol;
+    const bool left = lo.status != LpStatus::optimal || -lo.value < b - opt_.side_tol;
+    out[q] = static_cast<Side>((left ? kLeft : 0) | (right ? kRight : 0));
+    if (out[q] == kNone) out[q] = kLeft;  // flat within the tolerance on the plane: either side
+  }
+}
+
+Split Builder::process(const Work& work, bool inner_parallel) {
+  Split split;
+  const std::vector<int>& regs = work.regions;
+  const int n = static_cast<int>(regs.size());
+  bool one_law = true;
+  for (int i = 1; i < n && one_law; ++i) one_law = cells_[regs[i]].law == cells_[regs[0]].law;
+  if (one_law) {
+    split.law = n > 0 ? cells_[regs[0]].law : 0;
+    return split;
+  }
+
+  // Candidates: the facets of the remaining regions not used on the path.
+  std::vector<int> cand;
+  for (int r : regs)
+    cand.insert(cand.end(), cells_[r].facet_plane.begin(), cells_[r].facet_plane.end());
+  std::sort(cand.begin(), cand.end());
+  cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+  {
+    std::vector<int> used;
+    for (const PathStep& s : work.path) used.push_back(s.plane);
+    std::sort(used.begin(), used.end());
+    std::vector<int> keep;
+    std::set_difference(cand.begin(), cand.end(), used.begin(), used.end(),
+                        std::back_inserter(keep));
+    cand.swap(keep);
+  }
+
+  // Cheap ranking on a sample of the regions (bounding boxes and own facets only).
+  std::vector<int> sample;
+  const int ns = std::min(n, std::max(1, opt_.approx_sample));
+  for (int i = 0; i < ns; ++i) sample.push_back(regs[static_cast<std::size_t>(i) * n / ns]);
+  std::vector<std::pair<long, int>> ranked(cand.size());
+  for_each(cand.size(), inner_parallel, [&](std::size_t q) {
+    LawCounter& laws = law_counter();
+    laws.start();
+    int nl = 0, nr = 0;
+    for (int r : sample) {
+      const Side s = known_side(cells_[r], cand[q]);
+      if (s & kLeft) {
+        ++nl;
+        laws.add(cells_[r].law, 0);
+      }
+      if (s & kRight) {
+        ++nr;
+        laws.add(cells_[r].law, 1);
+      }
+    }
+    ranked[q] = {score(nl, nr, laws.count[0], laws.count[1]), cand[q]};
+  });
+  std::sort(ranked.begin(), ranked.end());
+
+  // Exact scoring of the best-ranked candidates, batch after batch until one is usable.
+  const std::size_t batch = static_cast<std::size_t>(std::max(1, opt_.exact_candidates));
+  for (std::size_t first = 0; first < ranked.size(); first += batch) {
+    std::vector<int> planes;
+    for (std::size_t q = first; q < std::min(ranked.size(), first + batch); ++q)
+      planes.push_back(ranked[q].second);
+    const std::size_t np = planes.size();
+    std::vector<Side> sides(static_cast<std::size_t>(n) * np);
+    for_each(static_cast<std::size_t>(n), inner_parallel && n >= 32, [&](std::size_t i) {
+      thread_local DenseLp lp;
+      classify(regs[i], planes, work.path, lp, &sides[i * np]);
+    });
+    int best = -1;
+    long best_score = 0;
+    for (std::size_t q = 0; q < np; ++q) {
+      LawCounter& laws = law_counter();
+      laws.start();
+      int nl = 0, nr = 0;
+      for (int i = 0; i < n; ++i) {
+        const Side s = sides[i * np + q];
+        if (s & kLeft) {
+          ++nl;
+          laws.add(cells_[regs[i]].law, 0);
+        }
+        if (s & kRight) {
+          ++nr;
+          laws.add(cells_[regs[i]].law, 1);
+        }
+      }
+      if (nl == 0 || nr == 0) continue;
+      const long sc = score(nl, nr, laws.count[0], laws.count[1]);
+      if (best < 0 || sc < best_score) {
+        best = static_cast<int>(q);
+        best_score = sc;
+      }
+    }
+    if (best < 0) continue;
+    split.plane = planes[best];
+    for (int i = 0; i < n; ++i) {
+      const Side s = sides[static_cast<std::size_t>(i) * np + best];
+      if (s & kLeft) split.left.push_back(regs[i]);
+      if (s & kRight) split.right.push_back(regs[i]);
+    }
+    return split;
+  }
+
+  // No plane separates what is left (overlapping or degenerate regions): the most frequent law.
+  std::map<int, int> count;
+  for (int r : regs) ++count[cells_[r].law];
+  split.law = std::max_element(count.begin(), count.end(), [](auto& x, auto& y) {
+                return x.second < y.second;
+              })->first;
+  split.unresolved = true;
+  return split;
+}
+
+TreeBuild Builder::run() {
+  const auto start = std::chrono::steady_clock::now();
+  TreeBuild out;
+  ExplicitController& ctl = out.controller;
+  ctl.theta_lb = reduced_.theta_lb;
+  ctl.theta_ub = reduced_.theta_ub;
+  ctl.laws = reduced_.laws;
+  if (ctl.laws.empty()) {
+    // An empty partition locates nothing; keep the format valid with one zero law.
+    ExplicitLaw zero{Eigen::MatrixXd::Zero(reduced_.nu(), p_),
+                     Eigen::VectorXd::Zero(reduced_.nu())};
+    ctl.laws.push_back(zero);
+  }
+
+  normalize_regions();
+  bound_regions();
+  const unsigned threads = opt_.threads ? opt_.threads : default_threads();
+
+  Progress progress("tree", 0, "nodes", opt_.quiet);
+  std::vector<Work> level(1);
+  level[0].regions.resize(cells_.size());
+  std::iota(level[0].regions.begin(), level[0].regions.end(), 0);
+  ctl.nodes.emplace_back();
+  TreeStats& st = out.stats;
+  while (!level.empty()) {
+    std::vector<Split> splits(level.size());
+    const bool by_node = level.size() >= 2 * static_cast<std::size_t>(threads);
+    for_each(level.size(), by_node,
+             [&](std::size_t i) { splits[i] = process(level[i], !by_node); });
+    std::vector<Work> next;
+    for (std::size_t i = 0; i < level.size(); ++i) {
+      Split& sp = splits[i];
+      TreeNode& node = ctl.nodes[level[i].node];
+      if (sp.plane < 0) {
+        node.law = sp.law;
+        node.a = Eigen::VectorXd::Zero(p_);
+        ++st.leaves;
+        if (sp.unresolved) ++st.unresolved_leaves;
+        st.depth = std::max(st.depth, level[i].depth);
+        continue;
+      }
+      // Back to theta: (a_s ./ r)' theta <= b_s + (a_s ./ r)' c.
+      const double* a = plane_a(sp.plane);
+      node.a.resize(p_);
+      for (int j = 0; j < p_; ++j) node.a(j) = a[j] / half_(j);
+      node.b = plane_b_[sp.plane] + node.a.dot(centre_);
+      for (int side : {1, -1}) {
+        Work child;
+        child.node = static_cast<int>(ctl.nodes.size());
+        child.depth = level[i].depth + 1;
+        child.regions = std::move(side > 0 ? sp.left : sp.right);
+        child.path = level[i].path;
+        child.path.push_back({sp.plane, static_cast<signed char>(side)});
+        (side > 0 ? ctl.nodes[level[i].node].left : ctl.nodes[level[i].node].right) = child.node;
+        ctl.nodes.emplace_back();
+        next.push_back(std::move(child));
+      }
+    }
+    level.swap(next);
+    progress.note(std::to_string(ctl.nodes.size()) + " nodes");
+  }
+  progress.finish(std::to_string(ctl.nodes.size()) + " nodes, depth " + std::to_string(st.depth));
+
+  st.regions = static_cast<int>(reduced_.regions.size());
+  st.unique_laws = static_cast<int>(reduced_.laws.size());
+  st.nodes = static_cast<int>(ctl.nodes.size());
+  st.candidate_planes = static_cast<int>(plane_b_.size());
+  st.lp_calls = lp_calls_.load();
+  st.bytes_float64 = controller_bytes(ctl, 8);
+  st.bytes_float32 = controller_bytes(ctl, 4);
+  st.build_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+}  // namespace
+
+TreeBuild build_tree(const ReducedPartition& reduced, const TreeOptions& options) {
+  Builder builder(reduced, options);
+  return builder.run();
+}
+
+TreeBuild compile_explicit(const mpqp::Partition& partition, int nu, const ReduceOptions& reduce,
+                           const TreeOptions& tree) {
+  return build_tree(reduce_partition(partition, nu, reduce), tree);
+}
+
+std::size_t controller_bytes(const ExplicitController& controller, int scalar_bytes) {
+  const std::size_t p = static_cast<std::size_t>(controller.p());
+  const std::size_t s = static_cast<std::size_t>(scalar_bytes);
+  std::size_t bytes = 2 * p * s;
+  bytes += controller.nodes.size() * ((p + 1) * s + 2 * sizeof(std::int32_t));
+  for (const ExplicitLaw& law : controller.laws)
+    bytes += static_cast<std::size_t>(law.K.size() + law.k.size()) * s;
+  return bytes;
+}
+
+}  // namespace empc::expl

@@ -1,0 +1,65 @@
+#pragma once
+// Point location for an explicit controller: a binary search tree over the regions' hyperplanes
+// (Tondel, Johansen and Bemporad 2003). Candidate hyperplanes are the regions' facets,
+// normalized and deduplicated. At each node the remaining regions are those that meet the node's
+// cell (the intersection of the half-spaces on the path); the node splits on the candidate that
+// best balances them, minimizing max(regions left, regions right) with regions cut by the plane
+// counted on both sides (ties: fewer cut regions). Which side a region is on comes from an exact
+// test on region ∩ cell (a small LP, skipped when the region's bounding box or its own facet list
+// already decides it). A node whose regions all share one first-move law is a leaf. Because a
+// plane is chosen only if it leaves regions on both sides, it cuts the cell, so no plane repeats
+// on a path: the depth is at most the number of distinct candidate planes.
+//
+// Correctness: every region meeting a cell (beyond a tolerance of 1e-9 in box-normalized units)
+// stays in that cell's set, so every theta of the box reaches a leaf whose law is the law of the
+// region containing theta, up to a sliver of that width along region boundaries.
+//
+// Candidate planes are first ranked by a cheap score (bounding boxes of a sample of the regions)
+// and only the best few are scored exactly, so a node costs O(candidates * sample) flops plus a
+// few LPs per region; levels are processed with empc::parallel_for (over nodes, or over the
+// regions of a node near the root).
+#include <cstddef>
+
+#include "explicit/controller_table.hpp"
+#include "explicit/reduce.hpp"
+
+namespace empc::expl {
+
+struct TreeOptions {
+  double side_tol = 1e-9;    // box-normalized distance below which a region does not cross a plane
+  int exact_candidates = 6;  // candidates per node scored exactly (more: smaller trees, slower)
+  int approx_sample = 256;   // regions per node used by the cheap ranking
+  unsigned threads = 0;      // 0: empc::default_threads()
+  bool quiet = true;         // no progress lines
+};
+
+struct TreeStats {
+  int regions = 0;      // regions of the partition
+  int unique_laws = 0;  // distinct first-move laws (ExplicitController::laws)
+  int nodes = 0;        // tree nodes, internal and leaves
+  int leaves = 0;
+  int depth = 0;              // worst case: largest number of plane tests from root to a leaf
+  int candidate_planes = 0;   // distinct facet hyperplanes of the partition (bounds depth)
+  int unresolved_leaves = 0;  // leaves where no plane could separate regions of different laws
+  long lp_calls = 0;
+  double build_seconds = 0;
+  std::size_t bytes_float64 = 0, bytes_float32 = 0;  // controller_bytes() of the result
+};
+
+struct TreeBuild {
+  ExplicitController controller;
+  TreeStats stats;
+};
+
+TreeBuild build_tree(const ReducedPartition& reduced, const TreeOptions& options = {});
+
+// Reduction and tree in one call (the compiler's per-controller step).
+TreeBuild compile_explicit(const mpqp::Partition& partition, int nu,
+                           const ReduceOptions& reduce = {}, const TreeOptions& tree = {});
+
+// Storage estimate of one controller: the box (2p scalars), per node (p + 1) scalars and two
+// 32-bit child indices (a leaf stores its law index in place of one), per law nu * (p + 1)
+// scalars; scalar_bytes is 8 for float64, 4 for float32.
+std::size_t controller_bytes(const ExplicitController& controller, int scalar_bytes);
+
+}  // namespace empc::expl
