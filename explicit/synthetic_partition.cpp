@@ -1,6 +1,7 @@
 #include "explicit/synthetic_partition.hpp"
 
 #include <cmath>
+#include <queue>
 #include <random>
 #include <vector>
 
@@ -26,13 +27,102 @@ void load(DenseLp& lp, const RawCell& cell, const Eigen::VectorXd& lb, const Eig
     if (static_cast<int>(r) != skip) lp.add_row(cell.a[r].data(), cell.b[r]);
 }
 
+// Splits every cell an arrangement plane crosses.
+void arrange(std::vector<RawCell>& cells, int planes, const Eigen::VectorXd& lb,
+             const Eigen::VectorXd& ub, std::mt19937_64& rng, unsigned threads) {
+  const int p = static_cast<int>(lb.size());
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (int h = 0; h < planes; ++h) {
+    Eigen::VectorXd a(p), point(p);
+    for (int j = 0; j < p; ++j) {
+      a(j) = normal(rng);
+      point(j) = 0.5 * (lb(j) + ub(j)) + 0.4 * (ub(j) - lb(j)) * unit(rng);
+    }
+    a.normalize();
+    const double b = a.dot(point);
+    std::vector<char> cut(cells.size(), 0);
+    parallel_for(
+        cells.size(),
+        [&](std::size_t i) {
+          thread_local DenseLp lp;
+          load(lp, cells[i], lb, ub);
+          const Eigen::VectorXd neg = -a;
+          const auto hi = lp.maximize(a.data());
+          const auto lo = lp.maximize(neg.data());
+          cut[i] = hi.status == LpStatus::optimal && lo.status == LpStatus::optimal &&
+                   hi.value > b + 1e-6 && -lo.value < b - 1e-6;
+        },
+        threads);
+    const std::size_t n = cells.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!cut[i]) continue;
+      RawCell other = cells[i];
+      cells[i].a.push_back(a);
+      cells[i].b.push_back(b);
+      other.a.push_back(-a);
+      other.b.push_back(-b);
+      cells.push_back(std::move(other));
+    }
+  }
+}
+
+// Chebyshev ball of a cell: max rad s.t. a'c + |a| rad <= b over (c, rad) in the box.
+double chebyshev(DenseLp& lp, const RawCell& cell, const Eigen::VectorXd& lb,
+                 const Eigen::VectorXd& ub, Eigen::VectorXd* centre) {
+  const int p = static_cast<int>(lb.size());
+  Eigen::VectorXd lo(p + 1), hi(p + 1), row(p + 1), obj = Eigen::VectorXd::Zero(p + 1);
+  lo << lb, 0.0;
+  hi << ub, (ub - lb).maxCoeff();
+  lp.reset(p + 1, lo.data(), hi.data());
+  for (std::size_t r = 0; r < cell.b.size(); ++r) {
+    row << cell.a[r], cell.a[r].norm();
+    lp.add_row(row.data(), cell.b[r]);
+  }
+  obj(p) = 1;
+  const auto res = lp.maximize(obj.data());
+  if (res.status != LpStatus::optimal) return 0;
+  *centre = Eigen::Map<const Eigen::VectorXd>(lp.x().data(), p);
+  return res.value;
+}
+
+// Cuts the currently roundest cell, `cuts` times.
+void cut_locally(std::vector<RawCell>& cells, int cuts, const Eigen::VectorXd& lb,
+                 const Eigen::VectorXd& ub, std::mt19937_64& rng) {
+  const int p = static_cast<int>(lb.size());
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  DenseLp lp;
+  std::priority_queue<std::pair<double, std::size_t>> queue;  // (radius, cell)
+  std::vector<Eigen::VectorXd> centre(1);
+  queue.push({chebyshev(lp, cells[0], lb, ub, &centre[0]), 0});
+  for (int h = 0; h < cuts && !queue.empty(); ++h) {
+    const auto [radius, i] = queue.top();
+    queue.pop();
+    Eigen::VectorXd a(p);
+    for (int j = 0; j < p; ++j) a(j) = normal(rng);
+    a.normalize();
+    const double b = a.dot(centre[i]) + 0.5 * radius * unit(rng);
+    RawCell other = cells[i];
+    cells[i].a.push_back(a);
+    cells[i].b.push_back(b);
+    other.a.push_back(-a);
+    other.b.push_back(-b);
+    cells.push_back(std::move(other));
+    centre.emplace_back();
+    for (std::size_t c : {i, cells.size() - 1}) {
+      const double r = chebyshev(lp, cells[c], lb, ub, &centre[c]);
+      if (r > 1e-6) queue.push({r, c});
+    }
+  }
+}
+
 }  // namespace
 
 mpqp::Partition arrangement_partition(const SyntheticSpec& spec) {
   const int p = spec.p;
   std::mt19937_64 rng(spec.seed);
   std::normal_distribution<double> normal(0.0, 1.0);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
 
   mpqp::Partition part;
   part.name = "arrangement";
@@ -56,39 +146,10 @@ mpqp::Partition arrangement_partition(const SyntheticSpec& spec) {
     box.b.push_back(-lb(j));
   }
   std::vector<RawCell> cells{box};
-
-  for (int h = 0; h < spec.planes; ++h) {
-    Eigen::VectorXd a(p), point(p);
-    for (int j = 0; j < p; ++j) {
-      a(j) = normal(rng);
-      point(j) = 0.5 * (lb(j) + ub(j)) + 0.4 * (ub(j) - lb(j)) * unit(rng);
-    }
-    a.normalize();
-    const double b = a.dot(point);
-    std::vector<char> cut(cells.size(), 0);
-    parallel_for(
-        cells.size(),
-        [&](std::size_t i) {
-          thread_local DenseLp lp;
-          load(lp, cells[i], lb, ub);
-          const Eigen::VectorXd neg = -a;
-          const auto hi = lp.maximize(a.data());
-          const auto lo = lp.maximize(neg.data());
-          cut[i] = hi.status == LpStatus::optimal && lo.status == LpStatus::optimal &&
-                   hi.value > b + 1e-6 && -lo.value < b - 1e-6;
-        },
-        spec.threads);
-    const std::size_t n = cells.size();
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!cut[i]) continue;
-      RawCell other = cells[i];
-      cells[i].a.push_back(a);
-      cells[i].b.push_back(b);
-      other.a.push_back(-a);
-      other.b.push_back(-b);
-      cells.push_back(std::move(other));
-    }
-  }
+  if (spec.local_cuts)
+    cut_locally(cells, spec.planes, lb, ub, rng);
+  else
+    arrange(cells, spec.planes, lb, ub, rng, spec.threads);
 
   // Laws of the pool: first-move rows shared, later rows per cell.
   std::vector<Eigen::MatrixXd> pool_K;
@@ -131,21 +192,7 @@ mpqp::Partition arrangement_partition(const SyntheticSpec& spec) {
           reg.Ath.row(r) = cell.a[r].transpose();
           reg.bth(r) = cell.b[r];
         }
-        // Chebyshev ball: max rad s.t. a'c + |a| rad <= b over (c, rad).
-        Eigen::VectorXd lo(p + 1), hi(p + 1), row(p + 1), obj = Eigen::VectorXd::Zero(p + 1);
-        lo << lb, 0.0;
-        hi << ub, (ub - lb).maxCoeff();
-        lp.reset(p + 1, lo.data(), hi.data());
-        for (int r = 0; r < m; ++r) {
-          row << cell.a[r], cell.a[r].norm();
-          lp.add_row(row.data(), cell.b[r]);
-        }
-        obj(p) = 1;
-        const auto res = lp.maximize(obj.data());
-        if (res.status == LpStatus::optimal) {
-          reg.center = Eigen::Map<const Eigen::VectorXd>(lp.x().data(), p);
-          reg.radius = res.value;
-        }
+        reg.radius = chebyshev(lp, cell, lb, ub, &reg.center);
       },
       spec.threads);
   return part;

@@ -1,10 +1,15 @@
 #pragma once
-// Synthetic partitions with known laws for the tests and benchmarks of reduction and trees: the
-// cells of an arrangement of random hyperplanes inside a box, each cell a region with an
+// Synthetic partitions with known laws for the tests and benchmarks of reduction and trees, each
+// cell a region with an
 // irredundant H-representation (box faces included where they are facets), a Chebyshev ball,
 // and a law drawn from a pool so that several cells share one first-move law. Rows of z beyond
 // the first nu are drawn per cell, so they differ even where the first move is shared (as the
-// later moves of an mpQP do).
+// later moves of an mpQP do). Two kinds of cells:
+// - arrangement: the cells of an arrangement of random hyperplanes (every plane is global, so a
+//   tree needs at most `planes` tests);
+// - local cuts: the box split `planes` times, each time the cell with the largest Chebyshev ball
+//   by a random plane through (near) its centre; a plane bounds only the pieces of the cell it
+//   cut, so facets are local and nearly all distinct, as in an mpQP partition.
 #include <cstdint>
 
 #include "mpqp/partition.hpp"
@@ -12,11 +17,12 @@
 namespace empc::expl {
 
 struct SyntheticSpec {
-  int p = 2;         // parameters
-  int planes = 6;    // hyperplanes of the arrangement (each through a point of the box)
-  int law_pool = 4;  // distinct first-move laws
-  int nu = 2;        // first-move outputs
-  int nz = 4;        // outputs of z (>= nu)
+  int p = 2;                // parameters
+  int planes = 6;           // hyperplanes of the arrangement, or number of cuts
+  bool local_cuts = false;  // local cuts instead of an arrangement
+  int law_pool = 4;         // distinct first-move laws
+  int nu = 2;               // first-move outputs
+  int nz = 4;               // outputs of z (>= nu)
   std::uint64_t seed = 1;
   unsigned threads = 0;
 };

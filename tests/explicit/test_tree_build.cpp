@@ -181,24 +181,47 @@ TEST(TreeBuild, ArrangementPartitionsAreLocatedExactly) {
   }
 }
 
+TEST(TreeBuild, LocalCutPartitionsAreLocatedExactly) {
+  // Facets local to a few regions, nearly all distinct (as in an mpQP partition): the candidate
+  // planes number about the regions, and region-vs-plane sides need the exact cell tests.
+  for (int p : {2, 3, 5}) {
+    SyntheticSpec spec;
+    spec.p = p;
+    spec.planes = 300;
+    spec.law_pool = 60;
+    spec.local_cuts = true;
+    spec.seed = 200 + p;
+    const auto part = arrangement_partition(spec);
+    ASSERT_EQ(part.regions.size(), 301u);
+    const TreeBuild built = compile_explicit(part, spec.nu);
+    SCOPED_TRACE("p " + std::to_string(p));
+    EXPECT_GT(built.stats.candidate_planes, 250);
+    expect_consistent_depth(built, built.stats.candidate_planes);
+    expect_locates(part, spec.nu, built, 10000, 30 + p);
+  }
+}
+
 TEST(TreeBuild, SyntheticPartitionTilesTheBox) {
   // The reference of the tests above: regions disjoint and covering (checked by sampling).
   SyntheticSpec spec;
   spec.p = 3;
   spec.planes = 8;
-  const auto part = arrangement_partition(spec);
-  std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  for (int s = 0; s < 3000; ++s) {
-    Eigen::VectorXd theta(3);
-    for (int j = 0; j < 3; ++j)
-      theta(j) = part.theta_lb(j) + unit(rng) * (part.theta_ub(j) - part.theta_lb(j));
-    int owners = 0;
-    for (const auto& r : part.regions) owners += ((r.Ath * theta - r.bth).array() <= 0).all();
-    EXPECT_EQ(owners, 1) << "sample " << s;
-  }
-  for (const auto& r : part.regions) {
-    EXPECT_GT(r.radius, 0);
-    EXPECT_LE((r.Ath * r.center - r.bth).maxCoeff(), -r.radius + 1e-9);
+  for (bool local : {false, true}) {
+    spec.local_cuts = local;
+    const auto part = arrangement_partition(spec);
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (int s = 0; s < 3000; ++s) {
+      Eigen::VectorXd theta(3);
+      for (int j = 0; j < 3; ++j)
+        theta(j) = part.theta_lb(j) + unit(rng) * (part.theta_ub(j) - part.theta_lb(j));
+      int owners = 0;
+      for (const auto& r : part.regions) owners += ((r.Ath * theta - r.bth).array() <= 0).all();
+      EXPECT_EQ(owners, 1) << "sample " << s;
+    }
+    for (const auto& r : part.regions) {
+      EXPECT_GT(r.radius, 0);
+      EXPECT_LE((r.Ath * r.center - r.bth).maxCoeff(), -r.radius + 1e-9);
+    }
   }
 }
