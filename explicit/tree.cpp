@@ -60,13 +60,14 @@ LawCounter& law_counter() {
   return counter;
 }
 
-// Lower is better: first the larger number of distinct laws on a side (what leaves need), then
-// the larger number of regions on a side (TJB's balance), then the regions cut. A plane leaving
-// one side empty is useless.
-long score(int nl, int nr, int laws_left, int laws_right) {
-  if (nl == 0 || nr == 0) return 1L << 62;
-  return (static_cast<long>(std::max(laws_left, laws_right)) << 40) +
-         (static_cast<long>(std::max(nl, nr)) << 20) + nl + nr;
+// Lower is better: the larger side plus cut_weight times the regions on both sides (each cut
+// region is counted twice, so this penalizes duplication: on local-facet partitions a weight of
+// 1 gives trees with about half the nodes of TJB's pure balance, at similar depth); ties go to
+// the plane leaving fewer distinct laws on its larger side. A plane leaving one side empty is
+// useless.
+double score(int nl, int nr, int laws_left, int laws_right, double cut_weight) {
+  if (nl == 0 || nr == 0) return 1e300;
+  return std::max(nl, nr) + cut_weight * (nl + nr) + 1e-6 * std::max(laws_left, laws_right);
 }
 
 struct PathStep {
@@ -300,7 +301,7 @@ Split Builder::process(const Work& work, bool inner_parallel) {
   std::vector<int> sample;
   const int ns = std::min(n, std::max(1, opt_.approx_sample));
   for (int i = 0; i < ns; ++i) sample.push_back(regs[static_cast<std::size_t>(i) * n / ns]);
-  std::vector<std::pair<long, int>> ranked(cand.size());
+  std::vector<std::pair<double, int>> ranked(cand.size());
   for_each(cand.size(), inner_parallel, [&](std::size_t q) {
     LawCounter& laws = law_counter();
     laws.start();
@@ -316,7 +317,7 @@ Split Builder::process(const Work& work, bool inner_parallel) {
         laws.add(cells_[r].law, 1);
       }
     }
-    ranked[q] = {score(nl, nr, laws.count[0], laws.count[1]), cand[q]};
+    ranked[q] = {score(nl, nr, laws.count[0], laws.count[1], opt_.cut_weight), cand[q]};
   });
   std::sort(ranked.begin(), ranked.end());
 
@@ -333,7 +334,7 @@ Split Builder::process(const Work& work, bool inner_parallel) {
       classify(regs[i], planes, work.path, lp, &sides[i * np]);
     });
     int best = -1;
-    long best_score = 0;
+    double best_score = 0;
     for (std::size_t q = 0; q < np; ++q) {
       LawCounter& laws = law_counter();
       laws.start();
@@ -350,7 +351,7 @@ Split Builder::process(const Work& work, bool inner_parallel) {
         }
       }
       if (nl == 0 || nr == 0) continue;
-      const long sc = score(nl, nr, laws.count[0], laws.count[1]);
+      const double sc = score(nl, nr, laws.count[0], laws.count[1], opt_.cut_weight);
       if (best < 0 || sc < best_score) {
         best = static_cast<int>(q);
         best_score = sc;

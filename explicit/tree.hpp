@@ -3,8 +3,9 @@
 // (Tondel, Johansen and Bemporad 2003). Candidate hyperplanes are the regions' facets,
 // normalized and deduplicated. At each node the remaining regions are those that meet the node's
 // cell (the intersection of the half-spaces on the path); the node splits on the candidate that
-// best balances them, minimizing max(regions left, regions right) with regions cut by the plane
-// counted on both sides (ties: fewer cut regions). Which side a region is on comes from an exact
+// minimizes max(regions left, regions right) + cut_weight * (regions left + regions right), regions
+// cut by the plane counted on both sides: TJB's balance plus a penalty on duplication (ties: fewer
+// distinct laws on the larger side). Which side a region is on comes from an exact
 // test on region ∩ cell (a small LP, skipped when the region's bounding box or its own facet list
 // already decides it). A node whose regions all share one first-move law is a leaf. Because a
 // plane is chosen only if it leaves regions on both sides, it cuts the cell, so no plane repeats
@@ -27,7 +28,8 @@ namespace empc::expl {
 
 struct TreeOptions {
   double side_tol = 1e-9;    // box-normalized distance below which a region does not cross a plane
-  int exact_candidates = 6;  // candidates per node scored exactly (more: smaller trees, slower)
+  double cut_weight = 1.0;   // 0: TJB's pure balance; larger: fewer cut regions, deeper trees
+  int exact_candidates = 4;  // candidates per node scored exactly (more: slower, rarely smaller)
   int approx_sample = 256;   // regions per node used by the cheap ranking
   unsigned threads = 0;      // 0: empc::default_threads()
   bool quiet = true;         // no progress lines

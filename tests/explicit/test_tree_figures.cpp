@@ -2,7 +2,8 @@
 // not check speed). Run:
 //   ./build/tests/test_explicit --gtest_also_run_disabled_tests --gtest_filter='*TreeFigures*'
 // EMPC_TREE_FIGURES="p:planes:pool:local,..." overrides the cases (pool 0: regions / 4; local 1:
-// local cuts, 0: arrangement).
+// local cuts, 0: arrangement); EMPC_TREE_EXACT, EMPC_TREE_SAMPLE and EMPC_TREE_CUT_WEIGHT set
+// TreeOptions' exact_candidates, approx_sample and cut_weight.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -42,7 +43,11 @@ TEST(TreeFigures, DISABLED_SyntheticArrangements) {
       part = arrangement_partition(spec);
     }
     const double gen = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const TreeBuild built = compile_explicit(part, spec.nu);
+    TreeOptions options;
+    if (const char* env = std::getenv("EMPC_TREE_EXACT")) options.exact_candidates = std::atoi(env);
+    if (const char* env = std::getenv("EMPC_TREE_SAMPLE")) options.approx_sample = std::atoi(env);
+    if (const char* env = std::getenv("EMPC_TREE_CUT_WEIGHT")) options.cut_weight = std::atof(env);
+    const TreeBuild built = compile_explicit(part, spec.nu, {}, options);
     std::printf("%5s %3d %6d %8d %6d %8d %6d %6d %10ld %8.2f %8.2f %9.1f\n", local ? "cuts" : "arr",
                 spec.p, spec.planes, built.stats.regions, built.stats.unique_laws,
                 built.stats.nodes, built.stats.depth, built.stats.candidate_planes,
