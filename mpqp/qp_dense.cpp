@@ -77,12 +77,12 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// One solve's state and workspace.
+// One solve's state and workspace. Each thread keeps one instance (solve() below) whose vectors
+// keep their storage from solve to solve of the same size, so a solve allocates only its result.
 class GoldfarbIdnani {
  public:
-  GoldfarbIdnani(const DenseQp::Impl& P, const QpOptions& opt) : P_(P), opt_(opt) {}
-
-  QpResult run(const Eigen::VectorXd& g, const Eigen::VectorXd& b, const std::vector<int>& warm);
+  QpResult run(const DenseQp::Impl& P, const QpOptions& opt, const Eigen::VectorXd& g,
+               const Eigen::VectorXd& b, const std::vector<int>& warm);
 
  private:
   bool start(const Eigen::VectorXd& g, const Eigen::VectorXd& b, const std::vector<int>& warm);
@@ -94,15 +94,18 @@ class GoldfarbIdnani {
   QpStatus raise(int p);
   QpResult finish(QpStatus status, const Eigen::VectorXd& g) const;
 
-  const DenseQp::Impl& P_;
-  const QpOptions& opt_;
+  const DenseQp::Impl& P() const { return *P_; }
+  const QpOptions& opt() const { return *opt_; }
+
+  const DenseQp::Impl* P_ = nullptr;
+  const QpOptions* opt_ = nullptr;
   detail::ActiveFactor F_;
   Eigen::VectorXd bn_;      // b scaled like A's rows
   Eigen::VectorXd x0_, x_;  // unconstrained and current minimizer
   Eigen::VectorXd lam_;     // multipliers of the working set, by position (first q used)
-  Eigen::VectorXd r_, rhs_, shift_, viol_;
-  std::vector<int> W_;      // working set: row indices by position
-  std::vector<char> in_W_;  // by row
+  Eigen::VectorXd r_, rhs_, shift_, viol_;  // r_, rhs_: n entries, first q used
+  std::vector<int> W_;                      // working set: row indices by position
+  std::vector<char> in_W_;                  // by row
   int iterations_ = 0;
 };
 
@@ -123,11 +126,8 @@ void GoldfarbIdnani::drop_position(int k) {
 // x and lambda from scratch for the current working set (no accumulated step errors).
 void GoldfarbIdnani::equality_minimizer() {
   const int q = F_.size();
-  rhs_.resize(q);
-  for (int j = 0; j < q; ++j) rhs_[j] = P_.At.col(W_[j]).dot(x0_) - bn_[W_[j]];
-  Eigen::VectorXd lam;
-  F_.equality_solution(rhs_, lam, shift_);
-  lam_.head(q) = lam;
+  for (int j = 0; j < q; ++j) rhs_[j] = P().At.col(W_[j]).dot(x0_) - bn_[W_[j]];
+  F_.equality_solution(rhs_, lam_, shift_);
   x_ = x0_;
   if (q > 0) x_ -= shift_;
 }
@@ -150,31 +150,34 @@ bool GoldfarbIdnani::drop_negative_multipliers() {
 
 bool GoldfarbIdnani::start(const Eigen::VectorXd& g, const Eigen::VectorXd& b,
                            const std::vector<int>& warm) {
-  const int n = P_.n, m = P_.m;
+  const int n = P().n, m = P().m;
   bn_.resize(m);
-  for (int i = 0; i < m; ++i) {
-    if (P_.row_norm[i] > 0.0) {
-      bn_[i] = b[i] / P_.row_norm[i];
-    } else {
-      bn_[i] = b[i];
-      if (b[i] < -opt_.feasibility_tol) return false;  // 0 <= b_i cannot hold
-    }
-  }
-  x0_.noalias() = P_.J0.transpose() * g;
-  x_.noalias() = -(P_.J0 * x0_);
+  r_.resize(n);
+  rhs_.resize(n);
+  shift_.resize(n);
+  x0_.noalias() = P().J0.transpose() * g;
+  x_.noalias() = -(P().J0 * x0_);
   x0_ = x_;
   lam_.setZero(n);
   in_W_.assign(m, 0);
   W_.clear();
   W_.reserve(n);
-  F_.reset(P_.J0);
+  F_.reset(P().J0);
+  for (int i = 0; i < m; ++i) {
+    if (P().row_norm[i] > 0.0) {
+      bn_[i] = b[i] / P().row_norm[i];
+    } else {
+      bn_[i] = b[i];
+      if (b[i] < -opt().feasibility_tol) return false;  // 0 <= b_i cannot hold
+    }
+  }
   for (int i : warm) {
     if (i < 0 || i >= m)
       throw std::out_of_range("DenseQp::solve: warm-start row " + std::to_string(i) +
                               " outside 0.." + std::to_string(m - 1));
-    if (in_W_[i] || P_.row_norm[i] == 0.0 || F_.size() == n) continue;
-    const double length = F_.project(P_.At.col(i));
-    if (F_.outside() <= opt_.dependence_tol * length) continue;  // depends on rows already in
+    if (in_W_[i] || P().row_norm[i] == 0.0 || F_.size() == n) continue;
+    const double length = F_.project(P().At.col(i));
+    if (F_.outside() <= opt().dependence_tol * length) continue;  // depends on rows already in
     add_row(i);
   }
   if (F_.size() > 0) {
@@ -188,11 +191,11 @@ bool GoldfarbIdnani::start(const Eigen::VectorXd& g, const Eigen::VectorXd& b,
 }
 
 int GoldfarbIdnani::most_violated() {
-  viol_.noalias() = P_.A * x_;
+  viol_.noalias() = P().A * x_;
   int p = -1;
-  double worst = opt_.feasibility_tol;
-  for (int i = 0; i < P_.m; ++i) {
-    if (in_W_[i] || P_.row_norm[i] == 0.0) continue;
+  double worst = opt().feasibility_tol;
+  for (int i = 0; i < P().m; ++i) {
+    if (in_W_[i] || P().row_norm[i] == 0.0) continue;
     const double v = (viol_[i] - bn_[i]) / (1.0 + std::abs(bn_[i]));
     if (v > worst) {
       worst = v;
@@ -204,19 +207,19 @@ int GoldfarbIdnani::most_violated() {
 
 // Raises row p's multiplier until p holds (and joins the working set) or infeasibility shows.
 QpStatus GoldfarbIdnani::raise(int p) {
-  const auto a = P_.At.col(p);
+  const auto a = P().At.col(p);
   double lam_p = 0.0;
   for (;;) {
-    if (++iterations_ > opt_.max_iterations) return QpStatus::IterationLimit;
+    if (++iterations_ > opt().max_iterations) return QpStatus::IterationLimit;
     const int q = F_.size();
     const double length = F_.project(a);
     const double h = F_.outside();
-    const bool moves = h > opt_.dependence_tol * length;
+    const bool moves = h > opt().dependence_tol * length;
     F_.dual_direction(r_);
     // Partial step: the first working-set multiplier that the dual direction drives to zero.
     int k = -1;
     double t1 = kInf;
-    const double rtol = 1e-14 * (1.0 + (q > 0 ? r_.cwiseAbs().maxCoeff() : 0.0));
+    const double rtol = 1e-14 * (1.0 + (q > 0 ? r_.head(q).cwiseAbs().maxCoeff() : 0.0));
     for (int j = 0; j < q; ++j) {
       if (r_[j] > rtol) {
         const double t = std::max(lam_[j], 0.0) / r_[j];
@@ -230,7 +233,7 @@ QpStatus GoldfarbIdnani::raise(int p) {
     const double t2 = moves ? std::max(a.dot(x_) - bn_[p], 0.0) / (h * h) : kInf;
     if (!moves && k < 0) return QpStatus::Infeasible;
     const double t = std::min(t1, t2);
-    lam_.head(q) -= t * r_;
+    lam_.head(q) -= t * r_.head(q);
     lam_p += t;
     if (moves) x_.noalias() -= (t * h) * F_.column(q);
     if (t2 <= t1) {
@@ -247,21 +250,21 @@ QpResult GoldfarbIdnani::finish(QpStatus status, const Eigen::VectorXd& g) const
   QpResult res;
   res.status = status;
   res.z = x_;
-  res.lambda = Eigen::VectorXd::Zero(P_.m);
+  res.lambda = Eigen::VectorXd::Zero(P().m);
   res.active = W_;
   for (int j = 0; j < static_cast<int>(W_.size()); ++j)
-    res.lambda[W_[j]] = lam_[j] / P_.row_norm[W_[j]];
-  res.objective = 0.5 * x_.dot(P_.H * x_) + g.dot(x_);
+    res.lambda[W_[j]] = lam_[j] / P().row_norm[W_[j]];
+  res.objective = 0.5 * x_.dot(P().H * x_) + g.dot(x_);
   res.iterations = iterations_;
   return res;
 }
 
-QpResult GoldfarbIdnani::run(const Eigen::VectorXd& g, const Eigen::VectorXd& b,
-                             const std::vector<int>& warm) {
-  if (!start(g, b, warm)) {
-    x_ = x0_.size() == P_.n ? x0_ : Eigen::VectorXd::Zero(P_.n);
-    return finish(QpStatus::Infeasible, g);
-  }
+QpResult GoldfarbIdnani::run(const DenseQp::Impl& P, const QpOptions& opt, const Eigen::VectorXd& g,
+                             const Eigen::VectorXd& b, const std::vector<int>& warm) {
+  P_ = &P;
+  opt_ = &opt;
+  iterations_ = 0;
+  if (!start(g, b, warm)) return finish(QpStatus::Infeasible, g);
   // Iterate until no row is violated at a freshly recomputed (x, lambda); the recomputation
   // removes the drift that the step updates accumulate.
   bool fresh = true;  // start() left x, lambda as the working set's equality minimizer
@@ -295,8 +298,8 @@ QpResult DenseQp::solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b,
     throw std::invalid_argument("DenseQp::solve: g has " + std::to_string(g.size()) +
                                 " entries and b " + std::to_string(b.size()) + ", expected " +
                                 std::to_string(impl_->n) + " and " + std::to_string(impl_->m));
-  GoldfarbIdnani solver(*impl_, opt);
-  return solver.run(g, b, warm_active);
+  thread_local GoldfarbIdnani solver;
+  return solver.run(*impl_, opt, g, b, warm_active);
 }
 
 QpResult solve_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::MatrixXd& A,

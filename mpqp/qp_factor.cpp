@@ -10,7 +10,7 @@ namespace {
 struct Givens {
   double c = 1.0, s = 0.0, h = 0.0;
   Givens(double a, double b) {
-    h = std::hypot(a, b);
+    h = std::sqrt(a * a + b * b);  // entries are far from overflow; hypot is slow
     if (h > 0.0) {
       c = a / h;
       s = b / h;
@@ -34,23 +34,39 @@ void ActiveFactor::reset(const Eigen::MatrixXd& J0) {
   const Eigen::Index n = J0.rows();
   J_ = J0;
   if (R_.rows() != n) R_.resize(n, n);
-  if (d_.size() != n) d_.resize(n);
+  if (d_.size() != n) {
+    d_.resize(n);
+    v_.resize(n);
+    w_.resize(n);
+  }
   q_ = 0;
 }
 
 double ActiveFactor::project(const Eigen::VectorXd& a) {
-  const int n = dim();
+  const int n = dim(), k = n - q_;
   d_.noalias() = J_.transpose() * a;
   const double length = d_.norm();
-  // Zero d[n-1], ..., d[q+1] from the bottom up; J's columns follow so that d = J' a still holds.
-  for (int j = n - 1; j > q_; --j) {
-    if (d_[j] == 0.0) continue;
-    const Givens G(d_[j - 1], d_[j]);
-    d_[j - 1] = G.h;
-    d_[j] = 0.0;
-    rotate(J_.col(j - 1), J_.col(j), G.c, G.s);
+  if (k <= 0) return length;
+  // One Householder reflection P on J's last k columns maps d[q..n-1] onto its first entry
+  // (J2 <- J2 P keeps J2 an H-orthonormal basis of the same space, and d2 <- P d2). Cheaper and
+  // better vectorized than a sweep of Givens rotations.
+  auto d2 = d_.tail(k);
+  const double tail = k > 1 ? d2.tail(k - 1).squaredNorm() : 0.0;
+  if (tail > 0.0) {
+    const double alpha = d2[0];
+    const double norm = std::sqrt(alpha * alpha + tail);
+    const double beta = alpha >= 0.0 ? -norm : norm;  // P d2 = beta e1, no cancellation in v
+    auto v = v_.head(k);
+    v = d2;
+    v[0] -= beta;
+    const double scale = 2.0 / v.squaredNorm();
+    auto w = w_.head(n);
+    w.noalias() = J_.rightCols(k) * v;
+    J_.rightCols(k).noalias() -= (scale * w) * v.transpose();
+    d2.setZero();
+    d2[0] = beta;
   }
-  if (q_ < n && d_[q_] < 0.0) {
+  if (d_[q_] < 0.0) {
     d_[q_] = -d_[q_];
     J_.col(q_) = -J_.col(q_);
   }
@@ -83,18 +99,20 @@ void ActiveFactor::remove(int k) {
 }
 
 void ActiveFactor::dual_direction(Eigen::VectorXd& r) const {
-  r = d_.head(q_);
-  R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solveInPlace(r);
+  auto rq = r.head(q_);
+  rq = d_.head(q_);
+  R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solveInPlace(rq);
 }
 
 void ActiveFactor::equality_solution(const Eigen::VectorXd& rhs, Eigen::VectorXd& lambda,
                                      Eigen::VectorXd& x_shift) const {
   const auto Rq = R_.topLeftCorner(q_, q_);
-  lambda = rhs.head(q_);
+  auto lq = lambda.head(q_);
+  lq = rhs.head(q_);
   // w = R^-T rhs; then x_shift = J1 R lambda = J1 w and lambda = R^-1 w.
-  Rq.transpose().triangularView<Eigen::Lower>().solveInPlace(lambda);
-  x_shift.noalias() = J_.leftCols(q_) * lambda;
-  Rq.triangularView<Eigen::Upper>().solveInPlace(lambda);
+  Rq.transpose().triangularView<Eigen::Lower>().solveInPlace(lq);
+  x_shift.noalias() = J_.leftCols(q_) * lq;
+  Rq.triangularView<Eigen::Upper>().solveInPlace(lq);
 }
 
 }  // namespace empc::mpqp::detail

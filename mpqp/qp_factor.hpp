@@ -19,7 +19,7 @@ class ActiveFactor {
   int size() const { return q_; }
   int dim() const { return static_cast<int>(J_.rows()); }
 
-  // d = J' a for a candidate normal a, then rotates J's columns q..n-1 so that d[q+1..n-1] = 0.
+  // d = J' a for a candidate normal a, then reflects J's columns q..n-1 so that d[q+1..n-1] = 0.
   // Afterwards d[q] >= 0 is the length of a's component outside the working set (0 when q == n)
   // and the primal direction that keeps the working set is d[q] * J.col(q). Returns ||d||, the
   // H^-1-length of a.
@@ -33,17 +33,21 @@ class ActiveFactor {
   // Removes the working-set row at position k (0 <= k < q), retriangularizing R.
   void remove(int k);
 
-  // r = R^-1 d[0..q-1]: how the working set's multipliers move per unit of the candidate's.
+  // Vectors below have at least n entries (so that they never reallocate); the first q are used.
+  // r[0..q-1] = R^-1 d[0..q-1]: how the working set's multipliers move per unit of the
+  // candidate's.
   void dual_direction(Eigen::VectorXd& r) const;
-  // lambda = (R'R)^-1 rhs and x_shift = J1 R lambda = H^-1 N lambda, for the equality-constrained
-  // minimizer of the working set: lambda = (R'R)^-1 (N' x0 - b_W), x = x0 - x_shift.
+  // lambda[0..q-1] = (R'R)^-1 rhs[0..q-1] and x_shift = J1 R lambda = H^-1 N lambda (n entries),
+  // for the equality-constrained minimizer of the working set: with rhs = N' x0 - b_W,
+  // x = x0 - x_shift.
   void equality_solution(const Eigen::VectorXd& rhs, Eigen::VectorXd& lambda,
                          Eigen::VectorXd& x_shift) const;
 
  private:
-  Eigen::MatrixXd J_;  // n x n
-  Eigen::MatrixXd R_;  // n x n, upper triangular in its first q columns
-  Eigen::VectorXd d_;  // n
+  Eigen::MatrixXd J_;      // n x n
+  Eigen::MatrixXd R_;      // n x n, upper triangular in its first q columns
+  Eigen::VectorXd d_;      // n
+  Eigen::VectorXd v_, w_;  // Householder workspace
   int q_ = 0;
 };
 
