@@ -1,0 +1,52 @@
+#pragma once
+// The critical region of one active set, from the KKT system of the mpQP (in parameter
+// coordinates s scaled to the unit box):
+//   lambda(s) = L s + l >= 0 (dual feasibility of the active rows),
+//   A_i z(s) <= b_i + B_i s for the inactive rows (primal feasibility), z(s) = K s + k,
+//   -1 <= s <= 1.
+// Every row carries a tag saying where it comes from, so a facet knows its neighbour active set.
+#include <Eigen/Dense>
+#include <vector>
+
+#include "mpqp/problem.hpp"
+
+namespace empc::mpqp {
+
+// Tags: 0..m-1 primal row i (inactive constraint i becomes active across the facet);
+// m..2m-1 multiplier of active constraint i-m (it leaves the active set across the facet);
+// 2m+q: s_q <= 1; 2m+p+q: -s_q <= 1 (box facets, nothing across).
+struct RegionRows {
+  Eigen::MatrixXd A;  // unit-norm rows
+  Eigen::VectorXd b;
+  std::vector<int> tags;
+  Eigen::MatrixXd K;  // z(s) = K s + k
+  Eigen::VectorXd k;
+};
+
+// The mpQP with theta = center + diag(halfwidth) s, s in [-1, 1]^p: the tolerances of the solver
+// are relative to the box this way, whatever the units of the parameters.
+struct ScaledProblem {
+  Problem P;  // theta_lb = -1, theta_ub = 1
+  Eigen::VectorXd center, halfwidth;
+};
+ScaledProblem scale_to_unit_box(const Problem& P);
+
+class RegionBuilder {
+ public:
+  explicit RegionBuilder(const Problem& scaled);
+  // False when the active rows are linearly dependent (LICQ fails) or the row set is empty for
+  // a trivial reason (a violated constant row). `active` ascending.
+  bool build(const std::vector<int>& active, RegionRows& out) const;
+  int m() const { return m_; }
+  int p() const { return p_; }
+  bool is_box_tag(int tag) const { return tag >= 2 * m_; }
+  const Problem& problem() const { return P_; }
+
+ private:
+  const Problem& P_;
+  int n_, m_, p_;
+  Eigen::MatrixXd Hinv_, HiAt_, G_, HiF_, AHiF_;
+  Eigen::VectorXd Hif_, AHif_;
+};
+
+}  // namespace empc::mpqp

@@ -1,0 +1,16 @@
+#pragma once
+// Exact linear programming (CGAL's solver over Gmpzf) for the decisions a floating-point LP
+// cannot make: when the double optimum lies within tolerance of the threshold being tested.
+// The data are the doubles as given; the arithmetic on them is exact.
+#include <Eigen/Dense>
+#include <vector>
+
+namespace empc::mpqp {
+
+enum class ExactLpAnswer { AtMost, Above, Infeasible, Unbounded };
+
+// Compares max c'x s.t. A_r x <= b_r (r in `rows`, x free) with `rhs`, exactly.
+ExactLpAnswer exact_max_compare(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                                const std::vector<int>& rows, const Eigen::VectorXd& c, double rhs);
+
+}  // namespace empc::mpqp

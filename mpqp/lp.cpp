@@ -1,0 +1,198 @@
+#include "mpqp/lp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace empc::mpqp {
+
+namespace {
+
+// Dense kernels on matrices of at most MaxD columns live on the stack (no allocation per
+// iteration); MaxD = Eigen::Dynamic for larger LPs.
+template <int MaxD>
+LpResult solve_lp_impl(const Eigen::VectorXd& c, const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                       const Eigen::VectorXd& x0, const LpOptions& opt) {
+  using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxD, MaxD>;
+  using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, MaxD, 1>;
+  const int d = static_cast<int>(c.size());
+  const int m = static_cast<int>(A.rows());
+  LpResult res;
+  res.x = x0;
+  std::vector<int> W = opt.warm;
+  std::vector<char> inW(static_cast<std::size_t>(m), 0);
+  for (int i : W) inW[i] = 1;
+  const double cnorm = std::max(1.0, c.norm());
+  const int max_iter = 50 * (m + d) + 100;
+  // After many iterations without progress we switch to Bland's smallest-index rules, which
+  // cannot cycle on degenerate vertices.
+  const int bland_after = 10 * (m + d) + 20;
+  Vec dir(d);
+  Eigen::VectorXd Ad(m), slack(m);
+  bool converged = false;
+  Mat AWt, Q;
+  Eigen::HouseholderQR<Mat> qr;
+  for (int it = 0; it < max_iter && !converged; ++it) {
+    if (c.dot(res.x) <= opt.stop_value) {
+      res.status = LpStatus::Stopped;
+      res.active = W;
+      res.value = c.dot(res.x);
+      return res;
+    }
+    const bool bland = it > bland_after;
+    const int k = static_cast<int>(W.size());
+    int leave_vertex = -1;  // at a vertex: the row dropped, whose edge `dir` follows
+    if (k == d) {
+      // At a vertex: multipliers from A_W' lambda = -c; the edge leaving row j is -A_W^-1 e_j.
+      Mat AW(d, d);
+      for (int j = 0; j < d; ++j) AW.row(j) = A.row(W[j]);
+      const Eigen::PartialPivLU<Mat> lu(AW);
+      const Mat AWt_sq = AW.transpose();
+      const Vec lam = -(Eigen::PartialPivLU<Mat>(AWt_sq).solve(Vec(c)));
+      double most = -opt.tol * cnorm;
+      for (int j = 0; j < d; ++j)
+        if (lam(j) < most) {
+          if (bland) {
+            if (leave_vertex < 0 || W[j] < W[leave_vertex]) leave_vertex = j;
+          } else {
+            most = lam(j);
+            leave_vertex = j;
+          }
+        }
+      if (leave_vertex < 0) {
+        converged = true;
+        break;
+      }
+      Vec e = Vec::Zero(d);
+      e(leave_vertex) = -1.0;
+      dir = lu.solve(e);
+      inW[W[leave_vertex]] = 0;
+      W.erase(W.begin() + leave_vertex);
+    } else if (k == 0) {
+      dir = -c;
+    } else {
+      AWt.resize(d, k);
+      for (int j = 0; j < k; ++j) AWt.col(j) = A.row(W[j]).transpose();
+      qr.compute(AWt);
+      Q = qr.householderQ();
+      const Vec Zc = Q.rightCols(d - k).transpose() * c;
+      dir = -(Q.rightCols(d - k) * Zc);
+    }
+    if (leave_vertex >= 0 || dir.norm() > 1e-12 * cnorm) {
+      Ad.noalias() = A * dir;
+      slack = b - A * res.x;
+      int enter = -1;
+      double best_t = std::numeric_limits<double>::infinity(), best_ad = 0.0;
+      const double piv = 1e-12 * dir.norm();
+      for (int i = 0; i < m; ++i) {
+        if (inW[i] || Ad(i) <= piv) continue;
+        const double t = std::max(0.0, slack(i)) / Ad(i);
+        const bool better = bland
+                                ? (t < best_t - 1e-15)
+                                : (t < best_t - 1e-15 || (t <= best_t + 1e-15 && Ad(i) > best_ad));
+        if (better) {
+          best_t = t;
+          best_ad = Ad(i);
+          enter = i;
+        }
+      }
+      if (enter < 0) {
+        res.status = LpStatus::Unbounded;
+        res.active = W;
+        res.value = c.dot(res.x);
+        return res;
+      }
+      res.x += best_t * dir;
+      W.push_back(enter);
+      inW[enter] = 1;
+      continue;
+    }
+    // Stationary on the working set: c = -A_W' lambda; optimal when lambda >= 0.
+    if (k == 0) {
+      converged = true;
+      break;
+    }
+    const Vec rhs = -(Q.leftCols(k).transpose() * c);
+    const Vec lam =
+        qr.matrixQR().topLeftCorner(k, k).template triangularView<Eigen::Upper>().solve(rhs);
+    int leave = -1;
+    double most = -opt.tol * cnorm;
+    for (int j = 0; j < k; ++j) {
+      if (lam(j) < most) {
+        if (bland) {
+          if (leave < 0 || W[j] < W[leave]) leave = j;
+        } else {
+          most = lam(j);
+          leave = j;
+        }
+      }
+    }
+    if (leave < 0) {
+      converged = true;
+      break;
+    }
+    inW[W[leave]] = 0;
+    W.erase(W.begin() + leave);
+  }
+  res.status = converged ? LpStatus::Optimal : LpStatus::IterationLimit;
+  res.active = W;
+  res.value = c.dot(res.x);
+  return res;
+}
+
+}  // namespace
+
+LpResult solve_lp(const Eigen::VectorXd& c, const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                  const Eigen::VectorXd& x0, const LpOptions& opt) {
+  if (c.size() <= 12) return solve_lp_impl<12>(c, A, b, x0, opt);
+  return solve_lp_impl<Eigen::Dynamic>(c, A, b, x0, opt);
+}
+
+Ball chebyshev_ball(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::VectorXd& hint,
+                    double radius_cap) {
+  const int d = static_cast<int>(A.cols());
+  const int m = static_cast<int>(A.rows());
+  Eigen::MatrixXd Ar(m + 1, d + 1);
+  Eigen::VectorXd br(m + 1);
+  Ar.topLeftCorner(m, d) = A;
+  Ar.col(d).head(m).setOnes();
+  Ar.row(m).setZero();
+  Ar(m, d) = 1.0;
+  br.head(m) = b;
+  br(m) = radius_cap;
+  Eigen::VectorXd x0(d + 1);
+  x0.head(d) = hint;
+  double r0 = radius_cap;
+  for (int i = 0; i < m; ++i) r0 = std::min(r0, b(i) - A.row(i).dot(hint));
+  x0(d) = r0;
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(d + 1);
+  c(d) = -1.0;
+  const LpResult lp = solve_lp(c, Ar, br, x0);
+  Ball ball;
+  ball.center = lp.x.head(d);
+  ball.radius = lp.x(d);
+  return ball;
+}
+
+bool normalize_rows(Eigen::MatrixXd& A, Eigen::VectorXd& b, std::vector<int>& tags,
+                    double zero_tol) {
+  int keep = 0;
+  bool feasible = true;
+  for (int i = 0; i < A.rows(); ++i) {
+    const double nrm = A.row(i).norm();
+    if (nrm < zero_tol) {
+      if (b(i) < -zero_tol) feasible = false;
+      continue;
+    }
+    A.row(keep) = A.row(i) / nrm;
+    b(keep) = b(i) / nrm;
+    tags[static_cast<std::size_t>(keep)] = tags[static_cast<std::size_t>(i)];
+    ++keep;
+  }
+  A.conservativeResize(keep, Eigen::NoChange);
+  b.conservativeResize(keep);
+  tags.resize(static_cast<std::size_t>(keep));
+  return feasible;
+}
+
+}  // namespace empc::mpqp

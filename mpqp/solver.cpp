@@ -1,0 +1,266 @@
+#include "mpqp/solver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <random>
+#include <unordered_set>
+
+#include "common/parallel.hpp"
+#include "mpqp/active_set.hpp"
+#include "mpqp/critical_region.hpp"
+#include "mpqp/lp.hpp"
+#include "mpqp/polytope.hpp"
+#include "mpqp/qp_primal.hpp"
+
+namespace empc::mpqp {
+
+namespace {
+
+// One explored active set: its region (unit-box coordinates) when full-dimensional, and the
+// active sets found across its facets.
+struct Explored {
+  enum Kind { Full, Singular, Thin } kind = Singular;
+  Region region;  // in unit-box coordinates; Ath/bth are the irredundant rows
+  std::vector<std::vector<int>> neighbours;
+  long lps = 0, exact_lps = 0, qp_steps = 0;
+};
+
+class Explorer {
+ public:
+  Explorer(const ScaledProblem& S, const SolverOptions& opt)
+      : S_(S), builder_(S.P), qp_(S.P.H, S.P.A), opt_(opt) {}
+
+  // True when `active` is the optimal active set at s (its KKT conditions hold there).
+  bool optimal_at(const std::vector<int>& active, const Eigen::VectorXd& s) const {
+    RegionRows r;
+    if (!builder_.build(active, r)) return false;
+    return r.A.rows() == 0 || (r.A * s - r.b).maxCoeff() <= 1e-10;
+  }
+
+  // The QP's optimal active sets at s: its working set and the strictly active part of it.
+  std::vector<std::vector<int>> qp_active_sets(const Eigen::VectorXd& s) const {
+    const QpResult res = qp_.solve(S_.P.f + S_.P.F * s, S_.P.b + S_.P.B * s);
+    if (res.status != QpStatus::Optimal) return {};
+    std::vector<int> strong;
+    const double scale = 1e-9 * (1.0 + res.lambda.cwiseAbs().maxCoeff());
+    for (int i : res.active)
+      if (res.lambda(i) > scale) strong.push_back(i);
+    if (strong == res.active) return {res.active};
+    return {res.active, strong};
+  }
+
+  Explored explore(const std::vector<int>& active) const {
+    Explored out;
+    RegionRows rr;
+    if (!builder_.build(active, rr)) return out;
+    const int p = builder_.p();
+    const Ball ball = chebyshev_ball(rr.A, rr.b, Eigen::VectorXd::Zero(p), 10.0);
+    if (!(ball.radius >= opt_.min_radius)) {
+      out.kind = Explored::Thin;
+      return out;
+    }
+    out.kind = Explored::Full;
+    std::vector<char> is_box(rr.tags.size());
+    for (std::size_t i = 0; i < rr.tags.size(); ++i) is_box[i] = builder_.is_box_tag(rr.tags[i]);
+    const Irredundant irr =
+        irredundant_rows(rr.A, rr.b, is_box, ball.center, opt_.seed ^ ActiveSetHash{}(active));
+    out.lps = irr.lps;
+    out.exact_lps = irr.exact_lps;
+    const int nk = static_cast<int>(irr.rows.size());
+    Region& R = out.region;
+    R.Ath.resize(nk, p);
+    R.bth.resize(nk);
+    for (int r = 0; r < nk; ++r) {
+      R.Ath.row(r) = rr.A.row(irr.rows[r]);
+      R.bth(r) = rr.b(irr.rows[r]);
+    }
+    R.K = rr.K;
+    R.k = rr.k;
+    R.active = active;
+    R.center = ball.center;
+    R.radius = ball.radius;
+    const int m = builder_.m();
+    for (int r = 0; r < nk; ++r) {
+      const int f = irr.rows[r];
+      const int tag = rr.tags[f];
+      if (builder_.is_box_tag(tag)) continue;
+      const Ball fb = facet_ball(rr.A, rr.b, irr.rows, f, irr.witness[r]);
+      const Eigen::VectorXd fc = fb.radius > 0 ? fb.center : irr.witness[r];
+      const double delta = std::clamp(0.01 * fb.radius, 1e-8, 1e-5);
+      const Eigen::VectorXd s1 = fc + delta * rr.A.row(f).transpose();
+      if (s1.cwiseAbs().maxCoeff() > 1.0) continue;  // the facet lies on the box
+      std::vector<int> guess = active;
+      if (tag < m) {
+        guess.insert(std::upper_bound(guess.begin(), guess.end(), tag), tag);
+      } else {
+        guess.erase(std::find(guess.begin(), guess.end(), tag - m));
+      }
+      if (optimal_at(guess, s1)) {
+        out.neighbours.push_back(std::move(guess));
+        continue;
+      }
+      ++out.qp_steps;
+      const auto sets = qp_active_sets(s1);  // empty: infeasible across, the feasible set's edge
+      bool found = false;
+      for (const auto& c : sets)
+        if (optimal_at(c, s1)) {
+          out.neighbours.push_back(c);
+          found = true;
+          break;
+        }
+      if (!found)
+        for (const auto& c : sets) out.neighbours.push_back(c);
+    }
+    return out;
+  }
+
+  // Start points: the box centre, the most interior feasible parameter, random points.
+  std::vector<std::vector<int>> seeds() const {
+    const int p = builder_.p();
+    std::vector<Eigen::VectorXd> pts{Eigen::VectorXd::Zero(p)};
+    std::mt19937_64 rng(opt_.seed);
+    std::uniform_real_distribution<double> uni(-1.0, 1.0);
+    for (int i = 0; i < 16; ++i) {
+      Eigen::VectorXd s(p);
+      for (int q = 0; q < p; ++q) s(q) = uni(rng);
+      pts.push_back(s);
+    }
+    const Eigen::VectorXd deep = deepest_feasible_parameter();
+    if (deep.size() == p) pts.push_back(deep);
+    std::vector<std::vector<int>> out;
+    for (const auto& s : pts)
+      for (auto& c : qp_active_sets(s)) out.push_back(std::move(c));
+    return out;
+  }
+
+ private:
+  // max t s.t. A z - B s + t |[A_i, -B_i]| <= b, |s_q| + t <= 1: an interior point of the feasible
+  // parameter set (empty vector when there is none).
+  Eigen::VectorXd deepest_feasible_parameter() const {
+    const Problem& P = S_.P;
+    const int n = P.n(), m = P.m(), p = P.p();
+    Eigen::MatrixXd A(m + 2 * p + 1, n + p + 1);
+    Eigen::VectorXd b(m + 2 * p + 1);
+    A.setZero();
+    for (int i = 0; i < m; ++i) {
+      A.row(i).head(n) = P.A.row(i);
+      A.row(i).segment(n, p) = -P.B.row(i);
+      const double nrm = A.row(i).head(n + p).norm();
+      if (nrm < 1e-14) {
+        A.row(i).setZero();
+        A(i, n + p) = 0;
+        b(i) = std::max(P.b(i), 0.0);
+        continue;
+      }
+      A.row(i).head(n + p) /= nrm;
+      A(i, n + p) = 1.0;
+      b(i) = P.b(i) / nrm;
+    }
+    for (int q = 0; q < p; ++q) {
+      A(m + 2 * q, n + q) = 1.0;
+      A(m + 2 * q, n + p) = 1.0;
+      b(m + 2 * q) = 1.0;
+      A(m + 2 * q + 1, n + q) = -1.0;
+      A(m + 2 * q + 1, n + p) = 1.0;
+      b(m + 2 * q + 1) = 1.0;
+    }
+    A(m + 2 * p, n + p) = 1.0;
+    b(m + 2 * p) = 1.0;
+    Eigen::VectorXd x0 = Eigen::VectorXd::Zero(n + p + 1);
+    x0(n + p) = std::min(1.0, (b - A * x0).minCoeff());
+    Eigen::VectorXd c = Eigen::VectorXd::Zero(n + p + 1);
+    c(n + p) = -1.0;
+    const LpResult lp = solve_lp(c, A, b, x0);
+    if (lp.status != LpStatus::Optimal || lp.x(n + p) <= 0) return {};
+    return lp.x.segment(n, p);
+  }
+
+  const ScaledProblem& S_;
+  RegionBuilder builder_;
+  PrimalQp qp_;
+  const SolverOptions& opt_;
+};
+
+// Back from unit-box coordinates s to theta = c + D s, with the value function and the Chebyshev
+// ball in theta coordinates.
+void to_theta(const Problem& P, const ScaledProblem& S, Region& R) {
+  const Eigen::VectorXd Dinv = S.halfwidth.cwiseInverse();
+  Eigen::MatrixXd A = R.Ath * Dinv.asDiagonal();
+  Eigen::VectorXd b = R.bth + A * S.center;
+  for (Eigen::Index i = 0; i < A.rows(); ++i) {
+    const double nrm = A.row(i).norm();
+    A.row(i) /= nrm;
+    b(i) /= nrm;
+  }
+  R.Ath = A;
+  R.bth = b;
+  R.K = R.K * Dinv.asDiagonal();
+  R.k = R.k - R.K * S.center;
+  R.Vq = R.K.transpose() * P.H * R.K + P.F.transpose() * R.K + R.K.transpose() * P.F;
+  R.Vq = 0.5 * (R.Vq + R.Vq.transpose());
+  R.vl = R.K.transpose() * (P.H * R.k + P.f) + P.F.transpose() * R.k;
+  R.vc = 0.5 * R.k.dot(P.H * R.k) + P.f.dot(R.k);
+  const Eigen::VectorXd hint = S.center + S.halfwidth.cwiseProduct(R.center);
+  const Ball ball = chebyshev_ball(R.Ath, R.bth, hint, 10.0 * S.halfwidth.maxCoeff());
+  R.center = ball.center;
+  R.radius = ball.radius;
+}
+
+}  // namespace
+
+Partition solve_mpqp(const Problem& P, const SolverOptions& opt, SolverStats* stats_out) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  const ScaledProblem S = scale_to_unit_box(P);
+  const Explorer ex(S, opt);
+  SolverStats st;
+  Partition part;
+  part.name = P.name;
+  part.theta_lb = P.theta_lb;
+  part.theta_ub = P.theta_ub;
+
+  std::unordered_set<std::vector<int>, ActiveSetHash> seen;
+  std::deque<std::vector<int>> queue;
+  for (auto& c : ex.seeds())
+    if (seen.insert(c).second) queue.push_back(std::move(c));
+  const unsigned threads = opt.threads ? opt.threads : default_threads();
+  while (!queue.empty()) {
+    if ((opt.time_limit > 0 && elapsed() > opt.time_limit) ||
+        (opt.max_regions > 0 && static_cast<long>(part.regions.size()) >= opt.max_regions)) {
+      st.complete = false;
+      break;
+    }
+    const std::size_t nb = std::min<std::size_t>(queue.size(), 64 * threads);
+    std::vector<std::vector<int>> batch(std::make_move_iterator(queue.begin()),
+                                        std::make_move_iterator(queue.begin() + nb));
+    queue.erase(queue.begin(), queue.begin() + nb);
+    std::vector<Explored> done(nb);
+    parallel_for(
+        nb, [&](std::size_t i) { done[i] = ex.explore(batch[i]); }, threads);
+    for (auto& e : done) {
+      ++st.candidates;
+      st.lps += e.lps;
+      st.exact_lps += e.exact_lps;
+      st.qp_steps += e.qp_steps;
+      if (e.kind == Explored::Singular) ++st.licq_failures;
+      if (e.kind == Explored::Thin) ++st.lower_dimensional;
+      for (auto& c : e.neighbours)
+        if (seen.insert(c).second) queue.push_back(std::move(c));
+      if (e.kind == Explored::Full) part.regions.push_back(std::move(e.region));
+    }
+    if (opt.on_progress)
+      opt.on_progress(static_cast<long>(part.regions.size()), static_cast<long>(queue.size()),
+                      elapsed());
+  }
+  parallel_for(
+      part.regions.size(), [&](std::size_t i) { to_theta(P, S, part.regions[i]); }, threads);
+  st.seconds = elapsed();
+  if (stats_out) *stats_out = st;
+  return part;
+}
+
+}  // namespace empc::mpqp
