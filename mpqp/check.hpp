@@ -1,0 +1,49 @@
+#pragma once
+// Checks of a partition against its problem, with the online QP as the reference:
+//  - coverage: sampled theta in the box; every feasible one lies in a region, infeasible ones lie
+//    in none (checked on up to `infeasible_scans` of them by a full scan);
+//  - optimality: the region's law equals the QP solution within `tol` (relative to max(1,|z|))
+//    at every sample and at every region's Chebyshev centre;
+//  - overlaps: no two regions share interior (pairwise LPs on bounding-box candidates);
+//  - continuity: at each facet's Chebyshev centre, the laws on both sides agree.
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "mpqp/partition.hpp"
+#include "mpqp/problem.hpp"
+
+namespace empc::mpqp {
+
+struct CheckOptions {
+  long samples = 100000;
+  double tol = 1e-8;
+  std::uint64_t seed = 1;
+  unsigned threads = 0;
+  long infeasible_scans = 2000;
+  long max_overlap_pairs = 5000000;  // bounding-box candidate pairs tested by LP at most
+  bool overlaps = true, continuity = true;
+};
+
+struct CheckReport {
+  long regions = 0;
+  long samples = 0, infeasible = 0, uncovered = 0, covered_infeasible = 0, infeasible_scanned = 0;
+  long located_by_scan = 0;    // samples whose QP active set did not name their region
+  double max_error = 0.0;      // over samples and centres (relative, see CheckOptions::tol)
+  double max_center_error = 0.0;
+  long bad_centers = 0;        // centres where the law is off or the QP is infeasible
+  long overlaps = 0, overlap_pairs_tested = 0;
+  bool overlap_check_complete = true;
+  long facets_tested = 0, discontinuities = 0;
+  double max_jump = 0.0;
+  double seconds = 0.0;
+  std::vector<std::string> failures;  // human-readable, empty when everything passed
+  bool ok() const { return failures.empty(); }
+  nlohmann::json to_json() const;
+};
+
+CheckReport check_partition(const Partition& part, const Problem& problem,
+                            const CheckOptions& options = {});
+
+}  // namespace empc::mpqp
