@@ -30,7 +30,9 @@ struct Reference {
   const Problem& P;
   ReferenceQp qp;
   explicit Reference(const Problem& pb) : P(pb), qp(pb.H, pb.A) {}
-  QpResult solve(const Eigen::VectorXd& th) const { return qp.solve(P.f + P.F * th, P.b + P.B * th); }
+  QpResult solve(const Eigen::VectorXd& th) const {
+    return qp.solve(P.f + P.F * th, P.b + P.B * th);
+  }
 };
 
 // Regions in unit-box coordinates s (theta = c + D s) with unit rows: tolerances mean the same in
@@ -104,7 +106,9 @@ double rel_error(const Eigen::VectorXd& z, const Eigen::VectorXd& ref) {
   return (z - ref).cwiseAbs().maxCoeff() / std::max(1.0, ref.cwiseAbs().maxCoeff());
 }
 
-Eigen::VectorXd law(const Region& r, const Eigen::VectorXd& th) { return r.K * th + r.k; }
+Eigen::VectorXd law(const Region& r, const Eigen::VectorXd& th) {
+  return r.K * th + r.k;
+}
 
 }  // namespace
 
@@ -321,8 +325,7 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
                            " facets where the laws on the two sides differ");
   if (part.regions.empty() && rep.infeasible < rep.samples)
     rep.failures.push_back("the partition has no regions");
-  rep.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return rep;
 }
 

@@ -29,10 +29,10 @@ struct CheckOptions {
 struct CheckReport {
   long regions = 0;
   long samples = 0, infeasible = 0, uncovered = 0, covered_infeasible = 0, infeasible_scanned = 0;
-  long located_by_scan = 0;    // samples whose QP active set did not name their region
-  double max_error = 0.0;      // over samples and centres (relative, see CheckOptions::tol)
+  long located_by_scan = 0;  // samples whose QP active set did not name their region
+  double max_error = 0.0;    // over samples and centres (relative, see CheckOptions::tol)
   double max_center_error = 0.0;
-  long bad_centers = 0;        // centres where the law is off or the QP is infeasible
+  long bad_centers = 0;  // centres where the law is off or the QP is infeasible
   long overlaps = 0, overlap_pairs_tested = 0;
   bool overlap_check_complete = true;
   long facets_tested = 0, discontinuities = 0;

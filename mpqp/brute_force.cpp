@@ -1,0 +1,136 @@
+#include "mpqp/brute_force.hpp"
+
+#include <algorithm>
+#include <mutex>
+
+#include "common/error.hpp"
+#include "common/parallel.hpp"
+#include "mpqp/critical_region.hpp"
+#include "mpqp/exact_lp.hpp"
+
+namespace empc::mpqp {
+
+namespace {
+
+// Critical region of S from the KKT system [H A_S'; A_S 0] [z; lambda] = [-f - F s; b_S + B_S s],
+// solved for the affine maps of s directly. Returns false when A_S has dependent rows.
+bool region_rows(const Problem& P, const std::vector<int>& S, Eigen::MatrixXd& A,
+                 Eigen::VectorXd& b) {
+  const int n = P.n(), m = P.m(), p = P.p(), k = static_cast<int>(S.size());
+  Eigen::MatrixXd AS(k, n), BS(k, p);
+  Eigen::VectorXd bS(k);
+  for (int a = 0; a < k; ++a) {
+    AS.row(a) = P.A.row(S[a]);
+    BS.row(a) = P.B.row(S[a]);
+    bS(a) = P.b(S[a]);
+  }
+  if (k > 0) {
+    Eigen::FullPivLU<Eigen::MatrixXd> rank(AS);
+    rank.setThreshold(1e-10);
+    if (rank.rank() < k) return false;
+  }
+  Eigen::MatrixXd KKT = Eigen::MatrixXd::Zero(n + k, n + k);
+  KKT.topLeftCorner(n, n) = P.H;
+  KKT.topRightCorner(n, k) = AS.transpose();
+  KKT.bottomLeftCorner(k, n) = AS;
+  Eigen::MatrixXd rhs(n + k, p + 1);
+  rhs.topLeftCorner(n, p) = -P.F;
+  rhs.topRightCorner(n, 1) = -P.f;
+  rhs.bottomLeftCorner(k, p) = BS;
+  rhs.bottomRightCorner(k, 1) = bS;
+  const Eigen::MatrixXd sol = KKT.fullPivLu().solve(rhs);  // [K k; L l]
+  std::vector<Eigen::RowVectorXd> rows;
+  std::vector<double> rhs_b;
+  std::vector<char> in(static_cast<std::size_t>(m), 0);
+  for (int i : S) in[i] = 1;
+  for (int a = 0; a < k; ++a) {  // lambda >= 0
+    rows.push_back(-sol.block(n + a, 0, 1, p));
+    rhs_b.push_back(sol(n + a, p));
+  }
+  const Eigen::MatrixXd K = sol.topLeftCorner(n, p);
+  const Eigen::VectorXd kk = sol.topRightCorner(n, 1);
+  for (int i = 0; i < m; ++i) {
+    if (in[i]) continue;
+    rows.push_back(P.A.row(i) * K - P.B.row(i));
+    rhs_b.push_back(P.b(i) - P.A.row(i).dot(kk));
+  }
+  for (int q = 0; q < p; ++q) {
+    Eigen::RowVectorXd e = Eigen::RowVectorXd::Zero(p);
+    e(q) = 1.0;
+    rows.push_back(e);
+    rhs_b.push_back(1.0);
+    rows.push_back(-e);
+    rhs_b.push_back(1.0);
+  }
+  A.resize(static_cast<Eigen::Index>(rows.size()), p + 1);
+  b.resize(A.rows());
+  int r = 0;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const double nrm = rows[i].norm();
+    if (nrm < 1e-12) {
+      if (rhs_b[i] < -1e-12) {  // a violated constant row: the region is empty
+        A.resize(0, p + 1);
+        b.resize(0);
+        return true;
+      }
+      continue;
+    }
+    // Chebyshev LP rows in (s, radius): a s + |a| r <= b.
+    A.row(r).head(p) = rows[i] / nrm;
+    A(r, p) = 1.0;
+    b(r) = rhs_b[i] / nrm;
+    ++r;
+  }
+  A.conservativeResize(r, Eigen::NoChange);
+  b.conservativeResize(r);
+  return true;
+}
+
+}  // namespace
+
+BruteForceResult enumerate_regions(const Problem& P0, double min_radius, int max_size,
+                                   long max_candidates) {
+  const ScaledProblem SP = scale_to_unit_box(P0);
+  const Problem& P = SP.P;
+  const int m = P.m(), p = P.p();
+  const int kmax = std::min(m, max_size < 0 ? P.n() : max_size);
+  // All subsets of size <= kmax, in lexicographic order of their index lists.
+  std::vector<std::vector<int>> cands{{}};
+  for (std::size_t at = 0; at < cands.size(); ++at) {
+    const std::vector<int> base = cands[at];
+    if (static_cast<int>(base.size()) == kmax) continue;
+    for (int i = base.empty() ? 0 : base.back() + 1; i < m; ++i) {
+      std::vector<int> c = base;
+      c.push_back(i);
+      cands.push_back(std::move(c));
+      if (static_cast<long>(cands.size()) > max_candidates)
+        throw InputError((P0.name.empty() ? std::string("problem") : P0.name) +
+                         ": brute-force enumeration: more than " + std::to_string(max_candidates) +
+                         " candidate active sets (too large a problem)");
+    }
+  }
+  BruteForceResult out;
+  out.candidates = static_cast<long>(cands.size());
+  std::vector<char> keep(cands.size(), 0), singular(cands.size(), 0);
+  parallel_for(cands.size(), [&](std::size_t c) {
+    Eigen::MatrixXd A;
+    Eigen::VectorXd b;
+    if (!region_rows(P, cands[c], A, b)) {
+      singular[c] = 1;
+      return;
+    }
+    if (A.rows() == 0) return;
+    std::vector<int> rows(static_cast<std::size_t>(A.rows()));
+    for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = static_cast<int>(i);
+    Eigen::VectorXd cvec = Eigen::VectorXd::Zero(p + 1);
+    cvec(p) = 1.0;
+    keep[c] = exact_max_compare(A, b, rows, cvec, min_radius) == ExactLpAnswer::Above;
+  });
+  for (std::size_t c = 0; c < cands.size(); ++c) {
+    if (keep[c]) out.active_sets.push_back(cands[c]);
+    out.licq_failures += singular[c];
+  }
+  return out;
+}
+
+}  // namespace empc::mpqp

@@ -1,0 +1,22 @@
+#pragma once
+// An independent count of the critical regions of a small mpQP: every subset of at most n rows is
+// a candidate active set; its critical region comes from a direct solve of the full KKT system
+// (not the solver's Gram-matrix route), and it counts when its Chebyshev radius in unit-box
+// coordinates exceeds min_radius, decided by CGAL's exact LP. Exponential: small problems only.
+#include <vector>
+
+#include "mpqp/problem.hpp"
+
+namespace empc::mpqp {
+
+struct BruteForceResult {
+  std::vector<std::vector<int>> active_sets;  // ascending sets, sorted lexicographically
+  long candidates = 0;                        // subsets examined
+  long licq_failures = 0;
+};
+
+// max_size < 0: up to n. Throws InputError when the number of candidates exceeds max_candidates.
+BruteForceResult enumerate_regions(const Problem& problem, double min_radius = 1e-7,
+                                   int max_size = -1, long max_candidates = 2000000);
+
+}  // namespace empc::mpqp
