@@ -335,17 +335,27 @@ void register_bench_engine(CLI::App& bench) {
   auto o = std::make_shared<CommonOptions>();
   auto cycle_file = std::make_shared<std::string>();
   auto seconds = std::make_shared<double>(0);
+  auto stepper = std::make_shared<std::string>("cash_karp54");
+  auto tol = std::make_shared<double>(1e-6);
   CLI::App* sub = bench.add_subcommand(
       "engine", "The engine model on the open-loop 1800 s WHTC: real-time factor, RHS calls");
   sub->add_option("--cycle", *cycle_file, "Normalised cycle CSV (default: the shipped WHTC)");
   sub->add_option("--seconds", *seconds, "Simulate only the first S seconds (0 = all)");
+  sub->add_option("--stepper", *stepper, "Odeint stepper: cash_karp54 (default) or dopri5")
+      ->check(CLI::IsMember({"dopri5", "cash_karp54"}));
+  sub->add_option("--tol", *tol, "Absolute and relative tolerance")->capture_default_str();
   add_common(sub, *o);
-  sub->callback([o, cycle_file, seconds] {
+  sub->callback([o, cycle_file, seconds, stepper, tol] {
     const EngineParameters p = load(*o);
     Output out(o->json);
     out.text() << "preparing the cycle (full-load curve, torque map)...\n" << std::flush;
     const engine::DriveCycle c = engine::make_whtc(p, *cycle_file);
-    engine::EnginePlant plant(p);
+    check_range("--tol", *tol, 1e-12, 1e-2);
+    engine::PlantOptions po;
+    po.integrator.abs = po.integrator.rel = *tol;
+    po.integrator.stepper =
+        *stepper == "cash_karp54" ? engine::StepperKind::cash_karp54 : engine::StepperKind::dopri5;
+    engine::EnginePlant plant(p, po);
     const long samples = *seconds > 0 ? std::lround(*seconds / c.dt_s) : 0;
     const engine::OpenLoopResult r = engine::run_open_loop(plant, c, samples);
     const std::string bad = engine::check_physical(r, p);
@@ -372,7 +382,8 @@ void register_bench_engine(CLI::App& bench) {
               {"steps", r.steps},
               {"rejected_steps", r.rejected_steps},
               {"samples", r.samples},
-              {"stepper", "runge_kutta_dopri5 (controlled, abs 1e-6, rel 1e-6)"},
+              {"stepper", *stepper},
+              {"tolerance", *tol},
               {"torque_rms_error_Nm", r.torque_rms_error_Nm},
               {"states_in_range", bad.empty()},
               {"range_problems", bad}});

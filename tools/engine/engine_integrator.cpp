@@ -9,19 +9,19 @@ namespace empc::engine {
 
 namespace odeint = boost::numeric::odeint;
 
-void Integrator::integrate(const EngineModel& model, const ModelInputs& u, State& x, double t0,
-                           double t1) {
-  if (!(t1 > t0)) return;
-  using Stepper = odeint::runge_kutta_dopri5<State>;
-  // A fresh controlled stepper per call: its first-same-as-last derivative must not survive a
-  // change of the inputs.
-  auto stepper = odeint::make_controlled<Stepper>(tol_.abs, tol_.rel);
+namespace {
+
+// The controlled-stepper loop shared by the explicit steppers. `h` carries the step size across
+// calls; `steps` and `rejected` count.
+template <class Controlled>
+void controlled_loop(Controlled& stepper, const EngineModel& model, const ModelInputs& u, State& x,
+                     double t0, double t1, double& h_keep, long& steps, long& rejected) {
   auto system = [&model, &u](const State& s, State& dsdt, double /*t*/) {
     model.derivatives(s, u, dsdt);
   };
   const double span = t1 - t0;
   double t = t0;
-  double h = std::min(h_, span);
+  double h = std::min(h_keep, span);
   int failures = 0;
   while (t1 - t > 1e-12 * span) {
     const bool last = t + h >= t1;
@@ -29,18 +29,19 @@ void Integrator::integrate(const EngineModel& model, const ModelInputs& u, State
     const double h_tried = h;
     const auto result = stepper.try_step(system, x, t, h);
     if (result == odeint::success) {
-      ++steps_;
+      ++steps;
       failures = 0;
       // The step size the controller proposes next; a final step shortened to hit t1 keeps the
       // earlier, longer proposal.
-      if (!last || h > h_) h_ = h;
+      if (!last || h > h_keep) h_keep = h;
       if (last) t = t1;
       const State before = x;
       model.clamp_state(x);
-      if (x != before) stepper.reset();  // the stored derivative belongs to the unclamped state
+      if constexpr (requires { stepper.reset(); })
+        if (x != before) stepper.reset();  // a stored derivative belongs to the unclamped state
     } else {
-      ++rejected_;
-      h_ = std::min(h_, h);
+      ++rejected;
+      h_keep = std::min(h_keep, h);
       if (++failures > 200 || h < 1e-12)
         throw std::runtime_error("engine model: step size collapsed at t = " + std::to_string(t) +
                                  " s (h = " + std::to_string(h_tried) + " s)");
@@ -49,5 +50,35 @@ void Integrator::integrate(const EngineModel& model, const ModelInputs& u, State
       throw std::runtime_error("engine model: non-finite state at t = " + std::to_string(t));
   }
 }
+
+}  // namespace
+
+// GCC flags odeint's copy of a default-constructed RK stepper inside the controller's
+// constructor as maybe-uninitialized (the copied members are scratch buffers, written before any
+// read); the warning is silenced for this one function only.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+void Integrator::integrate(const EngineModel& model, const ModelInputs& u, State& x, double t0,
+                           double t1) {
+  if (!(t1 > t0)) return;
+  // A fresh controlled stepper per call: a first-same-as-last derivative must not survive a
+  // change of the inputs.
+  using Checker =
+      odeint::default_error_checker<double, odeint::array_algebra, odeint::default_operations>;
+  const Checker checker(tol_.abs, tol_.rel);
+  switch (tol_.stepper) {
+    case StepperKind::dopri5: {
+      odeint::controlled_runge_kutta<odeint::runge_kutta_dopri5<State>> stepper(checker);
+      controlled_loop(stepper, model, u, x, t0, t1, h_, steps_, rejected_);
+      break;
+    }
+    case StepperKind::cash_karp54: {
+      odeint::controlled_runge_kutta<odeint::runge_kutta_cash_karp54<State>> stepper(checker);
+      controlled_loop(stepper, model, u, x, t0, t1, h_, steps_, rejected_);
+      break;
+    }
+  }
+}
+#pragma GCC diagnostic pop
 
 }  // namespace empc::engine

@@ -109,8 +109,8 @@ void EngineModel::evaluate(const State& x, const ModelInputs& u, State& dxdt, Si
     // x_p^(-1/gamma_a). The shipped x_cv is ~1e-14, so x_p - 1 is tiny and the first-order
     // series is exact in double precision (the next term is below 1e-16 when |eps| < 1e-8);
     // it saves two transcendental calls per iteration.
-    const double xp_a = std::abs(eps_p) < 1e-8 ? 1 - inv_ga_ * eps_p
-                                               : std::exp(-inv_ga_ * std::log1p(eps_p));
+    const double xp_a =
+        std::abs(eps_p) < 1e-8 ? 1 - inv_ga_ * eps_p : std::exp(-inv_ga_ * std::log1p(eps_p));
     const double xr_new = std::clamp(Pi_e_a * xp_a / (p.r_c * x_v), 0.0, 1.0);
     const double xp_b = 1 / (x_p * xp_a);  // x_p^(1/gamma_a - 1)
     T_e = std::min(lim_.T_e_max, p.eta_sc * Pi_e_b * rc_1g_ * xp_b *

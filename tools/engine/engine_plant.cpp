@@ -36,7 +36,7 @@ grids::PlantOutputs to_outputs(const Signals& s) {
 }
 
 EnginePlant::EnginePlant(EngineParameters p, PlantOptions options)
-    : model_(std::move(p)), integrator_(options.tolerances) {
+    : model_(std::move(p)), integrator_(options.integrator) {
   history_.reserve(64);
   breaks_.reserve(16);
   reset_to_state(model_.initial_state({}), grids::PlantInputs{});
@@ -123,13 +123,24 @@ grids::PlantOutputs EnginePlant::step(const grids::PlantInputs& u_in, double dt_
   std::sort(breaks_.begin(), breaks_.end());
   breaks_.push_back(t1);
 
+  // Integrate piece by piece; the delayed commands are constant on each piece (read at its
+  // midpoint). Neighbouring pieces with equal commands are one piece: the breakpoint between
+  // them is no discontinuity, and one piece saves the integrator a restart.
   double a = t0;
-  for (double b : breaks_) {
+  for (std::size_t i = 0; i < breaks_.size(); ++i) {
+    const double b = breaks_[i];
     if (b - a <= kTimeEps) continue;
-    // The delayed commands are constant on (a, b); read them at the midpoint.
     const ModelInputs m = delayed_inputs(0.5 * (a + b), u);
-    integrator_.integrate(model_, m, x_, a, b);
-    a = b;
+    double end = b;
+    for (; i + 1 < breaks_.size(); ++i) {
+      const double c = breaks_[i + 1];
+      if (c - end <= kTimeEps) continue;
+      const ModelInputs next = delayed_inputs(0.5 * (end + c), u);
+      if (next.u_egr_pct != m.u_egr_pct || next.u_vgt_pct != m.u_vgt_pct) break;
+      end = c;
+    }
+    integrator_.integrate(model_, m, x_, a, end);
+    a = end;
   }
   t_ = t1;
 

@@ -19,7 +19,7 @@
 namespace empc::engine {
 
 struct PlantOptions {
-  IntegratorTolerances tolerances;
+  IntegratorOptions integrator;
 };
 
 class EnginePlant : public grids::Plant {
