@@ -13,6 +13,7 @@
 #include "tools/engine/engine_steady.hpp"
 #include "tools/engine/engine_trace.hpp"
 #include "tools/engine/full_load.hpp"
+#include "tools/engine/linearise.hpp"
 #include "tools/engine/open_loop.hpp"
 #include "tools/engine/whtc.hpp"
 
@@ -359,6 +360,23 @@ void register_bench_engine(CLI::App& bench) {
     const long samples = *seconds > 0 ? std::lround(*seconds / c.dt_s) : 0;
     const engine::OpenLoopResult r = engine::run_open_loop(plant, c, samples);
     const std::string bad = engine::check_physical(r, p);
+    // Stiffness along the cycle: the model's eigenvalues at the steady states of every 10th
+    // second's inputs.
+    double fastest = 0, slowest = -1e300;
+    {
+      const engine::EngineSteadyState ss(p);
+      const engine::EngineModel& model = ss.model();
+      for (std::size_t k = 0; k < static_cast<std::size_t>(r.samples); k += 500) {
+        const grids::PlantInputs u{c.n_e_rpm[k], c.u_delta_mg[k], c.u_egr_pct[k], c.u_vgt_pct[k]};
+        const engine::SteadyResult sr = ss.solve(u);
+        if (!sr.converged) continue;
+        const engine::Stiffness st =
+            engine::stiffness(model, sr.x, {u.n_e_rpm, u.u_delta_mg, u.u_egr_pct, u.u_vgt_pct});
+        fastest = std::min(fastest, st.fastest.real());
+        slowest = std::max(slowest, st.slowest.real());
+      }
+    }
+    const double mean_step = r.simulated_s / static_cast<double>(r.steps);
     const double rhs_per_s = static_cast<double>(r.rhs_evaluations) / r.simulated_s;
     out.text() << std::setprecision(4) << "open-loop WHTC: " << r.simulated_s << " s simulated in "
                << r.wall_s << " s wall: " << r.real_time_factor() << " x real time (" << r.cpu_s
@@ -367,7 +385,11 @@ void register_bench_engine(CLI::App& bench) {
                << " per simulated s, " << static_cast<double>(r.rhs_evaluations) / r.samples
                << " per 20 ms sample), steps " << r.steps << ", rejected " << r.rejected_steps
                << "\n  " << (r.wall_s * 1e9 / static_cast<double>(r.rhs_evaluations))
-               << " ns per RHS evaluation (including the stepper)\n"
+               << " ns per RHS evaluation (including the stepper, wall clock)\n"
+               << "  stiffness along the cycle: fastest eigenvalue " << fastest << " 1/s, slowest "
+               << slowest << " 1/s; mean step " << mean_step * 1e3
+               << " ms (|lambda| h = " << -fastest * mean_step
+               << "; explicit RK 5(4) stability reaches about 3.3)\n"
                << "  torque vs. cycle demand (open loop): rms error " << r.torque_rms_error_Nm
                << " Nm\n"
                << "  states " << (bad.empty() ? "finite and in range" : "OUT OF RANGE: " + bad)
@@ -385,6 +407,9 @@ void register_bench_engine(CLI::App& bench) {
               {"stepper", *stepper},
               {"tolerance", *tol},
               {"torque_rms_error_Nm", r.torque_rms_error_Nm},
+              {"fastest_eigenvalue_1_s", fastest},
+              {"slowest_eigenvalue_1_s", slowest},
+              {"mean_step_s", mean_step},
               {"states_in_range", bad.empty()},
               {"range_problems", bad}});
     if (!bad.empty()) throw Exit(kExitFailure, "empc bench engine: states out of range");

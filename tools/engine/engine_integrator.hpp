@@ -2,10 +2,11 @@
 // Integration of the engine model over an interval with constant inputs (Boost.Odeint).
 //
 // Stepper: a controlled explicit 5(4) Runge-Kutta pair, runge_kutta_cash_karp54 by default. The
-// model is only mildly stiff: its fastest modes are the actuator lags (25-130 ms) and the
-// manifold filling (eigenvalues down to a few hundred 1/s), so an explicit method is stable at
-// steps of several milliseconds, and the dead-time breakpoints cut each 20 ms sample into pieces
-// of 5 and 15 ms anyway, which caps any step. That leaves no room for an implicit method to pay
+// model is only mildly stiff: at the steady states along the WHTC its Jacobian's eigenvalues
+// span -76 1/s (manifold filling, actuator lags of 25-130 ms) to -0.3 1/s (turbo), measured by
+// `empc bench engine` (tools/engine/linearise.hpp). An explicit 5(4) pair is stable up to
+// |lambda| h of about 3.3, i.e. steps of 40 ms, and the dead-time breakpoints cut each 20 ms sample
+// into pieces of 5 and 15 ms anyway, which caps any step. That leaves no room for an implicit method to pay
 // for its Jacobian (8 extra RHS calls by finite differences) and LU per step; besides, odeint's
 // rosenbrock4 needs uBLAS, whose allocator use does not compile as C++20 with Boost 1.74.
 // Between the two explicit pairs, measured on the open-loop WHTC (`empc bench engine --stepper`):

@@ -118,15 +118,18 @@ std::unique_ptr<EngineSteadyState> EngineSteadyState::from_file(const std::files
 SteadyResult EngineSteadyState::solve(const grids::PlantInputs& u_in,
                                       const std::optional<State>& guess) const {
   // The same clamp the plant applies.
-  const EngineParameters& p = model_.parameters();
+  // A private copy of the model: its RHS counter is the only mutable state, and steady() may be
+  // called from several threads at once (grids builds its tables in parallel).
+  const EngineModel model = model_;
+  const EngineParameters& p = model.parameters();
   const grids::PlantInputs c = clamp_plant_inputs(p.ranges, u_in);
   ModelInputs u{c.n_e_rpm, c.u_delta_mg, c.u_egr_pct, c.u_vgt_pct};
   Vec scale;
   scale << p.p_amb, p.p_amb, p.X_Oc, p.X_Oc, 1e4;
-  const Problem pr{model_, u, scale};
+  const Problem pr{model, u, scale};
 
   SteadyResult res;
-  State x0 = guess ? *guess : model_.initial_state(u);
+  State x0 = guess ? *guess : model.initial_state(u);
   x0[kUegr1] = x0[kUegr2] = u.u_egr_pct;
   x0[kUvgt] = u.u_vgt_pct;
   Vec z = pr.unknowns(x0);
@@ -137,7 +140,7 @@ SteadyResult EngineSteadyState::solve(const grids::PlantInputs& u_in,
   State xs = x0;
   const double chunk = 2.0, limit = 60.0;
   while (!ok && res.simulated_seconds < limit) {
-    integ.integrate(model_, u, xs, 0, chunk);
+    integ.integrate(model, u, xs, 0, chunk);
     res.simulated_seconds += chunk;
     z = pr.unknowns(xs);
     ok = newton(pr, z, res.newton_iterations, 30);

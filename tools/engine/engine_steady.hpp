@@ -31,7 +31,8 @@ class EngineSteadyState : public grids::SteadyStateModel {
   explicit EngineSteadyState(EngineParameters p);
   static std::unique_ptr<EngineSteadyState> from_file(const std::filesystem::path& path = {});
 
-  // grids::SteadyStateModel. Inputs are clamped as EnginePlant clamps them.
+  // grids::SteadyStateModel. Inputs are clamped as EnginePlant clamps them. Thread-safe: solve()
+  // and steady() work on a private copy of the model.
   grids::SteadyState steady(const grids::PlantInputs& u) const override;
 
   // The full result; `guess` (a nearby equilibrium) speeds it up and is tried first.

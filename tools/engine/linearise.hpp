@@ -1,0 +1,23 @@
+#pragma once
+// The model's Jacobian d(dx/dt)/dx by central differences, and its eigenvalues: the evidence for
+// how stiff the model is (tools/engine/engine_integrator.hpp chooses the stepper from this).
+#include <Eigen/Dense>
+#include <complex>
+
+#include "tools/engine/engine_model.hpp"
+
+namespace empc::engine {
+
+Eigen::Matrix<double, kStates, kStates> state_jacobian(const EngineModel& model, const State& x,
+                                                       const ModelInputs& u);
+
+// The eigenvalue with the most negative real part, and the slowest (closest to zero).
+struct Stiffness {
+  std::complex<double> fastest, slowest;
+  double ratio() const {
+    return std::abs(fastest.real()) / std::max(1e-300, std::abs(slowest.real()));
+  }
+};
+Stiffness stiffness(const EngineModel& model, const State& x, const ModelInputs& u);
+
+}  // namespace empc::engine
