@@ -65,12 +65,15 @@ void plot_trace(const std::filesystem::path& png, const std::string& title,
     me.y.push_back(r.y.M_e_Nm / 1e3);
   }
   egr.style = vgt.style = "steps";
+  // W_c on its own axis: its non-minimum-phase dip is a few percent of its level.
   const std::vector<plot::Panel> panels = {{"actuator commands", "t [s]", "%", {egr, vgt}},
                                            {"manifold pressures", "t [s]", "kPa", {pim, pem}},
-                                           {"flows", "t [s]", "kg/s", {wc, wegr}},
+                                           {"compressor flow (MAF)", "t [s]", "kg/s", {wc}},
+                                           {"EGR flow", "t [s]", "kg/s", {wegr}},
                                            {"EGR rate", "t [s]", "-", {xegr}},
-                                           {"turbo speed and torque", "t [s]", "", {wt, me}}};
-  plot::lines(png, title, panels, 1000, 220);
+                                           {"turbo speed", "t [s]", "krad/s", {wt}},
+                                           {"torque", "t [s]", "kNm", {me}}};
+  plot::lines(png, title, panels, 1000, 200);
 }
 
 }  // namespace empc::engine
