@@ -16,6 +16,7 @@
 #include "tools/engine/linearise.hpp"
 #include "tools/engine/open_loop.hpp"
 #include "tools/engine/whtc.hpp"
+#include "tools/plot/plot.hpp"
 
 namespace empc::cli {
 
@@ -217,12 +218,14 @@ void register_fullload(CLI::App* engine_cmd) {
   auto o = std::make_shared<CommonOptions>();
   auto idle = std::make_shared<double>(600);
   auto step = std::make_shared<double>(50);
+  auto png = std::make_shared<std::string>();
   CLI::App* sub = engine_cmd->add_subcommand(
       "fullload", "The full-load torque curve (NLopt, lambda >= 1.2) and the GTR 4 speeds");
   sub->add_option("--idle", *idle, "Idle speed n_idle [rpm]")->capture_default_str();
   sub->add_option("--step", *step, "Speed step of the curve [rpm]")->capture_default_str();
+  sub->add_option("--plot", *png, "Also plot torque and power over speed to this PNG");
   add_common(sub, *o);
-  sub->callback([o, idle, step] {
+  sub->callback([o, idle, step, png] {
     const EngineParameters p = load(*o);
     check_range("--idle", *idle, p.ranges.n_e_min, p.ranges.n_e_max);
     check_range("--step", *step, 1, p.ranges.n_e_max - p.ranges.n_e_min);
@@ -268,6 +271,24 @@ void register_fullload(CLI::App* engine_cmd) {
     for (const auto& c : g.capped_at_top)
       t << "  note: " << c << " is the top of the model's speed range (power is still above its "
         << "level there)\n";
+    if (!png->empty()) {
+      plot::Series torque{"full-load torque [Nm]", {}, {}}, power{"power [kW]", {}, {}};
+      plot::Series marks{"n_idle, n_lo, n_pref, n_hi [rpm]", {}, {}, "points"};
+      for (const auto& pt : curve.points()) {
+        torque.x.push_back(pt.n_rpm);
+        torque.y.push_back(pt.M_e_Nm);
+        power.x.push_back(pt.n_rpm);
+        power.y.push_back(pt.P_kW);
+      }
+      for (double n : {g.n_idle, g.n_lo, g.n_pref, g.n_hi}) {
+        marks.x.push_back(n);
+        marks.y.push_back(curve.power_kW_at(n));
+      }
+      plot::lines(
+          *png, "full-load curve (lambda >= 1.2) and GTR 4 speeds",
+          {{"torque", "n_e [rpm]", "Nm", {torque}}, {"power", "n_e [rpm]", "kW", {power, marks}}});
+      t << "wrote " << *png << "\n";
+    }
     out.emit({{"curve", pts}, {"gtr4", gtr4_json(g)}, {"lambda_min", fo.lambda_min}});
     if (!all) throw Exit(kExitFailure, "empc engine fullload: some speeds failed");
   });
