@@ -13,8 +13,10 @@
 #include "tools/engine/engine_steady.hpp"
 #include "tools/engine/engine_trace.hpp"
 #include "tools/engine/full_load.hpp"
+#include "tools/engine/linearise.hpp"
 #include "tools/engine/open_loop.hpp"
 #include "tools/engine/whtc.hpp"
+#include "tools/plot/plot.hpp"
 
 namespace empc::cli {
 
@@ -216,12 +218,14 @@ void register_fullload(CLI::App* engine_cmd) {
   auto o = std::make_shared<CommonOptions>();
   auto idle = std::make_shared<double>(600);
   auto step = std::make_shared<double>(50);
+  auto png = std::make_shared<std::string>();
   CLI::App* sub = engine_cmd->add_subcommand(
       "fullload", "The full-load torque curve (NLopt, lambda >= 1.2) and the GTR 4 speeds");
   sub->add_option("--idle", *idle, "Idle speed n_idle [rpm]")->capture_default_str();
   sub->add_option("--step", *step, "Speed step of the curve [rpm]")->capture_default_str();
+  sub->add_option("--plot", *png, "Also plot torque and power over speed to this PNG");
   add_common(sub, *o);
-  sub->callback([o, idle, step] {
+  sub->callback([o, idle, step, png] {
     const EngineParameters p = load(*o);
     check_range("--idle", *idle, p.ranges.n_e_min, p.ranges.n_e_max);
     check_range("--step", *step, 1, p.ranges.n_e_max - p.ranges.n_e_min);
@@ -267,6 +271,24 @@ void register_fullload(CLI::App* engine_cmd) {
     for (const auto& c : g.capped_at_top)
       t << "  note: " << c << " is the top of the model's speed range (power is still above its "
         << "level there)\n";
+    if (!png->empty()) {
+      plot::Series torque{"full-load torque [Nm]", {}, {}}, power{"power [kW]", {}, {}};
+      plot::Series marks{"n_idle, n_lo, n_pref, n_hi [rpm]", {}, {}, "points"};
+      for (const auto& pt : curve.points()) {
+        torque.x.push_back(pt.n_rpm);
+        torque.y.push_back(pt.M_e_Nm);
+        power.x.push_back(pt.n_rpm);
+        power.y.push_back(pt.P_kW);
+      }
+      for (double n : {g.n_idle, g.n_lo, g.n_pref, g.n_hi}) {
+        marks.x.push_back(n);
+        marks.y.push_back(curve.power_kW_at(n));
+      }
+      plot::lines(
+          *png, "full-load curve (lambda >= 1.2) and GTR 4 speeds",
+          {{"torque", "n_e [rpm]", "Nm", {torque}}, {"power", "n_e [rpm]", "kW", {power, marks}}});
+      t << "wrote " << *png << "\n";
+    }
     out.emit({{"curve", pts}, {"gtr4", gtr4_json(g)}, {"lambda_min", fo.lambda_min}});
     if (!all) throw Exit(kExitFailure, "empc engine fullload: some speeds failed");
   });
@@ -335,20 +357,47 @@ void register_bench_engine(CLI::App& bench) {
   auto o = std::make_shared<CommonOptions>();
   auto cycle_file = std::make_shared<std::string>();
   auto seconds = std::make_shared<double>(0);
+  auto stepper = std::make_shared<std::string>("cash_karp54");
+  auto tol = std::make_shared<double>(1e-6);
   CLI::App* sub = bench.add_subcommand(
       "engine", "The engine model on the open-loop 1800 s WHTC: real-time factor, RHS calls");
   sub->add_option("--cycle", *cycle_file, "Normalised cycle CSV (default: the shipped WHTC)");
   sub->add_option("--seconds", *seconds, "Simulate only the first S seconds (0 = all)");
+  sub->add_option("--stepper", *stepper, "Odeint stepper: cash_karp54 (default) or dopri5")
+      ->check(CLI::IsMember({"dopri5", "cash_karp54"}));
+  sub->add_option("--tol", *tol, "Absolute and relative tolerance")->capture_default_str();
   add_common(sub, *o);
-  sub->callback([o, cycle_file, seconds] {
+  sub->callback([o, cycle_file, seconds, stepper, tol] {
     const EngineParameters p = load(*o);
     Output out(o->json);
     out.text() << "preparing the cycle (full-load curve, torque map)...\n" << std::flush;
     const engine::DriveCycle c = engine::make_whtc(p, *cycle_file);
-    engine::EnginePlant plant(p);
+    check_range("--tol", *tol, 1e-12, 1e-2);
+    engine::PlantOptions po;
+    po.integrator.abs = po.integrator.rel = *tol;
+    po.integrator.stepper =
+        *stepper == "cash_karp54" ? engine::StepperKind::cash_karp54 : engine::StepperKind::dopri5;
+    engine::EnginePlant plant(p, po);
     const long samples = *seconds > 0 ? std::lround(*seconds / c.dt_s) : 0;
     const engine::OpenLoopResult r = engine::run_open_loop(plant, c, samples);
     const std::string bad = engine::check_physical(r, p);
+    // Stiffness along the cycle: the model's eigenvalues at the steady states of every 10th
+    // second's inputs.
+    double fastest = 0, slowest = -1e300;
+    {
+      const engine::EngineSteadyState ss(p);
+      const engine::EngineModel& model = ss.model();
+      for (std::size_t k = 0; k < static_cast<std::size_t>(r.samples); k += 500) {
+        const grids::PlantInputs u{c.n_e_rpm[k], c.u_delta_mg[k], c.u_egr_pct[k], c.u_vgt_pct[k]};
+        const engine::SteadyResult sr = ss.solve(u);
+        if (!sr.converged) continue;
+        const engine::Stiffness st =
+            engine::stiffness(model, sr.x, {u.n_e_rpm, u.u_delta_mg, u.u_egr_pct, u.u_vgt_pct});
+        fastest = std::min(fastest, st.fastest.real());
+        slowest = std::max(slowest, st.slowest.real());
+      }
+    }
+    const double mean_step = r.simulated_s / static_cast<double>(r.steps);
     const double rhs_per_s = static_cast<double>(r.rhs_evaluations) / r.simulated_s;
     out.text() << std::setprecision(4) << "open-loop WHTC: " << r.simulated_s << " s simulated in "
                << r.wall_s << " s wall: " << r.real_time_factor() << " x real time (" << r.cpu_s
@@ -357,7 +406,11 @@ void register_bench_engine(CLI::App& bench) {
                << " per simulated s, " << static_cast<double>(r.rhs_evaluations) / r.samples
                << " per 20 ms sample), steps " << r.steps << ", rejected " << r.rejected_steps
                << "\n  " << (r.wall_s * 1e9 / static_cast<double>(r.rhs_evaluations))
-               << " ns per RHS evaluation (including the stepper)\n"
+               << " ns per RHS evaluation (including the stepper, wall clock)\n"
+               << "  stiffness along the cycle: fastest eigenvalue " << fastest << " 1/s, slowest "
+               << slowest << " 1/s; mean step " << mean_step * 1e3
+               << " ms (|lambda| h = " << -fastest * mean_step
+               << "; explicit RK 5(4) stability reaches about 3.3)\n"
                << "  torque vs. cycle demand (open loop): rms error " << r.torque_rms_error_Nm
                << " Nm\n"
                << "  states " << (bad.empty() ? "finite and in range" : "OUT OF RANGE: " + bad)
@@ -372,8 +425,12 @@ void register_bench_engine(CLI::App& bench) {
               {"steps", r.steps},
               {"rejected_steps", r.rejected_steps},
               {"samples", r.samples},
-              {"stepper", "runge_kutta_dopri5 (controlled, abs 1e-6, rel 1e-6)"},
+              {"stepper", *stepper},
+              {"tolerance", *tol},
               {"torque_rms_error_Nm", r.torque_rms_error_Nm},
+              {"fastest_eigenvalue_1_s", fastest},
+              {"slowest_eigenvalue_1_s", slowest},
+              {"mean_step_s", mean_step},
               {"states_in_range", bad.empty()},
               {"range_problems", bad}});
     if (!bad.empty()) throw Exit(kExitFailure, "empc bench engine: states out of range");
