@@ -10,8 +10,42 @@
 
 #define EMPC_READY 0x52454459u /* "READ" + "Y": set by a successful empc_init */
 
+/* On a little-endian host (known to GCC and clang at compile time) a memcpy is the load; any
+ * other host assembles the bytes. */
+#if defined(__BYTE_ORDER__) && defined(__ORDER_LITTLE_ENDIAN__) && \
+    __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+#define EMPC_HOST_LE 1
+#else
+#define EMPC_HOST_LE 0
+#endif
+
 static inline uint32_t empc_rd_u32(const unsigned char* p) {
+#if EMPC_HOST_LE
+  uint32_t v;
+  memcpy(&v, p, sizeof v);
+  return v;
+#else
   return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
+#endif
+}
+
+static inline double empc_rd_f32(const unsigned char* p) {
+  const uint32_t bits = empc_rd_u32(p);
+  float f;
+  memcpy(&f, &bits, sizeof f);
+  return (double)f;
+}
+
+static inline double empc_rd_f64(const unsigned char* p) {
+  uint64_t bits;
+  double d;
+#if EMPC_HOST_LE
+  memcpy(&bits, p, sizeof bits);
+#else
+  bits = (uint64_t)empc_rd_u32(p) | ((uint64_t)empc_rd_u32(p + 4) << 32);
+#endif
+  memcpy(&d, &bits, sizeof d);
+  return d;
 }
 
 static inline uint32_t empc_word(const empc_ctrl* c, uint32_t index) {
@@ -20,17 +54,21 @@ static inline uint32_t empc_word(const empc_ctrl* c, uint32_t index) {
 
 static inline double empc_scalar(const empc_ctrl* c, uint32_t index) {
   const unsigned char* p = c->blob + c->scalars_offset + (size_t)c->scalar_size * index;
+  return c->scalar_type == EMPC_SCALAR_FLOAT32 ? empc_rd_f32(p) : empc_rd_f64(p);
+}
+
+/* sum_m s[index + m] * v[m] for m < n, with the scalar type decided once, not per element: the
+ * inner loop of the tree descent and of the laws. */
+static inline double empc_dot(const empc_ctrl* c, uint32_t index, const double* v, uint32_t n) {
+  const unsigned char* p = c->blob + c->scalars_offset + (size_t)c->scalar_size * index;
+  double s = 0.0;
+  uint32_t m;
   if (c->scalar_type == EMPC_SCALAR_FLOAT32) {
-    uint32_t bits = empc_rd_u32(p);
-    float f;
-    memcpy(&f, &bits, sizeof f);
-    return (double)f;
+    for (m = 0; m < n; ++m) s += empc_rd_f32(p + 4u * m) * v[m];
   } else {
-    uint64_t bits = (uint64_t)empc_rd_u32(p) | ((uint64_t)empc_rd_u32(p + 4) << 32);
-    double d;
-    memcpy(&d, &bits, sizeof d);
-    return d;
+    for (m = 0; m < n; ++m) s += empc_rd_f64(p + 8u * m) * v[m];
   }
+  return s;
 }
 
 /* True for finite numbers; NaN and infinities fail x - x == 0 (no libm isfinite needed). */

@@ -223,5 +223,9 @@ empc_status empc_get_info(const empc_ctrl* c, empc_info* info) {
   info->n_tree_nodes = c->n_tree_nodes;
   info->max_depth = c->max_depth;
   info->total_size = c->total_size;
+  info->speed_min = empc_scalar(c, c->speed_axis);
+  info->speed_max = empc_scalar(c, c->speed_axis + c->n_speed - 1);
+  info->fuel_min = empc_scalar(c, c->fuel_axis);
+  info->fuel_max = empc_scalar(c, c->fuel_axis + c->n_fuel - 1);
   return EMPC_OK;
 }

@@ -38,11 +38,12 @@ static double node_scalar(const empc_ctrl* c, uint32_t node, uint32_t field) {
 }
 
 /* Clamps theta onto the controller's box (returns 1 if it moved), descends its tree and
- * evaluates the leaf's law: out = K theta + k. Adds the levels descended to *levels. */
-static int eval_controller(const empc_ctrl* c, uint32_t ctrl, double* theta, double out[2],
-                           uint32_t* levels) {
+ * evaluates the leaf's law: out = K theta + k. Adds the levels descended to *levels. The caller
+ * passes p as a constant (init proved the controller has it), so each of the two inlined copies
+ * has fixed-length inner loops the compiler unrolls. */
+static inline int eval_controller(const empc_ctrl* c, uint32_t ctrl, double* theta, double out[2],
+                                  uint32_t* levels, uint32_t* macs, const uint32_t p) {
   const uint32_t w = c->ctrl_words + ctrl * EMPC_CTRL_WORDS;
-  const uint32_t p = empc_word(c, w + EMPC_C_P);
   const uint32_t node_first = empc_word(c, w + EMPC_C_NODE_FIRST);
   const uint32_t hp_first = empc_word(c, w + EMPC_C_HP_FIRST);
   const uint32_t depth = empc_word(c, w + EMPC_C_DEPTH);
@@ -63,21 +64,20 @@ static int eval_controller(const empc_ctrl* c, uint32_t ctrl, double* theta, dou
   /* init proved every path reaches a leaf within `depth` levels; the bound makes it explicit */
   for (lvl = 0; lvl <= depth; ++lvl) {
     const uint32_t tw = c->tree_words + (node_first + node) * EMPC_TREE_WORDS;
-    double s = 0.0;
+    double s;
     w0 = empc_word(c, tw);
     if (w0 & EMPC_TREE_LEAF) break;
     base = hp_first + w0 * (p + 1);
-    for (m = 0; m < p; ++m) s += empc_scalar(c, base + m) * theta[m];
+    s = empc_dot(c, base, theta, p);
     node = empc_word(c, tw + 1) + (s > empc_scalar(c, base + p) ? 1u : 0u);
     ++*levels;
+    *macs += p;
   }
+  *macs += EMPC_NU * p;
   law = w0 & ~EMPC_TREE_LEAF;
   base = empc_word(c, w + EMPC_C_LAW_FIRST) + law * EMPC_NU * (p + 1);
   for (m = 0; m < EMPC_NU; ++m) {
-    uint32_t q;
-    double s = empc_scalar(c, base + EMPC_NU * p + m);
-    for (q = 0; q < p; ++q) s += empc_scalar(c, base + m * p + q) * theta[q];
-    out[m] = s;
+    out[m] = empc_dot(c, base + m * p, theta, p) + empc_scalar(c, base + EMPC_NU * p + m);
   }
   return clamped;
 }
@@ -132,7 +132,7 @@ empc_status empc_step(empc_ctrl* c, const empc_inputs* in, empc_outputs* out) {
   corner k[4];
   double x[2], r[2], u_ff[2] = {0.0, 0.0}, du0[2] = {0.0, 0.0}, ubar[2], u[2];
   double x_ss[2] = {0.0, 0.0}, u_ss[2] = {0.0, 0.0}, A[4] = {0, 0, 0, 0}, B[4] = {0, 0, 0, 0};
-  uint32_t flags = 0, levels = 0, n, m, variant[4];
+  uint32_t flags = 0, levels = 0, macs = 0, n, m, variant[4];
   if (c == NULL || in == NULL || out == NULL) return EMPC_E_NULL;
   if (c->ready != EMPC_READY) return EMPC_E_NOT_INIT;
   if (in->mode != EMPC_MODE_FB && in->mode != EMPC_MODE_LUT_FF && in->mode != EMPC_MODE_MPC_FF) {
@@ -147,6 +147,7 @@ empc_status empc_step(empc_ctrl* c, const empc_inputs* in, empc_outputs* out) {
     out->du0[0] = out->du0[1] = 0.0;
     out->flags = EMPC_F_BAD_INPUT;
     out->levels = 0;
+    out->macs = 0;
     return EMPC_OK;
   }
   x[0] = in->p_im;
@@ -202,7 +203,9 @@ empc_status empc_step(empc_ctrl* c, const empc_inputs* in, empc_outputs* out) {
         theta[m] = c->x_ff[m] - xs;
         theta[2 + m] = r[m] - xs;
       }
-      if (eval_controller(c, ctrl, theta, ut, &levels)) flags |= EMPC_F_THETA_FF_CLAMPED;
+      if (eval_controller(c, ctrl, theta, ut, &levels, &macs, EMPC_P_FF)) {
+        flags |= EMPC_F_THETA_FF_CLAMPED;
+      }
       for (m = 0; m < 2; ++m) u_ff[m] += k[n].w * (node_scalar(c, node, EMPC_NS_U_SS + m) + ut[m]);
     }
   }
@@ -226,7 +229,9 @@ empc_status empc_step(empc_ctrl* c, const empc_inputs* in, empc_outputs* out) {
       theta[4 + m] = c->x_prev[m];
       theta[6 + m] = ubar[m];
     }
-    if (eval_controller(c, ctrl, theta, d, &levels)) flags |= EMPC_F_THETA_FB_CLAMPED;
+    if (eval_controller(c, ctrl, theta, d, &levels, &macs, EMPC_P_FB)) {
+      flags |= EMPC_F_THETA_FB_CLAMPED;
+    }
     du0[0] += k[n].w * d[0];
     du0[1] += k[n].w * d[1];
   }
@@ -254,6 +259,7 @@ empc_status empc_step(empc_ctrl* c, const empc_inputs* in, empc_outputs* out) {
     out->du0[0] = out->du0[1] = 0.0;
     out->flags = flags | EMPC_F_NUMERIC;
     out->levels = levels;
+    out->macs = macs;
     return EMPC_OK;
   }
 
@@ -288,6 +294,27 @@ empc_status empc_step(empc_ctrl* c, const empc_inputs* in, empc_outputs* out) {
   out->du0[1] = du0[1];
   out->flags = flags;
   out->levels = levels;
+  out->macs = macs;
+  return EMPC_OK;
+}
+
+empc_status empc_steady_state(const empc_ctrl* c, double speed, double fuel, double x_ss[2],
+                              double u_ss[2]) {
+  empc_inputs in;
+  corner k[4];
+  uint32_t n, m;
+  if (c == NULL || x_ss == NULL || u_ss == NULL) return EMPC_E_NULL;
+  if (c->ready != EMPC_READY) return EMPC_E_NOT_INIT;
+  in.speed = empc_finite(speed) ? speed : 0.0;
+  in.fuel = empc_finite(fuel) ? fuel : 0.0;
+  find_corners(c, &in, k);
+  for (m = 0; m < 2; ++m) {
+    x_ss[m] = u_ss[m] = 0.0;
+    for (n = 0; n < 4; ++n) {
+      x_ss[m] += k[n].w * node_scalar(c, k[n].node, EMPC_NS_X_SS + m);
+      u_ss[m] += k[n].w * node_scalar(c, k[n].node, EMPC_NS_U_SS + m);
+    }
+  }
   return EMPC_OK;
 }
 

@@ -65,6 +65,7 @@ typedef struct empc_outputs {
   double du0[2];       /* the blended feedback move */
   uint32_t flags;      /* EMPC_F_* */
   uint32_t levels;     /* tree levels descended in this step, all corners and trees */
+  uint32_t macs;       /* multiply-adds in the descents and the laws of this step */
 } empc_outputs;
 
 /* The controller: fixed size, owned by the caller. Its fields are the runtime's; read them only
@@ -102,8 +103,14 @@ empc_status empc_step(empc_ctrl* c, const empc_inputs* in, empc_outputs* out);
 /* Facts about an initialised controller, for tools and benchmarks. */
 typedef struct empc_info {
   uint32_t scalar_type, n_speed, n_fuel, n_ctrl, n_tree_nodes, max_depth, total_size;
+  double speed_min, speed_max, fuel_min, fuel_max; /* the grid's extent */
 } empc_info;
 empc_status empc_get_info(const empc_ctrl* c, empc_info* info);
+
+/* The steady state x_ss(rho), u_ss(rho) interpolated as a step does it (rho clamped onto the
+ * grid): the set-point map of the compiled grid. */
+empc_status empc_steady_state(const empc_ctrl* c, double speed, double fuel, double x_ss[2],
+                              double u_ss[2]);
 
 const char* empc_status_name(empc_status s);
 
