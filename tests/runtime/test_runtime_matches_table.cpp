@@ -214,7 +214,14 @@ TEST(RuntimeMatchesTable, HandComputedSteps) {
   EXPECT_NEAR(out.du0[0], 0, 1e-12);
   EXPECT_NEAR(out.u_egr, 30, 1e-12);
   EXPECT_NEAR(out.u_vgt, 60, 1e-12);
-  EXPECT_EQ(out.levels, 4u);  // one level in each of the four corners' FB trees
+  EXPECT_EQ(out.levels, 4u);              // one level in each of the four corners' FB trees
+  EXPECT_EQ(out.macs, 4u * (8 + 2 * 8));  // per corner: one hyperplane and the law's two rows
+  double x_ss[2], u_ss[2];
+  ASSERT_EQ(empc_steady_state(&c, 1500, 15, x_ss, u_ss), EMPC_OK);
+  EXPECT_NEAR(u_ss[0], 55, 1e-12);
+  EXPECT_NEAR(x_ss[0], 1.5, 1e-12);
+  ASSERT_EQ(empc_steady_state(&c, 99999, -5, x_ss, u_ss), EMPC_OK);  // clamped to node (1, 0)
+  EXPECT_NEAR(u_ss[0], 60, 1e-12);  // node index 1 * 2 + 0 = 2: 40 + 10 * 2
   EXPECT_EQ(out.flags, EMPC_F_FIRST_STEP);
   // second step: p_im rises 0.01 -> law R: du_vgt = 100 * 0.01 - 2 = -1; rho moves to the corner
   // node (1, 1): u_ff = 70, so ubar_egr = 30 + 70 - 55 = 45
