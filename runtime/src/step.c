@@ -37,22 +37,53 @@ static double node_scalar(const empc_ctrl* c, uint32_t node, uint32_t field) {
   return empc_scalar(c, c->node_scalars + node * EMPC_NODE_SCALARS + field);
 }
 
+/* Where a controller's numbers and tree are, as local pointers: the hot loops then keep them in
+ * registers instead of re-reading c's fields after every store (the uint32 counters could alias
+ * them as far as the compiler knows). */
+typedef struct view {
+  const unsigned char* s; /* scalar section */
+  const unsigned char* t; /* this controller's first tree node */
+  int f32;
+} view;
+
+static inline double v_scalar(const view* v, uint32_t i) {
+  return v->f32 ? empc_rd_f32(v->s + 4u * (size_t)i) : empc_rd_f64(v->s + 8u * (size_t)i);
+}
+
+static inline double v_dot(const view* v, uint32_t i, const double* x, const uint32_t n) {
+  double acc = 0.0;
+  uint32_t m;
+  if (v->f32) {
+    const unsigned char* p = v->s + 4u * (size_t)i;
+    for (m = 0; m < n; ++m) acc += empc_rd_f32(p + 4u * m) * x[m];
+  } else {
+    const unsigned char* p = v->s + 8u * (size_t)i;
+    for (m = 0; m < n; ++m) acc += empc_rd_f64(p + 8u * m) * x[m];
+  }
+  return acc;
+}
+
 /* Clamps theta onto the controller's box (returns 1 if it moved), descends its tree and
- * evaluates the leaf's law: out = K theta + k. Adds the levels descended to *levels. The caller
- * passes p as a constant (init proved the controller has it), so each of the two inlined copies
- * has fixed-length inner loops the compiler unrolls. */
+ * evaluates the leaf's law: out = K theta + k. Returns the levels descended in *levels. The
+ * caller passes p as a constant (init proved the controller has it), so each of the two inlined
+ * copies has fixed-length inner loops the compiler unrolls. */
 static inline int eval_controller(const empc_ctrl* c, uint32_t ctrl, double* theta, double out[2],
-                                  uint32_t* levels, uint32_t* macs, const uint32_t p) {
+                                  uint32_t* levels, const uint32_t p) {
   const uint32_t w = c->ctrl_words + ctrl * EMPC_CTRL_WORDS;
   const uint32_t node_first = empc_word(c, w + EMPC_C_NODE_FIRST);
   const uint32_t hp_first = empc_word(c, w + EMPC_C_HP_FIRST);
   const uint32_t depth = empc_word(c, w + EMPC_C_DEPTH);
   const uint32_t box = empc_word(c, w + EMPC_C_BOX);
-  uint32_t m, lvl, node = 0, law, base;
-  uint32_t w0 = 0;
+  const uint32_t law_first = empc_word(c, w + EMPC_C_LAW_FIRST);
+  view v;
+  uint32_t m, lvl, node = 0, base, w0 = 0;
   int clamped = 0;
+  v.s = c->blob + c->scalars_offset;
+  v.t = c->blob + c->words_offset +
+        4u * ((size_t)c->tree_words + (size_t)node_first * EMPC_TREE_WORDS);
+  v.f32 = c->scalar_type == EMPC_SCALAR_FLOAT32;
   for (m = 0; m < p; ++m) {
-    const double lb = empc_scalar(c, box + m), ub = empc_scalar(c, box + p + m);
+    const double lb = v_scalar(&v, box + m), ub = v_scalar(&v, box + p + m);
     if (!(theta[m] >= lb)) { /* also catches NaN (from overflowing inputs): it becomes lb */
       theta[m] = lb;
       clamped = 1;
@@ -63,21 +94,16 @@ static inline int eval_controller(const empc_ctrl* c, uint32_t ctrl, double* the
   }
   /* init proved every path reaches a leaf within `depth` levels; the bound makes it explicit */
   for (lvl = 0; lvl <= depth; ++lvl) {
-    const uint32_t tw = c->tree_words + (node_first + node) * EMPC_TREE_WORDS;
-    double s;
-    w0 = empc_word(c, tw);
+    const unsigned char* tn = v.t + 4u * EMPC_TREE_WORDS * (size_t)node;
+    w0 = empc_rd_u32(tn);
     if (w0 & EMPC_TREE_LEAF) break;
     base = hp_first + w0 * (p + 1);
-    s = empc_dot(c, base, theta, p);
-    node = empc_word(c, tw + 1) + (s > empc_scalar(c, base + p) ? 1u : 0u);
-    ++*levels;
-    *macs += p;
+    node = empc_rd_u32(tn + 4) + (v_dot(&v, base, theta, p) > v_scalar(&v, base + p) ? 1u : 0u);
   }
-  *macs += EMPC_NU * p;
-  law = w0 & ~EMPC_TREE_LEAF;
-  base = empc_word(c, w + EMPC_C_LAW_FIRST) + law * EMPC_NU * (p + 1);
+  *levels = lvl;
+  base = law_first + (w0 & ~EMPC_TREE_LEAF) * EMPC_NU * (p + 1);
   for (m = 0; m < EMPC_NU; ++m) {
-    out[m] = empc_dot(c, base + m * p, theta, p) + empc_scalar(c, base + EMPC_NU * p + m);
+    out[m] = v_dot(&v, base + m * p, theta, p) + v_scalar(&v, base + EMPC_NU * p + m);
   }
   return clamped;
 }
@@ -203,9 +229,10 @@ empc_status empc_step(empc_ctrl* c, const empc_inputs* in, empc_outputs* out) {
         theta[m] = c->x_ff[m] - xs;
         theta[2 + m] = r[m] - xs;
       }
-      if (eval_controller(c, ctrl, theta, ut, &levels, &macs, EMPC_P_FF)) {
-        flags |= EMPC_F_THETA_FF_CLAMPED;
-      }
+      uint32_t lv;
+      if (eval_controller(c, ctrl, theta, ut, &lv, EMPC_P_FF)) flags |= EMPC_F_THETA_FF_CLAMPED;
+      levels += lv;
+      macs += (lv + EMPC_NU) * EMPC_P_FF;
       for (m = 0; m < 2; ++m) u_ff[m] += k[n].w * (node_scalar(c, node, EMPC_NS_U_SS + m) + ut[m]);
     }
   }
@@ -229,9 +256,10 @@ empc_status empc_step(empc_ctrl* c, const empc_inputs* in, empc_outputs* out) {
       theta[4 + m] = c->x_prev[m];
       theta[6 + m] = ubar[m];
     }
-    if (eval_controller(c, ctrl, theta, d, &levels, &macs, EMPC_P_FB)) {
-      flags |= EMPC_F_THETA_FB_CLAMPED;
-    }
+    uint32_t lv;
+    if (eval_controller(c, ctrl, theta, d, &lv, EMPC_P_FB)) flags |= EMPC_F_THETA_FB_CLAMPED;
+    levels += lv;
+    macs += (lv + EMPC_NU) * EMPC_P_FB;
     du0[0] += k[n].w * d[0];
     du0[1] += k[n].w * d[1];
   }
