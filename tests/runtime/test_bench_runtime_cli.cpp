@@ -1,8 +1,10 @@
 // `empc bench runtime --json` runs every mode and reports what the issue asks for.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
