@@ -12,8 +12,19 @@ namespace empc::expl {
 
 Eigen::Vector2d evaluate_explicit(const ExplicitController& c, Eigen::VectorXd theta, bool* clamped,
                                   int* levels) {
-  const Eigen::VectorXd inside = theta.cwiseMax(c.theta_lb).cwiseMin(c.theta_ub);
-  if (clamped) *clamped = (inside.array() != theta.array()).any();
+  // NaN (from overflowing inputs) goes to the lower bound, as in the runtime
+  bool moved = false;
+  Eigen::VectorXd inside = theta;
+  for (Eigen::Index i = 0; i < theta.size(); ++i) {
+    if (!(theta[i] >= c.theta_lb[i])) {
+      inside[i] = c.theta_lb[i];
+      moved = true;
+    } else if (theta[i] > c.theta_ub[i]) {
+      inside[i] = c.theta_ub[i];
+      moved = true;
+    }
+  }
+  if (clamped) *clamped = moved;
   int node = 0, steps = 0;
   while (true) {
     if (node < 0 || node >= static_cast<int>(c.nodes.size()) ||
@@ -120,8 +131,8 @@ TableStepOutput TableController::step(const TableStepInput& in) {
       if (clamped) out.flags |= EMPC_F_THETA_FF_CLAMPED;
     }
   }
-  if (!have_prev_ || last_mode_ != mode) u_ff_prev_ = out.u_ff;
-  const Eigen::Vector2d ubar = u_prev_ + out.u_ff - u_ff_prev_;
+  const Eigen::Vector2d u_ff_prev = (!have_prev_ || last_mode_ != mode) ? out.u_ff : u_ff_prev_;
+  const Eigen::Vector2d ubar = u_prev_ + out.u_ff - u_ff_prev;
 
   Eigen::Matrix<double, 8, 1> theta;
   theta << in.x - x_prev_, in.x - in.r, x_prev_, ubar;
@@ -136,9 +147,21 @@ TableStepOutput TableController::step(const TableStepInput& in) {
   const Eigen::Vector2d raw = ubar + out.du0;
   out.u = raw.cwiseMax(t_.u_min).cwiseMin(t_.u_max);
   if ((out.u.array() != raw.array()).any()) out.flags |= EMPC_F_U_CLAMPED;
+  if (!out.u.allFinite() || !out.u_ff.allFinite() || !ubar.allFinite()) {
+    // an overflow inside the step: hold, as the runtime does
+    out.u = u_prev_;
+    out.u_ff = u_ff_prev_;
+    out.du0.setZero();
+    out.flags |= EMPC_F_NUMERIC;
+    return out;
+  }
 
   if (in.mode == FeedforwardMode::Mpc) {
     x_ff_ = x_ss + A * (x_ff_ - x_ss) + B * (out.u_ff - u_ss);
+    if (!x_ff_.allFinite()) {
+      x_ff_ = in.x;
+      out.flags |= EMPC_F_NUMERIC;
+    }
   }
   x_prev_ = in.x;
   u_prev_ = out.u;

@@ -238,11 +238,10 @@ empc_status empc_step(empc_ctrl* c, const empc_inputs* in, empc_outputs* out) {
   }
   /* A changed mode (or the first step) takes the new feedforward as its own previous value, so
    * switching does not kick the command. */
-  if (!c->have_prev || c->last_mode != in->mode) {
-    c->u_ff_prev[0] = u_ff[0];
-    c->u_ff_prev[1] = u_ff[1];
+  for (m = 0; m < 2; ++m) {
+    const double ff_prev = (!c->have_prev || c->last_mode != in->mode) ? u_ff[m] : c->u_ff_prev[m];
+    ubar[m] = c->u_prev[m] + u_ff[m] - ff_prev;
   }
-  for (m = 0; m < 2; ++m) ubar[m] = c->u_prev[m] + u_ff[m] - c->u_ff_prev[m];
 
   /* Feedback: theta_fb = [dx, e, x_prev, ubar_prev], the same for every corner. */
   for (n = 0; n < 4; ++n) {
