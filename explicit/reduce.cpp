@@ -5,6 +5,7 @@
 #include <string>
 
 #include "common/error.hpp"
+#include "explicit/merge_regions.hpp"
 
 namespace empc::expl {
 
@@ -77,7 +78,7 @@ ReducedPartition reduce_partition(const mpqp::Partition& partition, int nu,
     }
     return true;
   };
-  out.regions.resize(n);
+  out.region_law.resize(n);
   for (int i = 0; i < n; ++i) {
     const double key = first[i].K.row(0).dot(c) + first[i].k(0);
     int found = -1;
@@ -92,9 +93,27 @@ ReducedPartition reduce_partition(const mpqp::Partition& partition, int nu,
       by_centre_value.emplace(key, found);
     }
     out.law_regions[found].push_back(i);
-    out.regions[i].A = partition.regions[i].Ath;
-    out.regions[i].b = partition.regions[i].bth;
-    out.regions[i].law = found;
+    out.region_law[i] = found;
+  }
+
+  out.located_of.resize(n);
+  if (!options.merge) {
+    out.regions.resize(n);
+    for (int i = 0; i < n; ++i) {
+      out.regions[i] = {partition.regions[i].Ath, partition.regions[i].bth, out.region_law[i]};
+      out.located_of[i] = i;
+    }
+    return out;
+  }
+  std::vector<Eigen::MatrixXd> As(n);
+  std::vector<Eigen::VectorXd> bs(n);
+  for (int i = 0; i < n; ++i) {
+    As[i] = partition.regions[i].Ath;
+    bs[i] = partition.regions[i].bth;
+  }
+  for (MergePiece& piece : merge_regions(As, bs, out.region_law, out.theta_lb, out.theta_ub)) {
+    for (int member : piece.members) out.located_of[member] = static_cast<int>(out.regions.size());
+    out.regions.push_back({std::move(piece.A), std::move(piece.b), piece.law});
   }
   return out;
 }

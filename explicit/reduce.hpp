@@ -22,9 +22,12 @@ namespace empc::expl {
 
 struct ReduceOptions {
   double law_rel_tol = 1e-9;
+  // Merge same-law neighbours into convex unions (merge_regions.hpp) before locating.
+  bool merge = false;
 };
 
-// One region to locate: its H-representation over theta and the index of its first-move law.
+// One region to locate (an input region, or a convex union of same-law input regions when
+// merging): its H-representation over theta and the index of its first-move law.
 struct LocatedRegion {
   Eigen::MatrixXd A;
   Eigen::VectorXd b;
@@ -34,8 +37,10 @@ struct LocatedRegion {
 struct ReducedPartition {
   Eigen::VectorXd theta_lb, theta_ub;
   std::vector<ExplicitLaw> laws;              // unique first-move laws
-  std::vector<LocatedRegion> regions;         // one per input region, same order
-  std::vector<std::vector<int>> law_regions;  // for each law, the regions that use it
+  std::vector<LocatedRegion> regions;         // what the tree locates
+  std::vector<int> region_law;                // per input region: its law
+  std::vector<int> located_of;                // per input region: the entry of `regions` holding it
+  std::vector<std::vector<int>> law_regions;  // for each law, the input regions that use it
   Eigen::VectorXd output_scale;               // S_j of the equality rule (nu entries)
   int nu() const { return static_cast<int>(output_scale.size()); }
 };

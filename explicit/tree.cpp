@@ -440,7 +440,8 @@ TreeBuild Builder::run() {
   }
   progress.finish(std::to_string(ctl.nodes.size()) + " nodes, depth " + std::to_string(st.depth));
 
-  st.regions = static_cast<int>(reduced_.regions.size());
+  st.regions = static_cast<int>(reduced_.region_law.size());
+  st.located_regions = static_cast<int>(reduced_.regions.size());
   st.unique_laws = static_cast<int>(reduced_.laws.size());
   st.nodes = static_cast<int>(ctl.nodes.size());
   st.candidate_planes = static_cast<int>(plane_b_.size());

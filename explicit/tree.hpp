@@ -36,9 +36,10 @@ struct TreeOptions {
 };
 
 struct TreeStats {
-  int regions = 0;      // regions of the partition
-  int unique_laws = 0;  // distinct first-move laws (ExplicitController::laws)
-  int nodes = 0;        // tree nodes, internal and leaves
+  int regions = 0;          // regions of the partition
+  int located_regions = 0;  // what the tree located: the regions, or their merged pieces
+  int unique_laws = 0;      // distinct first-move laws (ExplicitController::laws)
+  int nodes = 0;            // tree nodes, internal and leaves
   int leaves = 0;
   int depth = 0;              // worst case: largest number of plane tests from root to a leaf
   int candidate_planes = 0;   // distinct facet hyperplanes of the partition (bounds depth)

@@ -28,7 +28,7 @@ void expect_locates(const empc::mpqp::Partition& part, int nu, const TreeBuild& 
     if (region < 0) continue;  // on a boundary within rounding: no unique owner
     ++located;
     const TreeLookup hit = locate(built.controller, theta);
-    ASSERT_EQ(hit.law, red.regions[region].law) << "sample " << s << " region " << region;
+    ASSERT_EQ(hit.law, red.region_law[region]) << "sample " << s << " region " << region;
     const Eigen::VectorXd expected =
         part.regions[region].K.topRows(nu) * theta + part.regions[region].k.head(nu);
     ASSERT_LE((evaluate(built.controller, theta) - expected).cwiseAbs().maxCoeff(), 1e-12);

@@ -3,7 +3,7 @@
 //   ./build/tests/test_explicit --gtest_also_run_disabled_tests --gtest_filter='*TreeFigures*'
 // EMPC_TREE_FIGURES="p:planes:pool:local,..." overrides the cases (pool 0: regions / 4; local 1:
 // local cuts, 0: arrangement); EMPC_TREE_EXACT, EMPC_TREE_SAMPLE and EMPC_TREE_CUT_WEIGHT set
-// TreeOptions' exact_candidates, approx_sample and cut_weight.
+// TreeOptions' exact_candidates, approx_sample and cut_weight; EMPC_TREE_MERGE=1 merges regions.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -24,9 +24,9 @@ TEST(TreeFigures, DISABLED_SyntheticArrangements) {
   if (const char* env = std::getenv("EMPC_TREE_FIGURES")) cases = env;
   std::stringstream list(cases);
   std::string item;
-  std::printf("%5s %3s %6s %8s %6s %8s %6s %6s %10s %8s %8s %9s\n", "kind", "p", "planes",
-              "regions", "laws", "nodes", "depth", "cand", "lp_calls", "gen_s", "tree_s",
-              "kB(f32)");
+  std::printf("%5s %3s %6s %8s %6s %8s %6s %6s %10s %8s %8s %9s %7s %8s\n", "kind", "p", "planes",
+              "regions", "laws", "nodes", "depth", "cand", "lp_calls", "gen_s", "tree_s", "kB(f32)",
+              "pieces", "total_s");
   while (std::getline(list, item, ',')) {
     SyntheticSpec spec;
     int pool = 0, local = 0;
@@ -47,12 +47,17 @@ TEST(TreeFigures, DISABLED_SyntheticArrangements) {
     if (const char* env = std::getenv("EMPC_TREE_EXACT")) options.exact_candidates = std::atoi(env);
     if (const char* env = std::getenv("EMPC_TREE_SAMPLE")) options.approx_sample = std::atoi(env);
     if (const char* env = std::getenv("EMPC_TREE_CUT_WEIGHT")) options.cut_weight = std::atof(env);
-    const TreeBuild built = compile_explicit(part, spec.nu, {}, options);
-    std::printf("%5s %3d %6d %8d %6d %8d %6d %6d %10ld %8.2f %8.2f %9.1f\n", local ? "cuts" : "arr",
-                spec.p, spec.planes, built.stats.regions, built.stats.unique_laws,
-                built.stats.nodes, built.stats.depth, built.stats.candidate_planes,
-                built.stats.lp_calls, gen, built.stats.build_seconds,
-                built.stats.bytes_float32 / 1024.0);
+    ReduceOptions reduce;
+    reduce.merge = std::getenv("EMPC_TREE_MERGE") && std::atoi(std::getenv("EMPC_TREE_MERGE"));
+    const auto t1 = std::chrono::steady_clock::now();
+    const TreeBuild built = compile_explicit(part, spec.nu, reduce, options);
+    const double total =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    std::printf("%5s %3d %6d %8d %6d %8d %6d %6d %10ld %8.2f %8.2f %9.1f %7d %8.2f\n",
+                local ? "cuts" : "arr", spec.p, spec.planes, built.stats.regions,
+                built.stats.unique_laws, built.stats.nodes, built.stats.depth,
+                built.stats.candidate_planes, built.stats.lp_calls, gen, built.stats.build_seconds,
+                built.stats.bytes_float32 / 1024.0, built.stats.located_regions, total);
     EXPECT_EQ(tree_depth(built.controller), built.stats.depth);
   }
 }

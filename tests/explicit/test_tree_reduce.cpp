@@ -41,11 +41,11 @@ TEST(TreeReduce, MergesLawsWithinTheToleranceAndKeepsTheOthers) {
   const ReducedPartition red = reduce_partition(strip(laws), 1, {tol});
   ASSERT_EQ(red.laws.size(), 3u);
   EXPECT_NEAR(red.output_scale(0), S, 1e-6);
-  EXPECT_EQ(red.regions[0].law, 0);
-  EXPECT_EQ(red.regions[1].law, 0);
-  EXPECT_EQ(red.regions[2].law, 0);
-  EXPECT_EQ(red.regions[3].law, 1);
-  EXPECT_EQ(red.regions[4].law, 2);
+  EXPECT_EQ(red.region_law[0], 0);
+  EXPECT_EQ(red.region_law[1], 0);
+  EXPECT_EQ(red.region_law[2], 0);
+  EXPECT_EQ(red.region_law[3], 1);
+  EXPECT_EQ(red.region_law[4], 2);
   EXPECT_EQ(red.law_regions[0], (std::vector<int>{0, 1, 2}));
   // The stored law is a representative (the first region's), cut to the first nu rows.
   EXPECT_EQ(red.laws[0].K.rows(), 1);
@@ -55,7 +55,7 @@ TEST(TreeReduce, MergesLawsWithinTheToleranceAndKeepsTheOthers) {
     ExplicitLaw own{Eigen::MatrixXd::Constant(1, 1, laws[i].first),
                     Eigen::VectorXd::Constant(1, laws[i].second)};
     const Eigen::VectorXd d =
-        max_law_difference(own, red.laws[red.regions[i].law], red.theta_lb, red.theta_ub);
+        max_law_difference(own, red.laws[red.region_law[i]], red.theta_lb, red.theta_ub);
     EXPECT_LE(d(0), tol * S);
   }
 }
@@ -68,8 +68,8 @@ TEST(TreeReduce, DoesNotChainNearEqualLaws) {
       reduce_partition(strip({{0.0, 1.0}, {0.0, 1.0 + 0.8e-9}, {0.0, 1.0 + 1.6e-9}}), 1, {tol});
   ASSERT_NEAR(red.output_scale(0), S, 1e-12);
   ASSERT_EQ(red.laws.size(), 2u);
-  EXPECT_EQ(red.regions[1].law, 0);
-  EXPECT_EQ(red.regions[2].law, 1);
+  EXPECT_EQ(red.region_law[1], 0);
+  EXPECT_EQ(red.region_law[2], 1);
 }
 
 TEST(TreeReduce, OnlyTheFirstMoveRowsCount) {
