@@ -7,6 +7,7 @@
 #include "explicit/synthetic_partition.hpp"
 #include "explicit/tree.hpp"
 #include "explicit/tree_eval.hpp"
+#include "explicit/tree_stats_json.hpp"
 
 using namespace empc::expl;
 
@@ -177,6 +178,9 @@ TEST(TreeBuild, ArrangementPartitionsAreLocatedExactly) {
     expect_consistent_depth(built, c.planes);
     expect_locates(part, spec.nu, built, 10000, 7 + c.p);
     EXPECT_EQ(built.stats.bytes_float64, controller_bytes(built.controller, 8));
+    const nlohmann::json report = to_json(built.stats);
+    EXPECT_EQ(report["depth"], built.stats.depth);
+    EXPECT_EQ(report["nodes"], built.stats.nodes);
     EXPECT_LT(built.stats.bytes_float32, built.stats.bytes_float64);
   }
 }
@@ -199,6 +203,44 @@ TEST(TreeBuild, LocalCutPartitionsAreLocatedExactly) {
     expect_consistent_depth(built, built.stats.candidate_planes);
     expect_locates(part, spec.nu, built, 10000, 30 + p);
   }
+}
+
+TEST(TreeBuild, ToleratesGapsAndOverlapsBetweenRegions) {
+  // A solver's regions meet only up to rounding: shift every facet by +-1e-7 (overlaps for some
+  // regions, gaps for others). The tree must still terminate, and theta clear of the slivers
+  // must get its region's law.
+  SyntheticSpec spec;
+  spec.p = 3;
+  spec.planes = 200;
+  spec.law_pool = 30;
+  spec.local_cuts = true;
+  spec.seed = 9;
+  auto part = arrangement_partition(spec);
+  std::mt19937_64 rng(11);
+  for (auto& r : part.regions) r.bth.array() += (rng() % 2 ? 1e-7 : -1e-7);
+  const TreeBuild built = compile_explicit(part, spec.nu);
+  std::string problem;
+  ASSERT_EQ(tree_depth(built.controller, &problem), built.stats.depth) << problem;
+  EXPECT_LE(built.stats.depth, built.stats.candidate_planes);
+  const ReducedPartition red = reduce_partition(part, spec.nu);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int checked = 0;
+  for (int s = 0; s < 5000; ++s) {
+    Eigen::VectorXd theta(3);
+    for (int j = 0; j < 3; ++j)
+      theta(j) = part.theta_lb(j) + unit(rng) * (part.theta_ub(j) - part.theta_lb(j));
+    // Owned by exactly one region even with a 1e-6 margin: away from every sliver.
+    int owners = 0, region = -1;
+    for (std::size_t i = 0; i < part.regions.size(); ++i)
+      if (((part.regions[i].Ath * theta - part.regions[i].bth).array() <= 1e-6).all()) {
+        ++owners;
+        region = static_cast<int>(i);
+      }
+    if (owners != 1) continue;
+    ++checked;
+    ASSERT_EQ(locate(built.controller, theta).law, red.region_law[region]) << "sample " << s;
+  }
+  EXPECT_GT(checked, 4500);
 }
 
 TEST(TreeBuild, SyntheticPartitionTilesTheBox) {

@@ -1,0 +1,20 @@
+#include "explicit/tree_stats_json.hpp"
+
+namespace empc::expl {
+
+nlohmann::json to_json(const TreeStats& stats) {
+  return {{"regions", stats.regions},
+          {"located_regions", stats.located_regions},
+          {"unique_laws", stats.unique_laws},
+          {"nodes", stats.nodes},
+          {"leaves", stats.leaves},
+          {"depth", stats.depth},
+          {"candidate_planes", stats.candidate_planes},
+          {"unresolved_leaves", stats.unresolved_leaves},
+          {"lp_calls", stats.lp_calls},
+          {"build_seconds", stats.build_seconds},
+          {"bytes_float64", stats.bytes_float64},
+          {"bytes_float32", stats.bytes_float32}};
+}
+
+}  // namespace empc::expl
