@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <random>
 #include <sstream>
 #include <string>
 
@@ -59,5 +60,18 @@ TEST(TreeFigures, DISABLED_SyntheticArrangements) {
                 built.stats.candidate_planes, built.stats.lp_calls, gen, built.stats.build_seconds,
                 built.stats.bytes_float32 / 1024.0, built.stats.located_regions, total);
     EXPECT_EQ(tree_depth(built.controller), built.stats.depth);
+    // A spot check of correctness (the tests proper sample 10^4 points on smaller partitions).
+    const ReducedPartition red = reduce_partition(part, spec.nu, reduce);
+    std::mt19937_64 rng(1);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    int wrong = 0;
+    for (int s = 0; s < 1000; ++s) {
+      Eigen::VectorXd theta(spec.p);
+      for (int j = 0; j < spec.p; ++j)
+        theta(j) = part.theta_lb(j) + unit(rng) * (part.theta_ub(j) - part.theta_lb(j));
+      const int region = find_region(part, theta);
+      if (region >= 0 && locate(built.controller, theta).law != red.region_law[region]) ++wrong;
+    }
+    EXPECT_EQ(wrong, 0);
   }
 }
