@@ -254,19 +254,37 @@ void Builder::classify(int region, const std::vector<int>& planes,
     }
     const double* a = plane_a(planes[q]);
     const double b = plane_b_[planes[q]];
-    const auto hi = lp.maximize(a);
     for (int j = 0; j < p_; ++j) c[j] = -a[j];
-    const auto lo = lp.maximize(c.data());
-    lp_calls_.fetch_add(2, std::memory_order_relaxed);
-    if (hi.status == LpStatus::infeasible || lo.status == LpStatus::infeasible) {
+    // Probe first the side the bounding box leans away from: a region mostly on the left is
+    // often entirely there, and then one LP (its max) settles it.
+    double mid = 0;
+    for (int j = 0; j < p_; ++j) mid += a[j] * 0.5 * (cell.lo[j] + cell.hi[j]);
+    const bool max_first = mid <= b;
+    bool left = false, right = false, empty = false;
+    for (int probe = 0; probe < 2; ++probe) {
+      const bool probe_max = (probe == 0) == max_first;
+      const auto res = lp.maximize(probe_max ? a : c.data());
+      lp_calls_.fetch_add(1, std::memory_order_relaxed);
+      if (res.status == LpStatus::infeasible) {
+        empty = true;
+        break;
+      }
+      // A failed LP is answered conservatively: the region may be on that side.
+      const bool reaches =
+          res.status != LpStatus::optimal ||
+          (probe_max ? res.value > b + opt_.side_tol : -res.value < b - opt_.side_tol);
+      (probe_max ? right : left) = reaches;
+      if (!reaches) break;  // entirely on the other side (it meets the cell, so it is there)
+    }
+    if (empty) {
       out[q] = kNone;
       continue;
     }
-    // A failed LP is answered conservatively: the region may be on that side.
-    const bool right = hi.status != LpStatus::optimal || hi.value > b + opt_.side_tol;
-    const bool left = lo.status != LpStatus::optimal || -lo.value < b - opt_.side_tol;
+    if (!left && !right) {
+      // One probe said "not on this side": the region is on the other one.
+      (max_first ? left : right) = true;
+    }
     out[q] = static_cast<Side>((left ? kLeft : 0) | (right ? kRight : 0));
-    if (out[q] == kNone) out[q] = kLeft;  // flat within the tolerance on the plane: either side
   }
 }
 

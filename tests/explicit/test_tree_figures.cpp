@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <random>
 #include <sstream>
 #include <string>
@@ -25,9 +26,9 @@ TEST(TreeFigures, DISABLED_SyntheticArrangements) {
   if (const char* env = std::getenv("EMPC_TREE_FIGURES")) cases = env;
   std::stringstream list(cases);
   std::string item;
-  std::printf("%5s %3s %6s %8s %6s %8s %6s %6s %10s %8s %8s %9s %7s %8s\n", "kind", "p", "planes",
-              "regions", "laws", "nodes", "depth", "cand", "lp_calls", "gen_s", "tree_s", "kB(f32)",
-              "pieces", "total_s");
+  std::printf("%5s %3s %6s %8s %6s %8s %6s %6s %10s %8s %8s %9s %7s %8s %7s\n", "kind", "p",
+              "planes", "regions", "laws", "nodes", "depth", "cand", "lp_calls", "gen_s", "tree_s",
+              "kB(f32)", "pieces", "total_s", "cpu_s");
   while (std::getline(list, item, ',')) {
     SyntheticSpec spec;
     int pool = 0, local = 0;
@@ -51,14 +52,16 @@ TEST(TreeFigures, DISABLED_SyntheticArrangements) {
     ReduceOptions reduce;
     reduce.merge = std::getenv("EMPC_TREE_MERGE") && std::atoi(std::getenv("EMPC_TREE_MERGE"));
     const auto t1 = std::chrono::steady_clock::now();
+    const std::clock_t c1 = std::clock();
     const TreeBuild built = compile_explicit(part, spec.nu, reduce, options);
     const double total =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-    std::printf("%5s %3d %6d %8d %6d %8d %6d %6d %10ld %8.2f %8.2f %9.1f %7d %8.2f\n",
+    const double cpu = static_cast<double>(std::clock() - c1) / CLOCKS_PER_SEC;
+    std::printf("%5s %3d %6d %8d %6d %8d %6d %6d %10ld %8.2f %8.2f %9.1f %7d %8.2f %7.2f\n",
                 local ? "cuts" : "arr", spec.p, spec.planes, built.stats.regions,
                 built.stats.unique_laws, built.stats.nodes, built.stats.depth,
                 built.stats.candidate_planes, built.stats.lp_calls, gen, built.stats.build_seconds,
-                built.stats.bytes_float32 / 1024.0, built.stats.located_regions, total);
+                built.stats.bytes_float32 / 1024.0, built.stats.located_regions, total, cpu);
     EXPECT_EQ(tree_depth(built.controller), built.stats.depth);
     // A spot check of correctness (the tests proper sample 10^4 points on smaller partitions).
     const ReducedPartition red = reduce_partition(part, spec.nu, reduce);
