@@ -13,7 +13,9 @@
 //
 // Correctness: every region meeting a cell (beyond a tolerance of 1e-9 in box-normalized units)
 // stays in that cell's set, so every theta of the box reaches a leaf whose law is the law of the
-// region containing theta, up to a sliver of that width along region boundaries.
+// region containing theta, up to a sliver of that width along region boundaries. Regions that
+// overlap with different laws (a solver's rounding) cannot be separated where they overlap; such
+// a leaf takes its most frequent law and is counted in TreeStats::unresolved_leaves.
 //
 // Candidate planes are first ranked by a cheap score (bounding boxes of a sample of the regions)
 // and only the best few are scored exactly, so a node costs O(candidates * sample) flops plus a
