@@ -51,7 +51,7 @@ struct Problem {
       last_f = 10.0;
     } else {
       last_g = calibration_constraints(last.y, *s);
-      last_f = -last.y.x_egr + s->pump_weight * (last.y.p_em_Pa - last.y.p_im_Pa) / 1e5;
+      last_f = calibration_objective(last.y, u, *s);
     }
     const double viol = last.converged ? last_g.maxCoeff() : std::numeric_limits<double>::max();
     if (viol <= kFeasTol && last_f < best_f) {
@@ -111,6 +111,11 @@ void run_start(Problem& p, const Eigen::Vector2d& u0) {
 
 }  // namespace
 
+double calibration_objective(const PlantOutputs& y, const Eigen::Vector2d& u,
+                             const CalibrationSettings& s) {
+  return -y.x_egr + s.pump_weight * (y.p_em_Pa - y.p_im_Pa) / 1e5 + s.valve_weight * u(0) / 100.0;
+}
+
 Eigen::VectorXd calibration_constraints(const PlantOutputs& y, const CalibrationSettings& s) {
   Eigen::VectorXd g(kConstraints);
   g(0) = (s.lambda_target - y.lambda_O) / s.lambda_target;
@@ -121,43 +126,78 @@ Eigen::VectorXd calibration_constraints(const PlantOutputs& y, const Calibration
   return g;
 }
 
+namespace {
+
+// All starts in turn; the best feasible point of all of them wins (the steady-state map has flat
+// regions, e.g. no EGR flow while p_em < p_im, where a single local search can stall).
+void solve(Problem& p, const std::vector<Eigen::Vector2d>& starts) {
+  for (const auto& u0 : starts) run_start(p, u0);
+}
+
+// The best lattice point over the box (feasible first, else least violating) as a start.
+Eigen::Vector2d scan_start(Problem& p) {
+  const CalibrationSettings& s = *p.s;
+  Eigen::Vector2d best = s.u_start;
+  double best_f = std::numeric_limits<double>::infinity(), best_v = best_f;
+  for (int a = 0; a < s.scan; ++a)
+    for (int b = 0; b < s.scan; ++b) {
+      const double v[2] = {a / (s.scan - 1.0), b / (s.scan - 1.0)};
+      p.evaluate(v);
+      const double viol = p.last.converged ? p.last_g.maxCoeff() : 1e9;
+      const bool feas = viol <= kFeasTol;
+      const bool better =
+          feas ? (best_v > kFeasTol || p.last_f < best_f) : (best_v > kFeasTol && viol < best_v);
+      if (better) {
+        best = p.to_u(v);
+        best_f = p.last_f;
+        best_v = feas ? 0.0 : viol;
+      }
+    }
+  return best;
+}
+
+}  // namespace
+
 CalibrationResult calibrate_point(const SteadyStateModel& model, double n_e_rpm, double fuel_mg,
                                   const CalibrationSettings& settings,
                                   const Eigen::Vector2d* warm) {
-  Problem p;
-  p.model = &model;
-  p.n_e = n_e_rpm;
-  p.fuel = fuel_mg;
-  p.s = &settings;
-  // Starts: the neighbour's solution, the configured guess, and finally EGR closed with the VGT
-  // half way, the point most likely to meet the smoke limit.
-  std::vector<std::pair<Eigen::Vector2d, std::string>> starts;
-  if (warm) starts.emplace_back(*warm, "warm start");
-  starts.emplace_back(settings.u_start, "configured start");
-  starts.emplace_back(
-      Eigen::Vector2d(settings.u_lo(0), 0.5 * (settings.u_lo(1) + settings.u_hi(1))),
-      "EGR-closed start");
   CalibrationResult r;
-  for (const auto& [u0, name] : starts) {
-    run_start(p, u0);
+  // First with the full lambda margin, then (near full load) with the smaller one.
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    CalibrationSettings s = settings;
+    if (attempt == 1) s.lambda_target = settings.lambda_target_full_load;
+    Problem p;
+    p.model = &model;
+    p.n_e = n_e_rpm;
+    p.fuel = fuel_mg;
+    p.s = &s;
+    // Starts: the neighbour's solution, the best point of a coarse lattice, the configured
+    // guess, and EGR closed with the VGT half way (the point most likely to meet the smoke limit).
+    std::vector<Eigen::Vector2d> starts;
+    if (warm) starts.push_back(*warm);
+    if (s.scan > 0) starts.push_back(scan_start(p));
+    starts.push_back(s.u_start);
+    starts.emplace_back(s.u_lo(0), 0.5 * (s.u_lo(1) + s.u_hi(1)));
+    solve(p, starts);
+    r.evaluations += p.evals;
+    r.feasible = p.have_feasible;
     if (p.have_feasible) {
-      r.note = name;
-      break;
+      r.u = p.best_u;
+      r.steady = p.best_ss;
+      r.max_violation = calibration_constraints(p.best_ss.y, s).maxCoeff();
+      r.lambda_target = s.lambda_target;
+      r.note = attempt == 0 ? ""
+                            : "lambda margin reduced to " + std::to_string(s.lambda_target) +
+                                  " (near full load)";
+      return r;
     }
-  }
-  r.evaluations = p.evals;
-  r.feasible = p.have_feasible;
-  if (p.have_feasible) {
-    r.u = p.best_u;
-    r.steady = p.best_ss;
-    r.max_violation = calibration_constraints(p.best_ss.y, settings).maxCoeff();
-  } else {
     r.u = p.least_u;
     r.steady = p.least_ss;
     r.max_violation = p.least_violation;
     r.note = p.least_ss.converged
                  ? "no steady state meets the calibration constraints (least violation " +
-                       std::to_string(p.least_violation) + ")"
+                       std::to_string(p.least_violation) +
+                       " with lambda >= " + std::to_string(s.lambda_target) + ")"
                  : "no steady state found";
   }
   return r;

@@ -3,15 +3,19 @@
 // look-up feedforward u_ss = (u_egr, u_vgt) that a calibration engineer would choose, found with
 // NLopt (COBYLA, derivative-free, because each evaluation is a steady-state solve of the engine).
 //
-//   maximise   x_egr - pump_weight (p_em - p_im)/1e5
-//   subject to lambda_O >= lambda_target            (smoke limit lambda_min plus a margin)
+//   maximise   x_egr - pump_weight (p_em - p_im)/1e5 - valve_weight u_egr/100
+//   subject to lambda_O >= lambda_target            (smoke limit lambda_min plus a margin;
+//                                                     a smaller margin near full load)
 //              p_em - p_im <= dp_pump_max          (pumping loss, i.e. fuel consumption)
 //              omega_t <= omega_t_max, p_em <= p_em_max, x_egr <= x_egr_max
 //              u_lo <= (u_egr, u_vgt) <= u_hi
 //
-// Much EGR lowers NOx; the smoke limit bounds it at high load, the EGR cap at low load, and the
-// pumping price picks the most open VGT among equally good points. Warm-starting each point from
-// its neighbour along the fuel axis keeps the maps smooth across the grid.
+// Much EGR lowers NOx; the smoke limit bounds it at high load, the EGR cap at low load; the
+// pumping price picks the most open VGT and the valve price the least EGR valve opening among
+// otherwise equal points (the EGR flow saturates with valve opening, so without it u_egr would
+// wander along a flat ridge). Starts: the neighbour's solution (smooth maps), the best point of a
+// coarse lattice (robust against flat regions), a configured guess and EGR closed; the best
+// feasible point of all runs wins.
 #include <Eigen/Dense>
 #include <string>
 
@@ -26,13 +30,18 @@ struct CalibrationResult {
   SteadyState steady;        // the engine's steady state at u
   double max_violation = 0;  // of the normalised constraints at u (<= 0 when feasible)
   int evaluations = 0;       // steady-state solves used
-  std::string note;          // why a point is infeasible, or which start won
+  double lambda_target = 0;  // the smoke-limit target used (lambda_target or the full-load one)
+  std::string note;          // why a point is infeasible, or that the margin was reduced
 };
 
 // `warm` (may be null) is tried first. Thread-safe if `model.steady` is.
 CalibrationResult calibrate_point(const SteadyStateModel& model, double n_e_rpm, double fuel_mg,
                                   const CalibrationSettings& settings,
                                   const Eigen::Vector2d* warm = nullptr);
+
+// The calibration's objective (minimised): -x_egr + pump_weight dp[bar] + valve_weight u_egr/100.
+double calibration_objective(const PlantOutputs& y, const Eigen::Vector2d& u,
+                             const CalibrationSettings& s);
 
 // The normalised constraint values g(y) <= 0 of the calibration, in the order above (5 entries).
 Eigen::VectorXd calibration_constraints(const PlantOutputs& y, const CalibrationSettings& s);

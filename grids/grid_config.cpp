@@ -52,7 +52,11 @@ GridConfig load_grid_config(const std::filesystem::path& path) {
   cs.omega_t_max_rad_s = cal.number_in("omega_t_max_rad_s", 100.0, 1e5);
   cs.p_em_max_bar = cal.number_in("p_em_max_bar", 1.0, 30.0);
   cs.x_egr_max = cal.number_in("x_egr_max", 0.0, 0.9);
+  cs.lambda_target_full_load = cal.number_in("lambda_target_full_load", 1.0, 5.0);
   cs.pump_weight = cal.number_in("pump_weight", 0.0, 10.0);
+  cs.valve_weight = cal.number_in("valve_weight", 0.0, 10.0);
+  cs.scan = cal.integer("scan");
+  if (cs.scan != 0 && (cs.scan < 2 || cs.scan > 50)) cal.fail("scan", "0 or 2..50");
   cs.u_lo = pair(cal, "u_lo_pct");
   cs.u_hi = pair(cal, "u_hi_pct");
   if (!(cs.u_hi.array() > cs.u_lo.array()).all()) cal.fail("u_hi_pct", "u_hi > u_lo");
@@ -78,6 +82,9 @@ GridConfig load_grid_config(const std::filesystem::path& path) {
   c.limits.p_im_max_bar = lim.number_in("p_im_max_bar", 1.0, 10.0);
   if (cs.lambda_target <= c.limits.lambda_min)
     cal.fail("lambda_target", "a value above limits.lambda_min (the margin must be positive)");
+  if (cs.lambda_target_full_load <= c.limits.lambda_min ||
+      cs.lambda_target_full_load > cs.lambda_target)
+    cal.fail("lambda_target_full_load", "a value in (limits.lambda_min, lambda_target]");
 
   c.tuning = read_tuning_config(root.object("tuning"));
   return c;

@@ -21,15 +21,20 @@ constexpr int kPoints = kSpeeds * kFuels;
 // Maximise x_egr minus a small price on pumping loss, subject to the smoke limit with a margin,
 // a pumping-loss bound, a turbo-speed bound, an exhaust-pressure bound and an EGR-rate cap.
 struct CalibrationSettings {
-  double lambda_target = 1.45;       // lambda_O >= this at the set-point (smoke limit + margin)
+  double lambda_target = 1.45;  // lambda_O >= this at the set-point (smoke limit + margin)
+  // Near full load the margin cannot be kept; a point is then calibrated with this smaller one
+  // (still above LimitSettings::lambda_min) and says so in its note.
+  double lambda_target_full_load = 1.25;
   double dp_pump_max_bar = 0.8;      // p_em - p_im <= this
   double omega_t_max_rad_s = 20000;  // turbo speed bound (about 191 000 rpm)
   double p_em_max_bar = 3.5;         // exhaust manifold pressure bound
   double x_egr_max = 0.35;           // EGR-rate cap of the calibration
-  double pump_weight = 0.05;         // objective: -x_egr + pump_weight (p_em - p_im)[bar]
+  double pump_weight = 0.05;         // objective: -x_egr + pump_weight (p_em - p_im)[bar] ...
+  double valve_weight = 0.01;  // ... + valve_weight u_egr/100: the least valve for the same EGR
   Eigen::Vector2d u_lo{0, 20}, u_hi{100, 100};  // search box for (u_egr, u_vgt) in %
   Eigen::Vector2d u_start{30, 60};  // first guess (later points warm-start from a neighbour)
   int max_evals = 160;              // steady-state evaluations per start
+  int scan = 7;  // a scan x scan lattice over the box picks one more start (0 = none)
 };
 
 // Identification experiment at one point: multi-level random holds on u_egr, u_vgt and fuel around

@@ -19,12 +19,17 @@ g::CalibrationSettings settings() {
   s.p_em_max_bar = 4.0;
   s.x_egr_max = 0.35;
   s.pump_weight = 0.05;
+  s.lambda_target_full_load = 1.25;
+  s.valve_weight = 0.01;
+  s.scan = 7;
   s.max_evals = 200;
   return s;
 }
 
-double objective(const g::PlantOutputs& y, const g::CalibrationSettings& s) {
-  return y.x_egr - s.pump_weight * (y.p_em_Pa - y.p_im_Pa) / 1e5;
+// What the calibration maximises, written out independently of grids/calibration.cpp.
+double objective(const g::PlantOutputs& y, const Eigen::Vector2d& u,
+                 const g::CalibrationSettings& s) {
+  return y.x_egr - s.pump_weight * (y.p_em_Pa - y.p_im_Pa) / 1e5 - s.valve_weight * u(0) / 100;
 }
 
 // Independent reference: the best feasible point of a dense lattice over the search box.
@@ -39,7 +44,8 @@ double brute_force_best(const SyntheticSteady& m, double n_e, double fuel,
       in.u_egr_pct = s.u_lo(0) + (s.u_hi(0) - s.u_lo(0)) * a / 400.0;
       in.u_vgt_pct = s.u_lo(1) + (s.u_hi(1) - s.u_lo(1)) * b / 400.0;
       const auto y = m.steady(in).y;
-      if (g::calibration_constraints(y, s).maxCoeff() <= 0) best = std::max(best, objective(y, s));
+      if (g::calibration_constraints(y, s).maxCoeff() <= 0)
+        best = std::max(best, objective(y, Eigen::Vector2d(in.u_egr_pct, in.u_vgt_pct), s));
     }
   return best;
 }
@@ -56,7 +62,7 @@ TEST(Calibration, LandsOnTheSmokeLimitAtHighLoad) {
   EXPECT_NEAR(r.steady.y.lambda_O, s.lambda_target, 2e-3);
   EXPECT_LE(r.max_violation, 1e-4);
   // At least as good as the lattice optimum (up to the lattice's own resolution).
-  EXPECT_GE(objective(r.steady.y, s), brute_force_best(m, 1500, 150, s) - 2e-3);
+  EXPECT_GE(objective(r.steady.y, r.u, s), brute_force_best(m, 1500, 150, s) - 2e-3);
 }
 
 TEST(Calibration, LowLoadIsBoundedByTheEgrCap) {
@@ -66,7 +72,7 @@ TEST(Calibration, LowLoadIsBoundedByTheEgrCap) {
   ASSERT_TRUE(r.feasible) << r.note;
   EXPECT_NEAR(r.steady.y.x_egr, s.x_egr_max, 1e-3);
   EXPECT_GT(r.steady.y.lambda_O, s.lambda_target);
-  EXPECT_GE(objective(r.steady.y, s), brute_force_best(m, 1500, 40, s) - 2e-3);
+  EXPECT_GE(objective(r.steady.y, r.u, s), brute_force_best(m, 1500, 40, s) - 2e-3);
 }
 
 TEST(Calibration, WarmStartGivesTheSameAnswer) {
@@ -76,7 +82,24 @@ TEST(Calibration, WarmStartGivesTheSameAnswer) {
   const Eigen::Vector2d warm = cold.u + Eigen::Vector2d(3, -2);
   const auto hot = g::calibrate_point(m, 1200, 120, s, &warm);
   ASSERT_TRUE(cold.feasible && hot.feasible);
-  EXPECT_NEAR(objective(cold.steady.y, s), objective(hot.steady.y, s), 1e-3);
+  EXPECT_NEAR(objective(cold.steady.y, cold.u, s), objective(hot.steady.y, hot.u, s), 1e-3);
+}
+
+TEST(Calibration, ReducesTheMarginNearFullLoad) {
+  const SyntheticSteady m;
+  const auto s = settings();
+  // Somewhere along the fuel axis lambda 1.45 is out of reach while 1.25 is not.
+  bool seen = false;
+  for (double fuel = 100; fuel <= 200 && !seen; fuel += 5) {
+    const auto r = g::calibrate_point(m, 900, fuel, s);
+    if (r.feasible && r.lambda_target == s.lambda_target_full_load) {
+      seen = true;
+      EXPECT_NE(r.note.find("margin reduced"), std::string::npos) << r.note;
+      EXPECT_GE(r.steady.y.lambda_O, s.lambda_target_full_load - 1e-3);
+      EXPECT_LT(r.steady.y.lambda_O, s.lambda_target);
+    }
+  }
+  EXPECT_TRUE(seen);
 }
 
 TEST(Calibration, ReportsAnUnreachableSmokeLimit) {
