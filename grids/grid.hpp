@@ -43,6 +43,8 @@ struct GridPoint {
 
   // Validation on held-out data (percent; NaN = output did not vary, undefined).
   double fit_onestep_p_im = 0, fit_onestep_x_egr = 0, fit_free_p_im = 0, fit_free_x_egr = 0;
+  // Free-run fit of the plain one-step least-squares model before the output-error refinement.
+  double fit_free_ls_p_im = 0, fit_free_ls_x_egr = 0;
   double spectral_radius = 0;
   int rank = 0;  // of the identification regressors (5 = every channel excited)
 

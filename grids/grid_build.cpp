@@ -78,12 +78,17 @@ void identify_point(GridPoint& p, Plant& plant, const GridConfig& config) {
   const auto nt = static_cast<std::size_t>(n_train);
   const auto nv = static_cast<std::size_t>(n_train + n_valid);
   const Identified id = identify(rec, op, 0, nt);
-  p.A = id.model.A;
-  p.B = id.model.B;
-  p.B_f = id.model.B_f;
   p.rank = id.rank;
-  const Fit one = one_step_fit(id.model, op, rec, nt, nv);
-  const Fit free = free_run_fit(id.model, op, rec, nt, nv);
+  // The least-squares model of eq. 1, refined on the free-run error of the same training data.
+  const Fit ls_free = free_run_fit(id.model, op, rec, nt, nv);
+  p.fit_free_ls_p_im = ls_free.p_im;
+  p.fit_free_ls_x_egr = ls_free.x_egr;
+  const Refined refined = refine_output_error(id.model, op, rec, 0, nt);
+  p.A = refined.model.A;
+  p.B = refined.model.B;
+  p.B_f = refined.model.B_f;
+  const Fit one = one_step_fit(refined.model, op, rec, nt, nv);
+  const Fit free = free_run_fit(refined.model, op, rec, nt, nv);
   p.fit_onestep_p_im = one.p_im;
   p.fit_onestep_x_egr = one.x_egr;
   p.fit_free_p_im = free.p_im;

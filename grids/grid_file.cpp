@@ -81,6 +81,8 @@ nlohmann::json point_json(const GridPoint& p, const Grid& g) {
           {"fit_onestep_x_egr", nullable(p.fit_onestep_x_egr)},
           {"fit_free_p_im", nullable(p.fit_free_p_im)},
           {"fit_free_x_egr", nullable(p.fit_free_x_egr)},
+          {"fit_free_ls_p_im", nullable(p.fit_free_ls_p_im)},
+          {"fit_free_ls_x_egr", nullable(p.fit_free_ls_x_egr)},
           {"spectral_radius", p.spectral_radius},
           {"rank", p.rank},
           {"tuning", tuning},
@@ -143,6 +145,8 @@ GridPoint read_point(const JsonReader& r, const Grid& g, int index) {
   p.fit_onestep_x_egr = read_nullable(r, "fit_onestep_x_egr");
   p.fit_free_p_im = read_nullable(r, "fit_free_p_im");
   p.fit_free_x_egr = read_nullable(r, "fit_free_x_egr");
+  p.fit_free_ls_p_im = read_nullable(r, "fit_free_ls_p_im");
+  p.fit_free_ls_x_egr = read_nullable(r, "fit_free_ls_x_egr");
   p.spectral_radius = r.number("spectral_radius");
   p.rank = r.integer("rank");
   const auto tuning = r.array_of_objects("tuning");

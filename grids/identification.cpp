@@ -100,6 +100,119 @@ Fit free_run_fit(const LinearModel& m, const OperatingPoint& op, const Record& r
   return fits(rec, k_begin, k_end, pred);
 }
 
+namespace {
+
+using Theta = Eigen::Matrix<double, 5, 2>;  // rows: x1, x2, u1, u2, w; columns: outputs
+
+Theta theta_of(const LinearModel& m) {
+  Theta t;
+  t.topRows<2>() = m.A.transpose();
+  t.middleRows<2>(2) = m.B.transpose();
+  t.row(4) = m.B_f.transpose();
+  return t;
+}
+
+LinearModel model_of(const Theta& t) {
+  LinearModel m;
+  m.A = t.topRows<2>().transpose();
+  m.B = t.middleRows<2>(2).transpose();
+  m.B_f = t.row(4).transpose();
+  return m;
+}
+
+// Free-run residuals (weighted) and, if J is given, their exact Jacobian w.r.t. the 10 entries of
+// Theta (column-major: entry (r, c) is parameter c * 5 + r).
+double simulate(const Theta& t, const OperatingPoint& op, const Record& rec, std::size_t k0,
+                std::size_t k1, const Eigen::Vector2d& w, Eigen::VectorXd* res,
+                Eigen::MatrixXd* J) {
+  const Eigen::Index n = static_cast<Eigen::Index>(k1 - k0);
+  if (res) res->resize(2 * n);
+  if (J) J->setZero(2 * n, 10);
+  const Eigen::Matrix2d A = t.topRows<2>().transpose();
+  Eigen::Vector2d z = rec.x[k0] - op.x_ss;
+  Eigen::Matrix<double, 2, 10> S = Eigen::Matrix<double, 2, 10>::Zero();  // dz / dtheta
+  double cost = 0;
+  for (Eigen::Index r = 0; r < n; ++r) {
+    const std::size_t k = k0 + static_cast<std::size_t>(r);
+    Eigen::Matrix<double, 5, 1> phi;
+    phi << z, rec.u[k] - op.u_ss, rec.w[k] - op.w_ss;
+    if (J) {
+      // d z_(k+1) / d theta(r, c) = e_c phi(r) + A dz_k / d theta(r, c)
+      Eigen::Matrix<double, 2, 10> Sn = A * S;
+      for (int c = 0; c < 2; ++c)
+        for (int q = 0; q < 5; ++q) Sn(c, c * 5 + q) += phi(q);
+      S = Sn;
+    }
+    z = t.transpose() * phi;
+    const Eigen::Vector2d e = (z - (rec.x[k + 1] - op.x_ss)).cwiseProduct(w);
+    cost += e.squaredNorm();
+    if (res) res->segment<2>(2 * r) = e;
+    if (J) J->middleRows<2>(2 * r) = w.asDiagonal() * S;
+  }
+  return cost;
+}
+
+}  // namespace
+
+Refined refine_output_error(const LinearModel& start, const OperatingPoint& op, const Record& rec,
+                            std::size_t k_begin, std::size_t k_end, int max_iterations) {
+  if (k_end > rec.samples() || k_begin + 10 > k_end)
+    throw std::invalid_argument("refine_output_error: need at least 10 transitions");
+  // Weights: one over each output's spread on the range (0 for an output that does not move).
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero(), w;
+  for (std::size_t k = k_begin + 1; k <= k_end; ++k) mean += rec.x[k];
+  mean /= static_cast<double>(k_end - k_begin);
+  Eigen::Vector2d var = Eigen::Vector2d::Zero();
+  for (std::size_t k = k_begin + 1; k <= k_end; ++k) var += (rec.x[k] - mean).cwiseAbs2();
+  var /= static_cast<double>(k_end - k_begin);
+  for (int c = 0; c < 2; ++c) w(c) = var(c) > 1e-20 ? 1.0 / std::sqrt(var(c)) : 0.0;
+
+  Refined out;
+  Theta t = theta_of(start);
+  Eigen::VectorXd res;
+  Eigen::MatrixXd J;
+  double cost = simulate(t, op, rec, k_begin, k_end, w, &res, &J);
+  out.cost_start = cost;
+  if (!std::isfinite(cost) || !(spectral_radius(start.A) < 0.9995)) {
+    out.model = start;
+    out.cost_end = cost;
+    return out;
+  }
+  double mu = 1e-3;
+  for (int it = 0; it < max_iterations; ++it) {
+    const Eigen::MatrixXd JtJ = J.transpose() * J;
+    const Eigen::VectorXd g = J.transpose() * res;
+    bool improved = false;
+    for (int tries = 0; tries < 10 && !improved; ++tries) {
+      Eigen::MatrixXd H = JtJ;
+      H.diagonal() += mu * JtJ.diagonal().cwiseMax(1e-12 * JtJ.diagonal().maxCoeff());
+      const Eigen::VectorXd step = H.ldlt().solve(-g);
+      Theta tn = t;
+      for (int c = 0; c < 2; ++c)
+        for (int q = 0; q < 5; ++q) tn(q, c) += step(c * 5 + q);
+      const Eigen::Matrix2d An = tn.topRows<2>().transpose();
+      const double cn = spectral_radius(An) < 0.9995
+                            ? simulate(tn, op, rec, k_begin, k_end, w, nullptr, nullptr)
+                            : std::numeric_limits<double>::infinity();
+      if (std::isfinite(cn) && cn < cost) {
+        const double gain = (cost - cn) / std::max(cost, 1e-300);
+        t = tn;
+        cost = simulate(t, op, rec, k_begin, k_end, w, &res, &J);
+        mu = std::max(mu / 3, 1e-9);
+        improved = true;
+        out.iterations = it + 1;
+        if (gain < 1e-9) it = max_iterations;  // converged
+      } else {
+        mu *= 8;
+      }
+    }
+    if (!improved) break;
+  }
+  out.model = model_of(t);
+  out.cost_end = cost;
+  return out;
+}
+
 double spectral_radius(const Eigen::Matrix2d& A) {
   return Eigen::EigenSolver<Eigen::Matrix2d>(A, false).eigenvalues().cwiseAbs().maxCoeff();
 }

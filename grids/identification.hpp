@@ -37,6 +37,22 @@ struct Identified {
 Identified identify(const Record& rec, const OperatingPoint& op, std::size_t k_begin,
                     std::size_t k_end);
 
+// Output-error refinement: starting from `start` (the least-squares model), minimises the
+// free-run (simulation) error on [k_begin, k_end) by Levenberg-Marquardt with exact sensitivities,
+//   min sum_k || W (x_hat_(k+1) - x_(k+1)) ||^2,  x_hat simulated from x[k_begin] with the inputs,
+// W = diag(1 / std of each output over the range). The one-step least squares of eq. 1 weighs
+// every sample's next-step error and so favours the fast part of the response; a low-order model
+// used over a 1 s horizon (N = 50) needs the slow part right, which the free-run error measures.
+// Steps that would make A unstable (spectral radius >= 0.9995) are rejected. Returns `start` if
+// no step improves it.
+struct Refined {
+  LinearModel model;
+  int iterations = 0;
+  double cost_start = 0, cost_end = 0;
+};
+Refined refine_output_error(const LinearModel& start, const OperatingPoint& op, const Record& rec,
+                            std::size_t k_begin, std::size_t k_end, int max_iterations = 40);
+
 // Fit percentages of p_im and x_egr over the transitions in [k_begin, k_end); NaN for an output
 // that does not vary there (the fit is undefined, not 100 %).
 struct Fit {

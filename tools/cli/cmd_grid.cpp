@@ -15,11 +15,8 @@
 #include "grids/grid_config.hpp"
 #include "grids/grid_summary.hpp"
 #include "tools/cli/app.hpp"
-#if __has_include("tools/engine/engine_plant.hpp")
-#define EMPC_HAVE_ENGINE 1
 #include "tools/engine/engine_plant.hpp"
 #include "tools/engine/engine_steady.hpp"
-#endif
 #include "tools/plot/plot.hpp"
 
 namespace empc::cli {
@@ -122,15 +119,6 @@ void run_build(const std::string& output, const std::string& engine_file,
                const std::string& config_file, unsigned threads, bool quiet, const Output& out) {
   const grids::GridConfig config =
       grids::load_grid_config(config_file.empty() ? default_config() : fs::path(config_file));
-#ifndef EMPC_HAVE_ENGINE
-  (void)output;
-  (void)engine_file;
-  (void)config;
-  (void)threads;
-  (void)quiet;
-  (void)out;
-  throw Exit(kExitFailure, "empc grid build: the engine model (issue #4) is not in this build yet");
-#else
   const fs::path engine_path = engine_file.empty() ? fs::path() : fs::path(engine_file);
   const auto plant = engine::EnginePlant::from_file(engine_path);
   const grids::SteadyFactory steady = [&engine_path]() -> std::unique_ptr<grids::SteadyStateModel> {
@@ -157,7 +145,6 @@ void run_build(const std::string& output, const std::string& engine_file,
             {"identification_seconds", stats.identification_s},
             {"steady_state_evaluations", stats.steady_evaluations},
             {"summary", summary_json(grid, summary)}});
-#endif
 }
 
 void run_show(const std::string& path, const Output& out) {
