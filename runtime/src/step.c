@@ -345,6 +345,27 @@ empc_status empc_steady_state(const empc_ctrl* c, double speed, double fuel, dou
   return EMPC_OK;
 }
 
+empc_status empc_eval_node(const empc_ctrl* c, uint32_t node, uint32_t kind, uint32_t variant,
+                           const double* theta, double move[2], int* clamped) {
+  double t[EMPC_P_FB];
+  uint32_t m, ctrl, levels;
+  const uint32_t p = kind == 0u ? EMPC_P_FB : EMPC_P_FF;
+  int moved;
+  if (c == NULL || theta == NULL || move == NULL) return EMPC_E_NULL;
+  if (c->ready != EMPC_READY) return EMPC_E_NOT_INIT;
+  if (node >= c->n_speed * c->n_fuel || kind > 1u || variant > 1u) return EMPC_E_INDEX;
+  for (m = 0; m < p; ++m) {
+    if (!empc_finite(theta[m])) return EMPC_E_VALUE;
+    t[m] = theta[m];
+  }
+  ctrl = empc_word(c, c->node_words + node * EMPC_NODE_WORDS +
+                          (kind == 0u ? EMPC_NW_FB : EMPC_NW_FF) + variant);
+  moved = kind == 0u ? eval_controller(c, ctrl, t, move, &levels, EMPC_P_FB)
+                     : eval_controller(c, ctrl, t, move, &levels, EMPC_P_FF);
+  if (clamped != NULL) *clamped = moved;
+  return EMPC_OK;
+}
+
 const char* empc_status_name(empc_status s) {
   switch (s) {
     case EMPC_OK:

@@ -112,6 +112,13 @@ empc_status empc_get_info(const empc_ctrl* c, empc_info* info);
 empc_status empc_steady_state(const empc_ctrl* c, double speed, double fuel, double x_ss[2],
                               double u_ss[2]);
 
+/* One grid node's own controller, without the step's blending: the first move (du_0 for
+ * kind 0 = FB with p = 8, ut_0 for kind 1 = FF with p = 4) of `variant` (0 or 1; a node with one
+ * variant stores it twice) at theta, clamped onto the controller's box first (*clamped says so;
+ * NULL allowed). For verification against the online QP: it runs the code empc_step runs. */
+empc_status empc_eval_node(const empc_ctrl* c, uint32_t node, uint32_t kind, uint32_t variant,
+                           const double* theta, double move[2], int* clamped);
+
 const char* empc_status_name(empc_status s);
 
 #ifdef __cplusplus

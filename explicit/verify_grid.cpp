@@ -1,0 +1,177 @@
+#include "explicit/verify_grid.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <random>
+
+#include "common/error.hpp"
+#include "common/parallel.hpp"
+#include "common/progress.hpp"
+#include "empc/empc.h"
+#include "mpqp/qp_dense.hpp"
+
+namespace empc::expl {
+namespace {
+
+struct Runtime {
+  empc_ctrl ctrl{};
+  explicit Runtime(const std::vector<std::uint8_t>& blob, const char* what) {
+    const empc_status s = empc_init(&ctrl, blob.data(), blob.size());
+    if (s != EMPC_OK)
+      throw InputError(std::string(what) + ": the runtime rejects the blob (" +
+                       empc_status_name(s) + ")");
+  }
+};
+
+void check_axes(const Runtime& rt, const grids::Grid& grid, const char* what) {
+  empc_info info{};
+  empc_get_info(&rt.ctrl, &info);
+  if (info.n_speed != grid.n_e_rpm.size() || info.n_fuel != grid.fuel_mg.size() ||
+      info.speed_min != grid.n_e_rpm.front() || info.speed_max != grid.n_e_rpm.back() ||
+      info.fuel_min != grid.fuel_mg.front() || info.fuel_max != grid.fuel_mg.back())
+    throw InputError(std::string(what) +
+                     ": expected a blob compiled from this grid (its axes differ)");
+}
+
+double move_error(const double* u, const Eigen::Vector2d& ref) {
+  const double scale = std::max(1.0, ref.cwiseAbs().maxCoeff());
+  return std::max(std::abs(u[0] - ref(0)), std::abs(u[1] - ref(1))) / scale;
+}
+
+}  // namespace
+
+nlohmann::json VerifyReport::to_json() const {
+  nlohmann::json per = nlohmann::json::array();
+  for (const ControllerCheck& c : per_controller)
+    per.push_back({{"point", c.point},
+                   {"variant", c.variant},
+                   {"kind", to_string(c.kind)},
+                   {"samples", c.samples},
+                   {"infeasible", c.infeasible},
+                   {"uncovered", c.uncovered},
+                   {"centres", c.centres},
+                   {"max_error", c.max_error},
+                   {"float32_max_error", c.float32_max_error}});
+  return {{"points", points},
+          {"controllers", controllers},
+          {"samples", samples},
+          {"infeasible", infeasible},
+          {"uncovered", uncovered},
+          {"centres", centres},
+          {"controllers_without_centres", controllers_without_centres},
+          {"max_error", max_error},
+          {"float32_max_error",
+           float32_max_error < 0 ? nlohmann::json(nullptr) : nlohmann::json(float32_max_error)},
+          {"seconds", seconds},
+          {"per_controller", per}};
+}
+
+VerifyReport verify_blob(const grids::Grid& grid, const std::vector<std::uint8_t>& blob,
+                         const std::vector<std::uint8_t>* blob32, const VerifyOptions& o) {
+  const Runtime rt(blob, "blob");
+  check_axes(rt, grid, "blob");
+  std::unique_ptr<Runtime> rt32;
+  if (blob32) {
+    rt32 = std::make_unique<Runtime>(*blob32, "float32 blob");
+    check_axes(*rt32, grid, "float32 blob");
+  }
+
+  struct Item {
+    int point, variant, slot;  // slot: 0 or 1 in the blob's variant order
+    MpcKind kind;
+  };
+  std::vector<Item> items;
+  for (int kind = 0; kind < 2; ++kind)
+    for (int idx = 0; idx < static_cast<int>(grid.points.size()); ++idx) {
+      const VariantOrder vo = variant_order(grid.points[static_cast<std::size_t>(idx)]);
+      for (int s = 0; s < static_cast<int>(vo.variants.size()); ++s)
+        items.push_back({idx, vo.variants[static_cast<std::size_t>(s)], s,
+                         kind == 0 ? MpcKind::Fb : MpcKind::Ff});
+    }
+
+  VerifyReport rep;
+  rep.points = static_cast<int>(grid.points.size());
+  rep.controllers = static_cast<int>(items.size());
+  rep.per_controller.resize(items.size());
+  Progress progress("verify", static_cast<long>(items.size()), "controllers", o.quiet);
+  std::mutex error_mutex;
+  std::string first_error;
+  parallel_for(
+      items.size(),
+      [&](std::size_t t) {
+        const Item& it = items[t];
+        ControllerCheck& c = rep.per_controller[t];
+        c.point = it.point;
+        c.variant = it.variant;
+        c.kind = it.kind;
+        c.float32_max_error = rt32 ? 0.0 : -1.0;
+        try {
+          const PointModel model = point_model(grid, it.point, it.variant, o.compile.formulation);
+          const mpqp::Problem q = build_mpqp(it.kind, model, model.design).problem;
+          const mpqp::DenseQp qp(q.H, q.A);
+          const std::uint32_t kind = it.kind == MpcKind::Fb ? 0u : 1u;
+          const int p = q.p();
+          std::vector<int> warm;
+          auto check_at = [&](const Eigen::VectorXd& theta, long* counter) {
+            const mpqp::QpResult r = qp.solve(q.f + q.F * theta, q.b + q.B * theta, warm);
+            if (r.status != mpqp::QpStatus::Optimal) {
+              ++c.infeasible;
+              return;
+            }
+            warm = r.active;
+            ++*counter;
+            const Eigen::Vector2d ref = r.z.head<2>();
+            double u[2];
+            if (empc_eval_node(&rt.ctrl, static_cast<std::uint32_t>(it.point), kind,
+                               static_cast<std::uint32_t>(it.slot), theta.data(), u,
+                               nullptr) != EMPC_OK)
+              throw InputError("the runtime could not evaluate the controller");
+            const double e = move_error(u, ref);
+            c.max_error = std::max(c.max_error, e);
+            if (!(e <= o.tol)) ++c.uncovered;
+            if (rt32 && empc_eval_node(&rt32->ctrl, static_cast<std::uint32_t>(it.point), kind,
+                                       static_cast<std::uint32_t>(it.slot), theta.data(), u,
+                                       nullptr) == EMPC_OK)
+              c.float32_max_error = std::max(c.float32_max_error, move_error(u, ref));
+          };
+          std::mt19937_64 rng(o.seed * 1000003u + t);
+          std::uniform_real_distribution<double> unit(0.0, 1.0);
+          Eigen::VectorXd theta(p);
+          for (long s = 0; s < o.samples; ++s) {
+            for (int k = 0; k < p; ++k)
+              theta(k) = q.theta_lb(k) + unit(rng) * (q.theta_ub(k) - q.theta_lb(k));
+            check_at(theta, &c.samples);
+          }
+          const std::vector<double> centres =
+              load_centres(o.compile.cache_dir, controller_key(q, o.compile), p);
+          for (std::size_t k = 0; k + static_cast<std::size_t>(p) <= centres.size();
+               k += static_cast<std::size_t>(p))
+            check_at(Eigen::Map<const Eigen::VectorXd>(centres.data() + k, p), &c.centres);
+        } catch (const std::exception& e) {
+          std::lock_guard<std::mutex> lock(error_mutex);
+          if (first_error.empty())
+            first_error = "point " + std::to_string(it.point) + " " + to_string(it.kind) + ": " +
+                          e.what();
+        }
+        progress.tick();
+      },
+      o.threads);
+  if (!first_error.empty()) throw InputError("verify: " + first_error);
+  for (const ControllerCheck& c : rep.per_controller) {
+    rep.samples += c.samples;
+    rep.infeasible += c.infeasible;
+    rep.uncovered += c.uncovered;
+    rep.centres += c.centres;
+    rep.controllers_without_centres += c.centres == 0;
+    rep.max_error = std::max(rep.max_error, c.max_error);
+    if (rt32) rep.float32_max_error = std::max(rep.float32_max_error, c.float32_max_error);
+  }
+  rep.seconds = progress.elapsed_seconds();
+  progress.finish(std::to_string(rep.samples) + " samples, max error " +
+                  std::to_string(rep.max_error));
+  return rep;
+}
+
+}  // namespace empc::expl

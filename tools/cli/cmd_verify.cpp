@@ -1,0 +1,100 @@
+// `empc verify GRID BLOB`: the blob's first moves against the online QP at sampled parameters
+// and at every region's Chebyshev centre (explicit/verify_grid.hpp). The design is read from the
+// compile's manifest next to the blob, so the same mpQPs are rebuilt; exit 1 if any check fails.
+#include <cstdio>
+#include <filesystem>
+#include <ostream>
+
+#include "common/atomic_file.hpp"
+#include "common/error.hpp"
+#include "explicit/verify_grid.hpp"
+#include "grids/grid.hpp"
+#include "tools/cli/app.hpp"
+#include "tools/cli/compile_options.hpp"
+
+namespace empc::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct VerifyArgs {
+  std::string grid, blob, blob32, cache;
+  long samples = 100000;
+  double tol = 1e-8;
+  std::uint64_t seed = 1;
+  unsigned threads = 0;
+  bool quiet = false, json = false;
+};
+
+std::vector<std::uint8_t> read_bytes(const std::string& path) {
+  const std::string s = read_file(path);
+  return std::vector<std::uint8_t>(s.begin(), s.end());
+}
+
+void run_verify(const VerifyArgs& a) {
+  const Output out(a.json);
+  const grids::Grid grid = grids::load_grid(a.grid);
+  const std::string manifest = manifest_path(a.blob);
+  if (!fs::exists(manifest))
+    throw InputError(manifest + ": expected the compile's manifest next to the blob (written by "
+                                "`empc compile`); it names the design to verify against");
+  const nlohmann::json m = nlohmann::json::parse(read_file(manifest), nullptr, false);
+  if (m.is_discarded() || !m.is_object() || !m.contains("design"))
+    throw InputError(manifest + ": key 'design': expected the compile's manifest (JSON)");
+  expl::VerifyOptions o;
+  o.compile = compile_options(compile_settings_from_json(m["design"], manifest + " design"));
+  o.compile.cache_dir = !a.cache.empty() ? fs::path(a.cache)
+                                          : fs::path(m.value("cache", std::string()));
+  o.samples = a.samples;
+  o.tol = a.tol;
+  o.seed = a.seed;
+  o.threads = a.threads;
+  o.quiet = a.quiet;
+  const std::vector<std::uint8_t> blob = read_bytes(a.blob);
+  std::vector<std::uint8_t> blob32;
+  if (!a.blob32.empty()) blob32 = read_bytes(a.blob32);
+  const expl::VerifyReport r =
+      expl::verify_blob(grid, blob, a.blob32.empty() ? nullptr : &blob32, o);
+  const bool ok = r.ok(a.tol);
+  out.text() << "verified " << r.controllers << " controllers at " << r.points << " points: "
+             << r.samples << " sampled parameters and " << r.centres
+             << " region centres against the online QP\n"
+             << "  max error " << r.max_error << " (tolerance " << a.tol << "), " << r.uncovered
+             << " uncovered, " << r.infeasible << " infeasible samples";
+  if (r.float32_max_error >= 0) out.text() << ", float32 max error " << r.float32_max_error;
+  out.text() << "\n";
+  if (r.controllers_without_centres)
+    out.text() << "  note: " << r.controllers_without_centres
+               << " controllers had no region centres in the cache (" << o.compile.cache_dir.string()
+               << "); only the samples checked them\n";
+  out.text() << (ok ? "PASS" : "FAIL") << " in " << r.seconds << " s\n";
+  nlohmann::json j = r.to_json();
+  j["ok"] = ok;
+  j["tol"] = a.tol;
+  out.emit(j);
+  if (!ok) throw Exit(kExitFailure, "");
+}
+
+}  // namespace
+
+void register_verify(CLI::App& app) {
+  CLI::App* v = app.add_subcommand("verify", "Verify a controller blob against the online QP");
+  auto a = std::make_shared<VerifyArgs>();
+  v->add_option("grid", a->grid, "grid file the blob was compiled from")
+      ->required()
+      ->check(CLI::ExistingFile);
+  v->add_option("blob", a->blob, "controller blob (float64)")->required()->check(CLI::ExistingFile);
+  v->add_option("--float32", a->blob32, "the same compile in float32: its error is reported")
+      ->check(CLI::ExistingFile);
+  v->add_option("--samples", a->samples, "sampled parameters per controller")
+      ->capture_default_str();
+  v->add_option("--tol", a->tol, "largest allowed error of a first move")->capture_default_str();
+  v->add_option("--seed", a->seed, "sampling seed")->capture_default_str();
+  v->add_option("--cache", a->cache, "compile cache with the region centres (default: manifest's)");
+  v->add_option("--threads", a->threads, "worker threads (default: all cores)");
+  v->add_flag("--quiet", a->quiet, "no progress lines");
+  v->add_flag("--json", a->json, "print a JSON report on stdout");
+  v->callback([a] { run_verify(*a); });
+}
+
+}  // namespace empc::cli
