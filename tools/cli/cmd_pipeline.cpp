@@ -9,8 +9,5 @@ void register_simulate(CLI::App& app) {
 void register_study(CLI::App& app) {
   register_pending(app, "study", "The paper's comparison of the three schemes on a scenario", 8);
 }
-void register_demo(CLI::App& app) {
-  register_pending(app, "demo", "The whole pipeline: grid, compile, verify, WHTC study", 8);
-}
 
 }  // namespace empc::cli

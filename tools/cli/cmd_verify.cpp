@@ -18,7 +18,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct VerifyArgs {
-  std::string grid, blob, blob32, cache;
+  std::string grid, blob, blob32, cache, report;
   long samples = 100000;
   double tol = 1e-8;
   std::uint64_t seed = 1;
@@ -71,6 +71,7 @@ void run_verify(const VerifyArgs& a) {
   nlohmann::json j = r.to_json();
   j["ok"] = ok;
   j["tol"] = a.tol;
+  if (!a.report.empty()) write_file_atomic(a.report, j.dump(1) + "\n");
   out.emit(j);
   if (!ok) throw Exit(kExitFailure, "");
 }
@@ -91,6 +92,7 @@ void register_verify(CLI::App& app) {
   v->add_option("--tol", a->tol, "largest allowed error of a first move")->capture_default_str();
   v->add_option("--seed", a->seed, "sampling seed")->capture_default_str();
   v->add_option("--cache", a->cache, "compile cache with the region centres (default: manifest's)");
+  v->add_option("--report", a->report, "also write the JSON report to this file");
   v->add_option("--threads", a->threads, "worker threads (default: all cores)");
   v->add_flag("--quiet", a->quiet, "no progress lines");
   v->add_flag("--json", a->json, "print a JSON report on stdout");

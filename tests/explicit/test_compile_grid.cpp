@@ -1,0 +1,164 @@
+// The compiler's driver end to end on a small grid: every controller compiled, the blob equal to
+// the online QP at sampled parameters and region centres (verify), the cache reused exactly,
+// a damaged cache entry solved again, and a blob of another design caught by verify.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "common/error.hpp"
+#include "explicit/blob_writer.hpp"
+#include "explicit/compile_grid.hpp"
+#include "explicit/verify_grid.hpp"
+#include "point_fixture.hpp"
+
+using namespace empc::expl;
+namespace g = empc::grids;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A 2 x 2 grid around the fixture's point: the model and operating point vary per node, one
+// node is above full load (it carries node 0's values, as the grid builder does).
+g::Grid small_grid() {
+  const PointModel base = empc::test::test_point();
+  g::Grid grid;
+  grid.n_e_rpm = {1000, 1500};
+  grid.fuel_mg = {60, 120};
+  g::TuningRegion region;
+  region.name = "all";
+  region.weights.Q_e = base.fb.Qe;
+  region.weights.R = base.fb.R;
+  region.weights.Q_ff = base.ff.Q;
+  region.weights.R_ff = base.ff.R;
+  grid.regions.push_back(region);
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j) {
+      const int k = 2 * i + j;
+      g::GridPoint p;
+      p.i = i;
+      p.j = j;
+      p.n_e_rpm = grid.n_e_rpm[static_cast<size_t>(i)];
+      p.fuel_mg = grid.fuel_mg[static_cast<size_t>(j)];
+      p.feasible = k < 3;
+      const int src = p.feasible ? k : 0;
+      p.carried_from = p.feasible ? -1 : 0;
+      p.A = base.A * (1.0 - 0.02 * src);
+      p.B = base.B * (1.0 + 0.1 * src);
+      p.B_f = Eigen::Vector2d(0.004, -0.001);
+      p.x_ss = base.x_ss + Eigen::Vector2d(0.3 * src, -0.04 * src);
+      p.r = p.x_ss;
+      p.u_ss = base.u_ss + Eigen::Vector2d(5.0 * src, -4.0 * src);
+      p.u_min = base.u_min;
+      p.u_max = base.u_max;
+      p.C = base.C;
+      p.d = base.d;
+      p.tuning.push_back({0, 0.0, 1.0});
+      grid.points.push_back(p);
+    }
+  return grid;
+}
+
+CompileOptions small_design() {
+  CompileOptions o;
+  o.formulation.design.N = 10;
+  o.formulation.design.blocking.lengths = {1, 2};
+  o.formulation.design.constrained_steps = {1, 10};
+  o.quiet = true;
+  return o;
+}
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("empc_test_compile_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+}  // namespace
+
+TEST(CompileGrid, BlobEqualsTheOnlineQpAtSamplesAndCentres) {
+  const g::Grid grid = small_grid();
+  CompileOptions o = small_design();
+  o.cache_dir = temp_dir("verify");
+  const CompileResult res = compile_grid(grid, o);
+  ASSERT_EQ(res.controllers.size(), 8u);  // 4 points x (FB, FF)
+  EXPECT_EQ(res.jobs, 6);                 // the carried point poses node 0's problems again
+  for (const ControllerReport& r : res.controllers) {
+    EXPECT_TRUE(r.complete) << r.name;
+    EXPECT_GT(r.regions, 1) << r.name;
+    EXPECT_LE(r.unique_laws, r.regions) << r.name;
+    EXPECT_EQ(r.unresolved_leaves, 0) << r.name;
+  }
+  VerifyOptions v;
+  v.compile = o;
+  v.samples = 3000;
+  v.quiet = true;
+  const auto blob = write_blob(res.table, BlobScalar::Float64);
+  const auto blob32 = write_blob(res.table, BlobScalar::Float32);
+  const VerifyReport rep = verify_blob(grid, blob, &blob32, v);
+  EXPECT_EQ(rep.controllers, 8);
+  EXPECT_EQ(rep.samples, 8 * 3000 - rep.infeasible);
+  EXPECT_EQ(rep.infeasible, 0);
+  EXPECT_EQ(rep.controllers_without_centres, 0);
+  EXPECT_GT(rep.centres, 8);
+  EXPECT_EQ(rep.uncovered, 0);
+  EXPECT_LE(rep.max_error, 1e-8);
+  EXPECT_GE(rep.float32_max_error, 0.0);
+  EXPECT_LT(rep.float32_max_error, 1e-2);
+}
+
+TEST(CompileGrid, CacheGivesTheSameBlobWithoutSolvingAndSurvivesADamagedEntry) {
+  const g::Grid grid = small_grid();
+  CompileOptions o = small_design();
+  o.cache_dir = temp_dir("cache");
+  const CompileResult first = compile_grid(grid, o);
+  EXPECT_EQ(first.jobs_solved, first.jobs);
+  const CompileResult second = compile_grid(grid, o);
+  EXPECT_EQ(second.jobs_solved, 0);
+  EXPECT_EQ(write_blob(first.table, BlobScalar::Float64),
+            write_blob(second.table, BlobScalar::Float64));
+  // Damage one entry: it is reported, solved again, and the result is the same.
+  for (const auto& e : fs::directory_iterator(o.cache_dir))
+    if (e.path().extension() == ".json") {
+      std::ofstream(e.path()) << "{\"format\": \"empc-controller-cache\", \"key\": 3";
+      break;
+    }
+  const CompileResult third = compile_grid(grid, o);
+  EXPECT_EQ(third.jobs_solved, 1);
+  EXPECT_EQ(write_blob(first.table, BlobScalar::Float64),
+            write_blob(third.table, BlobScalar::Float64));
+  // A changed design is a different key: nothing is taken from the cache.
+  CompileOptions other = o;
+  other.formulation.design.constrained_steps = {1, 5, 10};
+  EXPECT_EQ(compile_grid(grid, other).jobs_solved, first.jobs);
+}
+
+TEST(CompileGrid, VerifyCatchesABlobOfAnotherDesign) {
+  const g::Grid grid = small_grid();
+  CompileOptions o = small_design();
+  CompileOptions other = o;
+  other.formulation.design.blocking.lengths = {1, 1};
+  const auto blob = write_blob(compile_grid(grid, other).table, BlobScalar::Float64);
+  VerifyOptions v;
+  v.compile = o;
+  v.samples = 2000;
+  v.quiet = true;
+  const VerifyReport rep = verify_blob(grid, blob, nullptr, v);
+  EXPECT_GT(rep.uncovered, 0);
+  EXPECT_GT(rep.max_error, 1e-6);
+  EXPECT_LT(rep.float32_max_error, 0.0);  // no float32 blob given
+}
+
+TEST(CompileGrid, BadPointIsNamed) {
+  g::Grid grid = small_grid();
+  grid.points[1].fuel_mg = 60;  // harmless
+  grid.points[2].tuning.clear();
+  grid.points[2].tuning.push_back({5, 0.0, 1.0});  // a region that does not exist
+  try {
+    compile_grid(grid, small_design());
+    FAIL() << "expected an InputError";
+  } catch (const empc::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("(1, 0)"), std::string::npos) << e.what();
+  }
+}
