@@ -32,7 +32,7 @@ std::vector<double> channel(std::mt19937_64& rng, int samples, int hold_min, int
 
 Excitation make_excitation(const Eigen::Vector2d& u_ss, double fuel_ss, double dt_s, int samples,
                            const ExcitationSettings& s, const Eigen::Vector2d& u_lo,
-                           const Eigen::Vector2d& u_hi, unsigned seed) {
+                           const Eigen::Vector2d& u_hi, double fuel_hi, unsigned seed) {
   std::mt19937_64 rng(seed);
   const int hmin = std::max(1, static_cast<int>(std::lround(s.hold_min_s / dt_s)));
   const int hmax = std::max(hmin, static_cast<int>(std::lround(s.hold_max_s / dt_s)));
@@ -50,7 +50,11 @@ Excitation make_excitation(const Eigen::Vector2d& u_ss, double fuel_ss, double d
       if (u_ss(c) + d(c) < u_lo(c) || u_ss(c) + d(c) > u_hi(c)) d(c) = -d(c);
     }
     ex.u[k] = (u_ss + d).cwiseMax(u_lo).cwiseMin(u_hi);
-    ex.w[k] = std::max(0.0, fuel_ss * (1.0 + s.amp_fuel_rel * fuel[k]));
+    // Fuel likewise: at full load more fuel is not admissible (and the engine clamps it, so the
+    // record would show fuel that was never injected); the level is mirrored below it.
+    double dw = fuel_ss * s.amp_fuel_rel * fuel[k];
+    if (fuel_ss + dw > fuel_hi) dw = -dw;
+    ex.w[k] = std::clamp(fuel_ss + dw, 0.0, std::max(fuel_hi, 0.0));
   }
   return ex;
 }

@@ -20,14 +20,15 @@ struct Record {
   std::size_t samples() const { return u.size(); }
 };
 
-// The input sequence alone: u_ss and fuel_ss plus the perturbations, clipped to [u_lo, u_hi].
+// The input sequence alone: u_ss and fuel_ss plus the perturbations, kept inside [u_lo, u_hi] and
+// fuel <= fuel_hi (the full-load fuel at the point's speed).
 struct Excitation {
   std::vector<Eigen::Vector2d> u;
   std::vector<double> w;
 };
 Excitation make_excitation(const Eigen::Vector2d& u_ss, double fuel_ss, double dt_s, int samples,
                            const ExcitationSettings& s, const Eigen::Vector2d& u_lo,
-                           const Eigen::Vector2d& u_hi, unsigned seed);
+                           const Eigen::Vector2d& u_hi, double fuel_hi, unsigned seed);
 
 // Starts the plant at the steady state for (u_ss, fuel_ss) and applies the excitation.
 Record run_experiment(Plant& plant, double n_e_rpm, const Eigen::Vector2d& u_ss, double fuel_ss,

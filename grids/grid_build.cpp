@@ -71,8 +71,9 @@ void identify_point(GridPoint& p, Plant& plant, const GridConfig& config) {
   const int n_train = static_cast<int>(std::lround(es.train_s / config.dt_s));
   const int n_valid = static_cast<int>(std::lround(es.valid_s / config.dt_s));
   const unsigned seed = es.seed ^ (0x9E3779B9u * static_cast<unsigned>(p.i * kFuels + p.j + 1));
-  const Excitation ex = make_excitation(p.u_ss, p.w_ss, config.dt_s, n_train + n_valid, es,
-                                        config.calibration.u_lo, config.calibration.u_hi, seed);
+  const Excitation ex =
+      make_excitation(p.u_ss, p.w_ss, config.dt_s, n_train + n_valid, es, config.calibration.u_lo,
+                      config.calibration.u_hi, full_load_fuel(config, p.n_e_rpm), seed);
   const Record rec = run_experiment(plant, p.n_e_rpm, p.u_ss, p.w_ss, ex, config.dt_s);
   const OperatingPoint op{p.x_ss, p.u_ss, p.w_ss};
   const auto nt = static_cast<std::size_t>(n_train);

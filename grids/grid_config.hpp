@@ -40,12 +40,15 @@ struct CalibrationSettings {
 // Identification experiment at one point: multi-level random holds on u_egr, u_vgt and fuel around
 // the steady state, sampled at dt; the first train_s seconds identify, the rest validate.
 struct ExcitationSettings {
-  double train_s = 60, valid_s = 30;
-  double hold_min_s = 0.3, hold_max_s = 1.5;  // how long each level is held (uniform)
-  double amp_egr_pct = 4, amp_vgt_pct = 4;    // largest deviation of each actuator, %
-  double amp_fuel_rel = 0.04;  // largest fuel deviation, fraction of the point's fuel
-  int levels = 5;              // levels evenly spread over [-amp, amp]
-  unsigned seed = 20220830;    // base seed; each point mixes in its index
+  double train_s = 120, valid_s = 60;
+  // How long each level is held (uniform). The longest hold covers the settling time of the
+  // slowest mode, the turbo's (p_im time constant up to ~2.5 s at low speed and high fuel):
+  // holds shorter than that never show the static gains, and the free-run model drifts.
+  double hold_min_s = 0.3, hold_max_s = 8;
+  double amp_egr_pct = 4, amp_vgt_pct = 4;  // largest deviation of each actuator, %
+  double amp_fuel_rel = 0.04;               // largest fuel deviation, fraction of the point's fuel
+  int levels = 5;                           // levels evenly spread over [-amp, amp]
+  unsigned seed = 20220830;                 // base seed; each point mixes in its index
 };
 
 // Engine limits that become C x <= d at every point (model units).

@@ -168,12 +168,18 @@ Refined refine_output_error(const LinearModel& start, const OperatingPoint& op, 
   for (int c = 0; c < 2; ++c) w(c) = var(c) > 1e-20 ? 1.0 / std::sqrt(var(c)) : 0.0;
 
   Refined out;
-  Theta t = theta_of(start);
+  // A start at or beyond the stability margin (a slow mode the least squares placed on or
+  // outside the unit circle) is pulled inside it, A scaled to spectral radius 0.995, so the
+  // search can start; without that the unstable start would be returned as it is.
+  LinearModel begin = start;
+  const double rho0 = spectral_radius(start.A);
+  if (std::isfinite(rho0) && !(rho0 < 0.9995)) begin.A *= 0.995 / rho0;
+  Theta t = theta_of(begin);
   Eigen::VectorXd res;
   Eigen::MatrixXd J;
   double cost = simulate(t, op, rec, k_begin, k_end, w, &res, &J);
   out.cost_start = cost;
-  if (!std::isfinite(cost) || !(spectral_radius(start.A) < 0.9995)) {
+  if (!std::isfinite(cost) || !(spectral_radius(begin.A) < 0.9995)) {
     out.model = start;
     out.cost_end = cost;
     return out;

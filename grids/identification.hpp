@@ -43,8 +43,9 @@ Identified identify(const Record& rec, const OperatingPoint& op, std::size_t k_b
 // W = diag(1 / std of each output over the range). The one-step least squares of eq. 1 weighs
 // every sample's next-step error and so favours the fast part of the response; a low-order model
 // used over a 1 s horizon (N = 50) needs the slow part right, which the free-run error measures.
-// Steps that would make A unstable (spectral radius >= 0.9995) are rejected. Returns `start` if
-// no step improves it.
+// Steps that would make A unstable (spectral radius >= 0.9995) are rejected; a start beyond that
+// margin is first scaled to spectral radius 0.995. Returns that (stabilised) start if no step
+// improves it.
 struct Refined {
   LinearModel model;
   int iterations = 0;

@@ -36,6 +36,7 @@ const std::filesystem::path& grid_file() {
         g::load_grid_config(std::filesystem::path(EMPC_SOURCE_DIR) / "data/config/grid.json");
     c.excitation.train_s = 6;
     c.excitation.valid_s = 4;
+    c.excitation.hold_max_s = 1.0;  // short records: short holds, so every channel moves
     c.full_load_n_e_rpm = {500, 1000, 2000};
     c.full_load_fuel_mg = {130, 250, 250};
     empc::grids::test::LinearTestPlant plant;

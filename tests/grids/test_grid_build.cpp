@@ -21,6 +21,7 @@ g::GridConfig test_config() {
   g::GridConfig c = g::load_grid_config(kDefault);
   c.excitation.train_s = 30;  // the linear plant needs little data; keeps the test fast
   c.excitation.valid_s = 10;
+  c.excitation.hold_max_s = 1.0;  // short records: short holds, so every channel moves
   // A full-load curve that cuts off the top-left corner, so some points are flagged.
   c.full_load_n_e_rpm = {500, 1000, 2000};
   c.full_load_fuel_mg = {130, 250, 250};

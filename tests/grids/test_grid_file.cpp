@@ -16,6 +16,7 @@ nlohmann::json valid_grid_json() {
         g::load_grid_config(std::filesystem::path(EMPC_SOURCE_DIR) / "data/config/grid.json");
     c.excitation.train_s = 4;
     c.excitation.valid_s = 2;
+    c.excitation.hold_max_s = 1.0;  // short records: short holds, so every channel moves
     LinearTestPlant plant;
     g::BuildOptions o;
     o.quiet = true;

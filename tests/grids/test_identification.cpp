@@ -32,7 +32,7 @@ Experiment experiment(LinearTestPlant& plant, double n_e, double fuel, int sampl
   e.op.x_ss = LinearTestPlant::equilibrium(in);
   g::ExcitationSettings s;
   const auto ex = g::make_excitation(u_ss, fuel, 0.02, samples, s, Eigen::Vector2d(0, 20),
-                                     Eigen::Vector2d(100, 100), seed);
+                                     Eigen::Vector2d(100, 100), 300.0, seed);
   e.rec = g::run_experiment(plant, n_e, u_ss, fuel, ex, 0.02);
   return e;
 }
@@ -107,7 +107,7 @@ TEST(Excitation, LevelsHoldsAndBoundsAsConfigured) {
   // u_egr at its lower limit: the perturbation must stay on the admissible side.
   const Eigen::Vector2d u_ss(0, 60);
   const auto ex = g::make_excitation(u_ss, 100, 0.02, 5000, s, Eigen::Vector2d(0, 20),
-                                     Eigen::Vector2d(100, 100), 11);
+                                     Eigen::Vector2d(100, 100), 300.0, 11);
   ASSERT_EQ(ex.u.size(), 5000u);
   std::size_t changes = 0, run = 1;
   std::size_t min_run = 1000, max_run = 0;
@@ -137,7 +137,7 @@ TEST(Excitation, LevelsHoldsAndBoundsAsConfigured) {
   EXPECT_GT(egr_moves, 0.0);  // mirrored into the open side, not stuck at 0
   // Deterministic for a seed.
   const auto again = g::make_excitation(u_ss, 100, 0.02, 5000, s, Eigen::Vector2d(0, 20),
-                                        Eigen::Vector2d(100, 100), 11);
+                                        Eigen::Vector2d(100, 100), 300.0, 11);
   EXPECT_EQ(again.u, ex.u);
 }
 
