@@ -162,3 +162,35 @@ TEST(Limits, SmokeRowIsTheAffineLambdaOfThePlant) {
   EXPECT_EQ(lim.d(1), 3.0);
   EXPECT_EQ(lim.names[0], "smoke_lambda");
 }
+
+TEST(Excitation, FuelAtFullLoadIsPerturbedDownwardOnly) {
+  // At full load the engine clamps any extra fuel; a record showing it would be fiction.
+  g::ExcitationSettings s;
+  const double full = 250;
+  const auto ex = g::make_excitation(Eigen::Vector2d(40, 60), full, 0.02, 3000, s,
+                                     Eigen::Vector2d(0, 20), Eigen::Vector2d(100, 100), full, 5);
+  double lowest = full;
+  for (double w : ex.w) {
+    EXPECT_LE(w, full);
+    lowest = std::min(lowest, w);
+  }
+  EXPECT_NEAR(lowest, full * (1 - s.amp_fuel_rel), 1e-9);  // still excited, by the full amplitude
+}
+
+TEST(Identification, OutputErrorRefinementRecoversFromAnUnstableStart) {
+  LinearTestPlant plant;
+  const auto e = experiment(plant, 800, 100, 3000);
+  g::LinearModel start;
+  // The true model with its slow mode pushed outside the unit circle, as least squares can do
+  // when the excitation does not show the static gain.
+  start.A = LinearTestPlant::A_of(800);
+  start.A *= 1.01 / g::spectral_radius(start.A);
+  start.B = LinearTestPlant::B_true();
+  start.B_f = LinearTestPlant::Bf_true();
+  const g::Refined r = g::refine_output_error(start, e.op, e.rec, 0, 2000);
+  EXPECT_LT(g::spectral_radius(r.model.A), 0.9995);
+  EXPECT_GT(r.iterations, 0);
+  const g::Fit free = g::free_run_fit(r.model, e.op, e.rec, 2000, 3000);
+  EXPECT_GT(free.p_im, 99.0);
+  EXPECT_GT(free.x_egr, 99.0);
+}
