@@ -32,7 +32,7 @@ Experiment experiment(LinearTestPlant& plant, double n_e, double fuel, int sampl
   e.op.x_ss = LinearTestPlant::equilibrium(in);
   g::ExcitationSettings s;
   const auto ex = g::make_excitation(u_ss, fuel, 0.02, samples, s, Eigen::Vector2d(0, 20),
-                                     Eigen::Vector2d(100, 100), seed);
+                                     Eigen::Vector2d(100, 100), 300.0, seed);
   e.rec = g::run_experiment(plant, n_e, u_ss, fuel, ex, 0.02);
   return e;
 }
@@ -107,7 +107,7 @@ TEST(Excitation, LevelsHoldsAndBoundsAsConfigured) {
   // u_egr at its lower limit: the perturbation must stay on the admissible side.
   const Eigen::Vector2d u_ss(0, 60);
   const auto ex = g::make_excitation(u_ss, 100, 0.02, 5000, s, Eigen::Vector2d(0, 20),
-                                     Eigen::Vector2d(100, 100), 11);
+                                     Eigen::Vector2d(100, 100), 300.0, 11);
   ASSERT_EQ(ex.u.size(), 5000u);
   std::size_t changes = 0, run = 1;
   std::size_t min_run = 1000, max_run = 0;
@@ -137,7 +137,7 @@ TEST(Excitation, LevelsHoldsAndBoundsAsConfigured) {
   EXPECT_GT(egr_moves, 0.0);  // mirrored into the open side, not stuck at 0
   // Deterministic for a seed.
   const auto again = g::make_excitation(u_ss, 100, 0.02, 5000, s, Eigen::Vector2d(0, 20),
-                                        Eigen::Vector2d(100, 100), 11);
+                                        Eigen::Vector2d(100, 100), 300.0, 11);
   EXPECT_EQ(again.u, ex.u);
 }
 
@@ -161,4 +161,36 @@ TEST(Limits, SmokeRowIsTheAffineLambdaOfThePlant) {
   EXPECT_EQ(lim.C.row(1), Eigen::RowVector2d(1, 0));
   EXPECT_EQ(lim.d(1), 3.0);
   EXPECT_EQ(lim.names[0], "smoke_lambda");
+}
+
+TEST(Excitation, FuelAtFullLoadIsPerturbedDownwardOnly) {
+  // At full load the engine clamps any extra fuel; a record showing it would be fiction.
+  g::ExcitationSettings s;
+  const double full = 250;
+  const auto ex = g::make_excitation(Eigen::Vector2d(40, 60), full, 0.02, 3000, s,
+                                     Eigen::Vector2d(0, 20), Eigen::Vector2d(100, 100), full, 5);
+  double lowest = full;
+  for (double w : ex.w) {
+    EXPECT_LE(w, full);
+    lowest = std::min(lowest, w);
+  }
+  EXPECT_NEAR(lowest, full * (1 - s.amp_fuel_rel), 1e-9);  // still excited, by the full amplitude
+}
+
+TEST(Identification, OutputErrorRefinementRecoversFromAnUnstableStart) {
+  LinearTestPlant plant;
+  const auto e = experiment(plant, 800, 100, 3000);
+  g::LinearModel start;
+  // The true model with its slow mode pushed outside the unit circle, as least squares can do
+  // when the excitation does not show the static gain.
+  start.A = LinearTestPlant::A_of(800);
+  start.A *= 1.01 / g::spectral_radius(start.A);
+  start.B = LinearTestPlant::B_true();
+  start.B_f = LinearTestPlant::Bf_true();
+  const g::Refined r = g::refine_output_error(start, e.op, e.rec, 0, 2000);
+  EXPECT_LT(g::spectral_radius(r.model.A), 0.9995);
+  EXPECT_GT(r.iterations, 0);
+  const g::Fit free = g::free_run_fit(r.model, e.op, e.rec, 2000, 3000);
+  EXPECT_GT(free.p_im, 99.0);
+  EXPECT_GT(free.x_egr, 99.0);
 }
