@@ -15,6 +15,7 @@
 #include "grids/grid.hpp"
 #include "tools/cli/app.hpp"
 #include "tools/cli/compile_options.hpp"
+#include "tools/cli/compile_study.hpp"
 
 namespace empc::cli {
 namespace {
@@ -80,8 +81,9 @@ Totals totals(const expl::CompileResult& res) {
 struct CompileArgs {
   std::string grid, output = "controllers.blob", scalar = "float64", c_stem, hex, export_dir,
                     report, cache;
-  bool no_cache = false, quiet = false, json = false;
+  bool no_cache = false, quiet = false, json = false, study = false;
   CompileSettings settings;
+  StudyArgs study_args;
 };
 
 void export_mpqps(const grids::Grid& grid, const expl::CompileOptions& o, const fs::path& dir,
@@ -102,6 +104,7 @@ void run_compile(const CompileArgs& a) {
   expl::CompileOptions o = compile_options(a.settings);
   o.quiet = a.quiet;
   if (!a.export_dir.empty()) return export_mpqps(grid, o, a.export_dir, out);
+  if (a.study) return out.emit(run_compile_study(grid, a.settings, a.study_args, out.text()));
   const expl::BlobScalar scalar = expl::parse_blob_scalar(a.scalar, "--scalar");
   if (!a.no_cache)
     o.cache_dir = a.cache.empty() ? fs::path(a.output).parent_path() / "empc-cache" : fs::path(a.cache);
@@ -176,6 +179,13 @@ void register_compile(CLI::App& app) {
   c->add_option("--cache", a->cache, "cache directory (default: empc-cache next to the blob)");
   c->add_flag("--no-cache", a->no_cache, "solve every mpQP again");
   add_compile_settings(*c, a->settings);
+  c->add_flag("--study", a->study,
+              "the move-blocking trade-off table at one point (and compile nothing)");
+  c->add_option("--study-point", a->study_args.point,
+                "row-major grid index of the study (default: the feasible point nearest the middle)");
+  c->add_option("--study-time-limit", a->study_args.time_limit_s, "seconds per design's mpQP")
+      ->capture_default_str();
+  c->add_option("--study-output", a->study_args.output, "also write the table as Markdown");
   c->add_flag("--quiet", a->quiet, "no progress lines and no per-controller table");
   c->add_flag("--json", a->json, "print a JSON report on stdout");
   c->callback([a] { run_compile(*a); });
