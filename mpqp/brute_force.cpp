@@ -1,11 +1,13 @@
 #include "mpqp/brute_force.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <mutex>
 
 #include "common/error.hpp"
 #include "common/parallel.hpp"
 #include "mpqp/critical_region.hpp"
+#include "mpqp/duplicate_rows.hpp"
 #include "mpqp/exact_lp.hpp"
 
 namespace empc::mpqp {
@@ -14,8 +16,8 @@ namespace {
 
 // Critical region of S from the KKT system [H A_S'; A_S 0] [z; lambda] = [-f - F s; b_S + B_S s],
 // solved for the affine maps of s directly. Returns false when A_S has dependent rows.
-bool region_rows(const Problem& P, const std::vector<int>& S, Eigen::MatrixXd& A,
-                 Eigen::VectorXd& b) {
+bool region_rows(const Problem& P, const std::vector<int>& S, const std::vector<int>& first,
+                 Eigen::MatrixXd& A, Eigen::VectorXd& b) {
   const int n = P.n(), m = P.m(), p = P.p(), k = static_cast<int>(S.size());
   Eigen::MatrixXd AS(k, n), BS(k, p);
   Eigen::VectorXd bS(k);
@@ -43,9 +45,17 @@ bool region_rows(const Problem& P, const std::vector<int>& S, Eigen::MatrixXd& A
   std::vector<double> rhs_b;
   std::vector<char> in(static_cast<std::size_t>(m), 0);
   for (int i : S) in[i] = 1;
+  const double scale = 1.0 + (k > 0 ? sol.bottomRows(k).cwiseAbs().maxCoeff() : 0.0);
   for (int a = 0; a < k; ++a) {  // lambda >= 0
     rows.push_back(-sol.block(n + a, 0, 1, p));
     rhs_b.push_back(sol(n + a, p));
+    // A multiplier identically zero: the row is weakly active on the whole region, which is the
+    // region of the set without it (counted there).
+    if (rows.back().norm() <= 1e-11 * scale && rhs_b.back() <= 1e-11 * scale) {
+      A.resize(0, p + 1);
+      b.resize(0);
+      return true;
+    }
   }
   const Eigen::MatrixXd K = sol.topLeftCorner(n, p);
   const Eigen::VectorXd kk = sol.topRightCorner(n, 1);
@@ -53,6 +63,18 @@ bool region_rows(const Problem& P, const std::vector<int>& S, Eigen::MatrixXd& A
     if (in[i]) continue;
     rows.push_back(P.A.row(i) * K - P.B.row(i));
     rhs_b.push_back(P.b(i) - P.A.row(i).dot(kk));
+    // Primal degeneracy (row i tight on the whole region): of the sets with the same tight
+    // rows only the one whose extra tight rows come after its own counts (the solver's rule).
+    const double sc =
+        1.0 +
+        P.A.row(i).cwiseAbs().sum() * (1.0 + K.cwiseAbs().maxCoeff() + kk.cwiseAbs().maxCoeff()) +
+        P.B.row(i).cwiseAbs().maxCoeff() + std::abs(P.b(i));
+    if (k > 0 && i < S.back() && first[i] == i && rows.back().cwiseAbs().maxCoeff() <= 1e-10 * sc &&
+        std::abs(rhs_b.back()) <= 1e-10 * sc) {
+      A.resize(0, p + 1);
+      b.resize(0);
+      return true;
+    }
   }
   for (int q = 0; q < p; ++q) {
     Eigen::RowVectorXd e = Eigen::RowVectorXd::Zero(p);
@@ -111,11 +133,15 @@ BruteForceResult enumerate_regions(const Problem& P0, double min_radius, int max
   }
   BruteForceResult out;
   out.candidates = static_cast<long>(cands.size());
+  // A set with a duplicate of an earlier row names the region of the set with that row instead.
+  const std::vector<int> first = first_of_duplicates(P);
   std::vector<char> keep(cands.size(), 0), singular(cands.size(), 0);
   parallel_for(cands.size(), [&](std::size_t c) {
+    for (int i : cands[c])
+      if (first[i] != i) return;
     Eigen::MatrixXd A;
     Eigen::VectorXd b;
-    if (!region_rows(P, cands[c], A, b)) {
+    if (!region_rows(P, cands[c], first, A, b)) {
       singular[c] = 1;
       return;
     }

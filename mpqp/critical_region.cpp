@@ -1,5 +1,8 @@
 #include "mpqp/critical_region.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "common/error.hpp"
 #include "mpqp/lp.hpp"
 
@@ -57,6 +60,11 @@ bool RegionBuilder::build(const std::vector<int>& S, RegionRows& out) const {
     if ((ldlt.vectorD().array() <= 0).any()) return false;
     L = -ldlt.solve(rhsL);
     l = -ldlt.solve(rhsl);
+    // A multiplier that is identically zero (or negative) leaves no interior where the row is
+    // strictly active: the region is that of the set without the row (weakly active everywhere).
+    const double scale = 1.0 + std::max(L.cwiseAbs().maxCoeff(), l.cwiseAbs().maxCoeff());
+    for (int a = 0; a < k; ++a)
+      if (L.row(a).norm() <= 1e-11 * scale && l(a) <= 1e-11 * scale) return false;
   }
   // z = -H^-1 (f + F s + A_S' lambda)
   out.K = -HiF_;
@@ -85,6 +93,15 @@ bool RegionBuilder::build(const std::vector<int>& S, RegionRows& out) const {
     for (int a = 0; a < k; ++a) {
       Ai -= G_(i, S[a]) * L.row(a);
       bi += G_(i, S[a]) * l(a);
+    }
+    // Primal degeneracy: row i is tight on the whole region (z(s) lies on it), so S u {i} has
+    // more tight rows than S needs and other subsets of it describe overlapping regions with the
+    // same law. Lexicographic choice: only the set whose extra tight rows all come after its own
+    // rows counts.
+    if (k > 0 && i < S.back()) {
+      const double sc = 1.0 + AHiF_.row(i).cwiseAbs().maxCoeff() +
+                        P_.B.row(i).cwiseAbs().maxCoeff() + std::abs(P_.b(i)) + std::abs(AHif_(i));
+      if (Ai.cwiseAbs().maxCoeff() <= 1e-11 * sc && std::abs(bi) <= 1e-11 * sc) return false;
     }
     out.A.row(r) = Ai;
     out.b(r) = bi;

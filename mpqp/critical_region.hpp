@@ -34,8 +34,10 @@ ScaledProblem scale_to_unit_box(const Problem& P);
 class RegionBuilder {
  public:
   explicit RegionBuilder(const Problem& scaled);
-  // False when the active rows are linearly dependent (LICQ fails) or the row set is empty for
-  // a trivial reason (a violated constant row). `active` ascending.
+  // False when the active rows are linearly dependent (LICQ fails), when a multiplier is
+  // identically zero (the row is weakly active on the whole region, which belongs to the set
+  // without it) or the row set is empty for a trivial reason (a violated constant row). `active`
+  // ascending.
   bool build(const std::vector<int>& active, RegionRows& out) const;
   int m() const { return m_; }
   int p() const { return p_; }

@@ -10,6 +10,7 @@
 #include "common/parallel.hpp"
 #include "mpqp/active_set.hpp"
 #include "mpqp/critical_region.hpp"
+#include "mpqp/duplicate_rows.hpp"
 #include "mpqp/lp.hpp"
 #include "mpqp/polytope.hpp"
 #include "mpqp/qp_primal.hpp"
@@ -215,7 +216,11 @@ Partition solve_mpqp(const Problem& P, const SolverOptions& opt, SolverStats* st
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
-  const ScaledProblem S = scale_to_unit_box(P);
+  // Duplicate rows (positive multiples of an earlier row) go first: each region then has one
+  // active set, in the indices of the first row of each group.
+  std::vector<int> kept;
+  const Problem Pu = without_duplicate_rows(P, kept);
+  const ScaledProblem S = scale_to_unit_box(Pu);
   const Explorer ex(S, opt);
   SolverStats st;
   Partition part;
@@ -257,7 +262,12 @@ Partition solve_mpqp(const Problem& P, const SolverOptions& opt, SolverStats* st
                       elapsed());
   }
   parallel_for(
-      part.regions.size(), [&](std::size_t i) { to_theta(P, S, part.regions[i]); }, threads);
+      part.regions.size(),
+      [&](std::size_t i) {
+        to_theta(P, S, part.regions[i]);
+        for (int& a : part.regions[i].active) a = kept[a];
+      },
+      threads);
   st.seconds = elapsed();
   if (stats_out) *stats_out = st;
   return part;
