@@ -96,6 +96,10 @@ Problem random_stable_mpc(int nx, int nu, int N, std::uint64_t seed) {
   return pb;
 }
 
+namespace {
+const std::vector<int> kStateSteps{1, 2, 5, 10, 25, 50};
+}  // namespace
+
 Problem rate_tracking_mpc(int blocks, int N) {
   const Eigen::Matrix2d A{{0.9, 0.02}, {-0.03, 0.85}};
   const Eigen::Matrix2d B{{0.004, -0.006}, {0.002, 0.001}};
@@ -169,8 +173,12 @@ Problem rate_tracking_mpc(int blocks, int N) {
     Sx += Sw.topRows(2);
     const Eigen::MatrixXd We = (j == N - 1) ? Pterm : Eigen::MatrixXd(Qa);
     add_cost(Sw, Tw, We);
-    // Soft state limits: x_min - eps <= x_{j+1} <= x_max + eps.
-    for (int r = 0; r < 2; ++r) {
+    // Soft state limits: x_min - eps <= x_{j+1} <= x_max + eps, at the FB design's steps (and
+    // the last): constraining all 50 steps quadruples m and the region count for no benefit.
+    const int step = j + 1;
+    const bool constrained =
+        step == N || std::find(kStateSteps.begin(), kStateSteps.end(), step) != kStateSteps.end();
+    for (int r = 0; r < 2 && constrained; ++r) {
       Eigen::RowVectorXd a = Sx.row(r);
       a(n - 1) = -1.0;
       add_row(a, x_max(r), -Tx.row(r));

@@ -19,8 +19,9 @@ Problem random_stable_mpc(int nx, int nu, int horizon, std::uint64_t seed);
 
 // The 8-parameter rate-based 2x2 tracking MPC shaped like the FB MPC: theta = [dx(2), e(2),
 // x_prev(2), u_prev(2)], decision the input moves of `blocks` move blocks over a 50-step horizon
-// plus one slack softening the state limits; input limits 0..100 % hard; DARE terminal weight on
-// (dx_N, e_N). Units: bar and fraction per percent.
+// plus one slack softening the state limits; input limits 0..100 % hard; state limits soft at the
+// FB design's steps 1, 2, 5, 10, 25, 50 (those up to the horizon, and always the last); DARE
+// terminal weight on (dx_N, e_N). Units: bar and fraction per percent.
 Problem rate_tracking_mpc(int blocks, int horizon = 50);
 
 struct BenchmarkCase {

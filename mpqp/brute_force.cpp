@@ -16,8 +16,8 @@ namespace {
 
 // Critical region of S from the KKT system [H A_S'; A_S 0] [z; lambda] = [-f - F s; b_S + B_S s],
 // solved for the affine maps of s directly. Returns false when A_S has dependent rows.
-bool region_rows(const Problem& P, const std::vector<int>& S, const std::vector<int>& first,
-                 Eigen::MatrixXd& A, Eigen::VectorXd& b) {
+bool region_rows(const Problem& P, const std::vector<int>& S, Eigen::MatrixXd& A,
+                 Eigen::VectorXd& b) {
   const int n = P.n(), m = P.m(), p = P.p(), k = static_cast<int>(S.size());
   Eigen::MatrixXd AS(k, n), BS(k, p);
   Eigen::VectorXd bS(k);
@@ -63,18 +63,6 @@ bool region_rows(const Problem& P, const std::vector<int>& S, const std::vector<
     if (in[i]) continue;
     rows.push_back(P.A.row(i) * K - P.B.row(i));
     rhs_b.push_back(P.b(i) - P.A.row(i).dot(kk));
-    // Primal degeneracy (row i tight on the whole region): of the sets with the same tight
-    // rows only the one whose extra tight rows come after its own counts (the solver's rule).
-    const double sc =
-        1.0 +
-        P.A.row(i).cwiseAbs().sum() * (1.0 + K.cwiseAbs().maxCoeff() + kk.cwiseAbs().maxCoeff()) +
-        P.B.row(i).cwiseAbs().maxCoeff() + std::abs(P.b(i));
-    if (k > 0 && i < S.back() && first[i] == i && rows.back().cwiseAbs().maxCoeff() <= 1e-10 * sc &&
-        std::abs(rhs_b.back()) <= 1e-10 * sc) {
-      A.resize(0, p + 1);
-      b.resize(0);
-      return true;
-    }
   }
   for (int q = 0; q < p; ++q) {
     Eigen::RowVectorXd e = Eigen::RowVectorXd::Zero(p);
@@ -141,7 +129,7 @@ BruteForceResult enumerate_regions(const Problem& P0, double min_radius, int max
       if (first[i] != i) return;
     Eigen::MatrixXd A;
     Eigen::VectorXd b;
-    if (!region_rows(P, cands[c], first, A, b)) {
+    if (!region_rows(P, cands[c], A, b)) {
       singular[c] = 1;
       return;
     }

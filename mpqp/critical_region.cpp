@@ -94,15 +94,6 @@ bool RegionBuilder::build(const std::vector<int>& S, RegionRows& out) const {
       Ai -= G_(i, S[a]) * L.row(a);
       bi += G_(i, S[a]) * l(a);
     }
-    // Primal degeneracy: row i is tight on the whole region (z(s) lies on it), so S u {i} has
-    // more tight rows than S needs and other subsets of it describe overlapping regions with the
-    // same law. Lexicographic choice: only the set whose extra tight rows all come after its own
-    // rows counts.
-    if (k > 0 && i < S.back()) {
-      const double sc = 1.0 + AHiF_.row(i).cwiseAbs().maxCoeff() +
-                        P_.B.row(i).cwiseAbs().maxCoeff() + std::abs(P_.b(i)) + std::abs(AHif_(i));
-      if (Ai.cwiseAbs().maxCoeff() <= 1e-11 * sc && std::abs(bi) <= 1e-11 * sc) return false;
-    }
     out.A.row(r) = Ai;
     out.b(r) = bi;
     out.tags[r++] = i;

@@ -30,7 +30,8 @@ LpResult solve_lp_impl(const Eigen::VectorXd& c, const Eigen::MatrixXd& A, const
   Vec dir(d);
   Eigen::VectorXd Ad(m), slack(m);
   bool converged = false;
-  Mat AWt, Q;
+  Mat AWt;
+  Vec qtc(d);
   Eigen::HouseholderQR<Mat> qr;
   for (int it = 0; it < max_iter && !converged; ++it) {
     if (c.dot(res.x) <= opt.stop_value) {
@@ -74,9 +75,13 @@ LpResult solve_lp_impl(const Eigen::VectorXd& c, const Eigen::MatrixXd& A, const
       AWt.resize(d, k);
       for (int j = 0; j < k; ++j) AWt.col(j) = A.row(W[j]).transpose();
       qr.compute(AWt);
-      Q = qr.householderQ();
-      const Vec Zc = Q.rightCols(d - k).transpose() * c;
-      dir = -(Q.rightCols(d - k) * Zc);
+      // Q'c by the reflectors (Q itself is never formed): its tail is the null-space part.
+      qtc = c;
+      qtc.applyOnTheLeft(qr.householderQ().transpose());
+      Vec y = qtc;
+      y.head(k).setZero();
+      y.applyOnTheLeft(qr.householderQ());
+      dir = -y;
     }
     if (leave_vertex >= 0 || dir.norm() > 1e-12 * cnorm) {
       Ad.noalias() = A * dir;
@@ -112,7 +117,7 @@ LpResult solve_lp_impl(const Eigen::VectorXd& c, const Eigen::MatrixXd& A, const
       converged = true;
       break;
     }
-    const Vec rhs = -(Q.leftCols(k).transpose() * c);
+    const Vec rhs = -qtc.head(k);
     const Vec lam =
         qr.matrixQR().topLeftCorner(k, k).template triangularView<Eigen::Upper>().solve(rhs);
     int leave = -1;

@@ -82,6 +82,7 @@ Irredundant irredundant_rows(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
   }
   // Bounding box of the polytope of the rows kept so far (2d small LPs): rows that hold on all
   // of it are redundant, which settles most rows without an LP of their own.
+  Eigen::VectorXd mid, half;
   {
     std::vector<int> rows;
     for (int j = 0; j < m; ++j)
@@ -101,18 +102,82 @@ Irredundant irredundant_rows(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
       lo(q) = std::max(-1.0, solve_lp(c, Al, bl, x0).x(q) - tol);
       out.lps += 2;
     }
-    const Eigen::VectorXd mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
+    mid = 0.5 * (lo + hi);
+    half = 0.5 * (hi - lo);
     for (int i = 0; i < m; ++i)
       if (!is_box[i] && st[i] == kUnknown &&
           A.row(i).dot(mid) + A.row(i).cwiseAbs().dot(half.transpose()) <= b(i) - tol)
         st[i] = kRedundant;
   }
+  // Dominance by one kept row j over the bounding box: a_i x = a_j x + (a_i - a_j) x <= b_j +
+  // max_box (a_i - a_j) x. The rows of an MPC's constraints at successive steps are nearly
+  // parallel, which the bounding box alone does not settle; this does, without an LP.
+  std::vector<int> kept_rows;
+  auto dominated = [&](int i) {
+    for (int j : kept_rows) {
+      const Eigen::RowVectorXd dlt = A.row(i) - A.row(j);
+      if (b(j) + dlt.dot(mid) + dlt.cwiseAbs().dot(half.transpose()) <= b(i) - tol) return true;
+    }
+    return false;
+  };
+  auto refresh_kept = [&] {
+    kept_rows.clear();
+    for (int j = 0; j < m; ++j)
+      if (st[j] == kKept && !is_box[j]) kept_rows.push_back(j);
+  };
+  refresh_kept();
+  for (int i = 0; i < m; ++i)
+    if (!is_box[i] && st[i] == kUnknown && dominated(i)) st[i] = kRedundant;
+  auto kept_count = [&] {
+    int c = 0;
+    for (int j = 0; j < m; ++j) c += (st[j] == kKept && !is_box[j]);
+    return c;
+  };
   // Clarkson: test row i against the rows kept so far (and the box, which bounds the LP).
   auto lp_rows_for = [&](int i) {
     std::vector<int> rows;
     for (int j = 0; j < m; ++j)
       if (j != i && (st[j] == kKept || (is_box[j] && st[j] != kRedundant))) rows.push_back(j);
     return rows;
+  };
+  // Dual certificates of the LPs that proved a row redundant: a_i = sum_j y_j a_j with y >= 0
+  // over the optimal vertex's rows. A row a_k close to a_i is then redundant when
+  // sum_j y_j b_j + max over the bounding box of (a_k - sum_j y_j a_j) x <= b_k: the rows of an
+  // MPC's constraints at successive steps differ little, so one LP settles a whole run of them.
+  struct Certificate {
+    std::vector<int> rows;
+    Eigen::VectorXd y;
+    double yb = 0.0;
+    Eigen::RowVectorXd ya;
+  };
+  std::vector<Certificate> certs;
+  auto remember_certificate = [&](const LpResult& lp, const std::vector<int>& rows, int i) {
+    if (static_cast<int>(lp.active.size()) != d) return;
+    Eigen::MatrixXd AW(d, d);
+    Certificate c;
+    for (int a = 0; a < d; ++a) {
+      const int local = lp.active[a];
+      if (local >= static_cast<int>(rows.size())) return;  // the tested row itself
+      c.rows.push_back(rows[local]);
+      AW.row(a) = A.row(rows[local]);
+    }
+    const Eigen::PartialPivLU<Eigen::MatrixXd> lu(AW.transpose());
+    c.y = lu.solve(A.row(i).transpose());
+    if (!c.y.allFinite() || (c.y.array() < 0).any()) return;
+    c.ya = Eigen::RowVectorXd::Zero(d);
+    for (int a = 0; a < d; ++a) {
+      c.yb += c.y(a) * b(c.rows[a]);
+      c.ya += c.y(a) * A.row(c.rows[a]);
+    }
+    if (certs.size() >= 8) certs.erase(certs.begin());
+    certs.push_back(std::move(c));
+  };
+  auto certified_redundant = [&](int i) {
+    for (auto it = certs.rbegin(); it != certs.rend(); ++it) {
+      const Eigen::RowVectorXd r = A.row(i) - it->ya;
+      if (it->yb + r.dot(mid) + r.cwiseAbs().dot(half.transpose()) <= b(i) - tol) return true;
+    }
+    return false;
   };
   // Consecutive LPs over the same kept rows start from the previous optimal vertex.
   std::vector<int> warm_rows, warm_active;
@@ -149,6 +214,7 @@ Irredundant irredundant_rows(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
         // fall through to the ray shooting below with the violating point
       } else if (lp.status == LpStatus::Optimal && opt <= b(i) - tol) {
         st[i] = kRedundant;
+        remember_certificate(lp, rows, i);
         return;
       }
       if (lp.status == LpStatus::Optimal && opt <= b(i) + tol) {
@@ -194,7 +260,14 @@ Irredundant irredundant_rows(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
     tied[i] = 1;
   };
   for (int i = 0; i < m; ++i)
-    if (!is_box[i] && st[i] == kUnknown) classify(i, true);
+    if (!is_box[i] && st[i] == kUnknown) {
+      if (static_cast<int>(kept_rows.size()) != kept_count()) refresh_kept();
+      if (dominated(i) || certified_redundant(i)) {
+        st[i] = kRedundant;
+        continue;
+      }
+      classify(i, true);
+    }
   for (int i = 0; i < m; ++i)
     if (is_box[i] && st[i] == kUnknown) classify(i, true);
   // Rows kept from a tied shot may duplicate another kept row: test them against the rest.

@@ -16,7 +16,6 @@
 #include "mpqp/qp_primal.hpp"
 
 namespace empc::mpqp {
-
 namespace {
 
 // One explored active set: its region (unit-box coordinates) when full-dimensional, and the

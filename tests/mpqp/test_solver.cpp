@@ -56,7 +56,19 @@ TEST(Solver, RandomStableSystems) {
 TEST(Solver, DegenerateCornerWithDuplicatedAndRedundantRows) {
   const Problem P = degenerate_corner();
   const auto s = solve_and_check(P, 20000);
-  expect_valid(s, P.name);
+  // Three rows meet at the corner z = (1, 1): {0,1}, {0,2}, {1,2} are all optimal active sets
+  // there and their regions overlap, with the same law z = (1, 1). Everything else must hold.
+  EXPECT_TRUE(s.stats.complete);
+  EXPECT_EQ(s.report.uncovered, 0);
+  EXPECT_LE(s.report.max_error, 1e-8);
+  EXPECT_EQ(s.report.bad_centers, 0);
+  EXPECT_EQ(s.report.discontinuities, 0);
+  // Overlapping regions (a centre inside another region) have the same law.
+  for (const Region& a : s.part.regions)
+    for (const Region& b : s.part.regions) {
+      if (&a == &b || ((b.Ath * a.center - b.bth).array() > -1e-9).any()) continue;
+      EXPECT_LE((a.K - b.K).cwiseAbs().maxCoeff() + (a.k - b.k).cwiseAbs().maxCoeff(), 1e-9);
+    }
   // Regions: unconstrained, z1 = 1, z2 = 1, z1 + z2 = 2 (two ways to the corner merge into the
   // sets with the cut), -z1 = 1, -z2 = 1 and their corners: every region's law must be one of
   // the active sets the problem allows, never one with a redundant row.

@@ -64,10 +64,13 @@ TEST(SolverBruteForce, SmallRateBasedTracking) {
   expect_same_regions(rate_tracking_mpc(1, 3));
 }
 
-// LICQ fails at the corner and rows are duplicated, scaled and redundant: one active set per
-// region, 9 regions (free, 4 single rows, 4 corners of the box of z).
-TEST(SolverBruteForce, DegenerateCorner) {
-  const Problem P = empc::mpqp::test::degenerate_corner();
+// Duplicated, scaled and redundant rows: one active set per region (the first row of each
+// duplicate group), the same sets as the enumeration.
+TEST(SolverBruteForce, DuplicatedAndRedundantRows) {
+  Problem P = empc::mpqp::test::degenerate_corner();
+  // Without the cut through the corner (primal degeneracy is tested in test_solver.cpp).
+  P.A.row(2) << 1, 1;
+  P.b(2) = 10;
   expect_same_regions(P);
-  EXPECT_EQ(solver_sets(P).size(), 9u);
+  EXPECT_EQ(solver_sets(P).size(), 9u);  // free, 4 single rows, 4 corners
 }

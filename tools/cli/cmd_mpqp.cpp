@@ -1,6 +1,7 @@
 // `empc mpqp solve | check | plot` and `empc bench mpqp`: the offline mpQP solver on a problem
 // file, the checks of a partition against its problem, 2-D slices of a partition, and the solver
 // on the generated benchmark set.
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -11,6 +12,9 @@
 
 #include "common/error.hpp"
 #include "common/progress.hpp"
+#include "explicit/mpc_mpqp.hpp"
+#include "explicit/point_from_grid.hpp"
+#include "grids/grid.hpp"
 #include "mpqp/benchmarks.hpp"
 #include "mpqp/check.hpp"
 #include "mpqp/partition_io.hpp"
@@ -159,8 +163,46 @@ void run_plot(const fs::path& part_file, const std::string& slice, const std::st
       {{"polygons", polys.size()}, {"covered_fraction", covered / box}, {"output", png.string()}});
 }
 
-void run_bench(bool quick, double time_limit, unsigned threads, const Output& o) {
-  const std::vector<BenchmarkCase> set = benchmark_set(quick);
+// The real FB and FF mpQPs of some grid points (the compiler's default design).
+std::vector<BenchmarkCase> grid_cases(const fs::path& grid_file, const std::string& points) {
+  const grids::Grid grid = grids::load_grid(grid_file);
+  std::vector<BenchmarkCase> out;
+  std::stringstream ss(points);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    int index = -1;
+    try {
+      index = std::stoi(item);
+    } catch (const std::exception&) {
+      throw Exit(kExitUsage, "empc bench mpqp: --points expects grid indices, got '" + item + "'");
+    }
+    if (index < 0 || index >= static_cast<int>(grid.points.size()))
+      throw Exit(kExitUsage, "empc bench mpqp: grid point " + item + " outside 0.." +
+                                 std::to_string(grid.points.size() - 1));
+    const expl::PointModel model = expl::point_model(grid, index, 0, expl::FormulationOptions{});
+    for (expl::MpcKind kind : {expl::MpcKind::Fb, expl::MpcKind::Ff}) {
+      expl::CondensedMpc c =
+          kind == expl::MpcKind::Fb ? expl::build_fb_mpqp(model) : expl::build_ff_mpqp(model);
+      c.problem.name = "grid point " + item + " " + expl::to_string(kind);
+      out.push_back({"grid", std::move(c.problem)});
+    }
+  }
+  return out;
+}
+
+void run_bench(bool quick, double time_limit, unsigned threads, const std::string& filter,
+               const std::string& grid_file, const std::string& points, const std::string& save_dir,
+               const Output& o) {
+  std::vector<BenchmarkCase> set;
+  std::vector<BenchmarkCase> all = benchmark_set(quick);
+  if (!grid_file.empty())
+    for (BenchmarkCase& bc : grid_cases(grid_file, points)) all.push_back(std::move(bc));
+  for (BenchmarkCase& bc : all)
+    if (filter.empty() || bc.problem.name.find(filter) != std::string::npos)
+      set.push_back(std::move(bc));
+  if (set.empty())
+    throw Exit(kExitUsage,
+               "empc bench mpqp: no benchmark problem matches --filter '" + filter + "'");
   std::ostream& t = o.text();
   t << "problem                                             n    m   p   regions   seconds  "
        "cpu_s  regions/s\n";
@@ -170,6 +212,12 @@ void run_bench(bool quick, double time_limit, unsigned threads, const Output& o)
   std::string largest;
   long largest_regions = -1;
   for (const BenchmarkCase& bc : set) {
+    if (!save_dir.empty()) {
+      std::string file;
+      for (char ch : bc.problem.name)
+        file += std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';
+      save_problem(bc.problem, fs::path(save_dir) / (file + ".json"));
+    }
     SolverOptions opt;
     opt.threads = threads;
     opt.time_limit = time_limit;
@@ -195,7 +243,11 @@ void run_bench(bool quick, double time_limit, unsigned threads, const Output& o)
                     {"cpu_seconds", cpu},
                     {"complete", st.complete},
                     {"timeout", !st.complete},
-                    {"regions_per_second", rate}});
+                    {"regions_per_second", rate},
+                    {"candidates", st.candidates},
+                    {"lps", st.lps},
+                    {"exact_lps", st.exact_lps},
+                    {"qp_steps", st.qp_steps}});
     total_regions += nreg;
     total_seconds += st.seconds;
     if (st.complete && nreg > largest_regions) {
@@ -282,12 +334,24 @@ void register_bench_mpqp(CLI::App& bench) {
   auto limit = std::make_shared<double>(60.0);
   auto threads = std::make_shared<unsigned>(0);
   auto json = std::make_shared<bool>(false);
+  auto filter = std::make_shared<std::string>();
   b->add_flag("--quick", *quick, "a short subset");
+  b->add_option("--filter", *filter, "only the problems whose name contains this text");
+  auto grid = std::make_shared<std::string>();
+  auto points = std::make_shared<std::string>("50,20,80");
+  b->add_option("--grid", *grid,
+                "grid file (empc grid build): adds the FB and FF mpQPs of --points")
+      ->check(CLI::ExistingFile);
+  b->add_option("--points", *points, "grid point indices for --grid")->capture_default_str();
+  auto save = std::make_shared<std::string>();
+  b->add_option("--save-problems", *save, "also write each problem file into this directory")
+      ->check(CLI::ExistingDirectory);
   b->add_option("--time-limit", *limit, "seconds per problem before it counts as a timeout")
       ->capture_default_str();
   b->add_option("--threads", *threads, "worker threads (default: all cores)");
   b->add_flag("--json", *json, "print a JSON report on stdout");
-  b->callback([=] { run_bench(*quick, *limit, *threads, Output(*json)); });
+  b->callback(
+      [=] { run_bench(*quick, *limit, *threads, *filter, *grid, *points, *save, Output(*json)); });
 }
 
 }  // namespace empc::cli
