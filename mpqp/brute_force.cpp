@@ -1,11 +1,13 @@
 #include "mpqp/brute_force.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <mutex>
 
 #include "common/error.hpp"
 #include "common/parallel.hpp"
 #include "mpqp/critical_region.hpp"
+#include "mpqp/duplicate_rows.hpp"
 #include "mpqp/exact_lp.hpp"
 
 namespace empc::mpqp {
@@ -43,9 +45,17 @@ bool region_rows(const Problem& P, const std::vector<int>& S, Eigen::MatrixXd& A
   std::vector<double> rhs_b;
   std::vector<char> in(static_cast<std::size_t>(m), 0);
   for (int i : S) in[i] = 1;
+  const double scale = 1.0 + (k > 0 ? sol.bottomRows(k).cwiseAbs().maxCoeff() : 0.0);
   for (int a = 0; a < k; ++a) {  // lambda >= 0
     rows.push_back(-sol.block(n + a, 0, 1, p));
     rhs_b.push_back(sol(n + a, p));
+    // A multiplier identically zero: the row is weakly active on the whole region, which is the
+    // region of the set without it (counted there).
+    if (rows.back().norm() <= 1e-11 * scale && rhs_b.back() <= 1e-11 * scale) {
+      A.resize(0, p + 1);
+      b.resize(0);
+      return true;
+    }
   }
   const Eigen::MatrixXd K = sol.topLeftCorner(n, p);
   const Eigen::VectorXd kk = sol.topRightCorner(n, 1);
@@ -111,8 +121,12 @@ BruteForceResult enumerate_regions(const Problem& P0, double min_radius, int max
   }
   BruteForceResult out;
   out.candidates = static_cast<long>(cands.size());
+  // A set with a duplicate of an earlier row names the region of the set with that row instead.
+  const std::vector<int> first = first_of_duplicates(P);
   std::vector<char> keep(cands.size(), 0), singular(cands.size(), 0);
   parallel_for(cands.size(), [&](std::size_t c) {
+    for (int i : cands[c])
+      if (first[i] != i) return;
     Eigen::MatrixXd A;
     Eigen::VectorXd b;
     if (!region_rows(P, cands[c], A, b)) {

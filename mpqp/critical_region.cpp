@@ -1,5 +1,8 @@
 #include "mpqp/critical_region.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "common/error.hpp"
 #include "mpqp/lp.hpp"
 
@@ -57,6 +60,11 @@ bool RegionBuilder::build(const std::vector<int>& S, RegionRows& out) const {
     if ((ldlt.vectorD().array() <= 0).any()) return false;
     L = -ldlt.solve(rhsL);
     l = -ldlt.solve(rhsl);
+    // A multiplier that is identically zero (or negative) leaves no interior where the row is
+    // strictly active: the region is that of the set without the row (weakly active everywhere).
+    const double scale = 1.0 + std::max(L.cwiseAbs().maxCoeff(), l.cwiseAbs().maxCoeff());
+    for (int a = 0; a < k; ++a)
+      if (L.row(a).norm() <= 1e-11 * scale && l(a) <= 1e-11 * scale) return false;
   }
   // z = -H^-1 (f + F s + A_S' lambda)
   out.K = -HiF_;
