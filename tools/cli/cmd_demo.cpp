@@ -42,18 +42,21 @@ std::string source_file(const std::string& given, const char* shipped) {
   return given.empty() ? (fs::path(EMPC_SOURCE_DIR) / shipped).string() : given;
 }
 
-void stage(const char* what, const std::vector<std::string>& args) {
+// Runs one command in-process. A failed stage ends the demo, except where `may_fail` (a failed
+// verification is a finding to report in the index, not a reason to stop).
+int stage(const char* what, const std::vector<std::string>& args, bool may_fail = false) {
   std::fprintf(stderr, "demo: %s\n", what);
   std::vector<std::string> argv_s = {"empc"};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (std::string& s : argv_s) argv.push_back(s.data());
   const int rc = run(static_cast<int>(argv.size()), argv.data());
-  if (rc != 0) {
+  if (rc != 0 && !may_fail) {
     std::string cmd;
     for (std::size_t i = 0; i < argv_s.size(); ++i) cmd += (i ? " " : "") + argv_s[i];
     throw Exit(kExitFailure, "demo: stage failed (exit " + std::to_string(rc) + "): " + cmd);
   }
+  return rc;
 }
 
 std::vector<std::string> settings_args(const CompileSettings& s) {
@@ -115,9 +118,15 @@ void run_demo(const DemoArgs& a) {
   stage("compile: float32 blob, C arrays and Intel HEX (from the cache)", c32);
 
   // 3. Verify against the online QP.
-  stage("[3/4] verify: explicit first moves against the online QP",
-        {"verify", grid, blob, "--float32", blob32, "--samples", std::to_string(a.verify_samples),
-         "--quiet", "--report", (dir / "verify_report.json").string()});
+  const fs::path verify_file = dir / "verify_report.json";
+  fs::remove(verify_file);
+  const bool verified =
+      stage("[3/4] verify: explicit first moves against the online QP",
+            {"verify", grid, blob, "--float32", blob32, "--samples",
+             std::to_string(a.verify_samples), "--quiet", "--report", verify_file.string()},
+            true) == 0;
+  if (!fs::exists(verify_file))
+    throw Exit(kExitFailure, "demo: the verification did not run (see the error above)");
 
   // 4. The WHTC study with the explicit controllers.
   stage("[4/4] study: the three schemes on the WHTC with the explicit controllers",
@@ -158,6 +167,7 @@ void run_demo(const DemoArgs& a) {
      << "| max error (float64) | " << verify["max_error"] << " |\n"
      << "| uncovered | " << verify["uncovered"] << " |\n"
      << "| max error (float32) | " << verify["float32_max_error"] << " |\n"
+     << "| result | " << (verified ? "PASS" : "**FAIL**: see the report") << " |\n"
      << "| report | [verify_report.json](verify_report.json) |\n\n"
      << "## WHTC study (explicit controllers)\n\n";
   const fs::path table = dir / "study" / "table.md";
@@ -175,7 +185,7 @@ void run_demo(const DemoArgs& a) {
             {"grid_cached", grid_cached},
             {"compile", {{"regions", compile["regions"]}, {"bytes_float64", compile["bytes"]},
                          {"bytes_float32", compile32["bytes"]}, {"seconds", compile["seconds"]}}},
-            {"verify", {{"samples", verify["samples"]}, {"max_error", verify["max_error"]},
+            {"verify", {{"ok", verified}, {"samples", verify["samples"]}, {"max_error", verify["max_error"]},
                         {"uncovered", verify["uncovered"]},
                         {"float32_max_error", verify["float32_max_error"]}}},
             {"index", (dir / "index.md").string()}});
