@@ -10,20 +10,32 @@
 
 namespace empc::expl {
 
-Eigen::Vector2d evaluate_explicit(const ExplicitController& c, Eigen::VectorXd theta, bool* clamped,
-                                  int* levels) {
-  // NaN (from overflowing inputs) goes to the lower bound, as in the runtime
-  bool moved = false;
+namespace {
+
+// theta clamped onto c's box; NaN (from overflowing inputs) goes to the lower bound, as in the
+// runtime. *moved says whether anything changed.
+Eigen::VectorXd clamp_onto_box(const ExplicitController& c, const Eigen::VectorXd& theta,
+                               bool* moved) {
+  *moved = false;
   Eigen::VectorXd inside = theta;
   for (Eigen::Index i = 0; i < theta.size(); ++i) {
     if (!(theta[i] >= c.theta_lb[i])) {
       inside[i] = c.theta_lb[i];
-      moved = true;
+      *moved = true;
     } else if (theta[i] > c.theta_ub[i]) {
       inside[i] = c.theta_ub[i];
-      moved = true;
+      *moved = true;
     }
   }
+  return inside;
+}
+
+}  // namespace
+
+Eigen::Vector2d evaluate_explicit(const ExplicitController& c, Eigen::VectorXd theta, bool* clamped,
+                                  int* levels) {
+  bool moved = false;
+  const Eigen::VectorXd inside = clamp_onto_box(c, theta, &moved);
   if (clamped) *clamped = moved;
   int node = 0, steps = 0;
   while (true) {
@@ -41,8 +53,19 @@ Eigen::Vector2d evaluate_explicit(const ExplicitController& c, Eigen::VectorXd t
   return law.K * inside + law.k;
 }
 
-TableController::TableController(const ControllerTable& table) : t_(table) {
+TableController::TableController(const ControllerTable& table, CornerLaws* laws)
+    : t_(table), laws_(laws) {
   reset();
+}
+
+Eigen::Vector2d TableController::corner_move(bool fb, std::size_t node, std::size_t slot,
+                                             const ExplicitController& c,
+                                             const Eigen::VectorXd& theta, double w, bool* clamped,
+                                             int* levels) {
+  if (!laws_) return evaluate_explicit(c, theta, clamped, levels);
+  const Eigen::VectorXd inside = clamp_onto_box(c, theta, clamped);
+  if (!(w > 0)) return Eigen::Vector2d::Zero();
+  return fb ? laws_->fb(node, slot, inside) : laws_->ff(node, slot, inside);
 }
 
 void TableController::reset() {
@@ -123,25 +146,27 @@ TableStepOutput TableController::step(const TableStepInput& in) {
   } else if (in.mode == FeedforwardMode::Mpc) {
     for (int c = 0; c < 4; ++c) {
       const GridNodeTables& g = t_.nodes[node[c]];
-      const ExplicitController& ff = g.ff[std::min(variant[c], g.ff.size() - 1)];
-      Eigen::Vector4d theta;
+      const std::size_t slot = std::min(variant[c], g.ff.size() - 1);
+      Eigen::VectorXd theta(4);
       theta << x_ff_ - g.x_ss, in.r - g.x_ss;
       bool clamped = false;
-      out.u_ff += w[c] * (g.u_ss + evaluate_explicit(ff, theta, &clamped, &out.levels));
+      out.u_ff += w[c] * (g.u_ss + corner_move(false, node[c], slot, g.ff[slot], theta, w[c],
+                                               &clamped, &out.levels));
       if (clamped) out.flags |= EMPC_F_THETA_FF_CLAMPED;
     }
   }
   const Eigen::Vector2d u_ff_prev = (!have_prev_ || last_mode_ != mode) ? out.u_ff : u_ff_prev_;
   const Eigen::Vector2d ubar = u_prev_ + out.u_ff - u_ff_prev;
 
-  Eigen::Matrix<double, 8, 1> theta;
+  Eigen::VectorXd theta(8);
   theta << in.x - x_prev_, in.x - in.r, x_prev_, ubar;
   out.du0.setZero();
   for (int c = 0; c < 4; ++c) {
     const GridNodeTables& g = t_.nodes[node[c]];
-    const ExplicitController& fb = g.fb[std::min(variant[c], g.fb.size() - 1)];
+    const std::size_t slot = std::min(variant[c], g.fb.size() - 1);
     bool clamped = false;
-    out.du0 += w[c] * evaluate_explicit(fb, theta, &clamped, &out.levels);
+    out.du0 +=
+        w[c] * corner_move(true, node[c], slot, g.fb[slot], theta, w[c], &clamped, &out.levels);
     if (clamped) out.flags |= EMPC_F_THETA_FB_CLAMPED;
   }
   const Eigen::Vector2d raw = ubar + out.du0;

@@ -10,12 +10,6 @@ void register_compile(CLI::App& app) {
 void register_verify(CLI::App& app) {
   register_pending(app, "verify", "Verify a controller blob against the online QP", 6);
 }
-void register_simulate(CLI::App& app) {
-  register_pending(app, "simulate", "Closed-loop simulation of a control scheme on the engine", 8);
-}
-void register_study(CLI::App& app) {
-  register_pending(app, "study", "The paper's comparison of the three schemes on a scenario", 8);
-}
 void register_demo(CLI::App& app) {
   register_pending(app, "demo", "The whole pipeline: grid, compile, verify, WHTC study", 8);
 }

@@ -42,6 +42,16 @@ std::string quote(const std::string& s) {
   return out + "\"";
 }
 
+// A file name for the script: quoted, but underscores stay (they are text only in labels).
+std::string quote_path(const fs::path& path) {
+  std::string out = "\"";
+  for (char c : path.string()) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
 std::string num(double v) {
   if (!std::isfinite(v)) return "NaN";
   std::ostringstream ss;
@@ -57,12 +67,12 @@ void render(const fs::path& png, const Scratch& s, const std::string& body, int 
   {
     std::ofstream gp(script);
     gp << "set terminal pngcairo size " << width << "," << height << " enhanced font 'Sans,10'\n"
-       << "set output " << quote(tmp_png.string()) << "\n"
+       << "set output " << quote_path(tmp_png) << "\n"
        << "set datafile missing 'NaN'\n"
        << body << "\nunset output\n";
   }
   const std::string cmd =
-      "gnuplot " + quote(script.string()) + " > " + quote((s.dir / "log").string()) + " 2>&1";
+      "gnuplot " + quote_path(script) + " > " + quote_path(s.dir / "log") + " 2>&1";
   if (std::system(cmd.c_str()) != 0 || !fs::exists(tmp_png)) {
     std::ifstream log(s.dir / "log");
     std::stringstream ss;
@@ -94,7 +104,7 @@ void lines(const fs::path& png, const std::string& title, const std::vector<Pane
       for (std::size_t i = 0; i < ser.x.size() && i < ser.y.size(); ++i)
         out << num(ser.x[i]) << ' ' << num(ser.y[i]) << '\n';
       if (k) plot += ", ";
-      plot += quote(data.string()) + " using 1:2 with " + ser.style + " lw 1.5 title " +
+      plot += quote_path(data) + " using 1:2 with " + ser.style + " lw 1.5 title " +
               quote(ser.label);
     }
     gp << (panel.series.empty() ? std::string("plot NaN notitle") : plot) << "\n";
@@ -120,8 +130,8 @@ std::string heatmap_commands(const Scratch& s, const Heatmap& map, int index) {
   gp << "set title " << quote(map.title) << "\nset xlabel " << quote(map.xlabel) << "\nset ylabel "
      << quote(map.ylabel) << "\nset cblabel " << quote(map.zlabel) << "\n"
      << "set view map\nset pm3d map corners2color c1\nset palette rgbformulae 33,13,10\n"
-     << "splot " << quote(data.string()) << " using 1:2:3 with pm3d notitle, "
-     << quote(data.string())
+     << "splot " << quote_path(data) << " using 1:2:3 with pm3d notitle, "
+     << quote_path(data)
      << " using 1:2:3 with points pt 7 ps 0.4 lc rgb 'black' nogrid notitle\n";
   return gp.str();
 }
@@ -165,7 +175,7 @@ void polygons(const fs::path& png, const std::string& title, const std::string& 
   gp << "set title " << quote(title) << "\nset xlabel " << quote(xlabel) << "\nset ylabel "
      << quote(ylabel) << "\nset palette rgbformulae 33,13,10\nunset colorbox\n"
      << "set style fill solid 0.85 border lc rgb 'black'\n"
-     << "plot " << quote(data.string())
+     << "plot " << quote_path(data)
      << " using 1:2:3 with filledcurves closed lc palette notitle\n";
   render(png, s, gp.str(), width, height);
 }

@@ -1,0 +1,82 @@
+#pragma once
+// Shared by the simulation tests: the real grid of the shipped engine (built once per test
+// process through the binary, as a user does), and a controller table whose every controller is
+// the unconstrained critical region of its MPC (one leaf: the law -H^-1 (f + F theta)), i.e. the
+// explicit solution wherever no constraint is active.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "explicit/online_mpc.hpp"
+#include "grids/grid.hpp"
+#include "tools/sim/online_grid.hpp"
+
+namespace empc::sim::test {
+
+struct CommandResult {
+  int code;
+  std::string out;  // stdout (and stderr when asked)
+};
+
+inline CommandResult run_empc(const std::string& args, bool with_stderr = false) {
+  const std::string cmd =
+      std::string(EMPC_BINARY) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int status = p ? pclose(p) : -1;
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+inline const std::filesystem::path& real_grid_file() {
+  static const std::filesystem::path path = [] {
+    const auto p = std::filesystem::temp_directory_path() /
+                   ("empc_test_sim_grid_" + std::to_string(::getpid()) + ".json");
+    const CommandResult r = run_empc("grid build --quiet -o '" + p.string() + "'");
+    if (r.code != 0) throw std::runtime_error("empc grid build failed for the sim tests");
+    return p;
+  }();
+  return path;
+}
+
+inline const grids::Grid& real_grid() {
+  static const grids::Grid g = grids::load_grid(real_grid_file());
+  return g;
+}
+
+// The unconstrained law of an MPC: z = -H^-1 (f + F theta), first move only.
+inline expl::ExplicitController unconstrained_controller(const expl::ExplicitController& box,
+                                                         expl::MpcKind kind,
+                                                         const expl::PointModel& m) {
+  const expl::OnlineMpc mpc(kind, m, m.design);
+  const mpqp::Problem& P = mpc.condensed().problem;
+  const Eigen::LLT<Eigen::MatrixXd> llt(P.H);
+  expl::ExplicitController c = box;
+  expl::ExplicitLaw law;
+  law.K = -llt.solve(P.F).topRows(2);
+  law.k = -llt.solve(P.f).head(2);
+  c.laws = {law};
+  expl::TreeNode leaf;
+  leaf.law = 0;
+  c.nodes = {leaf};
+  return c;
+}
+
+inline expl::ControllerTable unconstrained_table(const OnlineGrid& g) {
+  expl::ControllerTable t = g.skeleton;
+  for (std::size_t n = 0; n < t.nodes.size(); ++n)
+    for (std::size_t s = 0; s < t.nodes[n].fb.size(); ++s) {
+      t.nodes[n].fb[s] =
+          unconstrained_controller(t.nodes[n].fb[s], expl::MpcKind::Fb, g.models[n][s]);
+      t.nodes[n].ff[s] =
+          unconstrained_controller(t.nodes[n].ff[s], expl::MpcKind::Ff, g.models[n][s]);
+    }
+  return t;
+}
+
+}  // namespace empc::sim::test

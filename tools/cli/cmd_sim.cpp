@@ -1,0 +1,213 @@
+// `empc simulate` and `empc study`: the engine model in closed loop with the controllers
+// (tools/sim), one run with its CSV and plot, or the paper's comparison of the three schemes.
+#include <filesystem>
+#include <memory>
+#include <ostream>
+
+#include "common/atomic_file.hpp"
+#include "common/error.hpp"
+#include "common/progress.hpp"
+#include "grids/grid.hpp"
+#include "tools/cli/app.hpp"
+#include "tools/engine/engine_plant.hpp"
+#include "tools/sim/closed_loop.hpp"
+#include "tools/sim/metrics.hpp"
+#include "tools/sim/sim_plots.hpp"
+#include "tools/sim/study.hpp"
+#include "tools/sim/tuning.hpp"
+
+namespace empc::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SimOptions {
+  std::string scheme = "fb", impl = "online", scenario = "steps";
+  std::string grid, blob, engine, cycle, out_dir;
+  double noise_p_im = 0, noise_x_egr = 0;
+  bool json = false, quiet = false, no_plot = false;
+};
+
+void run_simulate(const SimOptions& o) {
+  const Output out(o.json);
+  const sim::Scheme scheme = sim::parse_scheme(o.scheme, "--scheme");
+  const sim::Impl impl = sim::parse_impl(o.impl, "--impl");
+  const grids::Grid grid = grids::load_grid(o.grid);
+  const fs::path engine_file =
+      o.engine.empty() ? engine::default_engine_parameter_path() : fs::path(o.engine);
+  const engine::EngineParameters params = engine::load_engine_parameters(engine_file);
+  const sim::Scenario scenario = sim::make_scenario(o.scenario, params, o.cycle, grid.dt_s);
+
+  std::unique_ptr<sim::OnlineGrid> online;
+  std::unique_ptr<sim::LoopController> ctrl;
+  if (impl == sim::Impl::Explicit) {
+    if (o.blob.empty())
+      throw Exit(kExitUsage,
+                 "empc simulate: --impl explicit needs --blob FILE (from empc compile)");
+    ctrl = sim::make_explicit_controller(sim::read_blob_file(o.blob), o.blob);
+  } else {
+    online = std::make_unique<sim::OnlineGrid>(sim::build_online_grid(grid));
+    ctrl = sim::make_online_controller(*online, impl);
+  }
+  engine::EnginePlant plant(params);
+  Progress progress("simulate " + o.scenario + " " + o.scheme + " (" + o.impl + ")",
+                    static_cast<long>(scenario.duration_s()), "s simulated", o.quiet);
+  sim::LoopOptions lo;
+  lo.progress = &progress;
+  lo.noise_sd = Eigen::Vector2d(o.noise_p_im, o.noise_x_egr);
+  sim::Trace trace = sim::run_closed_loop(grid, plant, *ctrl, scheme, scenario, lo);
+  trace.impl = sim::impl_name(impl);
+  progress.finish();
+
+  const std::string stem = o.scenario + "_" + o.scheme + "_" + o.impl;
+  const fs::path csv = fs::path(o.out_dir) / (stem + ".csv"),
+                 png = fs::path(o.out_dir) / (stem + ".png");
+  write_file_atomic(csv, sim::trace_csv(trace));
+  if (!o.no_plot) sim::plot_trace(png, trace, scenario.plot_seconds);
+  const sim::RunMetrics m =
+      sim::run_metrics(trace, sim::grid_limits(grid), scenario.dt_s, grid.points.front().u_max[1]);
+  out.text() << "empc simulate: " << o.scenario << ", " << sim::scheme_title(scheme) << " ("
+             << o.impl << "), " << trace.rows.size() << " steps of " << scenario.dt_s * 1000
+             << " ms\n"
+             << "  mean |e_p_im| " << m.e_p_im_bar << " bar, mean |e_x_egr| " << m.e_x_egr
+             << "\n  smoke (lambda < min) " << m.smoke_s << " s, p_im over " << m.p_im_over_s
+             << " s, p_em over " << m.p_em_over_s << " s, largest VGT excursion "
+             << m.vgt_excursion_pct << " %, travel EGR " << m.travel_egr_pct << " %, VGT "
+             << m.travel_vgt_pct << " %\n"
+             << "  theta clamped at " << m.theta_clamped << " steps, QP failures at " << m.qp_failed
+             << " steps\n  wrote " << csv.string() << (o.no_plot ? "" : " and " + png.string())
+             << "\n";
+  nlohmann::json j = sim::metrics_json(m);
+  j["scenario"] = o.scenario;
+  j["scheme"] = o.scheme;
+  j["impl"] = o.impl;
+  j["steps"] = trace.rows.size();
+  j["csv"] = csv.string();
+  j["png"] = o.no_plot ? nlohmann::json() : nlohmann::json(png.string());
+  out.emit(j);
+}
+
+struct StudyCliOptions {
+  sim::StudyOptions study;
+  std::string impl = "explicit";
+  bool json = false, no_plot = false;
+  bool tune = false;
+  int tune_evals = 40;
+  std::string write_config, config;
+};
+
+// --tune: the (Q_e, R) search per region on the scenario, against the grid's weights.
+void run_tuning_cli(const StudyCliOptions& o) {
+  const Output out(o.json);
+  const grids::Grid grid = grids::load_grid(o.study.grid);
+  const fs::path engine_file =
+      o.study.engine.empty() ? engine::default_engine_parameter_path() : o.study.engine;
+  sim::TuningOptions t;
+  t.scenario = o.study.scenario;
+  t.max_evals = o.tune_evals;
+  t.quiet = o.study.quiet;
+  const sim::TuningResult r =
+      sim::tune_regions(grid, engine::load_engine_parameters(engine_file), t);
+  const fs::path dir = o.study.out_dir;
+  write_file_atomic(dir / ("tuning_" + t.scenario + ".md"), r.markdown());
+  write_file_atomic(dir / ("tuning_" + t.scenario + ".json"), r.to_json().dump(2) + "\n");
+  nlohmann::json j = r.to_json();
+  if (!o.write_config.empty()) {
+    const fs::path in =
+        o.config.empty() ? fs::path(EMPC_SOURCE_DIR) / "data" / "config" / "grid.json" : fs::path(o.config);
+    sim::write_tuned_config(in, r, o.write_config);
+    j["config_written"] = o.write_config;
+  }
+  out.text() << r.markdown() << "(written to " << dir.string() << ")\n";
+  out.emit(j);
+}
+
+void run_study_cli(StudyCliOptions o) {
+  const Output out(o.json);
+  if (o.tune) {
+    if (o.study.scenario == "whtc" && o.tune_evals > 10)
+      out.text() << "note: tuning on the whole WHTC takes a closed-loop WHTC run per evaluation\n";
+    run_tuning_cli(o);
+    return;
+  }
+  o.study.impl = sim::parse_impl(o.impl, "--impl");
+  o.study.plots = !o.no_plot;
+  if (!o.tune && (o.study.impl == sim::Impl::Explicit || o.study.compare) && o.study.blob.empty())
+    throw Exit(kExitUsage,
+               "empc study: the explicit controllers (--impl explicit or --compare) "
+               "need --blob FILE (from empc compile)");
+  const sim::StudyResult r = sim::run_study(o.study);
+  out.text() << r.markdown() << "\n(" << Progress::format_duration(r.seconds) << "; written to "
+             << o.study.out_dir.string() << ")\n";
+  out.emit(r.to_json());
+}
+
+}  // namespace
+
+void register_simulate(CLI::App& app) {
+  auto o = std::make_shared<SimOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "simulate", "Closed-loop simulation of a control scheme on the engine model (CSV and PNG)");
+  sub->add_option("--scheme", o->scheme,
+                  "fb (FB MPC only), lut-ff (LUT FF + FB), mpc-ff (FF MPC + FB)")
+      ->check(CLI::IsMember({"fb", "lut-ff", "mpc-ff"}));
+  sub->add_option("--impl", o->impl,
+                  "explicit (the C runtime on --blob), online (the QPs each step, same design), "
+                  "online-unblocked (the paper's N = 50 free moves)")
+      ->check(CLI::IsMember({"explicit", "online", "online-unblocked"}));
+  sub->add_option("--scenario", o->scenario, "steps, mismatch, whtc or idle")
+      ->check(CLI::IsMember(sim::scenario_names()));
+  sub->add_option("--grid", o->grid, "Grid file (from empc grid build)")->required();
+  sub->add_option("--blob", o->blob, "Controller blob (from empc compile), for --impl explicit");
+  sub->add_option("--engine", o->engine, "Engine parameter file (default: the shipped one)");
+  sub->add_option("--cycle", o->cycle, "Normalised WHTC CSV (default: the shipped one)");
+  sub->add_option("-o,--out", o->out_dir, "Output folder")->required();
+  sub->add_option("--noise-p-im", o->noise_p_im,
+                  "Measurement noise on p_im, standard deviation [bar]")
+      ->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--noise-x-egr", o->noise_x_egr, "Measurement noise on x_egr, standard deviation")
+      ->check(CLI::Range(0.0, 0.5));
+  sub->add_flag("--no-plot", o->no_plot, "Skip the PNG");
+  sub->add_flag("--quiet", o->quiet, "No progress lines");
+  sub->add_flag("--json", o->json, "Print one JSON object on stdout");
+  sub->callback([o] { run_simulate(*o); });
+}
+
+void register_study(CLI::App& app) {
+  auto o = std::make_shared<StudyCliOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "study", "The paper's comparison of the three schemes on a scenario (Table 1 form, plots)");
+  sub->add_option("--scenario", o->study.scenario, "steps, mismatch, whtc or idle")
+      ->check(CLI::IsMember(sim::scenario_names()));
+  sub->add_option("--grid", o->study.grid, "Grid file (from empc grid build)")->required();
+  sub->add_option("--blob", o->study.blob, "Controller blob (from empc compile)");
+  sub->add_option("--impl", o->impl, "explicit, online or online-unblocked")
+      ->check(CLI::IsMember({"explicit", "online", "online-unblocked"}));
+  sub->add_option("--engine", o->study.engine, "Engine parameter file (default: the shipped one)");
+  sub->add_option("--cycle", o->study.cycle, "Normalised WHTC CSV (default: the shipped one)");
+  sub->add_option("-o,--out", o->study.out_dir, "Output folder")->required();
+  sub->add_flag("--compare", o->study.compare,
+                "Also run the other implementation (explicit <-> online) and report the largest "
+                "trajectory difference per scheme");
+  sub->add_flag("--robustness", o->study.robustness,
+                "Also run perturbed engines (A_vgtmax, A_egrmax, eta_tmmax) and measurement noise");
+  sub->add_option("--perturbation", o->study.perturbation, "Relative perturbation (0.1 = +-10 %)")
+      ->check(CLI::Range(0.0, 0.9));
+  sub->add_option("--threads", o->study.threads, "Worker threads (0: all cores)");
+  sub->add_flag("--tune", o->tune,
+                "Instead of the study: search each tuning region's FB weights (Q_e, R) on the "
+                "scenario (online controllers, NLopt Subplex) and compare with the grid's");
+  sub->add_option("--tune-evals", o->tune_evals, "Closed-loop runs per region for --tune")
+      ->check(CLI::Range(5, 1000));
+  sub->add_option("--write-config", o->write_config,
+                  "With --tune: write the grid config with the tuned weights to this file");
+  sub->add_option("--config", o->config,
+                  "With --write-config: the config to start from (default: the shipped one)");
+  sub->add_flag("--no-plot", o->no_plot, "Skip the PNGs");
+  sub->add_flag("--quiet", o->study.quiet, "No progress lines");
+  sub->add_flag("--json", o->json, "Print one JSON object on stdout");
+  sub->callback([o] { run_study_cli(*o); });
+}
+
+}  // namespace empc::cli

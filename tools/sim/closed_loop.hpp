@@ -1,0 +1,50 @@
+#pragma once
+// The engine model (tools/engine) in closed loop with a controller at the grid's dt: at each
+// sample k the controller gets the measured (p_im, x_egr) (plus noise, if asked), the set-point
+// r_k and rho_k, and its command is held on the engine until k + 1.
+#include <Eigen/Dense>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/progress.hpp"
+#include "grids/grid.hpp"
+#include "grids/plant.hpp"
+#include "tools/sim/loop_controller.hpp"
+#include "tools/sim/scenario.hpp"
+
+namespace empc::sim {
+
+// One row per sample, the CSV's columns (trace_csv): SI units where the name says so.
+struct TraceRow {
+  double t_s, n_e_rpm, u_delta_mg, r_p_im_Pa, r_x_egr, p_im_Pa, x_egr;
+  double u_egr_pct, u_vgt_pct, u_ff_egr_pct, u_ff_vgt_pct, lambda_O, p_em_Pa;
+  std::uint32_t status;
+  double u_ss_vgt_pct;  // the steady VGT position u_ss(rho) (not in the CSV; for the metrics)
+};
+
+struct Trace {
+  std::string scenario, scheme, impl;
+  std::vector<TraceRow> rows;
+};
+
+struct LoopOptions {
+  // Measurement noise (standard deviations, bar and fraction) on what the controller sees.
+  Eigen::Vector2d noise_sd = Eigen::Vector2d::Zero();
+  unsigned long noise_seed = 1;
+  Progress* progress = nullptr;  // ticked once per simulated second (shared between runs)
+};
+
+// `plant`: the engine (tools/engine/engine_plant.hpp) or any other grids::Plant (tests run the
+// LPV model itself). The plant starts in its steady state at rho_0 and u_ss(rho_0) (the grid's), the controller
+// bumplessly at that command. InputError if the engine throws (a non-finite input).
+Trace run_closed_loop(const grids::Grid& grid, grids::Plant& plant,
+                      LoopController& controller, Scheme scheme, const Scenario& scenario,
+                      const LoopOptions& options = {});
+
+// The CSV: header "t_s,n_e_rpm,u_delta_mg,r_p_im_Pa,r_x_egr,p_im_Pa,x_egr,u_egr_pct,u_vgt_pct,
+// u_ff_egr_pct,u_ff_vgt_pct,lambda_O,p_em_Pa,status" and one row per sample.
+std::string trace_csv(const Trace& trace);
+extern const char* const kTraceCsvHeader;
+
+}  // namespace empc::sim

@@ -1,0 +1,79 @@
+#include "tools/sim/metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "empc/empc.h"
+
+namespace empc::sim {
+
+RunMetrics run_metrics(const Trace& t, const EngineLimits& lim, double dt, double vgt_max) {
+  RunMetrics m;
+  if (t.rows.empty()) return m;
+  m.lambda_min_seen = INFINITY;
+  for (std::size_t k = 0; k < t.rows.size(); ++k) {
+    const TraceRow& r = t.rows[k];
+    m.e_p_im_bar += std::abs(r.p_im_Pa - r.r_p_im_Pa) * 1e-5;
+    m.e_x_egr += std::abs(r.x_egr - r.r_x_egr);
+    if (r.u_delta_mg > 0) {
+      if (r.lambda_O < lim.lambda_min) m.smoke_s += dt;
+      m.lambda_min_seen = std::min(m.lambda_min_seen, r.lambda_O);
+    }
+    if (r.p_im_Pa * 1e-5 > lim.p_im_max_bar) m.p_im_over_s += dt;
+    if (r.p_em_Pa * 1e-5 > lim.p_em_max_bar) m.p_em_over_s += dt;
+    m.vgt_excursion_pct = std::max(m.vgt_excursion_pct, std::abs(r.u_vgt_pct - r.u_ss_vgt_pct));
+    if (r.u_vgt_pct >= vgt_max - 0.5) m.vgt_open_s += dt;
+    if (k > 0) {
+      m.travel_egr_pct += std::abs(r.u_egr_pct - t.rows[k - 1].u_egr_pct);
+      m.travel_vgt_pct += std::abs(r.u_vgt_pct - t.rows[k - 1].u_vgt_pct);
+    }
+    if (r.status & (EMPC_F_THETA_FB_CLAMPED | EMPC_F_THETA_FF_CLAMPED)) ++m.theta_clamped;
+    if (r.status & EMPC_F_U_CLAMPED) ++m.u_clamped;
+    if (r.status & kSimQpFailed) ++m.qp_failed;
+  }
+  const double n = static_cast<double>(t.rows.size());
+  m.e_p_im_bar /= n;
+  m.e_x_egr /= n;
+  m.seconds = n * dt;
+  if (!std::isfinite(m.lambda_min_seen)) m.lambda_min_seen = NAN;
+  return m;
+}
+
+nlohmann::json metrics_json(const RunMetrics& m) {
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  return {{"e_p_im_bar", m.e_p_im_bar},
+          {"e_x_egr", m.e_x_egr},
+          {"smoke_s", m.smoke_s},
+          {"p_im_over_s", m.p_im_over_s},
+          {"p_em_over_s", m.p_em_over_s},
+          {"lambda_min_seen", num(m.lambda_min_seen)},
+          {"vgt_excursion_pct", m.vgt_excursion_pct},
+          {"vgt_open_s", m.vgt_open_s},
+          {"travel_egr_pct", m.travel_egr_pct},
+          {"travel_vgt_pct", m.travel_vgt_pct},
+          {"theta_clamped_samples", m.theta_clamped},
+          {"u_clamped_samples", m.u_clamped},
+          {"qp_failed_samples", m.qp_failed},
+          {"seconds", m.seconds}};
+}
+
+double TraceDifference::max_any() const {
+  return std::max({p_im_bar, x_egr, u_egr_pct, u_vgt_pct});
+}
+
+TraceDifference trace_difference(const Trace& a, const Trace& b) {
+  if (a.rows.size() != b.rows.size())
+    throw std::invalid_argument("trace_difference: traces of different lengths");
+  TraceDifference d;
+  for (std::size_t k = 0; k < a.rows.size(); ++k) {
+    const TraceRow &p = a.rows[k], &q = b.rows[k];
+    d.p_im_bar = std::max(d.p_im_bar, std::abs(p.p_im_Pa - q.p_im_Pa) * 1e-5);
+    d.x_egr = std::max(d.x_egr, std::abs(p.x_egr - q.x_egr));
+    d.u_egr_pct = std::max(d.u_egr_pct, std::abs(p.u_egr_pct - q.u_egr_pct));
+    d.u_vgt_pct = std::max(d.u_vgt_pct, std::abs(p.u_vgt_pct - q.u_vgt_pct));
+  }
+  return d;
+}
+
+}  // namespace empc::sim

@@ -1,0 +1,41 @@
+#pragma once
+// The figures of a closed-loop run: the paper's Table 1 (mean absolute tracking error of p_im in
+// bar and of x_egr), the time spent beyond each engine limit, the largest VGT excursion from its
+// steady position u_ss(rho), actuator travel, and what the controller had to do (status bits).
+#include <nlohmann/json.hpp>
+
+#include "tools/sim/closed_loop.hpp"
+
+namespace empc::sim {
+
+// The engine limits the time-beyond figures count against: the grid config's smoke and boost
+// limits (grids/grid_config.hpp, LimitSettings) and the calibration's exhaust pressure bound.
+struct EngineLimits {
+  double lambda_min = 1.2;    // smoke: lambda_O below it (fuelled samples only)
+  double p_im_max_bar = 3.2;  // boost
+  double p_em_max_bar = 3.5;  // exhaust manifold pressure
+};
+
+struct RunMetrics {
+  double e_p_im_bar = 0, e_x_egr = 0;                    // mean |p_im - r|, mean |x_egr - r|
+  double smoke_s = 0, p_im_over_s = 0, p_em_over_s = 0;  // seconds beyond each limit
+  double lambda_min_seen = 0;                            // lowest lambda_O on fuelled samples
+  double vgt_excursion_pct = 0;                          // largest |u_vgt - u_vgt,ss(rho)|
+  double vgt_open_s = 0;  // seconds with the VGT within 0.5 % of fully open (u_max)
+  double travel_egr_pct = 0, travel_vgt_pct = 0;         // sum of |u_k - u_(k-1)|
+  long theta_clamped = 0, u_clamped = 0, qp_failed = 0;  // samples with the flag
+  double seconds = 0;
+};
+
+RunMetrics run_metrics(const Trace& trace, const EngineLimits& limits, double dt_s,
+                       double vgt_max_pct = 100);
+nlohmann::json metrics_json(const RunMetrics& m);
+
+// Largest absolute differences between two traces of the same scenario (sample by sample).
+struct TraceDifference {
+  double p_im_bar = 0, x_egr = 0, u_egr_pct = 0, u_vgt_pct = 0;
+  double max_any() const;
+};
+TraceDifference trace_difference(const Trace& a, const Trace& b);
+
+}  // namespace empc::sim

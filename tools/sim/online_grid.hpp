@@ -1,0 +1,38 @@
+#pragma once
+// What the online controllers need of the grid, in the shape the explicit ones have it: a
+// ControllerTable without trees (node data, tuning-variant slots and split, the compiled parameter
+// boxes Theta) plus the PointModel of every (node, slot), from which the online QPs are built.
+// Running TableController on this skeleton with OnlineCornerLaws (online_laws.hpp) is the
+// explicit runtime's step with each corner's law replaced by its QP: the same clamping, variant
+// choice, blend and combination, so explicit and online differ only by the laws.
+//
+// Slots (the blob's variant 0 and 1, docs/blob.md): a point's tuning variants ordered by their
+// x_egr interval, lower first; with two, the split is the upper variant's x_egr_lo (slot 1 when
+// the measured x_egr >= split). A point with one variant uses it in both slots (split 2.0).
+#include <vector>
+
+#include "explicit/controller_table.hpp"
+#include "explicit/point_from_grid.hpp"
+#include "explicit/point_model.hpp"
+#include "grids/grid.hpp"
+
+namespace empc::sim {
+
+struct OnlineGrid {
+  expl::ControllerTable skeleton;  // boxes only: every ExplicitController has no nodes, no laws
+  // models[node][slot]: the point model (with the grid variant's tuning) of each slot.
+  std::vector<std::vector<expl::PointModel>> models;
+  std::vector<std::vector<int>> grid_variant;  // the grid tuning variant each slot came from
+};
+
+// The tuning-variant slots of a grid point (indices into point.tuning) and the split, as above.
+// InputError naming the point when it has no variants or more than two.
+struct VariantSlots {
+  std::vector<int> variants;
+  double x_egr_split = 2.0;
+};
+VariantSlots variant_slots(const grids::GridPoint& point);
+
+OnlineGrid build_online_grid(const grids::Grid& grid, const expl::FormulationOptions& options = {});
+
+}  // namespace empc::sim

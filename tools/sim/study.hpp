@@ -1,0 +1,75 @@
+#pragma once
+// The paper's comparison (Sec. IV, Table 1) on this engine: the three schemes through one
+// scenario, their tracking errors against FB only, the time beyond each engine limit, VGT
+// excursions and actuator travel; optionally explicit against online (largest trajectory
+// difference per scheme) and the robustness cases (perturbed engines, measurement noise). It
+// writes the table as Markdown, CSV and JSON and the overlay plots into a folder and returns the
+// figures, for `empc study` and `empc demo`. Runs are independent and go in parallel.
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tools/sim/closed_loop.hpp"
+#include "tools/sim/engine_overrides.hpp"
+#include "tools/sim/metrics.hpp"
+
+namespace empc::sim {
+
+struct StudyOptions {
+  std::filesystem::path grid, blob;  // blob: needed by the explicit impl and by compare
+  std::filesystem::path engine;      // empty: the shipped parameter file
+  std::filesystem::path cycle;       // empty: the shipped WHTC
+  std::filesystem::path out_dir;
+  std::string scenario = "whtc";
+  Impl impl = Impl::Explicit;
+  bool compare = false;        // also run the other implementation (explicit <-> online)
+  bool robustness = false;     // perturbed engines and measurement noise
+  double perturbation = 0.10;  // +- this fraction
+  Eigen::Vector2d noise_sd = Eigen::Vector2d(0.01, 0.005);  // bar, fraction
+  std::optional<EngineLimits> limits;                       // empty: grid_limits(grid)
+  bool write_traces = true, plots = true;
+  bool quiet = false;    // progress on stderr
+  unsigned threads = 0;  // 0: default_threads()
+};
+
+struct SchemeRow {
+  std::string scheme, title;
+  RunMetrics m;
+  double d_e_p_im_pct = 0, d_e_x_egr_pct = 0;  // change against FB only, percent
+};
+
+struct RobustCase {
+  std::string name;  // "nominal", "A_vgtmax +10%", ..., "noise"
+  std::vector<SchemeRow> schemes;
+};
+
+struct CompareRow {
+  std::string scheme;
+  TraceDifference d;
+};
+
+struct StudyResult {
+  std::string scenario, impl;
+  std::vector<SchemeRow> schemes;      // fb, lut-ff, mpc-ff
+  std::vector<CompareRow> compare;     // with compare
+  std::vector<RobustCase> robustness;  // with robustness
+  // The paper's ordering of the mean errors (FF MPC + FB < LUT FF + FB < FB only), per quantity.
+  bool ordering_p_im = false, ordering_x_egr = false;
+  std::vector<std::string> files;  // written, relative to out_dir
+  double seconds = 0;              // wall time
+  nlohmann::json to_json() const;
+  std::string markdown() const;
+};
+
+StudyResult run_study(const StudyOptions& options);
+
+// The three scheme rows of the table from the runs' metrics (in fb, lut-ff, mpc-ff order).
+std::vector<SchemeRow> scheme_rows(const std::vector<RunMetrics>& metrics);
+
+// The engine limits of a grid: from the config recorded in its provenance when it can be read,
+// else the shipped config's (data/config/grid.json), else the defaults.
+EngineLimits grid_limits(const grids::Grid& grid);
+
+}  // namespace empc::sim
