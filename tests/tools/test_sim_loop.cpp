@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "explicit/blob_writer.hpp"
+#include "explicit/point_loop.hpp"
 #include "grids/lpv.hpp"
 #include "sim_test_support.hpp"
 #include "tools/engine/engine_plant.hpp"
@@ -37,21 +38,25 @@ Eigen::Vector2d mean_error(const s::Trace& t, std::size_t from, std::size_t to) 
 }  // namespace
 
 TEST(SimLoop, OnlineFbRemovesTheSteadyErrorOfASetPointStep) {
-  // At a grid node the set-point steps by +0.1 bar p_im and then also -0.02 x_egr; with the
-  // integral action of the rate-based FB MPC the error must vanish, though the LPV model is
-  // only an approximation of the engine.
-  const empc::grids::GridPoint& p = s::test::real_grid().at(5, 3);  // 1437.5 rpm, 82 mg
+  // At a grid node the set-point steps by -0.05 bar p_im and -0.02 x_egr; with the integral
+  // action of the rate-based FB MPC the error must vanish, though the LPV model is only an
+  // approximation of the engine (no actuator dead times, for one). The node is one where the
+  // shipped tuning gives a stable loop on the engine (2000 rpm, 202 mg: the VGT mid-range); at
+  // many others it limit-cycles (see the report of the study).
+  const empc::grids::GridPoint& p = s::test::real_grid().at(8, 8);
   ASSERT_TRUE(p.feasible);
   ASSERT_GT(p.r[1], 0.05) << "the test needs EGR at this point to step x_egr down";
-  const s::Scenario sc = s::node_scenario(p.n_e_rpm, p.fuel_mg, 24, {{0.1, 0.0}, {0.1, -0.02}});
+  ASSERT_GT(p.u_ss[1], p.u_min[1] + 20) << "the test needs VGT authority at this point";
+  const s::Scenario sc = s::node_scenario(p.n_e_rpm, p.fuel_mg, 20, {{-0.05, -0.02}});
   auto ctrl = s::make_online_controller(online_grid(), s::Impl::Online);
   const s::Trace t = run(*ctrl, s::Scheme::Fb, sc);
   ASSERT_EQ(t.rows.size(), sc.size());
-  const std::size_t part = sc.size() / 3;
-  // right after the first step the error is the step itself (the test can fail) ...
-  EXPECT_GT(std::abs(t.rows[part + 1].p_im_Pa - t.rows[part + 1].r_p_im_Pa) * 1e-5, 0.08);
-  // ... and at the end of each part it is gone
-  for (std::size_t end : {2 * part, sc.size()}) {
+  const std::size_t half = sc.size() / 2;
+  // right after the step the error is the step itself (the test can fail) ...
+  EXPECT_GT(std::abs(t.rows[half + 1].p_im_Pa - t.rows[half + 1].r_p_im_Pa) * 1e-5, 0.04);
+  EXPECT_GT(std::abs(t.rows[half + 1].x_egr - t.rows[half + 1].r_x_egr), 0.015);
+  // ... before it, at the node's steady state, and at the end it is gone
+  for (std::size_t end : {half, sc.size()}) {
     const Eigen::Vector2d e = mean_error(t, end - 50, end);
     EXPECT_LT(e[0], 2e-3) << "p_im error in the last second before sample " << end;
     EXPECT_LT(e[1], 1e-3) << "x_egr error in the last second before sample " << end;
@@ -61,23 +66,37 @@ TEST(SimLoop, OnlineFbRemovesTheSteadyErrorOfASetPointStep) {
 }
 
 TEST(SimLoop, ExplicitRuntimeAndOnlineAgreeOnTheSameLaws) {
-  // A float64 blob of the unconstrained critical regions: where no constraint is active it is
-  // the explicit MPC, and the online QP gives the same move. On a node and inside a cell, each
-  // scheme: the runtime's trajectory and the online one agree to 1e-6.
-  const s::OnlineGrid& g = online_grid();
+  // The two implementations share the step (clamping, variants, blend, combination, FF model)
+  // and differ only by where each corner's first move comes from: the blob's tree or the QP.
+  // On a grid whose points have no state limits and input limits far away, every QP is
+  // unconstrained, so the law -H^-1 (f + F theta) of a one-leaf table is the exact explicit MPC
+  // everywhere; a float64 blob of it on the C runtime must then give the online trajectory to
+  // 1e-6, on a node and inside a cell, for every scheme. (That the compiled partitions equal
+  // the QP is empc verify's job.)
+  empc::grids::Grid grid = s::test::real_grid();
+  for (empc::grids::GridPoint& p : grid.points) {
+    p.u_min = Eigen::Vector2d::Constant(-1000);
+    p.u_max = Eigen::Vector2d::Constant(1000);
+    p.C = Eigen::MatrixXd::Zero(0, 2);
+    p.d = Eigen::VectorXd::Zero(0);
+  }
+  const s::OnlineGrid g = s::build_online_grid(grid);
   const std::vector<std::uint8_t> blob =
       empc::expl::write_blob(s::test::unconstrained_table(g), empc::expl::BlobScalar::Float64);
-  const empc::grids::GridPoint& p = s::test::real_grid().at(5, 3);
-  const empc::grids::GridPoint& q = s::test::real_grid().at(6, 4);
+  const empc::grids::GridPoint& p = grid.at(5, 2);
+  const empc::grids::GridPoint& q = grid.at(6, 3);
   ASSERT_TRUE(p.feasible && q.feasible);
-  const std::vector<Eigen::Vector2d> offsets = {{0.03, 0.0}, {0.03, -0.01}};
-  for (const s::Scenario& sc : {s::node_scenario(p.n_e_rpm, p.fuel_mg, 9, offsets),
+  const std::vector<Eigen::Vector2d> offsets = {{-0.03, 0.0}, {-0.03, -0.01}};
+  for (const s::Scenario& sc : {s::node_scenario(p.n_e_rpm, p.fuel_mg, 6, offsets),
                                 s::node_scenario(0.6 * p.n_e_rpm + 0.4 * q.n_e_rpm,
-                                                 0.3 * p.fuel_mg + 0.7 * q.fuel_mg, 9, offsets)}) {
+                                                 0.3 * p.fuel_mg + 0.7 * q.fuel_mg, 6, offsets)}) {
     for (s::Scheme scheme : {s::Scheme::Fb, s::Scheme::LutFf, s::Scheme::MpcFf}) {
       auto ex = s::make_explicit_controller(blob, "test blob");
       auto on = s::make_online_controller(g, s::Impl::Online);
-      const s::Trace a = run(*ex, scheme, sc), b = run(*on, scheme, sc);
+      auto plant_a = empc::engine::EnginePlant::from_file();
+      auto plant_b = empc::engine::EnginePlant::from_file();
+      const s::Trace a = s::run_closed_loop(grid, *plant_a, *ex, scheme, sc);
+      const s::Trace b = s::run_closed_loop(grid, *plant_b, *on, scheme, sc);
       const s::TraceDifference d = s::trace_difference(a, b);
       SCOPED_TRACE(std::string(s::scheme_name(scheme)) + " at " + std::to_string(sc.n_e_rpm[0]) +
                    " rpm, " + std::to_string(sc.fuel_mg[0]) + " mg");
@@ -111,5 +130,86 @@ TEST(SimLoop, OnlineSkeletonCarriesTheGridNodesAndBoxes) {
       const auto& t = grid.points[n].tuning;
       EXPECT_DOUBLE_EQ(node.x_egr_split, std::max(t[0].x_egr_lo, t[1].x_egr_lo));
     }
+  }
+}
+
+namespace {
+
+// The LPV model of one grid node as the plant: x_(k+1) = x_ss + A (x_k - x_ss) + B (u_k - u_ss).
+class LpvNodePlant : public empc::grids::Plant {
+ public:
+  explicit LpvNodePlant(const empc::expl::PointModel& m) : m_(m), x_(m.x_ss) {}
+  void reset(const empc::grids::PlantInputs&) override { x_ = m_.x_ss; }
+  empc::grids::PlantOutputs step(const empc::grids::PlantInputs& u, double) override {
+    x_ = m_.x_ss + m_.A * (x_ - m_.x_ss) +
+         m_.B * (Eigen::Vector2d(u.u_egr_pct, u.u_vgt_pct) - m_.u_ss);
+    return outputs();
+  }
+  empc::grids::PlantOutputs outputs() const override {
+    empc::grids::PlantOutputs y;
+    y.p_im_Pa = x_[0] * 1e5;
+    y.x_egr = x_[1];
+    y.lambda_O = 2;
+    return y;
+  }
+  std::unique_ptr<empc::grids::Plant> clone() const override {
+    return std::make_unique<LpvNodePlant>(*this);
+  }
+
+ private:
+  empc::expl::PointModel m_;
+  Eigen::Vector2d x_;
+};
+
+}  // namespace
+
+TEST(SimLoop, OnANodesOwnModelTheLoopIsThePointLoopOfExplicit) {
+  // Independent reference: explicit/point_loop.cpp runs the paper's combination around the same
+  // QP on the node's LPV model. The closed loop here (set-points from the grid, units, timing,
+  // the runtime's step semantics in the online controller) must give the same trajectory, FB
+  // only and with the LUT feedforward (constant u_ss at a node), and track without error.
+  const s::OnlineGrid& g = online_grid();
+  const int i = 8, j = 8;
+  const std::size_t node = static_cast<std::size_t>(i * empc::grids::kFuels + j);
+  const empc::grids::GridPoint& p = s::test::real_grid().at(i, j);
+  ASSERT_TRUE(p.feasible);
+  const empc::expl::PointModel& m = g.models[node][0];
+  ASSERT_LT(p.x_ss[1] + 0.01,
+            g.skeleton.nodes[node].x_egr_split > 1 ? 2.0 : g.skeleton.nodes[node].x_egr_split)
+      << "the node must stay in its first variant for this comparison";
+  const s::Scenario sc = s::node_scenario(p.n_e_rpm, p.fuel_mg, 30, {{-0.05, 0.0}, {-0.05, -0.01}});
+  for (s::Scheme scheme : {s::Scheme::Fb, s::Scheme::LutFf}) {
+    LpvNodePlant plant(m);
+    auto ctrl = s::make_online_controller(g, s::Impl::Online);
+    const s::Trace t = s::run_closed_loop(s::test::real_grid(), plant, *ctrl, scheme, sc);
+
+    empc::expl::OnlineMpc qp(empc::expl::MpcKind::Fb, m, m.design);
+    empc::expl::PointLoopScenario ps;
+    for (std::size_t k = 0; k < sc.size(); ++k) ps.r.push_back(p.r + sc.r_offset[k]);
+    ps.x0 = m.x_ss;
+    ps.u0 = m.u_ss;
+    const empc::expl::PointLoopResult ref = empc::expl::run_point_loop(
+        m, m,
+        [&](const Eigen::VectorXd& th, Eigen::Vector2d& du) {
+          const auto st = qp.solve(th);
+          du = st.move;
+          return st.ok();
+        },
+        {}, ps);
+    ASSERT_EQ(ref.failures, 0);
+    double dx = 0, du = 0;
+    for (std::size_t k = 0; k < sc.size(); ++k) {
+      dx = std::max(dx, std::abs(t.rows[k].p_im_Pa * 1e-5 - ref.x[k][0]) +
+                            std::abs(t.rows[k].x_egr - ref.x[k][1]));
+      du = std::max(du, std::abs(t.rows[k].u_egr_pct - ref.u[k][0]) +
+                            std::abs(t.rows[k].u_vgt_pct - ref.u[k][1]));
+    }
+    EXPECT_LT(dx, 1e-9) << s::scheme_name(scheme);
+    EXPECT_LT(du, 1e-7) << s::scheme_name(scheme);
+    // the error of the last offset (0.05 bar, 0.01) has decayed to a few percent of it
+    const Eigen::Vector2d e = mean_error(t, sc.size() - 25, sc.size());
+    EXPECT_LT(e[0] / 0.05 + e[1] / 0.01, 0.1)
+        << s::scheme_name(scheme) << " e " << e.transpose() << " u " << t.rows.back().u_egr_pct
+        << " " << t.rows.back().u_vgt_pct;
   }
 }

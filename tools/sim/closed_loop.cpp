@@ -15,9 +15,8 @@ const char* const kTraceCsvHeader =
     "t_s,n_e_rpm,u_delta_mg,r_p_im_Pa,r_x_egr,p_im_Pa,x_egr,u_egr_pct,u_vgt_pct,u_ff_egr_pct,"
     "u_ff_vgt_pct,lambda_O,p_em_Pa,status";
 
-Trace run_closed_loop(const grids::Grid& grid, grids::Plant& plant,
-                      LoopController& controller, Scheme scheme, const Scenario& s,
-                      const LoopOptions& o) {
+Trace run_closed_loop(const grids::Grid& grid, grids::Plant& plant, LoopController& controller,
+                      Scheme scheme, const Scenario& s, const LoopOptions& o) {
   Trace tr;
   tr.scenario = s.name;
   tr.scheme = scheme_name(scheme);

@@ -36,11 +36,10 @@ struct LoopOptions {
 };
 
 // `plant`: the engine (tools/engine/engine_plant.hpp) or any other grids::Plant (tests run the
-// LPV model itself). The plant starts in its steady state at rho_0 and u_ss(rho_0) (the grid's), the controller
-// bumplessly at that command. InputError if the engine throws (a non-finite input).
-Trace run_closed_loop(const grids::Grid& grid, grids::Plant& plant,
-                      LoopController& controller, Scheme scheme, const Scenario& scenario,
-                      const LoopOptions& options = {});
+// LPV model itself). The plant starts in its steady state at rho_0 and u_ss(rho_0) (the grid's),
+// the controller bumplessly at that command. InputError if the engine throws (a non-finite input).
+Trace run_closed_loop(const grids::Grid& grid, grids::Plant& plant, LoopController& controller,
+                      Scheme scheme, const Scenario& scenario, const LoopOptions& options = {});
 
 // The CSV: header "t_s,n_e_rpm,u_delta_mg,r_p_im_Pa,r_x_egr,p_im_Pa,x_egr,u_egr_pct,u_vgt_pct,
 // u_ff_egr_pct,u_ff_vgt_pct,lambda_O,p_em_Pa,status" and one row per sample.

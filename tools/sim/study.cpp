@@ -11,6 +11,7 @@
 #include "common/parallel.hpp"
 #include "common/progress.hpp"
 #include "grids/grid_config.hpp"
+#include "tools/engine/engine_plant.hpp"
 #include "tools/sim/sim_plots.hpp"
 
 namespace empc::sim {
