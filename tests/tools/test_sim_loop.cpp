@@ -117,7 +117,7 @@ TEST(SimLoop, OnlineSkeletonCarriesTheGridNodesAndBoxes) {
   for (std::size_t n = 0; n < grid.points.size(); ++n) {
     const auto& node = g.skeleton.nodes[n];
     EXPECT_EQ(node.x_ss, grid.points[n].x_ss);
-    EXPECT_EQ(node.fb.size(), grid.points[n].tuning.size());
+    EXPECT_EQ(node.fb.size(), std::min<std::size_t>(2, grid.points[n].tuning.size()));
     // the steady state lies in every box (the runtime would clamp otherwise)
     for (std::size_t sl = 0; sl < node.fb.size(); ++sl) {
       Eigen::VectorXd th(8);
@@ -125,7 +125,7 @@ TEST(SimLoop, OnlineSkeletonCarriesTheGridNodesAndBoxes) {
       EXPECT_TRUE((th.array() >= node.fb[sl].theta_lb.array()).all() &&
                   (th.array() <= node.fb[sl].theta_ub.array()).all());
     }
-    if (node.fb.size() == 2) {
+    if (grid.points[n].tuning.size() == 2) {
       // slot 1 is the upper x_egr region
       const auto& t = grid.points[n].tuning;
       EXPECT_DOUBLE_EQ(node.x_egr_split, std::max(t[0].x_egr_lo, t[1].x_egr_lo));

@@ -114,8 +114,9 @@ void run_tuning_cli(const StudyCliOptions& o) {
   write_file_atomic(dir / ("tuning_" + t.scenario + ".json"), r.to_json().dump(2) + "\n");
   nlohmann::json j = r.to_json();
   if (!o.write_config.empty()) {
-    const fs::path in =
-        o.config.empty() ? fs::path(EMPC_SOURCE_DIR) / "data" / "config" / "grid.json" : fs::path(o.config);
+    const fs::path in = o.config.empty()
+                            ? fs::path(EMPC_SOURCE_DIR) / "data" / "config" / "grid.json"
+                            : fs::path(o.config);
     sim::write_tuned_config(in, r, o.write_config);
     j["config_written"] = o.write_config;
   }

@@ -6,9 +6,9 @@
 // explicit runtime's step with each corner's law replaced by its QP: the same clamping, variant
 // choice, blend and combination, so explicit and online differ only by the laws.
 //
-// Slots (the blob's variant 0 and 1, docs/blob.md): a point's tuning variants ordered by their
-// x_egr interval, lower first; with two, the split is the upper variant's x_egr_lo (slot 1 when
-// the measured x_egr >= split). A point with one variant uses it in both slots (split 2.0).
+// Slots (the blob's variant 0 and 1, docs/blob.md), node data and limits are the compiler's
+// (explicit/compile_grid.hpp: variant_order, node_tables), so the skeleton equals the compiled
+// table without its trees.
 #include <vector>
 
 #include "explicit/controller_table.hpp"
@@ -24,14 +24,6 @@ struct OnlineGrid {
   std::vector<std::vector<expl::PointModel>> models;
   std::vector<std::vector<int>> grid_variant;  // the grid tuning variant each slot came from
 };
-
-// The tuning-variant slots of a grid point (indices into point.tuning) and the split, as above.
-// InputError naming the point when it has no variants or more than two.
-struct VariantSlots {
-  std::vector<int> variants;
-  double x_egr_split = 2.0;
-};
-VariantSlots variant_slots(const grids::GridPoint& point);
 
 OnlineGrid build_online_grid(const grids::Grid& grid, const expl::FormulationOptions& options = {});
 
