@@ -7,11 +7,13 @@
 
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
+#include "grids/grid_config.hpp"
 #include "sim_test_support.hpp"
 #include "tools/engine/engine_parameters.hpp"
 #include "tools/sim/engine_overrides.hpp"
 #include "tools/sim/metrics.hpp"
 #include "tools/sim/study.hpp"
+#include "tools/sim/tuning.hpp"
 
 namespace fs = std::filesystem;
 namespace s = empc::sim;
@@ -141,4 +143,36 @@ TEST(SimEngine, ParameterScalesApplyAndUnknownNamesAreRejected) {
   EXPECT_DOUBLE_EQ(q.A_egrmax, p.A_egrmax);
   EXPECT_THROW(s::scale_parameters(p, {{"A_vgt", 1.1}}), empc::InputError);
   EXPECT_THROW(s::scale_parameters(p, {{"A_egrmax", -1}}), empc::InputError);
+}
+
+TEST(SimTuning, SearchNeverEndsWorseAndLeavesUnvisitedRegionsAlone) {
+  const empc::grids::Grid& grid = s::test::real_grid();
+  s::TuningOptions o;
+  o.scenario = "mismatch";  // 1500 rpm, 60 and 110 mg: the high-speed, low-fuel regions
+  o.max_evals = 6;
+  o.quiet = true;
+  const s::TuningResult r = s::tune_regions(
+      grid, empc::engine::load_engine_parameters(empc::engine::default_engine_parameter_path()), o);
+  ASSERT_EQ(r.regions.size(), grid.regions.size());
+  EXPECT_NEAR(r.cost_default, 2 + o.travel_weight, 1e-12);  // J of the defaults, by definition
+  EXPECT_LE(r.cost_tuned, r.cost_default + 1e-9);
+  int visited = 0;
+  for (const s::RegionTuning& t : r.regions) {
+    if (!t.visited) {
+      EXPECT_EQ(t.evals, 0);
+      EXPECT_EQ(r.tuned.regions[static_cast<std::size_t>(t.region)].weights.Q_e,
+                grid.regions[static_cast<std::size_t>(t.region)].weights.Q_e);
+    } else {
+      ++visited;
+      EXPECT_LE(t.cost_after, t.cost_before + 1e-12);
+    }
+  }
+  EXPECT_GE(visited, 1);
+  EXPECT_LT(visited, 7);
+  // the tuned config round-trips through the config reader
+  const fs::path dir = temp_dir("tuning");
+  s::write_tuned_config(fs::path(EMPC_SOURCE_DIR) / "data/config/grid.json", r, dir / "c.json");
+  const auto c = empc::grids::load_grid_config(dir / "c.json");
+  for (std::size_t i = 0; i < c.tuning.regions.size(); ++i)
+    EXPECT_TRUE(c.tuning.regions[i].weights.Q_e.isApprox(r.tuned.regions[i].weights.Q_e, 1e-12));
 }

@@ -94,7 +94,7 @@ struct StudyCliOptions {
   bool json = false, no_plot = false;
   bool tune = false;
   int tune_evals = 40;
-  std::string write_config, config;
+  std::string write_config, config, write_grid;
 };
 
 // --tune: the (Q_e, R) search per region on the scenario, against the grid's weights.
@@ -119,6 +119,10 @@ void run_tuning_cli(const StudyCliOptions& o) {
                             : fs::path(o.config);
     sim::write_tuned_config(in, r, o.write_config);
     j["config_written"] = o.write_config;
+  }
+  if (!o.write_grid.empty()) {
+    grids::save_grid(r.tuned, o.write_grid);
+    j["grid_written"] = o.write_grid;
   }
   out.text() << r.markdown() << "(written to " << dir.string() << ")\n";
   out.emit(j);
@@ -203,6 +207,9 @@ void register_study(CLI::App& app) {
       ->check(CLI::Range(5, 1000));
   sub->add_option("--write-config", o->write_config,
                   "With --tune: write the grid config with the tuned weights to this file");
+  sub->add_option("--write-grid", o->write_grid,
+                  "With --tune: write the grid with the tuned weights to this file (for a study "
+                  "or a compile with them)");
   sub->add_option("--config", o->config,
                   "With --write-config: the config to start from (default: the shipped one)");
   sub->add_flag("--no-plot", o->no_plot, "Skip the PNGs");
