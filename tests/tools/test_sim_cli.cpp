@@ -125,6 +125,8 @@ TEST(SimMetrics, FiguresOfAHandMadeTrace) {
   const s::RunMetrics m = s::run_metrics(t, s::EngineLimits{}, 0.02, 100);
   EXPECT_NEAR(m.e_p_im_bar, 0.2, 1e-12);
   EXPECT_NEAR(m.e_x_egr, 0.01, 1e-12);
+  EXPECT_NEAR(m.e_p_im_bar_fuelled, 0.2, 1e-12);  // rows 1 and 3: (0.1 + 0.3) / 2
+  EXPECT_NEAR(m.e_x_egr_fuelled, 0.015, 1e-12);   // (0.01 + 0.02) / 2
   EXPECT_NEAR(m.smoke_s, 0.02, 1e-12);
   EXPECT_NEAR(m.p_im_over_s, 0.02, 1e-12);
   EXPECT_NEAR(m.lambda_min_seen, 1.1, 1e-12);

@@ -12,11 +12,15 @@ RunMetrics run_metrics(const Trace& t, const EngineLimits& lim, double dt, doubl
   RunMetrics m;
   if (t.rows.empty()) return m;
   m.lambda_min_seen = INFINITY;
+  long fuelled = 0;
   for (std::size_t k = 0; k < t.rows.size(); ++k) {
     const TraceRow& r = t.rows[k];
     m.e_p_im_bar += std::abs(r.p_im_Pa - r.r_p_im_Pa) * 1e-5;
     m.e_x_egr += std::abs(r.x_egr - r.r_x_egr);
     if (r.u_delta_mg > 0) {
+      ++fuelled;
+      m.e_p_im_bar_fuelled += std::abs(r.p_im_Pa - r.r_p_im_Pa) * 1e-5;
+      m.e_x_egr_fuelled += std::abs(r.x_egr - r.r_x_egr);
       if (r.lambda_O < lim.lambda_min) m.smoke_s += dt;
       m.lambda_min_seen = std::min(m.lambda_min_seen, r.lambda_O);
     }
@@ -35,6 +39,8 @@ RunMetrics run_metrics(const Trace& t, const EngineLimits& lim, double dt, doubl
   const double n = static_cast<double>(t.rows.size());
   m.e_p_im_bar /= n;
   m.e_x_egr /= n;
+  m.e_p_im_bar_fuelled = fuelled ? m.e_p_im_bar_fuelled / static_cast<double>(fuelled) : NAN;
+  m.e_x_egr_fuelled = fuelled ? m.e_x_egr_fuelled / static_cast<double>(fuelled) : NAN;
   m.seconds = n * dt;
   if (!std::isfinite(m.lambda_min_seen)) m.lambda_min_seen = NAN;
   return m;
@@ -44,6 +50,8 @@ nlohmann::json metrics_json(const RunMetrics& m) {
   auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
   return {{"e_p_im_bar", m.e_p_im_bar},
           {"e_x_egr", m.e_x_egr},
+          {"e_p_im_bar_fuelled", num(m.e_p_im_bar_fuelled)},
+          {"e_x_egr_fuelled", num(m.e_x_egr_fuelled)},
           {"smoke_s", m.smoke_s},
           {"p_im_over_s", m.p_im_over_s},
           {"p_em_over_s", m.p_em_over_s},

@@ -17,7 +17,10 @@ struct EngineLimits {
 };
 
 struct RunMetrics {
-  double e_p_im_bar = 0, e_x_egr = 0;                    // mean |p_im - r|, mean |x_egr - r|
+  double e_p_im_bar = 0, e_x_egr = 0;  // mean |p_im - r|, mean |x_egr - r|
+  // The same over the fuelled samples only (a fuel cut empties the exhaust of burnt gas, so
+  // x_egr drops to 0 whatever the controller does).
+  double e_p_im_bar_fuelled = 0, e_x_egr_fuelled = 0;
   double smoke_s = 0, p_im_over_s = 0, p_em_over_s = 0;  // seconds beyond each limit
   double lambda_min_seen = 0;                            // lowest lambda_O on fuelled samples
   double vgt_excursion_pct = 0;                          // largest |u_vgt - u_vgt,ss(rho)|

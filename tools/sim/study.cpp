@@ -205,6 +205,10 @@ std::string StudyResult::markdown() const {
        "time beyond each engine limit, the largest VGT excursion from u_ss(rho), actuator "
        "travel.\n\n";
   table_markdown(o, schemes);
+  o << "\nOn the fuelled samples only (a fuel cut empties the exhaust of burnt gas): ";
+  for (const SchemeRow& r : schemes)
+    o << r.scheme << " e_p_im " << fmt("%.4f", r.m.e_p_im_bar_fuelled) << " bar, e_x_egr "
+      << fmt("%.4f", r.m.e_x_egr_fuelled) << (r.scheme == "mpc-ff" ? ".\n" : "; ");
   o << "\nPaper's ordering (FF MPC + FB < LUT FF + FB < FB only): p_im "
     << (ordering_p_im ? "holds" : "does NOT hold") << ", x_egr "
     << (ordering_x_egr ? "holds" : "does NOT hold") << ".\n";
