@@ -7,6 +7,7 @@
 
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
+#include "explicit/blob_writer.hpp"
 #include "grids/grid_config.hpp"
 #include "sim_test_support.hpp"
 #include "tools/engine/engine_parameters.hpp"
@@ -177,4 +178,40 @@ TEST(SimTuning, SearchNeverEndsWorseAndLeavesUnvisitedRegionsAlone) {
   const auto c = empc::grids::load_grid_config(dir / "c.json");
   for (std::size_t i = 0; i < c.tuning.regions.size(); ++i)
     EXPECT_TRUE(c.tuning.regions[i].weights.Q_e.isApprox(r.tuned.regions[i].weights.Q_e, 1e-12));
+}
+
+TEST(SimStudy, CompareRunsBothImplementationsAndReportsTheirDifference) {
+  // A blob of the unconstrained laws (sim_test_support.hpp) on a grid whose state and input
+  // limits are far away: explicit and online then compute the same moves, and the study's
+  // comparison must say so.
+  empc::grids::Grid grid = s::test::real_grid();
+  for (empc::grids::GridPoint& p : grid.points) {
+    // so far that even the wind-up of an unreachable set-point (the engine clamps its inputs)
+    // never reaches them
+    p.u_min = Eigen::Vector2d::Constant(-1e9);
+    p.u_max = Eigen::Vector2d::Constant(1e9);
+    p.d = Eigen::VectorXd::Constant(p.d.size(), 1e9);
+  }
+  const fs::path dir = temp_dir("compare");
+  empc::grids::save_grid(grid, dir / "grid.json");
+  const std::vector<std::uint8_t> blob = empc::expl::write_blob(
+      s::test::unconstrained_table(s::build_online_grid(grid)), empc::expl::BlobScalar::Float64);
+  empc::write_file_atomic(dir / "c.blob",
+                          std::string(reinterpret_cast<const char*>(blob.data()), blob.size()));
+  s::StudyOptions o;
+  o.grid = dir / "grid.json";
+  o.blob = dir / "c.blob";
+  o.out_dir = dir;
+  o.scenario = "mismatch";
+  o.impl = s::Impl::Explicit;
+  o.compare = true;
+  o.plots = false;
+  o.quiet = true;
+  const s::StudyResult r = s::run_study(o);
+  ASSERT_EQ(r.compare.size(), 3u);
+  for (const s::CompareRow& c : r.compare) EXPECT_LT(c.d.max_any(), 1e-6) << c.scheme;
+  EXPECT_TRUE(fs::exists(dir / "mismatch_fb_explicit.csv"));
+  EXPECT_TRUE(fs::exists(dir / "mismatch_fb_online.csv"));
+  const nlohmann::json j = nlohmann::json::parse(empc::read_file(dir / "study_mismatch.json"));
+  EXPECT_EQ(j.at("explicit_vs_online").size(), 3u);
 }
