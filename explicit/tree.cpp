@@ -33,6 +33,7 @@ struct Cell {
   std::vector<int> facet_plane;         // sorted plane ids of its facets ...
   std::vector<signed char> facet_side;  // ... +1: region on a's <= b, -1: on a's >= b
   std::vector<double> lo, hi;           // outer bounding box
+  std::vector<double> pts;  // points of the region (vertices found by the LPs), row-major
   int law = -1;
 };
 
@@ -109,6 +110,7 @@ class Builder {
   void classify(int region, const std::vector<int>& planes, const std::vector<PathStep>& path,
                 DenseLp& lp, Side* out);
   Side known_side(const Cell& cell, int plane) const;
+  Side estimated_side(const Cell& cell, int plane) const;
   const double* plane_a(int id) const { return &plane_a_[static_cast<std::size_t>(id) * p_]; }
   void for_each(std::size_t n, bool parallel, const std::function<void(std::size_t)>& fn) const {
     if (parallel && n > 1)
@@ -128,11 +130,10 @@ class Builder {
 };
 
 void Builder::normalize_regions() {
-  std::map<std::vector<long long>, int> plane_ids;
+  std::multimap<double, int> plane_by_b;
   const int n = static_cast<int>(reduced_.regions.size());
   cells_.resize(n);
   std::vector<double> a(p_);
-  std::vector<long long> key(p_ + 1);
   for (int i = 0; i < n; ++i) {
     const LocatedRegion& reg = reduced_.regions[i];
     Cell& cell = cells_[i];
@@ -161,14 +162,26 @@ void Builder::normalize_regions() {
       // Planes that do not cross the open box (its faces among them) never split anything.
       if (std::abs(b) >= l1 - 1e-9) continue;
       const signed char side = a[big] > 0 ? 1 : -1;
-      for (int j = 0; j < p_; ++j) key[j] = std::llround(side * a[j] * 1e8);
-      key[p_] = std::llround(side * b * 1e8);
-      auto [it, inserted] = plane_ids.emplace(key, static_cast<int>(plane_b_.size()));
-      if (inserted) {
-        for (int j = 0; j < p_; ++j) plane_a_.push_back(side * a[j]);
-        plane_b_.push_back(side * b);
+      // Neighbours compute their shared facet from different active sets, so its two copies
+      // differ by rounding (up to ~1e-6 on real partitions): planes within side_tol of each
+      // other over the box (|da|_1 + |db|) are one candidate, so the neighbour's own facet list
+      // settles its side exactly instead of an LP that sees a sliver crossing.
+      const double key_b = side * b;
+      int id = -1;
+      for (auto it = plane_by_b.lower_bound(key_b - opt_.side_tol);
+           it != plane_by_b.end() && it->first <= key_b + opt_.side_tol && id < 0; ++it) {
+        const double* q = plane_a(it->second);
+        double dist = std::abs(plane_b_[it->second] - key_b);
+        for (int j = 0; j < p_ && dist <= opt_.side_tol; ++j) dist += std::abs(q[j] - side * a[j]);
+        if (dist <= opt_.side_tol) id = it->second;
       }
-      facets.emplace_back(it->second, side);
+      if (id < 0) {
+        id = static_cast<int>(plane_b_.size());
+        for (int j = 0; j < p_; ++j) plane_a_.push_back(side * a[j]);
+        plane_b_.push_back(key_b);
+        plane_by_b.emplace(key_b, id);
+      }
+      facets.emplace_back(id, side);
     }
     std::sort(facets.begin(), facets.end());
     facets.erase(std::unique(facets.begin(), facets.end(),
@@ -201,12 +214,21 @@ void Builder::bound_regions() {
             lp_calls_.fetch_add(1, std::memory_order_relaxed);
             // An LP failure keeps the box bound: the bounding box stays an outer bound.
             if (res.status != LpStatus::optimal) continue;
+            cell.pts.insert(cell.pts.end(), lp.x().begin(), lp.x().end());
             if (sign > 0)
               cell.hi[j] = std::min(1.0, res.value + 1e-9);
             else
               cell.lo[j] = std::max(-1.0, -res.value - 1e-9);
           }
           e[j] = 0.0;
+        }
+        // Their mean, an interior point when the region is full-dimensional.
+        const std::size_t np = cell.pts.size() / p_;
+        if (np > 0) {
+          std::vector<double> mean(p_, 0.0);
+          for (std::size_t k = 0; k < np; ++k)
+            for (int j = 0; j < p_; ++j) mean[j] += cell.pts[k * p_ + j] / np;
+          cell.pts.insert(cell.pts.end(), mean.begin(), mean.end());
         }
       },
       opt_.threads);
@@ -227,6 +249,25 @@ Side Builder::known_side(const Cell& cell, int plane) const {
   if (mid + spread <= b + opt_.side_tol) return kLeft;
   if (mid - spread >= b - opt_.side_tol) return kRight;
   return kBoth;  // undecided
+}
+
+// The ranking's guess: the exact answer when the facets or the box give it, else the side(s) of
+// the region's known points (an inner approximation: it may miss a crossing, never invent one).
+Side Builder::estimated_side(const Cell& cell, int plane) const {
+  const Side quick = known_side(cell, plane);
+  if (quick != kBoth) return quick;
+  const double* a = plane_a(plane);
+  const double b = plane_b_[plane];
+  bool left = false, right = false;
+  const std::size_t np = cell.pts.size() / p_;
+  for (std::size_t k = 0; k < np; ++k) {
+    double v = 0;
+    for (int j = 0; j < p_; ++j) v += a[j] * cell.pts[k * p_ + j];
+    if (v < b - opt_.side_tol) left = true;
+    if (v > b + opt_.side_tol) right = true;
+  }
+  if (!left && !right) return kLeft;
+  return static_cast<Side>((left ? kLeft : 0) | (right ? kRight : 0));
 }
 
 void Builder::classify(int region, const std::vector<int>& planes,
@@ -325,7 +366,7 @@ Split Builder::process(const Work& work, bool inner_parallel) {
     laws.start();
     int nl = 0, nr = 0;
     for (int r : sample) {
-      const Side s = known_side(cells_[r], cand[q]);
+      const Side s = estimated_side(cells_[r], cand[q]);
       if (s & kLeft) {
         ++nl;
         laws.add(cells_[r].law, 0);

@@ -11,13 +11,16 @@
 // plane is chosen only if it leaves regions on both sides, it cuts the cell, so no plane repeats
 // on a path: the depth is at most the number of distinct candidate planes.
 //
-// Correctness: every region meeting a cell (beyond a tolerance of 1e-9 in box-normalized units)
+// Correctness: every region meeting a cell (beyond TreeOptions::side_tol in box-normalized units)
 // stays in that cell's set, so every theta of the box reaches a leaf whose law is the law of the
 // region containing theta, up to a sliver of that width along region boundaries. Regions that
 // overlap with different laws (a solver's rounding) cannot be separated where they overlap; such
 // a leaf takes its most frequent law and is counted in TreeStats::unresolved_leaves.
 //
-// Candidate planes are first ranked by a cheap score (bounding boxes of a sample of the regions)
+// Candidate planes are first ranked by a cheap score on a sample of the regions (own facets,
+// bounding boxes, and else the sides of the region's vertices found by its bounding-box LPs:
+// bounding boxes alone say "crosses" for nearly every plane on the thin slanted regions of real
+// partitions, which made the ranking blind)
 // and only the best few are scored exactly, so a node costs O(candidates * sample) flops plus a
 // few LPs per region; levels are processed with empc::parallel_for (over nodes, or over the
 // regions of a node near the root).
@@ -29,8 +32,13 @@
 namespace empc::expl {
 
 struct TreeOptions {
-  double side_tol = 1e-9;    // box-normalized distance below which a region does not cross a plane
-  double cut_weight = 1.0;   // 0: TJB's pure balance; larger: fewer cut regions, deeper trees
+  // Box-normalized distance below which a region does not cross a plane, and below which two
+  // facet planes are one. Real mpQP partitions compute a shared facet twice (once per
+  // neighbour, from different active sets) with differences up to ~1e-6; a tolerance below that
+  // sees slivers crossing every plane near the facet and duplicates the region forever
+  // (269 real regions: 1e-9 gives 52 000 nodes and 31 unresolved leaves, 1e-6 about 10 000).
+  double side_tol = 1e-6;
+  double cut_weight = 0.3;   // 0: TJB's pure balance; larger: fewer cut regions, deeper trees
   int exact_candidates = 4;  // candidates per node scored exactly (more: slower, rarely smaller)
   int approx_sample = 256;   // regions per node used by the cheap ranking
   unsigned threads = 0;      // 0: empc::default_threads()
