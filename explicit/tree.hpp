@@ -34,10 +34,12 @@ namespace empc::expl {
 struct TreeOptions {
   // Box-normalized distance below which a region does not cross a plane, and below which two
   // facet planes are one. Real mpQP partitions compute a shared facet twice (once per
-  // neighbour, from different active sets) with differences up to ~1e-6; a tolerance below that
-  // sees slivers crossing every plane near the facet and duplicates the region forever
-  // (269 real regions: 1e-9 gives 52 000 nodes and 31 unresolved leaves, 1e-6 about 10 000).
-  double side_tol = 1e-6;
+  // neighbour, from different active sets) with differences of 1e-9..1e-6; a tolerance below
+  // that sees slivers crossing every plane near the facet and duplicates the region without end.
+  // On a real 269-region FB partition: 1e-9 gives 47 000 nodes and 19 unresolved leaves; 1e-7
+  // 16 000 nodes, 2 unresolved, no wrong law in 20 000 samples; 1e-6 10 500 nodes but merges
+  // distinct planes (6 of 20 000 samples get a wrong law, off by up to 19 %).
+  double side_tol = 1e-7;
   double cut_weight = 0.3;   // 0: TJB's pure balance; larger: fewer cut regions, deeper trees
   int exact_candidates = 4;  // candidates per node scored exactly (more: slower, rarely smaller)
   int approx_sample = 256;   // regions per node used by the cheap ranking
