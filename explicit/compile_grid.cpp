@@ -63,7 +63,7 @@ struct Job {
   std::vector<int> slots;  // indices into the reports that this job serves
   ExplicitController controller;
   std::vector<double> centres;  // the regions' Chebyshev centres, p per region (for verify)
-  ControllerReport report;  // the solved figures (point fields from the first slot)
+  ControllerReport report;      // the solved figures (point fields from the first slot)
   bool from_cache = false;
 };
 
@@ -344,7 +344,8 @@ CompileResult compile_grid(const grids::Grid& grid, const CompileOptions& o) {
   // Slots in formulation order, so each node's variants land in variant_order's order.
   std::vector<int> job_of(out.controllers.size(), -1);
   for (int j = 0; j < static_cast<int>(jobs.size()); ++j)
-    for (int slot : jobs[static_cast<std::size_t>(j)].slots) job_of[static_cast<std::size_t>(slot)] = j;
+    for (int slot : jobs[static_cast<std::size_t>(j)].slots)
+      job_of[static_cast<std::size_t>(slot)] = j;
   std::vector<bool> served(jobs.size(), false);
   for (std::size_t c = 0; c < out.controllers.size(); ++c) {
     Job& job = jobs[static_cast<std::size_t>(job_of[c])];

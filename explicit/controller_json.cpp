@@ -15,7 +15,8 @@ nlohmann::json controller_to_json(const ExplicitController& c) {
     nodes.push_back(std::move(row));
   }
   nlohmann::json laws = nlohmann::json::array();
-  for (const ExplicitLaw& l : c.laws) laws.push_back({{"K", to_json(l.K)}, {"k", to_json_vector(l.k)}});
+  for (const ExplicitLaw& l : c.laws)
+    laws.push_back({{"K", to_json(l.K)}, {"k", to_json_vector(l.k)}});
   return {{"theta_lb", to_json_vector(c.theta_lb)},
           {"theta_ub", to_json_vector(c.theta_ub)},
           {"nodes", std::move(nodes)},
@@ -47,7 +48,8 @@ ExplicitController controller_from_json(const nlohmann::json& j, const std::stri
     const std::string key = "nodes[" + std::to_string(i) + "]";
     const auto& row = nodes[static_cast<std::size_t>(i)];
     if (!row.is_array() || static_cast<int>(row.size()) != 4 + p)
-      throw bad(key, "an array [b, left, right, law, a...] of " + std::to_string(4 + p) + " numbers");
+      throw bad(key,
+                "an array [b, left, right, law, a...] of " + std::to_string(4 + p) + " numbers");
     for (const auto& v : row)
       if (!v.is_number() || !std::isfinite(v.get<double>())) throw bad(key, "finite numbers");
     TreeNode n;

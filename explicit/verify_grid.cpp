@@ -152,8 +152,8 @@ VerifyReport verify_blob(const grids::Grid& grid, const std::vector<std::uint8_t
         } catch (const std::exception& e) {
           std::lock_guard<std::mutex> lock(error_mutex);
           if (first_error.empty())
-            first_error = "point " + std::to_string(it.point) + " " + to_string(it.kind) + ": " +
-                          e.what();
+            first_error =
+                "point " + std::to_string(it.point) + " " + to_string(it.kind) + ": " + e.what();
         }
         progress.tick();
       },

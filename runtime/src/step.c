@@ -358,8 +358,8 @@ empc_status empc_eval_node(const empc_ctrl* c, uint32_t node, uint32_t kind, uin
     if (!empc_finite(theta[m])) return EMPC_E_VALUE;
     t[m] = theta[m];
   }
-  ctrl = empc_word(c, c->node_words + node * EMPC_NODE_WORDS +
-                          (kind == 0u ? EMPC_NW_FB : EMPC_NW_FF) + variant);
+  ctrl = empc_word(
+      c, c->node_words + node * EMPC_NODE_WORDS + (kind == 0u ? EMPC_NW_FB : EMPC_NW_FF) + variant);
   moved = kind == 0u ? eval_controller(c, ctrl, t, move, &levels, EMPC_P_FB)
                      : eval_controller(c, ctrl, t, move, &levels, EMPC_P_FF);
   if (clamped != NULL) *clamped = moved;

@@ -62,7 +62,7 @@ g::Grid small_grid() {
 CompileOptions small_design() {
   CompileOptions o;
   o.formulation.design.N = 10;
-  o.formulation.design.blocking.lengths = {1, 2};
+  o.formulation.design.blocking.lengths = {1};  // the shipped design's shape
   o.formulation.design.constrained_steps = {1, 10};
   o.quiet = true;
   return o;
@@ -86,7 +86,9 @@ TEST(CompileGrid, BlobEqualsTheOnlineQpAtSamplesAndCentres) {
   EXPECT_EQ(res.jobs, 6);                 // the carried point poses node 0's problems again
   for (const ControllerReport& r : res.controllers) {
     EXPECT_TRUE(r.complete) << r.name;
-    EXPECT_GT(r.regions, 1) << r.name;
+    if (r.kind == MpcKind::Fb) {
+      EXPECT_GT(r.regions, 1) << r.name;  // limits become active
+    }
     EXPECT_LE(r.unique_laws, r.regions) << r.name;
     EXPECT_EQ(r.unresolved_leaves, 0) << r.name;
   }
@@ -138,7 +140,8 @@ TEST(CompileGrid, VerifyCatchesABlobOfAnotherDesign) {
   const g::Grid grid = small_grid();
   CompileOptions o = small_design();
   CompileOptions other = o;
-  other.formulation.design.blocking.lengths = {1, 1};
+  other.formulation.design.N = 6;  // another horizon: other laws
+  other.formulation.design.constrained_steps = {1, 6};
   const auto blob = write_blob(compile_grid(grid, other).table, BlobScalar::Float64);
   VerifyOptions v;
   v.compile = o;

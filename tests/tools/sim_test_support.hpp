@@ -9,6 +9,7 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include "explicit/online_mpc.hpp"
@@ -33,10 +34,22 @@ inline CommandResult run_empc(const std::string& args, bool with_stderr = false)
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
+// The real grid, built once for every test process of this build: the file name carries the
+// modification times of the empc binary and of the shipped inputs, so a rebuild or an edited
+// config builds it again. `grid build` writes atomically, so parallel tests never see half a file.
 inline const std::filesystem::path& real_grid_file() {
   static const std::filesystem::path path = [] {
-    const auto p = std::filesystem::temp_directory_path() /
-                   ("empc_test_sim_grid_" + std::to_string(::getpid()) + ".json");
+    namespace fs = std::filesystem;
+    const auto stamp = [](const fs::path& f) {
+      return std::to_string(fs::last_write_time(f).time_since_epoch().count());
+    };
+    const fs::path src = EMPC_SOURCE_DIR;
+    const std::string key = stamp(EMPC_BINARY) + "_" + stamp(src / "data/config/grid.json") + "_" +
+                            stamp(src / "data/engine/wahlstrom_eriksson_2011.json");
+    const auto p =
+        fs::temp_directory_path() /
+        ("empc_test_sim_grid_" + std::to_string(std::hash<std::string>{}(key)) + ".json");
+    if (fs::exists(p)) return p;
     const CommandResult r = run_empc("grid build --quiet -o '" + p.string() + "'");
     if (r.code != 0) throw std::runtime_error("empc grid build failed for the sim tests");
     return p;

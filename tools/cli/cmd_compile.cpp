@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <iomanip>
 #include <ostream>
 
 #include "common/atomic_file.hpp"
@@ -107,7 +108,8 @@ void run_compile(const CompileArgs& a) {
   if (a.study) return out.emit(run_compile_study(grid, a.settings, a.study_args, out.text()));
   const expl::BlobScalar scalar = expl::parse_blob_scalar(a.scalar, "--scalar");
   if (!a.no_cache)
-    o.cache_dir = a.cache.empty() ? fs::path(a.output).parent_path() / "empc-cache" : fs::path(a.cache);
+    o.cache_dir =
+        a.cache.empty() ? fs::path(a.output).parent_path() / "empc-cache" : fs::path(a.cache);
 
   const expl::CompileResult res = expl::compile_grid(grid, o);
   expl::BlobStats stats;
@@ -119,38 +121,38 @@ void run_compile(const CompileArgs& a) {
   const Totals t = totals(res);
   nlohmann::json controllers = nlohmann::json::array();
   for (const ControllerReport& r : res.controllers) controllers.push_back(controller_json(r));
-  const nlohmann::json report = {
-      {"grid", a.grid},
-      {"output", a.output},
-      {"cache", o.cache_dir.string()},
-      {"scalar", expl::blob_scalar_name(scalar)},
-      {"bytes", stats.bytes},
-      {"design", compile_settings_json(a.settings)},
-      {"controllers", res.controllers.size()},
-      {"distinct_mpqps", res.jobs},
-      {"solved", res.jobs_solved},
-      {"regions", t.regions},
-      {"max_regions", t.max_regions},
-      {"unique_laws", t.laws},
-      {"tree_nodes", t.nodes},
-      {"max_depth", t.max_depth},
-      {"incomplete", t.incomplete},
-      {"unresolved_leaves", t.unresolved},
-      {"blob_controllers", stats.controllers},
-      {"blob_controllers_shared", stats.controllers_shared},
-      {"blob_tree_nodes", stats.tree_nodes},
-      {"blob_laws", stats.laws},
-      {"seconds", res.seconds},
-      {"per_controller", controllers}};
+  const nlohmann::json report = {{"grid", a.grid},
+                                 {"output", a.output},
+                                 {"cache", o.cache_dir.string()},
+                                 {"scalar", expl::blob_scalar_name(scalar)},
+                                 {"bytes", stats.bytes},
+                                 {"design", compile_settings_json(a.settings)},
+                                 {"controllers", res.controllers.size()},
+                                 {"distinct_mpqps", res.jobs},
+                                 {"solved", res.jobs_solved},
+                                 {"regions", t.regions},
+                                 {"max_regions", t.max_regions},
+                                 {"unique_laws", t.laws},
+                                 {"tree_nodes", t.nodes},
+                                 {"max_depth", t.max_depth},
+                                 {"incomplete", t.incomplete},
+                                 {"unresolved_leaves", t.unresolved},
+                                 {"blob_controllers", stats.controllers},
+                                 {"blob_controllers_shared", stats.controllers_shared},
+                                 {"blob_tree_nodes", stats.tree_nodes},
+                                 {"blob_laws", stats.laws},
+                                 {"seconds", res.seconds},
+                                 {"per_controller", controllers}};
   // The manifest next to the blob tells `empc verify` (and a reader) how it was built.
   write_file_atomic(manifest_path(a.output), report.dump(1) + "\n");
   if (!a.report.empty()) write_file_atomic(a.report, report.dump(1) + "\n");
 
   if (!a.quiet && !a.json) print_controllers(out.text(), res);
-  out.text() << res.controllers.size() << " controllers (" << res.jobs << " distinct mpQPs, "
-             << res.jobs_solved << " solved, the rest cached): " << t.regions << " regions, "
-             << t.laws << " unique first-move laws, " << t.nodes << " tree nodes, depth <= "
-             << t.max_depth << "\n"
+  out.text() << std::defaultfloat << std::setprecision(3) << res.controllers.size()
+             << " controllers (" << res.jobs << " distinct mpQPs, " << res.jobs_solved
+             << " solved, the rest cached): " << t.regions << " regions, " << t.laws
+             << " unique first-move laws, " << t.nodes << " tree nodes, depth <= " << t.max_depth
+             << "\n"
              << "blob " << a.output << ": " << stats.bytes << " bytes ("
              << expl::blob_scalar_name(scalar) << "), " << stats.controllers
              << " distinct controllers, compiled in " << res.seconds << " s\n";
@@ -173,16 +175,18 @@ void register_compile(CLI::App& app) {
   c->add_option("--scalar", a->scalar, "float64 or float32")->capture_default_str();
   c->add_option("--c-export", a->c_stem, "also write STEM.c and STEM.h holding the blob");
   c->add_option("--hex", a->hex, "also write the blob as Intel HEX");
-  c->add_option("--export-mpqp", a->export_dir,
-                "write each point's FB and FF mpQP as canonical JSON into DIR (and compile nothing)");
+  c->add_option(
+      "--export-mpqp", a->export_dir,
+      "write each point's FB and FF mpQP as canonical JSON into DIR (and compile nothing)");
   c->add_option("--report", a->report, "write the per-controller report as JSON");
   c->add_option("--cache", a->cache, "cache directory (default: empc-cache next to the blob)");
   c->add_flag("--no-cache", a->no_cache, "solve every mpQP again");
   add_compile_settings(*c, a->settings);
   c->add_flag("--study", a->study,
               "the move-blocking trade-off table at one point (and compile nothing)");
-  c->add_option("--study-point", a->study_args.point,
-                "row-major grid index of the study (default: the feasible point nearest the middle)");
+  c->add_option(
+      "--study-point", a->study_args.point,
+      "row-major grid index of the study (default: the feasible point nearest the middle)");
   c->add_option("--study-time-limit", a->study_args.time_limit_s, "seconds per design's mpQP")
       ->capture_default_str();
   c->add_option("--study-output", a->study_args.output, "also write the table as Markdown");

@@ -65,11 +65,13 @@ std::vector<std::string> settings_args(const CompileSettings& s) {
     for (std::size_t i = 0; i < v.size(); ++i) out += (i ? "," : "") + std::to_string(v[i]);
     return out;
   };
-  std::vector<std::string> a = {"--horizon", std::to_string(s.horizon), "--blocks", list(s.blocks),
+  std::vector<std::string> a = {"--horizon",      std::to_string(s.horizon),
+                                "--blocks",       list(s.blocks),
                                 "--theta-margin", std::to_string(s.envelope_margin),
-                                "--time-limit", std::to_string(s.time_limit_s)};
+                                "--time-limit",   std::to_string(s.time_limit_s)};
   if (!s.steps.empty()) a.insert(a.end(), {"--steps", list(s.steps)});
   if (s.threads) a.insert(a.end(), {"--threads", std::to_string(s.threads)});
+  if (s.merge) a.push_back("--merge");
   return a;
 }
 
@@ -105,15 +107,25 @@ void run_demo(const DemoArgs& a) {
   stage("grid plots", {"grid", "plot", grid, "-o", (dir / "grid").string()});
 
   // 2. Compile (per-controller cache), float64 for verification and float32 for the ECU.
-  std::vector<std::string> c64 = {"compile", grid, "-o", blob, "--cache", cache, "--quiet",
-                                  "--report", (dir / "compile_report.json").string()};
+  std::vector<std::string> c64 = {"compile", grid,       "-o",
+                                  blob,      "--cache",  cache,
+                                  "--quiet", "--report", (dir / "compile_report.json").string()};
   const std::vector<std::string> sa = settings_args(a.settings);
   c64.insert(c64.end(), sa.begin(), sa.end());
   stage("[2/4] compile: FB and FF mpQPs of every point", c64);
-  std::vector<std::string> c32 = {"compile",     grid,  "-o",         blob32,
-                                  "--cache",     cache, "--quiet",    "--scalar",
-                                  "float32",     "--c-export", (dir / "controllers_f32").string(),
-                                  "--hex",       (dir / "controllers_f32.hex").string()};
+  std::vector<std::string> c32 = {"compile",
+                                  grid,
+                                  "-o",
+                                  blob32,
+                                  "--cache",
+                                  cache,
+                                  "--quiet",
+                                  "--scalar",
+                                  "float32",
+                                  "--c-export",
+                                  (dir / "controllers_f32").string(),
+                                  "--hex",
+                                  (dir / "controllers_f32.hex").string()};
   c32.insert(c32.end(), sa.begin(), sa.end());
   stage("compile: float32 blob, C arrays and Intel HEX (from the cache)", c32);
 
@@ -131,7 +143,7 @@ void run_demo(const DemoArgs& a) {
   // 4. The WHTC study with the explicit controllers.
   stage("[4/4] study: the three schemes on the WHTC with the explicit controllers",
         {"study", "--scenario", "whtc", "--grid", grid, "--blob", blob, "--engine", engine,
-         "--cycle", cycle, "-o", (dir / "study").string()});
+         "--cycle", cycle, "--compare", "-o", (dir / "study").string()});
 
   const nlohmann::json compile = read_json(dir / "compile_report.json");
   const nlohmann::json verify = read_json(dir / "verify_report.json");
@@ -170,7 +182,7 @@ void run_demo(const DemoArgs& a) {
      << "| result | " << (verified ? "PASS" : "**FAIL**: see the report") << " |\n"
      << "| report | [verify_report.json](verify_report.json) |\n\n"
      << "## WHTC study (explicit controllers)\n\n";
-  const fs::path table = dir / "study" / "table.md";
+  const fs::path table = dir / "study" / "study_whtc.md";
   if (fs::exists(table)) md << read_file(table) << "\n";
   md << "Files and plots: [study/](study/).\n";
   for (const auto& e : fs::directory_iterator(dir / "study"))
@@ -183,19 +195,24 @@ void run_demo(const DemoArgs& a) {
   out.emit({{"dir", dir.string()},
             {"seconds", seconds},
             {"grid_cached", grid_cached},
-            {"compile", {{"regions", compile["regions"]}, {"bytes_float64", compile["bytes"]},
-                         {"bytes_float32", compile32["bytes"]}, {"seconds", compile["seconds"]}}},
-            {"verify", {{"ok", verified}, {"samples", verify["samples"]}, {"max_error", verify["max_error"]},
-                        {"uncovered", verify["uncovered"]},
-                        {"float32_max_error", verify["float32_max_error"]}}},
+            {"compile",
+             {{"regions", compile["regions"]},
+              {"bytes_float64", compile["bytes"]},
+              {"bytes_float32", compile32["bytes"]},
+              {"seconds", compile["seconds"]}}},
+            {"verify",
+             {{"ok", verified},
+              {"samples", verify["samples"]},
+              {"max_error", verify["max_error"]},
+              {"uncovered", verify["uncovered"]},
+              {"float32_max_error", verify["float32_max_error"]}}},
             {"index", (dir / "index.md").string()}});
 }
 
 }  // namespace
 
 void register_demo(CLI::App& app) {
-  CLI::App* d =
-      app.add_subcommand("demo", "The whole pipeline: grid, compile, verify, WHTC study");
+  CLI::App* d = app.add_subcommand("demo", "The whole pipeline: grid, compile, verify, WHTC study");
   auto a = std::make_shared<DemoArgs>();
   d->add_option("-o,--output", a->dir, "output folder (caches live there too)")
       ->capture_default_str();

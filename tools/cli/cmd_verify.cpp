@@ -3,6 +3,7 @@
 // compile's manifest next to the blob, so the same mpQPs are rebuilt; exit 1 if any check fails.
 #include <cstdio>
 #include <filesystem>
+#include <iomanip>
 #include <ostream>
 
 #include "common/atomic_file.hpp"
@@ -36,15 +37,16 @@ void run_verify(const VerifyArgs& a) {
   const grids::Grid grid = grids::load_grid(a.grid);
   const std::string manifest = manifest_path(a.blob);
   if (!fs::exists(manifest))
-    throw InputError(manifest + ": expected the compile's manifest next to the blob (written by "
-                                "`empc compile`); it names the design to verify against");
+    throw InputError(manifest +
+                     ": expected the compile's manifest next to the blob (written by "
+                     "`empc compile`); it names the design to verify against");
   const nlohmann::json m = nlohmann::json::parse(read_file(manifest), nullptr, false);
   if (m.is_discarded() || !m.is_object() || !m.contains("design"))
     throw InputError(manifest + ": key 'design': expected the compile's manifest (JSON)");
   expl::VerifyOptions o;
   o.compile = compile_options(compile_settings_from_json(m["design"], manifest + " design"));
-  o.compile.cache_dir = !a.cache.empty() ? fs::path(a.cache)
-                                          : fs::path(m.value("cache", std::string()));
+  o.compile.cache_dir =
+      !a.cache.empty() ? fs::path(a.cache) : fs::path(m.value("cache", std::string()));
   o.samples = a.samples;
   o.tol = a.tol;
   o.seed = a.seed;
@@ -56,17 +58,17 @@ void run_verify(const VerifyArgs& a) {
   const expl::VerifyReport r =
       expl::verify_blob(grid, blob, a.blob32.empty() ? nullptr : &blob32, o);
   const bool ok = r.ok(a.tol);
-  out.text() << "verified " << r.controllers << " controllers at " << r.points << " points: "
-             << r.samples << " sampled parameters and " << r.centres
-             << " region centres against the online QP\n"
+  out.text() << std::defaultfloat << std::setprecision(3) << "verified " << r.controllers
+             << " controllers at " << r.points << " points: " << r.samples
+             << " sampled parameters and " << r.centres << " region centres against the online QP\n"
              << "  max error " << r.max_error << " (tolerance " << a.tol << "), " << r.uncovered
              << " uncovered, " << r.infeasible << " infeasible samples";
   if (r.float32_max_error >= 0) out.text() << ", float32 max error " << r.float32_max_error;
   out.text() << "\n";
   if (r.controllers_without_centres)
     out.text() << "  note: " << r.controllers_without_centres
-               << " controllers had no region centres in the cache (" << o.compile.cache_dir.string()
-               << "); only the samples checked them\n";
+               << " controllers had no region centres in the cache ("
+               << o.compile.cache_dir.string() << "); only the samples checked them\n";
   out.text() << (ok ? "PASS" : "FAIL") << " in " << r.seconds << " s\n";
   nlohmann::json j = r.to_json();
   j["ok"] = ok;

@@ -24,6 +24,7 @@ void add_compile_settings(CLI::App& c, CompileSettings& s) {
   c.add_option("--time-limit", s.time_limit_s, "seconds per mpQP before it is cut short (0: none)")
       ->capture_default_str();
   c.add_option("--threads", s.threads, "worker threads (default: all cores)");
+  c.add_flag("--merge", s.merge, "merge same-law neighbouring regions into convex unions");
 }
 
 expl::CompileOptions compile_options(const CompileSettings& s) {
@@ -35,7 +36,8 @@ expl::CompileOptions compile_options(const CompileSettings& s) {
   for (int b : s.blocks)
     if (b < 1) throw bad("--blocks", "block lengths >= 1");
   if (std::accumulate(s.blocks.begin(), s.blocks.end(), 0) > s.horizon)
-    throw bad("--blocks", "block lengths summing to at most the horizon " + std::to_string(s.horizon));
+    throw bad("--blocks",
+              "block lengths summing to at most the horizon " + std::to_string(s.horizon));
   for (std::size_t i = 0; i < s.steps.size(); ++i)
     if (s.steps[i] < 1 || s.steps[i] > s.horizon || (i && s.steps[i] <= s.steps[i - 1]))
       throw bad("--steps", "strictly increasing steps within 1.." + std::to_string(s.horizon));
@@ -48,6 +50,7 @@ expl::CompileOptions compile_options(const CompileSettings& s) {
   o.formulation.envelope_margin = s.envelope_margin;
   o.time_limit_s = s.time_limit_s;
   o.threads = s.threads;
+  o.reduce.merge = s.merge;
   return o;
 }
 
@@ -56,7 +59,8 @@ nlohmann::json compile_settings_json(const CompileSettings& s) {
           {"blocks", s.blocks},
           {"steps", s.steps},
           {"theta_margin", s.envelope_margin},
-          {"time_limit_s", s.time_limit_s}};
+          {"time_limit_s", s.time_limit_s},
+          {"merge", s.merge}};
 }
 
 CompileSettings compile_settings_from_json(const nlohmann::json& j, const std::string& source) {
@@ -77,10 +81,13 @@ CompileSettings compile_settings_from_json(const nlohmann::json& j, const std::s
   s.steps = ints("steps");
   s.envelope_margin = r.number("theta_margin");
   s.time_limit_s = r.number("time_limit_s");
+  s.merge = j.value("merge", false);
   compile_options(s);  // the same checks as the command line
   return s;
 }
 
-std::string manifest_path(const std::string& blob) { return blob + ".json"; }
+std::string manifest_path(const std::string& blob) {
+  return blob + ".json";
+}
 
 }  // namespace empc::cli

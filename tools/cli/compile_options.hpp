@@ -11,10 +11,14 @@ namespace empc::cli {
 
 struct CompileSettings {
   int horizon = 50;
-  std::vector<int> blocks = {1, 2, 4};
-  std::vector<int> steps = {1, 2, 5, 10, 25, 50};
+  // The shipped design: one move block (du_0, then held) with the state limits at steps 1 and
+  // 10. Measured with `empc compile --study` and on the whole grid (docs/compile.md): two or
+  // more blocks give 5-40 times the regions and trees far beyond an ECU's flash.
+  std::vector<int> blocks = {1};
+  std::vector<int> steps = {1, 10};
   double envelope_margin = 0.25;
   double time_limit_s = 300;
+  bool merge = false;  // merge same-law neighbours into convex unions before the tree
   unsigned threads = 0;
 };
 

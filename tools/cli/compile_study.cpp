@@ -93,7 +93,8 @@ nlohmann::json run_compile_study(const grids::Grid& grid, const CompileSettings&
     expl::TreeOptions to;
     to.threads = base.threads;
     const expl::TreeBuild tb = expl::compile_explicit(part, 2, {}, to);
-    std::snprintf(line, sizeof line, "| %s | %d | %d | %s%zu | %d | %d | %d | %zu | %.1f | %+.2f %% |\n",
+    std::snprintf(line, sizeof line,
+                  "| %s | %d | %d | %s%zu | %d | %d | %d | %zu | %.1f | %+.2f %% |\n",
                   row.label.c_str(), row.n, row.m, st.complete ? "" : ">= ", part.regions.size(),
                   tb.stats.unique_laws, tb.stats.nodes, tb.stats.depth, tb.stats.bytes_float32,
                   st.seconds, 100 * row.relative_cost);

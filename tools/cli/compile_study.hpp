@@ -13,10 +13,10 @@
 namespace empc::cli {
 
 struct StudyArgs {
-  int point = -1;             // row-major grid index; < 0: the feasible point nearest the middle
-  double time_limit_s = 60;   // per design's mpQP
-  double fuel_step = 0.1;     // relative fuel step of the scenario
-  std::string output;         // Markdown table file (optional)
+  int point = -1;            // row-major grid index; < 0: the feasible point nearest the middle
+  double time_limit_s = 60;  // per design's mpQP
+  double fuel_step = 0.1;    // relative fuel step of the scenario
+  std::string output;        // Markdown table file (optional)
 };
 
 nlohmann::json run_compile_study(const grids::Grid& grid, const CompileSettings& base,

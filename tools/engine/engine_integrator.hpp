@@ -6,11 +6,11 @@
 // span -76 1/s (manifold filling, actuator lags of 25-130 ms) to -0.3 1/s (turbo), measured by
 // `empc bench engine` (tools/engine/linearise.hpp). An explicit 5(4) pair is stable up to
 // |lambda| h of about 3.3, i.e. steps of 40 ms, and the dead-time breakpoints cut each 20 ms sample
-// into pieces of 5 and 15 ms anyway, which caps any step. That leaves no room for an implicit method to pay
-// for its Jacobian (8 extra RHS calls by finite differences) and LU per step; besides, odeint's
-// rosenbrock4 needs uBLAS, whose allocator use does not compile as C++20 with Boost 1.74.
-// Between the two explicit pairs, measured on the open-loop WHTC (`empc bench engine --stepper`):
-// most pieces take a single step, and each piece starts with fresh inputs, so dopri5's
+// into pieces of 5 and 15 ms anyway, which caps any step. That leaves no room for an implicit
+// method to pay for its Jacobian (8 extra RHS calls by finite differences) and LU per step;
+// besides, odeint's rosenbrock4 needs uBLAS, whose allocator use does not compile as C++20 with
+// Boost 1.74. Between the two explicit pairs, measured on the open-loop WHTC (`empc bench engine
+// --stepper`): most pieces take a single step, and each piece starts with fresh inputs, so dopri5's
 // first-same-as-last saving rarely materialises while its fresh start costs a 7th evaluation;
 // Cash-Karp needs 6 per step and came out about 20 % cheaper (8.1 vs 10.4 RHS calls per sample,
 // fewer rejected steps too).

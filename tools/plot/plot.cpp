@@ -104,8 +104,8 @@ void lines(const fs::path& png, const std::string& title, const std::vector<Pane
       for (std::size_t i = 0; i < ser.x.size() && i < ser.y.size(); ++i)
         out << num(ser.x[i]) << ' ' << num(ser.y[i]) << '\n';
       if (k) plot += ", ";
-      plot += quote_path(data) + " using 1:2 with " + ser.style + " lw 1.5 title " +
-              quote(ser.label);
+      plot +=
+          quote_path(data) + " using 1:2 with " + ser.style + " lw 1.5 title " + quote(ser.label);
     }
     gp << (panel.series.empty() ? std::string("plot NaN notitle") : plot) << "\n";
   }
@@ -130,8 +130,7 @@ std::string heatmap_commands(const Scratch& s, const Heatmap& map, int index) {
   gp << "set title " << quote(map.title) << "\nset xlabel " << quote(map.xlabel) << "\nset ylabel "
      << quote(map.ylabel) << "\nset cblabel " << quote(map.zlabel) << "\n"
      << "set view map\nset pm3d map corners2color c1\nset palette rgbformulae 33,13,10\n"
-     << "splot " << quote_path(data) << " using 1:2:3 with pm3d notitle, "
-     << quote_path(data)
+     << "splot " << quote_path(data) << " using 1:2:3 with pm3d notitle, " << quote_path(data)
      << " using 1:2:3 with points pt 7 ps 0.4 lc rgb 'black' nogrid notitle\n";
   return gp.str();
 }
@@ -175,8 +174,7 @@ void polygons(const fs::path& png, const std::string& title, const std::string& 
   gp << "set title " << quote(title) << "\nset xlabel " << quote(xlabel) << "\nset ylabel "
      << quote(ylabel) << "\nset palette rgbformulae 33,13,10\nunset colorbox\n"
      << "set style fill solid 0.85 border lc rgb 'black'\n"
-     << "plot " << quote_path(data)
-     << " using 1:2:3 with filledcurves closed lc palette notitle\n";
+     << "plot " << quote_path(data) << " using 1:2:3 with filledcurves closed lc palette notitle\n";
   render(png, s, gp.str(), width, height);
 }
 
