@@ -5,6 +5,12 @@ function(empc_warnings target)
   # (GCC bugs 105329 and 105651, fixed in GCC 13); it says nothing about our code.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
     target_compile_options(${target} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wno-restrict>)
+    # Under the sanitizers' instrumentation GCC 12 also reports -Wmaybe-uninitialized inside
+    # libstdc++'s std::regex / std::function moves (from gtest's headers), a false positive of the
+    # same family; the Release build keeps the warning.
+    if(EMPC_SANITIZE)
+      target_compile_options(${target} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wno-maybe-uninitialized>)
+    endif()
   endif()
 endfunction()
 
