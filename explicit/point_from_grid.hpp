@@ -10,7 +10,11 @@
 namespace empc::expl {
 
 struct FormulationOptions {
-  MpcDesign design;  // defaults: N = 50, blocks 1, 2, 4, state limits at steps 1, 2, 5, 10, 25, 50
+  // The shipped design, for the compiler and the online controllers alike: N = 50, one move block
+  // (du_0, then held), the state limits at steps 1 and 10. Measured on the whole grid
+  // (docs/compile.md): two or more blocks give 5-40 times the regions and trees beyond an ECU's
+  // flash.
+  MpcDesign design;
   double mu_fb = 1e4, mu_ff = 1e4;
   // Theta (docs/theta_box.md): the grid-wide envelope of the steady states and set-points,
   // widened on each side by this fraction of its span (transients overshoot the steady states).
@@ -21,8 +25,8 @@ struct FormulationOptions {
   double ubar_margin = 0.0;  // percent
 
   FormulationOptions() {
-    design.blocking.lengths = {1, 2, 4};
-    design.constrained_steps = {1, 2, 5, 10, 25, 50};
+    design.blocking.lengths = {1};
+    design.constrained_steps = {1, 10};
   }
 };
 

@@ -67,7 +67,8 @@ TEST(PointFromGrid, CarriesTheGridValuesAndBuildsBothMpqps) {
         EXPECT_TRUE((q.x_ss.array() < r.x_hi.array()).all());
       }
     const CondensedMpc fb = build_fb_mpqp(m), ff = build_ff_mpqp(m);
-    EXPECT_EQ(fb.problem.n(), 7);
+    // two moves per block and the slack
+    EXPECT_EQ(fb.problem.n(), 2 * static_cast<int>(opt.design.blocking.lengths.size()) + 1);
     EXPECT_EQ(ff.problem.p(), 4);
     EXPECT_NE(fb.problem.name.find(std::to_string(static_cast<int>(p.n_e_rpm)) + " rpm"),
               std::string::npos);

@@ -1,6 +1,7 @@
 // `empc simulate` and `empc study` through the binary, and the study library's figures.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -183,7 +184,10 @@ TEST(SimTuning, SearchNeverEndsWorseAndLeavesUnvisitedRegionsAlone) {
 TEST(SimStudy, CompareRunsBothImplementationsAndReportsTheirDifference) {
   // A blob of the unconstrained laws (sim_test_support.hpp) on a grid whose state and input
   // limits are far away: explicit and online then compute the same moves, and the study's
-  // comparison must say so.
+  // comparison must say so on the same inputs. (The closed loops may part, on the scenario and
+  // at the node: without limits the one-block law winds up against the engine's clamped
+  // actuators, and that loop grows any rounding difference. The compiled blob's test below
+  // holds the loops to 1e-6 at a node.)
   empc::grids::Grid grid = s::test::real_grid();
   for (empc::grids::GridPoint& p : grid.points) {
     // so far that even the wind-up of an unreachable set-point (the engine clamps its inputs)
@@ -209,9 +213,51 @@ TEST(SimStudy, CompareRunsBothImplementationsAndReportsTheirDifference) {
   o.quiet = true;
   const s::StudyResult r = s::run_study(o);
   ASSERT_EQ(r.compare.size(), 3u);
-  for (const s::CompareRow& c : r.compare) EXPECT_LT(c.d.max_any(), 1e-6) << c.scheme;
+  for (const s::CompareRow& c : r.compare) {
+    EXPECT_LT(c.same_inputs_du_pct, 1e-6) << c.scheme;
+    EXPECT_TRUE(std::isfinite(c.d.max_any()) && std::isfinite(c.node.max_any())) << c.scheme;
+  }
   EXPECT_TRUE(fs::exists(dir / "mismatch_fb_explicit.csv"));
   EXPECT_TRUE(fs::exists(dir / "mismatch_fb_online.csv"));
   const nlohmann::json j = nlohmann::json::parse(empc::read_file(dir / "study_mismatch.json"));
   EXPECT_EQ(j.at("explicit_vs_online").size(), 3u);
+}
+
+TEST(SimStudy, CompiledBlobEqualsTheOnlineMpcOnTheSameInputsAndAtANode) {
+  // The real grid compiled by `empc compile` (horizon 10 to keep the test short; the shipped
+  // design's blocks and constrained steps), then `empc study --compare` through the binary: the
+  // online controllers must take the blob's design from its manifest, the laws must agree on the
+  // same inputs, and the two closed loops held at a grid node must agree within 1e-6 (#8).
+  const fs::path dir = temp_dir("compiled");
+  const s::test::CommandResult c =
+      run_empc("compile " + quoted(s::test::real_grid_file()) + " -o " + quoted(dir / "c.blob") +
+               " --horizon 10 --no-cache --quiet");
+  ASSERT_EQ(c.code, 0);
+  const s::test::CommandResult r =
+      run_empc("study --scenario steps --grid " + quoted(s::test::real_grid_file()) + " --blob " +
+               quoted(dir / "c.blob") + " --compare --no-plot --quiet --json -o " + quoted(dir));
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j.at("explicit_vs_online").size(), 3u);
+  for (const nlohmann::json& row : j.at("explicit_vs_online")) {
+    SCOPED_TRACE(row.at("scheme").get<std::string>());
+    EXPECT_LT(row.at("same_inputs_du_pct").get<double>(), 1e-6);
+    EXPECT_LT(row.at("node").at("max").get<double>(), 1e-6);
+  }
+  // the node is a feasible grid node
+  const empc::grids::Grid& grid = s::test::real_grid();
+  bool on_node = false;
+  for (const empc::grids::GridPoint& p : grid.points)
+    on_node |= p.feasible && p.n_e_rpm == j.at("compare_node").at("n_e_rpm").get<double>() &&
+               p.fuel_mg == j.at("compare_node").at("fuel_mg").get<double>();
+  EXPECT_TRUE(on_node);
+  // and a blob without its manifest is refused for the comparison, naming the manifest
+  fs::copy_file(dir / "c.blob", dir / "bare.blob");
+  const s::test::CommandResult bare =
+      run_empc("study --scenario steps --grid " + quoted(s::test::real_grid_file()) + " --blob " +
+                   quoted(dir / "bare.blob") + " --compare --no-plot --quiet -o " + quoted(dir),
+               true);
+  EXPECT_NE(bare.code, 0);
+  EXPECT_NE(bare.out.find("bare.blob.json"), std::string::npos) << bare.out;
+  fs::remove_all(dir);
 }

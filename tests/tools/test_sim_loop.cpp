@@ -21,6 +21,18 @@ const s::OnlineGrid& online_grid() {
   return g;
 }
 
+// Three move blocks (1, 2, 4 steps, then held). With the shipped one-block design, and with two
+// blocks, the loop on the engine (actuator dead times the model lacks) does not settle at this
+// node after the step: it limit-cycles (docs/compile.md, the closed-loop cost of blocking).
+const s::OnlineGrid& online_grid_three_blocks() {
+  static const s::OnlineGrid g = [] {
+    empc::expl::FormulationOptions o;
+    o.design.blocking.lengths = {1, 2, 4};
+    return s::build_online_grid(s::test::real_grid(), o);
+  }();
+  return g;
+}
+
 s::Trace run(s::LoopController& c, s::Scheme scheme, const s::Scenario& sc) {
   auto plant = empc::engine::EnginePlant::from_file();
   return s::run_closed_loop(s::test::real_grid(), *plant, c, scheme, sc);
@@ -48,7 +60,7 @@ TEST(SimLoop, OnlineFbRemovesTheSteadyErrorOfASetPointStep) {
   ASSERT_GT(p.r[1], 0.05) << "the test needs EGR at this point to step x_egr down";
   ASSERT_GT(p.u_ss[1], p.u_min[1] + 20) << "the test needs VGT authority at this point";
   const s::Scenario sc = s::node_scenario(p.n_e_rpm, p.fuel_mg, 20, {{-0.05, -0.02}});
-  auto ctrl = s::make_online_controller(online_grid(), s::Impl::Online);
+  auto ctrl = s::make_online_controller(online_grid_three_blocks(), s::Impl::Online);
   const s::Trace t = run(*ctrl, s::Scheme::Fb, sc);
   ASSERT_EQ(t.rows.size(), sc.size());
   const std::size_t half = sc.size() / 2;

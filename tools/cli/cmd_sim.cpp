@@ -9,6 +9,7 @@
 #include "common/progress.hpp"
 #include "grids/grid.hpp"
 #include "tools/cli/app.hpp"
+#include "tools/cli/compile_options.hpp"
 #include "tools/engine/engine_plant.hpp"
 #include "tools/sim/closed_loop.hpp"
 #include "tools/sim/metrics.hpp"
@@ -47,7 +48,9 @@ void run_simulate(const SimOptions& o) {
                  "empc simulate: --impl explicit needs --blob FILE (from empc compile)");
     ctrl = sim::make_explicit_controller(sim::read_blob_file(o.blob), o.blob);
   } else {
-    online = std::make_unique<sim::OnlineGrid>(sim::build_online_grid(grid));
+    // with a blob, the online QPs are the ones it was compiled from
+    online = std::make_unique<sim::OnlineGrid>(sim::build_online_grid(
+        grid, o.blob.empty() ? expl::FormulationOptions{} : blob_formulation(o.blob)));
     ctrl = sim::make_online_controller(*online, impl);
   }
   engine::EnginePlant plant(params);
@@ -142,6 +145,7 @@ void run_study_cli(StudyCliOptions o) {
     throw Exit(kExitUsage,
                "empc study: the explicit controllers (--impl explicit or --compare) "
                "need --blob FILE (from empc compile)");
+  if (!o.study.blob.empty()) o.study.formulation = blob_formulation(o.study.blob.string());
   const sim::StudyResult r = sim::run_study(o.study);
   out.text() << r.markdown() << "\n(" << Progress::format_duration(r.seconds) << "; written to "
              << o.study.out_dir.string() << ")\n";
@@ -164,7 +168,9 @@ void register_simulate(CLI::App& app) {
   sub->add_option("--scenario", o->scenario, "steps, mismatch, whtc or idle")
       ->check(CLI::IsMember(sim::scenario_names()));
   sub->add_option("--grid", o->grid, "Grid file (from empc grid build)")->required();
-  sub->add_option("--blob", o->blob, "Controller blob (from empc compile), for --impl explicit");
+  sub->add_option("--blob", o->blob,
+                  "Controller blob (from empc compile), for --impl explicit; with --impl online "
+                  "its manifest gives the design");
   sub->add_option("--engine", o->engine, "Engine parameter file (default: the shipped one)");
   sub->add_option("--cycle", o->cycle, "Normalised WHTC CSV (default: the shipped one)");
   sub->add_option("-o,--out", o->out_dir, "Output folder")->required();
@@ -186,7 +192,9 @@ void register_study(CLI::App& app) {
   sub->add_option("--scenario", o->study.scenario, "steps, mismatch, whtc or idle")
       ->check(CLI::IsMember(sim::scenario_names()));
   sub->add_option("--grid", o->study.grid, "Grid file (from empc grid build)")->required();
-  sub->add_option("--blob", o->study.blob, "Controller blob (from empc compile)");
+  sub->add_option("--blob", o->study.blob,
+                  "Controller blob (from empc compile); the online controllers take its design "
+                  "from its manifest");
   sub->add_option("--impl", o->impl, "explicit, online or online-unblocked")
       ->check(CLI::IsMember({"explicit", "online", "online-unblocked"}));
   sub->add_option("--engine", o->study.engine, "Engine parameter file (default: the shipped one)");

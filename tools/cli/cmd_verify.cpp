@@ -36,13 +36,7 @@ void run_verify(const VerifyArgs& a) {
   const Output out(a.json);
   const grids::Grid grid = grids::load_grid(a.grid);
   const std::string manifest = manifest_path(a.blob);
-  if (!fs::exists(manifest))
-    throw InputError(manifest +
-                     ": expected the compile's manifest next to the blob (written by "
-                     "`empc compile`); it names the design to verify against");
-  const nlohmann::json m = nlohmann::json::parse(read_file(manifest), nullptr, false);
-  if (m.is_discarded() || !m.is_object() || !m.contains("design"))
-    throw InputError(manifest + ": key 'design': expected the compile's manifest (JSON)");
+  const nlohmann::json m = read_manifest(a.blob);
   expl::VerifyOptions o;
   o.compile = compile_options(compile_settings_from_json(m["design"], manifest + " design"));
   o.compile.cache_dir =

@@ -1,9 +1,11 @@
 #include "tools/cli/compile_options.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <numeric>
 #include <string>
 
+#include "common/atomic_file.hpp"
 #include "common/error.hpp"
 #include "common/json_read.hpp"
 
@@ -88,6 +90,24 @@ CompileSettings compile_settings_from_json(const nlohmann::json& j, const std::s
 
 std::string manifest_path(const std::string& blob) {
   return blob + ".json";
+}
+
+nlohmann::json read_manifest(const std::string& blob) {
+  const std::string manifest = manifest_path(blob);
+  if (!std::filesystem::exists(manifest))
+    throw InputError(manifest +
+                     ": expected the compile's manifest next to the blob (written by "
+                     "`empc compile`); it names the design the blob was built with");
+  nlohmann::json m = nlohmann::json::parse(read_file(manifest), nullptr, false);
+  if (m.is_discarded() || !m.is_object() || !m.contains("design"))
+    throw InputError(manifest + ": key 'design': expected the compile's manifest (JSON)");
+  return m;
+}
+
+expl::FormulationOptions blob_formulation(const std::string& blob) {
+  const nlohmann::json m = read_manifest(blob);
+  return compile_options(compile_settings_from_json(m["design"], manifest_path(blob) + " design"))
+      .formulation;
 }
 
 }  // namespace empc::cli

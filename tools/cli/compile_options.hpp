@@ -10,13 +10,11 @@
 namespace empc::cli {
 
 struct CompileSettings {
-  int horizon = 50;
-  // The shipped design: one move block (du_0, then held) with the state limits at steps 1 and
-  // 10. Measured with `empc compile --study` and on the whole grid (docs/compile.md): two or
-  // more blocks give 5-40 times the regions and trees far beyond an ECU's flash.
-  std::vector<int> blocks = {1};
-  std::vector<int> steps = {1, 10};
-  double envelope_margin = 0.25;
+  // Defaults: the shipped design of expl::FormulationOptions (explicit/point_from_grid.hpp).
+  int horizon = expl::FormulationOptions().design.N;
+  std::vector<int> blocks = expl::FormulationOptions().design.blocking.lengths;
+  std::vector<int> steps = expl::FormulationOptions().design.constrained_steps;
+  double envelope_margin = expl::FormulationOptions().envelope_margin;
   double time_limit_s = 300;
   bool merge = false;  // merge same-law neighbours into convex unions before the tree
   unsigned threads = 0;
@@ -32,5 +30,13 @@ CompileSettings compile_settings_from_json(const nlohmann::json& j, const std::s
 
 // The compile's manifest next to a blob: "<blob>.json".
 std::string manifest_path(const std::string& blob);
+
+// The compile's manifest of `blob` as JSON, checked to hold a "design" (InputError naming the
+// manifest: missing, not JSON, no design).
+nlohmann::json read_manifest(const std::string& blob);
+
+// The formulation a blob was compiled with, from its manifest, so that online controllers
+// compared with the blob solve the same QPs (InputError as read_manifest).
+expl::FormulationOptions blob_formulation(const std::string& blob);
 
 }  // namespace empc::cli

@@ -26,6 +26,10 @@ Trace run_closed_loop(const grids::Grid& grid, grids::Plant& plant, LoopControll
   plant.reset(in);
   grids::PlantOutputs y = plant.outputs();
   controller.reset_to(at0.u_ss);
+  if (o.shadow) {
+    o.shadow->reset_to(at0.u_ss);
+    tr.shadow_max_du_pct = 0;
+  }
   std::mt19937_64 rng(o.noise_seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
   const bool noisy = (o.noise_sd.array() > 0).any();
@@ -43,6 +47,10 @@ Trace run_closed_loop(const grids::Grid& grid, grids::Plant& plant, LoopControll
     ci.speed_rpm = n;
     ci.fuel_mg = w;
     const ControlOutput u = controller.step(ci, scheme);
+    if (o.shadow) {
+      const ControlOutput v = o.shadow->step(ci, scheme);
+      tr.shadow_max_du_pct = std::max(tr.shadow_max_du_pct, (u.u - v.u).cwiseAbs().maxCoeff());
+    }
     tr.rows.push_back(TraceRow{s.dt_s * static_cast<double>(k), n, w, r[0] * 1e5, r[1], y.p_im_Pa,
                                y.x_egr, u.u[0], u.u[1], u.u_ff[0], u.u_ff[1], y.lambda_O, y.p_em_Pa,
                                u.flags, at.u_ss[1]});

@@ -3,6 +3,7 @@
 // sample k the controller gets the measured (p_im, x_egr) (plus noise, if asked), the set-point
 // r_k and rho_k, and its command is held on the engine until k + 1.
 #include <Eigen/Dense>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -26,6 +27,7 @@ struct TraceRow {
 struct Trace {
   std::string scenario, scheme, impl;
   std::vector<TraceRow> rows;
+  double shadow_max_du_pct = NAN;  // with LoopOptions::shadow: largest |u - u_shadow|, percent
 };
 
 struct LoopOptions {
@@ -33,6 +35,10 @@ struct LoopOptions {
   Eigen::Vector2d noise_sd = Eigen::Vector2d::Zero();
   unsigned long noise_seed = 1;
   Progress* progress = nullptr;  // ticked once per simulated second (shared between runs)
+  // A second controller that gets exactly the inputs `controller` gets, from the same start;
+  // its commands do not reach the plant, they are only compared (Trace::shadow_max_du_pct). So
+  // the difference between two implementations is measured without the loop amplifying it.
+  LoopController* shadow = nullptr;
 };
 
 // `plant`: the engine (tools/engine/engine_plant.hpp) or any other grids::Plant (tests run the

@@ -1,5 +1,6 @@
 #include "tools/sim/study.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -31,9 +32,29 @@ struct Job {
   std::size_t case_index;  // into the cases (0 = nominal)
   Scheme scheme;
   Impl impl;
+  bool at_node = false;   // the compare's run held at one grid node
+  bool shadowed = false;  // the other implementation shadows this run (same inputs)
   Trace trace;
   RunMetrics metrics;
 };
+
+// The compare's node: the feasible grid node nearest (in grid steps) to the scenario's median
+// operating point, so the held runs are where the scenario spends its time.
+const grids::GridPoint& compare_node(const grids::Grid& grid, const Scenario& sc) {
+  std::vector<double> n = sc.n_e_rpm, w = sc.fuel_mg;
+  std::nth_element(n.begin(), n.begin() + n.size() / 2, n.end());
+  std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
+  const double n_med = n[n.size() / 2], w_med = w[w.size() / 2];
+  const double dn = grid.n_e_rpm[1] - grid.n_e_rpm[0], dw = grid.fuel_mg[1] - grid.fuel_mg[0];
+  const grids::GridPoint* best = nullptr;
+  double best_d = INFINITY;
+  for (const grids::GridPoint& p : grid.points) {
+    const double d = std::hypot((p.n_e_rpm - n_med) / dn, (p.fuel_mg - w_med) / dw);
+    if (p.feasible && d < best_d) best = &p, best_d = d;
+  }
+  if (!best) throw InputError("study: the grid has no feasible point");
+  return *best;
+}
 
 struct Case {
   std::string name;
@@ -186,8 +207,16 @@ nlohmann::json StudyResult::to_json() const {
                    {"x_egr", r.d.x_egr},
                    {"u_egr_pct", r.d.u_egr_pct},
                    {"u_vgt_pct", r.d.u_vgt_pct},
-                   {"max", r.d.max_any()}});
+                   {"max", r.d.max_any()},
+                   {"same_inputs_du_pct", r.same_inputs_du_pct},
+                   {"node",
+                    {{"p_im_bar", r.node.p_im_bar},
+                     {"x_egr", r.node.x_egr},
+                     {"u_egr_pct", r.node.u_egr_pct},
+                     {"u_vgt_pct", r.node.u_vgt_pct},
+                     {"max", r.node.max_any()}}}});
     j["explicit_vs_online"] = c;
+    j["compare_node"] = {{"n_e_rpm", node_rpm}, {"fuel_mg", node_mg}};
   }
   if (!robustness.empty()) {
     nlohmann::json c = nlohmann::json::array();
@@ -213,11 +242,18 @@ std::string StudyResult::markdown() const {
     << (ordering_p_im ? "holds" : "does NOT hold") << ", x_egr "
     << (ordering_x_egr ? "holds" : "does NOT hold") << ".\n";
   if (!compare.empty()) {
-    o << "\n## Explicit against online\n\nLargest difference between the two trajectories:\n\n"
-         "| scheme | p_im [bar] | x_egr [-] | u_egr [%] | u_vgt [%] |\n|---|---|---|---|---|\n";
+    o << "\n## Explicit against online\n\nLargest differences: between the two closed-loop "
+         "trajectories on the scenario; between the commands when the other implementation gets "
+         "the same inputs step by step (the laws' own difference, not amplified by the loop); "
+         "between the two closed loops held at the grid node "
+      << fmt("%.0f", node_rpm) << " rpm, " << fmt("%.1f", node_mg)
+      << " mg with set-point steps (20 s; the goal is 1e-6).\n\n"
+         "| scheme | p_im [bar] | x_egr [-] | u_egr [%] | u_vgt [%] | same inputs: u [%] | "
+         "at the node: any |\n|---|---|---|---|---|---|---|\n";
     for (const CompareRow& r : compare)
       o << "| " << r.scheme << " | " << fmt("%.3g", r.d.p_im_bar) << " | " << fmt("%.3g", r.d.x_egr)
-        << " | " << fmt("%.3g", r.d.u_egr_pct) << " | " << fmt("%.3g", r.d.u_vgt_pct) << " |\n";
+        << " | " << fmt("%.3g", r.d.u_egr_pct) << " | " << fmt("%.3g", r.d.u_vgt_pct) << " | "
+        << fmt("%.3g", r.same_inputs_du_pct) << " | " << fmt("%.3g", r.node.max_any()) << " |\n";
   }
   if (!robustness.empty()) {
     o << "\n## Robustness\n\nControllers of the nominal grid on perturbed engines and with "
@@ -257,7 +293,7 @@ StudyResult run_study(const StudyOptions& o) {
   }
   const bool need_online = o.impl != Impl::Explicit || o.compare;
   std::unique_ptr<OnlineGrid> online;
-  if (need_online) online = std::make_unique<OnlineGrid>(build_online_grid(grid));
+  if (need_online) online = std::make_unique<OnlineGrid>(build_online_grid(grid, o.formulation));
   const Impl other = o.impl == Impl::Explicit ? Impl::Online : Impl::Explicit;
 
   std::vector<Case> cases = {{"nominal", {}, false}};
@@ -266,11 +302,26 @@ StudyResult run_study(const StudyOptions& o) {
   std::vector<engine::EngineParameters> params;
   for (const Case& c : cases) params.push_back(scale_parameters(nominal, c.scales));
 
+  // The compare's held runs: 20 s at one node with set-point steps the engine can follow. (Steps
+  // it cannot follow, e.g. p_im down 0.05 bar at low load with the VGT already at its limit,
+  // saturate both actuators; the saturated loop oscillates and grows a 1e-12 difference of the
+  // laws into 4e-3 within 20 s.)
+  const grids::GridPoint& node = compare_node(grid, scenario);
+  const Scenario held = node_scenario(node.n_e_rpm, node.fuel_mg, 20,
+                                      {{0.02, 0.0}, {0.02, 0.01}, {-0.02, -0.01}}, grid.dt_s);
+
   std::vector<Job> jobs;
   for (std::size_t c = 0; c < cases.size(); ++c)
-    for (Scheme s : kSchemes) jobs.push_back({c, s, o.impl, {}, {}});
+    for (Scheme s : kSchemes) jobs.push_back({c, s, o.impl, false, c == 0 && o.compare, {}, {}});
   if (o.compare)
-    for (Scheme s : kSchemes) jobs.push_back({0, s, other, {}, {}});
+    for (Scheme s : kSchemes) {
+      jobs.push_back({0, s, other, false, false, {}, {}});
+      for (Impl i : {o.impl, other}) jobs.push_back({0, s, i, true, false, {}, {}});
+    }
+  const auto controller = [&](Impl impl) {
+    return impl == Impl::Explicit ? make_explicit_controller(blob, o.blob.string())
+                                  : make_online_controller(*online, impl);
+  };
 
   Progress progress("study " + o.scenario,
                     static_cast<long>(jobs.size()) * static_cast<long>(scenario.duration_s()),
@@ -280,16 +331,18 @@ StudyResult run_study(const StudyOptions& o) {
       [&](std::size_t i) {
         Job& j = jobs[i];
         engine::EnginePlant plant(params[j.case_index]);
-        std::unique_ptr<LoopController> ctrl = j.impl == Impl::Explicit
-                                                   ? make_explicit_controller(blob, o.blob.string())
-                                                   : make_online_controller(*online, j.impl);
+        std::unique_ptr<LoopController> ctrl = controller(j.impl), shadow;
         LoopOptions lo;
-        lo.progress = &progress;
+        if (!j.at_node) lo.progress = &progress;
+        if (j.shadowed) {
+          shadow = controller(other);
+          lo.shadow = shadow.get();
+        }
         if (cases[j.case_index].noise) {
           lo.noise_sd = o.noise_sd;
           lo.noise_seed = 1000 + static_cast<unsigned long>(j.scheme);
         }
-        j.trace = run_closed_loop(grid, plant, *ctrl, j.scheme, scenario, lo);
+        j.trace = run_closed_loop(grid, plant, *ctrl, j.scheme, j.at_node ? held : scenario, lo);
         j.trace.impl = impl_name(j.impl);
         j.metrics =
             run_metrics(j.trace, limits, scenario.dt_s, online ? online->skeleton.u_max[1] : 100.0);
@@ -305,7 +358,8 @@ StudyResult run_study(const StudyOptions& o) {
     std::vector<RunMetrics> m;
     for (Scheme s : kSchemes)
       for (const Job& j : jobs)
-        if (j.case_index == c && j.scheme == s && j.impl == impl) m.push_back(j.metrics);
+        if (!j.at_node && j.case_index == c && j.scheme == s && j.impl == impl)
+          m.push_back(j.metrics);
     return scheme_rows(m);
   };
   r.schemes = rows_of(0, o.impl);
@@ -321,19 +375,27 @@ StudyResult run_study(const StudyOptions& o) {
   std::vector<const Trace*> main_traces;
   for (Scheme s : kSchemes)
     for (const Job& j : jobs)
-      if (j.case_index == 0 && j.scheme == s && j.impl == o.impl) main_traces.push_back(&j.trace);
+      if (!j.at_node && j.case_index == 0 && j.scheme == s && j.impl == o.impl)
+        main_traces.push_back(&j.trace);
   if (o.compare)
     for (Scheme s : kSchemes) {
-      const Trace *a = nullptr, *b = nullptr;
+      const Trace *a = nullptr, *b = nullptr, *na = nullptr, *nb = nullptr;
       for (const Job& j : jobs)
-        if (j.case_index == 0 && j.scheme == s) (j.impl == o.impl ? a : b) = &j.trace;
-      r.compare.push_back({scheme_name(s), trace_difference(*a, *b)});
+        if (j.case_index == 0 && j.scheme == s) {
+          if (j.at_node)
+            (j.impl == o.impl ? na : nb) = &j.trace;
+          else
+            (j.impl == o.impl ? a : b) = &j.trace;
+        }
+      r.compare.push_back({scheme_name(s), trace_difference(*a, *b), a->shadow_max_du_pct,
+                           trace_difference(*na, *nb)});
     }
+  if (o.compare) r.node_rpm = node.n_e_rpm, r.node_mg = node.fuel_mg;
 
   const std::string stem = "study_" + o.scenario;
   if (o.write_traces)
     for (const Job& j : jobs)
-      if (j.case_index == 0) {
+      if (j.case_index == 0 && !j.at_node) {
         const std::string f =
             o.scenario + "_" + scheme_name(j.scheme) + "_" + impl_name(j.impl) + ".csv";
         write_file_atomic(o.out_dir / f, trace_csv(j.trace));

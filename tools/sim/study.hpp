@@ -14,6 +14,7 @@
 #include "tools/sim/closed_loop.hpp"
 #include "tools/sim/engine_overrides.hpp"
 #include "tools/sim/metrics.hpp"
+#include "tools/sim/online_grid.hpp"
 
 namespace empc::sim {
 
@@ -24,6 +25,9 @@ struct StudyOptions {
   std::filesystem::path out_dir;
   std::string scenario = "whtc";
   Impl impl = Impl::Explicit;
+  // The online controllers' formulation: that of the blob they are compared with (the CLI reads
+  // it from the blob's manifest); defaults: the shipped design.
+  expl::FormulationOptions formulation;
   bool compare = false;        // also run the other implementation (explicit <-> online)
   bool robustness = false;     // perturbed engines and measurement noise
   double perturbation = 0.10;  // +- this fraction
@@ -45,15 +49,22 @@ struct RobustCase {
   std::vector<SchemeRow> schemes;
 };
 
+// Explicit against online for one scheme, three ways: the two closed loops on the scenario
+// (any difference grows where the loop is sensitive, e.g. limit-cycles), the other
+// implementation fed the same inputs step by step (the laws' own difference), and both closed
+// loops held at one grid node with set-point steps (the 1e-6 agreement).
 struct CompareRow {
   std::string scheme;
-  TraceDifference d;
+  TraceDifference d;              // closed loops on the scenario
+  double same_inputs_du_pct = 0;  // largest command difference on the same inputs
+  TraceDifference node;           // closed loops held at the node
 };
 
 struct StudyResult {
   std::string scenario, impl;
   std::vector<SchemeRow> schemes;      // fb, lut-ff, mpc-ff
   std::vector<CompareRow> compare;     // with compare
+  double node_rpm = 0, node_mg = 0;    // the node of the compare's held runs
   std::vector<RobustCase> robustness;  // with robustness
   // The paper's ordering of the mean errors (FF MPC + FB < LUT FF + FB < FB only), per quantity.
   bool ordering_p_im = false, ordering_x_egr = false;
