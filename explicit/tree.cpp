@@ -106,6 +106,7 @@ class Builder {
   void normalize_regions();
   void bound_regions();
   Split process(const Work& work, bool inner_parallel);
+  int majority_law(const std::vector<int>& regs) const;
   // Exact sides of `region` for each of `planes` within the cell of `path`.
   void classify(int region, const std::vector<int>& planes, const std::vector<PathStep>& path,
                 DenseLp& lp, Side* out);
@@ -427,13 +428,18 @@ Split Builder::process(const Work& work, bool inner_parallel) {
   }
 
   // No plane separates what is left (overlapping or degenerate regions): the most frequent law.
-  std::map<int, int> count;
-  for (int r : regs) ++count[cells_[r].law];
-  split.law = std::max_element(count.begin(), count.end(), [](auto& x, auto& y) {
-                return x.second < y.second;
-              })->first;
+  split.law = majority_law(regs);
   split.unresolved = true;
   return split;
+}
+
+int Builder::majority_law(const std::vector<int>& regs) const {
+  std::map<int, int> count;
+  for (int r : regs) ++count[cells_[r].law];
+  if (count.empty()) return 0;
+  return std::max_element(count.begin(), count.end(),
+                          [](auto& x, auto& y) { return x.second < y.second; })
+      ->first;
 }
 
 TreeBuild Builder::run() {
@@ -461,6 +467,19 @@ TreeBuild Builder::run() {
   ctl.nodes.emplace_back();
   TreeStats& st = out.stats;
   while (!level.empty()) {
+    if (opt_.max_nodes > 0 &&
+        static_cast<long>(ctl.nodes.size() + 2 * level.size()) > opt_.max_nodes) {
+      st.truncated = true;  // over budget: the open cells become leaves
+      for (const Work& w : level) {
+        TreeNode& node = ctl.nodes[w.node];
+        node.law = majority_law(w.regions);
+        node.a = Eigen::VectorXd::Zero(p_);
+        ++st.leaves;
+        ++st.unresolved_leaves;
+        st.depth = std::max(st.depth, w.depth);
+      }
+      break;
+    }
     std::vector<Split> splits(level.size());
     const bool by_node = level.size() >= 2 * static_cast<std::size_t>(threads);
     for_each(level.size(), by_node,

@@ -43,8 +43,12 @@ struct TreeOptions {
   double cut_weight = 0.3;   // 0: TJB's pure balance; larger: fewer cut regions, deeper trees
   int exact_candidates = 4;  // candidates per node scored exactly (more: slower, rarely smaller)
   int approx_sample = 256;   // regions per node used by the cheap ranking
-  unsigned threads = 0;      // 0: empc::default_threads()
-  bool quiet = true;         // no progress lines
+  // Node budget (0: none). A tree that would grow beyond it stops there: every open cell becomes
+  // a leaf with its most frequent law (TreeStats::truncated, unresolved_leaves count them), so a
+  // design whose tree cannot fit is reported instead of built for hours.
+  long max_nodes = 0;
+  unsigned threads = 0;  // 0: empc::default_threads()
+  bool quiet = true;     // no progress lines
 };
 
 struct TreeStats {
@@ -56,6 +60,7 @@ struct TreeStats {
   int depth = 0;              // worst case: largest number of plane tests from root to a leaf
   int candidate_planes = 0;   // distinct facet hyperplanes of the partition (bounds depth)
   int unresolved_leaves = 0;  // leaves where no plane could separate regions of different laws
+  bool truncated = false;     // stopped at TreeOptions::max_nodes: nodes is a lower bound
   long lp_calls = 0;
   double build_seconds = 0;
   std::size_t bytes_float64 = 0, bytes_float32 = 0;  // controller_bytes() of the result

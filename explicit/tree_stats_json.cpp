@@ -11,6 +11,7 @@ nlohmann::json to_json(const TreeStats& stats) {
           {"depth", stats.depth},
           {"candidate_planes", stats.candidate_planes},
           {"unresolved_leaves", stats.unresolved_leaves},
+          {"truncated", stats.truncated},
           {"lp_calls", stats.lp_calls},
           {"build_seconds", stats.build_seconds},
           {"bytes_float64", stats.bytes_float64},

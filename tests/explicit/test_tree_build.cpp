@@ -267,3 +267,29 @@ TEST(TreeBuild, SyntheticPartitionTilesTheBox) {
     }
   }
 }
+
+TEST(TreeBuild, NodeBudgetStopsTheTreeAndSaysSo) {
+  // A tree over its node budget stops at the level that would exceed it: the open cells become
+  // leaves with their most frequent law, counted as unresolved, and the stats say truncated.
+  SyntheticSpec spec;
+  spec.p = 3;
+  spec.planes = 10;
+  spec.law_pool = 20;
+  spec.seed = 103;
+  const auto part = arrangement_partition(spec);
+  const TreeBuild full = compile_explicit(part, spec.nu);
+  EXPECT_FALSE(full.stats.truncated);
+  ASSERT_GT(full.stats.nodes, 40);
+  TreeOptions small;
+  small.max_nodes = full.stats.nodes / 4;
+  const TreeBuild cut = compile_explicit(part, spec.nu, {}, small);
+  EXPECT_TRUE(cut.stats.truncated);
+  EXPECT_LE(cut.stats.nodes, small.max_nodes);
+  EXPECT_GT(cut.stats.unresolved_leaves, 0);
+  EXPECT_EQ(cut.stats.leaves * 2 - 1, cut.stats.nodes);  // still a full binary tree
+  EXPECT_TRUE(to_json(cut.stats)["truncated"].get<bool>());
+  // the budget is checked a level ahead (every open cell might split): room for that
+  TreeOptions ample;
+  ample.max_nodes = 3 * full.stats.nodes;
+  EXPECT_EQ(compile_explicit(part, spec.nu, {}, ample).stats.nodes, full.stats.nodes);
+}

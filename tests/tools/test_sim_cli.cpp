@@ -261,3 +261,31 @@ TEST(SimStudy, CompiledBlobEqualsTheOnlineMpcOnTheSameInputsAndAtANode) {
   EXPECT_NE(bare.out.find("bare.blob.json"), std::string::npos) << bare.out;
   fs::remove_all(dir);
 }
+
+TEST(CompileStudy, TableHasEveryDesignWithBothClosedLoopCosts) {
+  // `empc compile --study` (#6): per design the mpQP's size, regions, tree and bytes, and the
+  // closed-loop cost against the unblocked online MPC on the LPV plant and on the engine.
+  const fs::path dir = temp_dir("compile_study");
+  const s::test::CommandResult r =
+      run_empc("compile " + quoted(s::test::real_grid_file()) +
+               " --study --horizon 10 --study-max-blocks 2 --study-time-limit 30 --json "
+               "--study-output " +
+               quoted(dir / "study.md"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j.at("designs").size(), 4u);  // 1 and 2 blocks, two sets of constrained steps
+  EXPECT_GT(j.at("engine_unblocked").at("e_p_im_bar").get<double>(), 0.0);
+  for (const nlohmann::json& d : j.at("designs")) {
+    SCOPED_TRACE(d.at("design").get<std::string>());
+    EXPECT_GT(d.at("regions").get<int>(), 0);
+    EXPECT_GE(d.at("regions").get<int>(), d.at("unique_laws").get<int>());
+    EXPECT_TRUE(std::isfinite(d.at("relative_cost").get<double>()));
+    EXPECT_TRUE(std::isfinite(d.at("engine_relative_cost").get<double>()));
+    EXPECT_EQ(d.at("failures").get<int>(), 0);
+  }
+  // a second move block gives the MPC more freedom: more regions than one block, same steps
+  EXPECT_GT(j["designs"][1]["regions"].get<int>(), j["designs"][0]["regions"].get<int>());
+  const std::string md = empc::read_file(dir / "study.md");
+  EXPECT_NE(md.find("blocks 1,2 / steps 1,10"), std::string::npos) << md;
+  fs::remove_all(dir);
+}

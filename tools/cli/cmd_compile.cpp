@@ -190,6 +190,13 @@ void register_compile(CLI::App& app) {
   c->add_option("--study-time-limit", a->study_args.time_limit_s, "seconds per design's mpQP")
       ->capture_default_str();
   c->add_option("--study-output", a->study_args.output, "also write the table as Markdown");
+  c->add_option("--study-max-blocks", a->study_args.max_blocks,
+                "designs with 1 to this many move blocks")
+      ->check(CLI::Range(1, 5))
+      ->capture_default_str();
+  c->add_option("--study-engine", a->study_args.engine,
+                "engine parameter file of the study's engine runs (default: the grid's engine)")
+      ->check(CLI::ExistingFile);
   c->add_flag("--quiet", a->quiet, "no progress lines and no per-controller table");
   c->add_flag("--json", a->json, "print a JSON report on stdout");
   c->callback([a] { run_compile(*a); });
