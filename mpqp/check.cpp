@@ -76,6 +76,12 @@ class Locator {
   }
   // The region containing s: first the ones named by the QP's active sets, then a full scan.
   int locate(const Eigen::VectorXd& s, const QpResult* qp, bool& by_scan) const {
+    return locate_if(s, qp, by_scan, kTol, [](int) { return true; });
+  }
+  // The same among the regions `accept` takes, with containment tolerance `tol`.
+  template <class Accept>
+  int locate_if(const Eigen::VectorXd& s, const QpResult* qp, bool& by_scan, double tol,
+                const Accept& accept) const {
     by_scan = false;
     if (qp) {
       std::vector<std::vector<int>> hints{qp->active};
@@ -86,12 +92,14 @@ class Locator {
       hints.push_back(strong);
       for (const auto& h : hints) {
         const auto it = by_active_.find(h);
-        if (it != by_active_.end() && contains(it->second, s, kTol)) return it->second;
+        if (it != by_active_.end() && accept(it->second) && contains(it->second, s, tol))
+          return it->second;
       }
     }
     by_scan = true;
     for (std::size_t r = 0; r < part_.regions.size(); ++r)
-      if (contains(static_cast<int>(r), s, kTol)) return static_cast<int>(r);
+      if (accept(static_cast<int>(r)) && contains(static_cast<int>(r), s, tol))
+        return static_cast<int>(r);
     return -1;
   }
   static constexpr double kTol = 1e-9;
@@ -128,6 +136,7 @@ nlohmann::json CheckReport::to_json() const {
           {"overlap_check_complete", overlap_check_complete},
           {"facets_tested", facets_tested},
           {"discontinuities", discontinuities},
+          {"facets_without_neighbour", facets_without_neighbour},
           {"max_jump", max_jump},
           {"seconds", seconds},
           {"ok", ok()},
@@ -278,21 +287,38 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
           const Eigen::VectorXd x0 = S.to_s(part.regions[r].center);
           std::vector<int> rows(static_cast<std::size_t>(A.rows()));
           for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = static_cast<int>(i);
-          long tested = 0, jumps = 0;
+          long tested = 0, jumps = 0, gaps = 0;
           double worst = 0.0;
           for (int f = 0; f < A.rows(); ++f) {
             const LpResult on = solve_lp(-A.row(f).transpose(), A, b, x0);
             if (on.status != LpStatus::Optimal) continue;
             const Ball fb = facet_ball(A, b, rows, f, on.x);
             const Eigen::VectorXd xf = fb.radius > 0 ? fb.center : on.x;
-            const Eigen::VectorXd across = xf + 1e-6 * A.row(f).transpose();
-            if (across.cwiseAbs().maxCoeff() > 1.0) continue;  // a box facet
-            const Eigen::VectorXd th = S.to_theta(across);
-            const QpResult qp = ref.solve(th);
-            if (qp.status != QpStatus::Optimal) continue;  // the feasible set ends here
-            bool scan = false;
-            const int nb = loc.locate(across, &qp, scan);
-            if (nb < 0 || nb == static_cast<int>(r)) continue;
+            if ((xf + 1e-6 * A.row(f).transpose()).cwiseAbs().maxCoeff() > 1.0)
+              continue;  // a box facet
+            // Step across at shrinking distances until the region found there holds the facet
+            // point itself: a region thinner than the step (a steep law in a sliver) may lie in
+            // between, and laws of regions that do not meet are not comparable. Both laws are
+            // then evaluated at the facet point, which both regions hold.
+            int nb = -1;
+            bool feasible = true;
+            for (double d = 1e-6; d >= 1e-9 && nb < 0 && feasible; d *= 0.1) {
+              const Eigen::VectorXd across = xf + d * A.row(f).transpose();
+              const QpResult qp = ref.solve(S.to_theta(across));
+              if (qp.status != QpStatus::Optimal) {
+                feasible = false;  // the feasible set ends here
+                break;
+              }
+              bool scan = false;
+              nb = loc.locate_if(across, &qp, scan, std::min(Locator::kTol, 0.1 * d), [&](int c) {
+                return c != static_cast<int>(r) && loc.contains(c, xf, Locator::kTol);
+              });
+            }
+            if (!feasible) continue;
+            if (nb < 0) {
+              ++gaps;  // no region across reaches this facet: a sliver of the box is uncovered
+              continue;
+            }
             ++tested;
             const Eigen::VectorXd thf = S.to_theta(xf);
             const double jump = rel_error(law(part.regions[r], thf), law(part.regions[nb], thf));
@@ -302,6 +328,7 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
           std::lock_guard<std::mutex> lock(mu);
           rep.facets_tested += tested;
           rep.discontinuities += jumps;
+          rep.facets_without_neighbour += gaps;
           rep.max_jump = std::max(rep.max_jump, worst);
         },
         threads);
@@ -323,6 +350,9 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
   if (rep.discontinuities > 0)
     rep.failures.push_back(std::to_string(rep.discontinuities) +
                            " facets where the laws on the two sides differ");
+  if (rep.facets_without_neighbour > 0)
+    rep.failures.push_back(std::to_string(rep.facets_without_neighbour) +
+                           " facets with no region across that meets them (an uncovered sliver)");
   if (part.regions.empty() && rep.infeasible < rep.samples)
     rep.failures.push_back("the partition has no regions");
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -5,7 +5,10 @@
 //  - optimality: the region's law equals the QP solution within `tol` (relative to max(1,|z|))
 //    at every sample and at every region's Chebyshev centre;
 //  - overlaps: no two regions share interior (pairwise LPs on bounding-box candidates);
-//  - continuity: at each facet's Chebyshev centre, the laws on both sides agree.
+//  - continuity: at each facet's Chebyshev centre, the laws on both sides agree. The region on the
+//    other side is found by stepping across at 1e-6, 1e-7, ... 1e-9 (unit-box coordinates) until
+//    the region there also holds the facet centre, so that both laws are compared at a point both
+//    regions hold; when none does, the facet has no neighbour: an uncovered sliver lies across.
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -36,6 +39,7 @@ struct CheckReport {
   long overlaps = 0, overlap_pairs_tested = 0;
   bool overlap_check_complete = true;
   long facets_tested = 0, discontinuities = 0;
+  long facets_without_neighbour = 0;  // feasible across, but no region there meets the facet
   double max_jump = 0.0;
   double seconds = 0.0;
   std::vector<std::string> failures;  // human-readable, empty when everything passed

@@ -28,6 +28,10 @@ struct Explored {
 };
 
 class Explorer {
+  // Smallest step across a facet, and how far outside its region the facet point may be for the
+  // region to count as reaching the facet (unit-box coordinates, unit-norm rows).
+  static constexpr double kMinStep = 1e-9, kReach = 1e-9;
+
  public:
   Explorer(const ScaledProblem& S, const SolverOptions& opt)
       : S_(S), builder_(S.P), qp_(S.P.H, S.P.A), opt_(opt) {}
@@ -101,19 +105,37 @@ class Explorer {
         out.neighbours.push_back(std::move(guess));
         continue;
       }
-      ++out.qp_steps;
-      const auto sets = qp_active_sets(s1);  // empty: infeasible across, the feasible set's edge
-      bool found = false;
-      for (const auto& c : sets)
-        if (optimal_at(c, s1)) {
-          out.neighbours.push_back(c);
-          found = true;
-          break;
-        }
-      if (!found)
-        for (const auto& c : sets) out.neighbours.push_back(c);
+      // The guess may still be the neighbour, as a region thinner than delta (near-LICQ
+      // violations give slivers of width ~1e-6 with steep laws): its own exploration decides.
+      out.neighbours.push_back(std::move(guess));
+      step_across(rr.A.row(f).transpose(), fc, delta, out);
     }
     return out;
+  }
+
+  // Across the facet of normal a at its point fc: the QP's optimal active sets at fc + delta a,
+  // and again at smaller steps while the region found there does not reach back to fc (something
+  // thinner than the step lies in between, which would otherwise be jumped over).
+  void step_across(const Eigen::VectorXd& a, const Eigen::VectorXd& fc, double delta,
+                   Explored& out) const {
+    for (double d = delta; d >= kMinStep; d *= 0.1) {
+      const Eigen::VectorXd s1 = fc + d * a;
+      ++out.qp_steps;
+      const auto sets = qp_active_sets(s1);  // empty: infeasible across, the feasible set's edge
+      bool found = false, reaches = sets.empty();
+      for (const auto& c : sets) {
+        RegionRows r;
+        if (!builder_.build(c, r)) continue;
+        if (r.A.rows() > 0 && (r.A * s1 - r.b).maxCoeff() > 1e-10) continue;
+        out.neighbours.push_back(c);
+        found = true;
+        if (r.A.rows() == 0 || (r.A * fc - r.b).maxCoeff() <= kReach) reaches = true;
+        break;
+      }
+      if (!found)
+        for (const auto& c : sets) out.neighbours.push_back(c);
+      if (reaches || !found) return;
+    }
   }
 
   // Start points: the box centre, the most interior feasible parameter, random points.
