@@ -221,8 +221,9 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
 
   // Overlaps: bounding boxes (in s), a sweep over the first coordinate, an LP for each candidate.
   const std::size_t nr = part.regions.size();
-  if (opt.overlaps && nr > 1) {
-    std::vector<Eigen::VectorXd> lo(nr), hi(nr);
+  // Bounding boxes of the regions (in s), for the overlap sweep and the continuity scan.
+  std::vector<Eigen::VectorXd> lo(nr), hi(nr);
+  if ((opt.overlaps && nr > 1) || opt.continuity)
     parallel_for(
         nr,
         [&](std::size_t r) {
@@ -240,6 +241,7 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
           }
         },
         threads);
+  if (opt.overlaps && nr > 1) {
     std::vector<int> order(nr);
     for (std::size_t r = 0; r < nr; ++r) order[r] = static_cast<int>(r);
     std::sort(order.begin(), order.end(), [&](int a, int b) { return lo[a](0) < lo[b](0); });
@@ -319,6 +321,22 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
               ++gaps;  // no region across reaches this facet: a sliver of the box is uncovered
               continue;
             }
+            // A region thinner than the smallest step (a sliver of a near-LICQ active set, its
+            // law steep) may lie between r and the region found: the true neighbour is the one
+            // that meets the facet point most closely.
+            double v = (S.A[nb] * xf - S.b[nb]).maxCoeff();
+            if (v > 1e-13)
+              for (std::size_t c = 0; c < nr; ++c) {
+                if (c == r || static_cast<int>(c) == nb) continue;
+                if (((xf - lo[c]).array() < -Locator::kTol).any() ||
+                    ((hi[c] - xf).array() < -Locator::kTol).any())
+                  continue;
+                const double vc = (S.A[c] * xf - S.b[c]).maxCoeff();
+                if (vc < v) {
+                  v = vc;
+                  nb = static_cast<int>(c);
+                }
+              }
             ++tested;
             const Eigen::VectorXd thf = S.to_theta(xf);
             const double jump = rel_error(law(part.regions[r], thf), law(part.regions[nb], thf));

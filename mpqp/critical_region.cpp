@@ -30,49 +30,61 @@ ScaledProblem scale_to_unit_box(const Problem& P) {
 }
 
 RegionBuilder::RegionBuilder(const Problem& scaled)
-    : P_(scaled), n_(scaled.n()), m_(scaled.m()), p_(scaled.p()) {
-  const Eigen::LLT<Eigen::MatrixXd> llt(scaled.H);
-  Hinv_ = llt.solve(Eigen::MatrixXd::Identity(n_, n_));
-  HiAt_ = Hinv_ * scaled.A.transpose();
-  G_ = scaled.A * HiAt_;
-  HiF_ = Hinv_ * scaled.F;
-  AHiF_ = scaled.A * HiF_;
-  Hif_ = Hinv_ * scaled.f;
-  AHif_ = scaled.A * Hif_;
+    : P_(scaled), n_(scaled.n()), m_(scaled.m()), p_(scaled.p()), llt_(scaled.H) {
+  G_.resize(n_, p_ + 1);
+  G_ << scaled.F, scaled.f;
 }
 
 bool RegionBuilder::build(const std::vector<int>& S, RegionRows& out) const {
   const int k = static_cast<int>(S.size());
   if (k > n_) return false;
-  Eigen::MatrixXd M(k, k), rhsL(k, p_);
-  Eigen::VectorXd rhsl(k);
-  for (int a = 0; a < k; ++a) {
-    for (int c = 0; c < k; ++c) M(a, c) = G_(S[a], S[c]);
-    rhsL.row(a) = P_.B.row(S[a]) + AHiF_.row(S[a]);
-    rhsl(a) = P_.b(S[a]) + AHif_(S[a]);
-  }
-  Eigen::MatrixXd L(k, p_);
-  Eigen::VectorXd l(k);
-  if (k > 0) {
-    const Eigen::LDLT<Eigen::MatrixXd> ldlt(M);
-    // LICQ: the Gram matrix of the active rows (in the H^-1 metric) must be well conditioned.
-    if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-11)) return false;
-    if ((ldlt.vectorD().array() <= 0).any()) return false;
-    L = -ldlt.solve(rhsL);
-    l = -ldlt.solve(rhsl);
+  // Affine maps of s are kept as n x (p+1) matrices [linear part, constant].
+  // Equality-constrained QP on the active rows (unit-norm), solved through a QR factorization of
+  // A_S' instead of the Gram matrix A_S H^-1 A_S': with a slack weight 1e4..1e5 times the move
+  // weights, the Gram matrix squares a condition number of ~1e7 into one beyond 1e11 on sets that
+  // satisfy LICQ with margin (two soft limits whose rows differ in one small coefficient), which
+  // a Gram-based test rejected and whose multipliers it computed with ~1e-5 relative error.
+  Eigen::MatrixXd Z(n_, p_ + 1), Lam(k, p_ + 1);
+  if (k == 0) {
+    Z = -llt_.solve(G_);
+  } else {
+    Eigen::MatrixXd AS(k, n_), C(k, p_ + 1);
+    for (int a = 0; a < k; ++a) {
+      const double w = P_.A.row(S[a]).norm();
+      if (!(w > 0)) return false;
+      AS.row(a) = P_.A.row(S[a]) / w;
+      C.row(a) << P_.B.row(S[a]) / w, P_.b(S[a]) / w;
+    }
+    // LICQ: the unit-norm active rows must be linearly independent, decided on their own
+    // geometry (column-pivoted QR of A_S'), independently of the scaling of H.
+    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(AS.transpose());
+    qr.setThreshold(1e-10);
+    if (qr.rank() < k) return false;
+    const Eigen::MatrixXd Q = qr.householderQ();
+    const Eigen::MatrixXd R1 = qr.matrixR().topLeftCorner(k, k).triangularView<Eigen::Upper>();
+    const auto perm = qr.colsPermutation();
+    // A_S' P = Q1 R1: A_S z = C  <=>  R1' Q1' z = P' C.
+    const Eigen::MatrixXd PtC = perm.transpose() * C;
+    const Eigen::MatrixXd Q1 = Q.leftCols(k);
+    const Eigen::MatrixXd Zp = Q1 * R1.transpose().triangularView<Eigen::Lower>().solve(PtC);
+    Z = Zp;
+    if (k < n_) {  // minimise over the null space N of A_S: z = Zp + N w
+      const Eigen::MatrixXd N = Q.rightCols(n_ - k);
+      const Eigen::LLT<Eigen::MatrixXd> red(N.transpose() * P_.H * N);
+      Z -= N * red.solve(N.transpose() * (P_.H * Zp + G_));
+    }
+    // Multipliers: A_S' lambda = -(H z + g)  <=>  R1 P' lambda = -Q1' (H z + g).
+    const Eigen::MatrixXd rhs = -Q1.transpose() * (P_.H * Z + G_);
+    Lam = perm * R1.triangularView<Eigen::Upper>().solve(rhs);
     // A multiplier that is identically zero (or negative) leaves no interior where the row is
     // strictly active: the region is that of the set without the row (weakly active everywhere).
-    const double scale = 1.0 + std::max(L.cwiseAbs().maxCoeff(), l.cwiseAbs().maxCoeff());
+    const double scale = 1.0 + Lam.cwiseAbs().maxCoeff();
     for (int a = 0; a < k; ++a)
-      if (L.row(a).norm() <= 1e-11 * scale && l(a) <= 1e-11 * scale) return false;
+      if (Lam.row(a).head(p_).norm() <= 1e-11 * scale && Lam(a, p_) <= 1e-11 * scale) return false;
   }
-  // z = -H^-1 (f + F s + A_S' lambda)
-  out.K = -HiF_;
-  out.k = -Hif_;
-  for (int a = 0; a < k; ++a) {
-    out.K -= HiAt_.col(S[a]) * L.row(a);
-    out.k -= HiAt_.col(S[a]) * l(a);
-  }
+  if (!Z.allFinite() || !Lam.allFinite()) return false;
+  out.K = Z.leftCols(p_);
+  out.k = Z.col(p_);
   const int rows = m_ + 2 * p_;
   out.A.resize(rows, p_);
   out.b.resize(rows);
@@ -81,21 +93,15 @@ bool RegionBuilder::build(const std::vector<int>& S, RegionRows& out) const {
   for (int a = 0; a < k; ++a) in[S[a]] = 1;
   int r = 0;
   for (int a = 0; a < k; ++a) {  // lambda_a(s) >= 0  <=>  -L_a s <= l_a
-    out.A.row(r) = -L.row(a);
-    out.b(r) = l(a);
+    out.A.row(r) = -Lam.row(a).head(p_);
+    out.b(r) = Lam(a, p_);
     out.tags[r++] = m_ + S[a];
   }
   for (int i = 0; i < m_; ++i) {
     if (in[i]) continue;
-    // A_i z(s) = -(AHiF_i + G_iS L) s - (AHif_i + G_iS l)  <=  b_i + B_i s
-    Eigen::RowVectorXd Ai = -AHiF_.row(i) - P_.B.row(i);
-    double bi = P_.b(i) + AHif_(i);
-    for (int a = 0; a < k; ++a) {
-      Ai -= G_(i, S[a]) * L.row(a);
-      bi += G_(i, S[a]) * l(a);
-    }
-    out.A.row(r) = Ai;
-    out.b(r) = bi;
+    // A_i z(s) = A_i K s + A_i k  <=  b_i + B_i s
+    out.A.row(r) = P_.A.row(i) * out.K - P_.B.row(i);
+    out.b(r) = P_.b(i) - P_.A.row(i).dot(out.k);
     out.tags[r++] = i;
   }
   for (int q = 0; q < p_; ++q) {

@@ -34,7 +34,8 @@ ScaledProblem scale_to_unit_box(const Problem& P);
 class RegionBuilder {
  public:
   explicit RegionBuilder(const Problem& scaled);
-  // False when the active rows are linearly dependent (LICQ fails), when a multiplier is
+  // False when the unit-norm active rows are linearly dependent (LICQ fails; rank decided by a
+  // column-pivoted QR with threshold 1e-10), when a multiplier is
   // identically zero (the row is weakly active on the whole region, which belongs to the set
   // without it) or the row set is empty for a trivial reason (a violated constant row). `active`
   // ascending.
@@ -47,8 +48,8 @@ class RegionBuilder {
  private:
   const Problem& P_;
   int n_, m_, p_;
-  Eigen::MatrixXd Hinv_, HiAt_, G_, HiF_, AHiF_;
-  Eigen::VectorXd Hif_, AHif_;
+  Eigen::LLT<Eigen::MatrixXd> llt_;
+  Eigen::MatrixXd G_;  // [F, f]: the linear term g(s) = F s + f as an affine map
 };
 
 }  // namespace empc::mpqp

@@ -20,7 +20,7 @@ namespace empc::mpqp {
 struct SolverOptions {
   unsigned threads = 0;        // 0: empc::default_threads()
   double time_limit = 0.0;     // seconds; 0 = none. Stops early with complete = false.
-  double min_radius = 1e-10;   // Chebyshev radius (unit-box coordinates) of a kept region
+  double min_radius = 1e-12;   // Chebyshev radius (unit-box coordinates) of a kept region
   long max_regions = 0;        // 0 = none
   std::uint64_t seed = 12345;  // seeds of the start points and the ray shooting
   // Called between batches with (regions found, candidates left, seconds elapsed).
