@@ -14,8 +14,9 @@ namespace empc::mpqp {
 
 namespace {
 
-// Critical region of S from the KKT system [H A_S'; A_S 0] [z; lambda] = [-f - F s; b_S + B_S s],
-// solved for the affine maps of s directly. Returns false when A_S has dependent rows.
+// Critical region of S from the KKT conditions H z + g + A_S' lambda = 0, A_S z = b_S + B_S s,
+// solved for the affine maps of s directly (by an SVD of A_S, not the solver's QR route). Returns
+// false when A_S has dependent rows.
 bool region_rows(const Problem& P, const std::vector<int>& S, Eigen::MatrixXd& A,
                  Eigen::VectorXd& b) {
   const int n = P.n(), m = P.m(), p = P.p(), k = static_cast<int>(S.size());
@@ -26,21 +27,36 @@ bool region_rows(const Problem& P, const std::vector<int>& S, Eigen::MatrixXd& A
     BS.row(a) = P.B.row(S[a]);
     bS(a) = P.b(S[a]);
   }
-  if (k > 0) {
-    Eigen::FullPivLU<Eigen::MatrixXd> rank(AS);
-    rank.setThreshold(1e-10);
-    if (rank.rank() < k) return false;
+  // The equality-constrained QP through an SVD of the unit-norm active rows A_S = U S V1': the
+  // KKT matrix itself squares the conditioning of nearly dependent rows (two soft limits whose
+  // rows differ in one small coefficient) and an LU of it drops the multiplier of the weak
+  // direction; the range and null spaces of A_S keep it.
+  Eigen::MatrixXd sol(n + k, p + 1);  // [K k; L l], multipliers of the unit-norm rows
+  Eigen::MatrixXd G(n, p + 1);
+  G << P.F, P.f;
+  if (k == 0) {
+    sol = -P.H.llt().solve(G);
+  } else {
+    Eigen::MatrixXd C(k, p + 1);
+    for (int a = 0; a < k; ++a) {
+      const double w = AS.row(a).norm();
+      if (!(w > 0)) return false;
+      AS.row(a) /= w;
+      C.row(a) << BS.row(a) / w, bS(a) / w;
+    }
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(AS, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Eigen::VectorXd sv = svd.singularValues();
+    if (!(sv(k - 1) > 1e-10 * sv(0))) return false;  // LICQ fails
+    const Eigen::MatrixXd V1 = svd.matrixV().leftCols(k), U = svd.matrixU();
+    const Eigen::MatrixXd Zp = V1 * sv.cwiseInverse().asDiagonal() * U.transpose() * C;
+    Eigen::MatrixXd Z = Zp;
+    if (k < n) {
+      const Eigen::MatrixXd N = svd.matrixV().rightCols(n - k);
+      Z -= N * (N.transpose() * P.H * N).llt().solve(N.transpose() * (P.H * Zp + G));
+    }
+    sol.topRows(n) = Z;
+    sol.bottomRows(k) = -U * sv.cwiseInverse().asDiagonal() * V1.transpose() * (P.H * Z + G);
   }
-  Eigen::MatrixXd KKT = Eigen::MatrixXd::Zero(n + k, n + k);
-  KKT.topLeftCorner(n, n) = P.H;
-  KKT.topRightCorner(n, k) = AS.transpose();
-  KKT.bottomLeftCorner(k, n) = AS;
-  Eigen::MatrixXd rhs(n + k, p + 1);
-  rhs.topLeftCorner(n, p) = -P.F;
-  rhs.topRightCorner(n, 1) = -P.f;
-  rhs.bottomLeftCorner(k, p) = BS;
-  rhs.bottomRightCorner(k, 1) = bS;
-  const Eigen::MatrixXd sol = KKT.fullPivLu().solve(rhs);  // [K k; L l]
   std::vector<Eigen::RowVectorXd> rows;
   std::vector<double> rhs_b;
   std::vector<char> in(static_cast<std::size_t>(m), 0);

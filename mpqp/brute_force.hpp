@@ -1,8 +1,9 @@
 #pragma once
 // An independent count of the critical regions of a small mpQP: every subset of at most n rows is
-// a candidate active set; its critical region comes from a direct solve of the full KKT system
-// (not the solver's Gram-matrix route), and it counts when its Chebyshev radius in unit-box
-// coordinates exceeds min_radius, decided by CGAL's exact LP. Exponential: small problems only.
+// a candidate active set; its critical region comes from a direct solve of the KKT conditions
+// (by an SVD of the active rows, not the solver's QR route), and it counts when its Chebyshev
+// radius in unit-box coordinates exceeds min_radius, decided by CGAL's exact LP. Exponential:
+// small problems only. The default min_radius is the solver's (SolverOptions).
 #include <vector>
 
 #include "mpqp/problem.hpp"
@@ -16,7 +17,7 @@ struct BruteForceResult {
 };
 
 // max_size < 0: up to n. Throws InputError when the number of candidates exceeds max_candidates.
-BruteForceResult enumerate_regions(const Problem& problem, double min_radius = 1e-7,
+BruteForceResult enumerate_regions(const Problem& problem, double min_radius = 1e-12,
                                    int max_size = -1, long max_candidates = 2000000);
 
 }  // namespace empc::mpqp
