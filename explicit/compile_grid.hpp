@@ -24,7 +24,7 @@ namespace empc::expl {
 struct CompileOptions {
   FormulationOptions formulation;
   double time_limit_s = 0;   // per mpQP; 0 = none. An incomplete partition is reported.
-  double min_radius = 1e-12;  // smallest kept region (Chebyshev radius, unit-box coordinates)
+  double min_radius = 1e-7;  // smallest kept region (Chebyshev radius, unit-box coordinates)
   ReduceOptions reduce;
   TreeOptions tree;
   std::filesystem::path cache_dir;  // empty: no cache
