@@ -366,6 +366,21 @@ empc_status empc_eval_node(const empc_ctrl* c, uint32_t node, uint32_t kind, uin
   return EMPC_OK;
 }
 
+empc_status empc_get_state(const empc_ctrl* c, empc_state* state) {
+  uint32_t m;
+  if (c == NULL || state == NULL) return EMPC_E_NULL;
+  if (c->ready != EMPC_READY) return EMPC_E_NOT_INIT;
+  state->have_prev = c->have_prev;
+  state->last_mode = c->last_mode;
+  for (m = 0; m < 2; ++m) {
+    state->x_prev[m] = c->x_prev[m];
+    state->u_prev[m] = c->u_prev[m];
+    state->u_ff_prev[m] = c->u_ff_prev[m];
+    state->x_ff[m] = c->x_ff[m];
+  }
+  return EMPC_OK;
+}
+
 const char* empc_status_name(empc_status s) {
   switch (s) {
     case EMPC_OK:

@@ -21,8 +21,8 @@ std::string run(const std::string& args) {
 }
 
 TEST(BenchRuntimeCli, SyntheticJsonHasEveryMode) {
-  const auto j =
-      nlohmann::json::parse(run("bench runtime --synthetic --depth 3 --steps 200 --json"));
+  const auto j = nlohmann::json::parse(
+      run("bench runtime --synthetic --depth 3 --steps 200 --no-callgrind --json"));
   ASSERT_EQ(j.at("modes").size(), 3u);
   EXPECT_EQ(j.at("max_depth"), 3);
   const char* names[] = {"fb", "lut-ff", "mpc-ff"};

@@ -1,151 +1,177 @@
-// `empc bench runtime`: time per step of the C runtime for each mode, tree levels and
-// multiply-adds per step, and (with --callgrind) instructions per step counted by valgrind.
+// `empc bench runtime`: the C runtime's time per step for each mode over the inputs of a
+// closed-loop WHTC run (or a synthetic walk), instructions per step from callgrind, tree levels
+// and multiply-adds, and the same steps done online (issue 7):
+//   (a) the paper's online MPC (50 free moves, the interpolated model condensed each step),
+//   (b) the blob's own blocked QP at the nearest grid node, warm-started,
+// with the ratios and the issue's goals.
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <random>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
+#include "common/json_read.hpp"
 #include "empc/blob_format.h"
 #include "empc/empc.h"
 #include "explicit/blob_writer.hpp"
 #include "explicit/synthetic_table.hpp"
+#include "grids/grid.hpp"
 #include "tools/cli/app.hpp"
+#include "tools/cli/bench_runtime_callgrind.hpp"
+#include "tools/cli/bench_runtime_online.hpp"
+#include "tools/cli/bench_runtime_sequence.hpp"
+#include "tools/cli/compile_options.hpp"
 
 namespace empc::cli {
 
 namespace {
 
+using namespace benchrt;
+namespace fs = std::filesystem;
+
 struct Options {
-  std::string blob_path;
+  std::string blob_path, grid, cycle;
   bool synthetic = false;
   int depth = 10, laws = 64;
   std::string scalar = "float32";
-  int steps = 20000;
-  bool callgrind = false;
-  std::string only_mode;  // internal: run one mode without timing (the callgrind child)
-  bool json = false;
+  long steps = 0;            // 0: the whole cycle (closed loop) / 20000 (synthetic)
+  int passes = 5;            // timed replays of the sequence
+  long online_steps = 1000;  // steps timed online, in windows spread over the sequence
+  int online_windows = 10;
+  long callgrind_steps = 1000;  // window steps counted by callgrind (plus the heaviest steps)
+  bool no_callgrind = false, no_online = false, quiet = false, json = false;
+  std::string replay, measure;  // internal: the callgrind child
+  std::string save_sequences;   // internal: write each mode's sequence there (for profiling)
 };
 
 const char* mode_name(int m) {
   return m == EMPC_MODE_FB ? "fb" : m == EMPC_MODE_LUT_FF ? "lut-ff" : "mpc-ff";
 }
 
-// A drive-cycle-like input sequence over the blob's grid: the operating point wanders over the
-// grid (and a little beyond it), the set-point is the compiled steady state x_ss(rho) with steps
-// now and then, the measurement follows it with a lag and noise.
-std::vector<empc_inputs> input_sequence(const empc_ctrl& c, int steps, int mode) {
-  empc_info info;
-  empc_get_info(&c, &info);
-  std::mt19937_64 rng(42);
-  std::normal_distribution<double> noise(0.0, 1.0);
-  const double ds = info.speed_max - info.speed_min, df = info.fuel_max - info.fuel_min;
-  double speed = info.speed_min + 0.3 * ds, fuel = info.fuel_min + 0.3 * df;
-  double x[2] = {1.2, 0.25}, offset[2] = {0, 0};
-  std::vector<empc_inputs> seq;
-  for (int k = 0; k < steps; ++k) {
-    speed = std::clamp(speed + 0.01 * ds * noise(rng), info.speed_min - 0.02 * ds,
-                       info.speed_max + 0.02 * ds);
-    fuel = std::clamp(fuel + 0.015 * df * noise(rng), info.fuel_min - 0.02 * df,
-                      info.fuel_max + 0.02 * df);
-    double x_ss[2], u_ss[2];
-    empc_steady_state(&c, speed, fuel, x_ss, u_ss);
-    if (k % 250 == 0) offset[0] = 0.1 * noise(rng), offset[1] = 0.02 * noise(rng);
-    const double r[2] = {x_ss[0] + offset[0], x_ss[1] + offset[1]};
-    for (int i = 0; i < 2; ++i) x[i] += 0.1 * (r[i] - x[i]) + (i ? 0.002 : 0.01) * noise(rng);
-    seq.push_back(empc_inputs{x[0], x[1], speed, fuel, r[0], r[1], mode});
-  }
-  return seq;
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)))];
 }
 
-struct ModeResult {
-  int mode;
-  double median_ns = 0, p99_ns = 0, max_ns = 0;
-  double levels_mean = 0, macs_mean = 0;
-  unsigned levels_max = 0, macs_max = 0;
-  double instructions_mean = NAN;
+double ns_between(std::chrono::steady_clock::time_point a,
+                  std::chrono::steady_clock::time_point b) {
+  return std::chrono::duration<double, std::nano>(b - a).count();
+}
+
+// `count` steps in `windows` runs of consecutive steps, spread evenly over [0, n).
+std::vector<long> window_steps(long n, long count, int windows) {
+  std::vector<long> out;
+  if (n <= 0 || count <= 0) return out;
+  count = std::min(count, n);
+  windows = static_cast<int>(std::clamp<long>(windows, 1, count));
+  const long len = count / windows;
+  for (int w = 0; w < windows; ++w) {
+    const long start = windows == 1 ? 0 : w * (n - len) / (windows - 1);
+    for (long k = 0; k < len; ++k) out.push_back(start + k);
+  }
+  return out;
+}
+
+struct Replay {
+  std::vector<RuntimeStep> steps;  // inputs and the state before each step
+  std::vector<empc_outputs> out;
+  std::vector<double> ns;       // every pass's time of every step
+  std::vector<double> best_ns;  // per step, the fastest of the passes
 };
 
-double percentile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
-}
-
-ModeResult time_mode(const std::vector<std::uint8_t>& blob, int mode, int steps) {
+// Replays the sequence `passes` times (after one untimed pass to warm the caches), timing each
+// step; the first pass also records the state before every step for the online comparisons.
+Replay time_replay(const std::vector<std::uint8_t>& blob, const InputSequence& seq, int passes) {
   empc_ctrl c;
   empc_init(&c, blob.data(), blob.size());
-  const std::vector<empc_inputs> seq = input_sequence(c, steps, mode);
-  ModeResult r;
-  r.mode = mode;
-  empc_outputs out;
-  for (const empc_inputs& in : seq) empc_step(&c, &in, &out);  // warm the caches
-  empc_reset(&c);
-  std::vector<double> ns;
-  ns.reserve(seq.size());
-  for (const empc_inputs& in : seq) {
-    const auto t0 = std::chrono::steady_clock::now();
-    empc_step(&c, &in, &out);
-    const auto t1 = std::chrono::steady_clock::now();
-    ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count());
-    r.levels_mean += out.levels;
-    r.macs_mean += out.macs;
-    r.levels_max = std::max(r.levels_max, out.levels);
-    r.macs_max = std::max(r.macs_max, out.macs);
+  Replay r;
+  const std::size_t n = seq.steps.size();
+  r.steps.resize(n);
+  r.out.resize(n);
+  r.best_ns.assign(n, INFINITY);
+  r.ns.reserve(n * static_cast<std::size_t>(passes));
+  start_replay(c, seq);
+  for (std::size_t k = 0; k < n; ++k) {
+    r.steps[k].in = seq.steps[k];
+    empc_get_state(&c, &r.steps[k].before);
+    empc_step(&c, &seq.steps[k], &r.out[k]);
   }
-  r.levels_mean /= static_cast<double>(seq.size());
-  r.macs_mean /= static_cast<double>(seq.size());
-  r.median_ns = percentile(ns, 0.5);
-  r.p99_ns = percentile(ns, 0.99);
-  r.max_ns = *std::max_element(ns.begin(), ns.end());
+  empc_outputs out;
+  for (int p = 0; p < passes; ++p) {
+    start_replay(c, seq);
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      empc_step(&c, &seq.steps[k], &out);
+      const auto t1 = std::chrono::steady_clock::now();
+      const double ns = ns_between(t0, t1);
+      r.ns.push_back(ns);
+      r.best_ns[k] = std::min(r.best_ns[k], ns);
+    }
+  }
   return r;
 }
 
-// The callgrind child: the same steps without clocks; valgrind counts inside empc_step only.
-void run_untimed(const std::vector<std::uint8_t>& blob, int mode, int steps) {
-  empc_ctrl c;
-  empc_init(&c, blob.data(), blob.size());
-  const std::vector<empc_inputs> seq = input_sequence(c, steps, mode);
-  empc_outputs out;
-  for (const empc_inputs& in : seq) empc_step(&c, &in, &out);
+struct OnlineTimes {
+  std::vector<double> paper_ns, paper_solve_ns, blocked_ns;
+  long paper_failed = 0, blocked_failed = 0;
+};
+
+OnlineTimes time_online(OnlineSteps& online, const Replay& rep, const std::vector<long>& steps) {
+  OnlineTimes t;
+  online.reset_warm_starts();
+  for (long k : steps) {
+    const RuntimeStep& s = rep.steps[static_cast<std::size_t>(k)];
+    auto t0 = std::chrono::steady_clock::now();
+    const OnlineResult a = online.paper_step(s);
+    auto t1 = std::chrono::steady_clock::now();
+    t.paper_ns.push_back(ns_between(t0, t1));
+    t.paper_solve_ns.push_back(a.solve_ns);
+    if (!a.ok) ++t.paper_failed;
+    t0 = std::chrono::steady_clock::now();
+    const OnlineResult b = online.blocked_step(s);
+    t1 = std::chrono::steady_clock::now();
+    t.blocked_ns.push_back(ns_between(t0, t1));
+    if (!b.ok) ++t.blocked_failed;
+  }
+  return t;
 }
 
-// Instructions per step: runs this program under callgrind with collection only inside
-// empc_step and divides the total by the number of steps.
-double callgrind_instructions(const std::string& blob_path, int mode, int steps) {
-  const auto out = std::filesystem::temp_directory_path() /
-                   ("empc_callgrind_" + std::to_string(::getpid()) + "_" + mode_name(mode));
-  const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
-  const std::string cmd =
-      "valgrind --tool=callgrind --toggle-collect=empc_step --callgrind-out-file=" + out.string() +
-      " '" + self + "' bench runtime '" + blob_path + "' --only-mode " + mode_name(mode) +
-      " --steps " + std::to_string(steps) + " >/dev/null 2>&1";
-  if (std::system(cmd.c_str()) != 0)
-    throw Exit(kExitFailure, "valgrind --tool=callgrind failed: " + cmd);
-  std::ifstream in(out);
-  std::string line;
-  double total = NAN;
-  while (std::getline(in, line)) {
-    if (line.rfind("totals:", 0) == 0 || line.rfind("summary:", 0) == 0)
-      total = std::stod(line.substr(line.find(':') + 1));
+nlohmann::json number_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
+
+// The blob's design: the compile's manifest next to it, or the shipped defaults.
+expl::FormulationOptions blob_formulation(const std::string& blob, std::string* where) {
+  const std::string manifest = manifest_path(blob);
+  if (!fs::exists(manifest)) {
+    *where = "the shipped design (no manifest " + manifest + ")";
+    return compile_options(CompileSettings{}).formulation;
   }
-  std::filesystem::remove(out);
-  return total / steps;
+  const nlohmann::json m = nlohmann::json::parse(read_file(manifest), nullptr, false);
+  if (m.is_discarded() || !m.is_object() || !m.contains("design"))
+    throw InputError(manifest + ": key 'design': expected the compile's manifest (JSON)");
+  *where = manifest;
+  return compile_options(compile_settings_from_json(m["design"], manifest + " design")).formulation;
 }
 
 void run(const Options& o) {
+  if (!o.replay.empty()) {  // the callgrind child
+    const std::string bytes = read_file(o.blob_path);
+    replay_measured(std::vector<std::uint8_t>(bytes.begin(), bytes.end()), o.replay, o.measure);
+    return;
+  }
   const Output out(o.json);
   std::vector<std::uint8_t> blob;
   std::string blob_path = o.blob_path, source;
-  expl::BlobStats stats;
+  bool temp_blob = false;
   if (o.synthetic) {
     expl::SyntheticTableSpec spec;
     spec.n_speed = 9;
@@ -154,83 +180,208 @@ void run(const Options& o) {
     spec.laws = o.laws;
     spec.two_variants = true;
     blob = expl::write_blob(expl::synthetic_table(spec),
-                            expl::parse_blob_scalar(o.scalar, "--scalar"), &stats);
+                            expl::parse_blob_scalar(o.scalar, "--scalar"));
     source = "synthetic 9 x 11 grid, full trees of depth " + std::to_string(o.depth) + ", " +
              std::to_string(o.laws) + " laws per controller, two variants, " + o.scalar;
-    if (o.callgrind) {
-      blob_path = (std::filesystem::temp_directory_path() /
-                   ("empc_bench_" + std::to_string(::getpid()) + ".blob"))
-                      .string();
-      write_file_atomic(blob_path, {reinterpret_cast<const char*>(blob.data()), blob.size()});
-    }
+    blob_path = (fs::temp_directory_path() / ("empc_bench_" + std::to_string(::getpid()) + ".blob"))
+                    .string();
+    write_file_atomic(blob_path, {reinterpret_cast<const char*>(blob.data()), blob.size()});
+    temp_blob = true;
   } else {
     if (o.blob_path.empty())
-      throw Exit(kExitUsage, "empc bench runtime: give a blob file or --synthetic");
+      throw Exit(kExitUsage, "empc bench runtime: give a blob file (with --grid) or --synthetic");
+    if (o.grid.empty())
+      throw Exit(kExitUsage,
+                 "empc bench runtime: --grid GRID.json is needed for the closed-loop WHTC inputs "
+                 "and the online QPs (or --synthetic for a synthetic walk)");
     const std::string bytes = read_file(o.blob_path);
     blob.assign(bytes.begin(), bytes.end());
     source = o.blob_path;
   }
   empc_ctrl c;
   const empc_status s = empc_init(&c, blob.data(), blob.size());
-  if (s != EMPC_OK) {
+  if (s != EMPC_OK)
     throw InputError(o.blob_path + ": expected a valid controller blob: " + empc_status_name(s));
-  }
-  if (!o.only_mode.empty()) {
-    const int m = o.only_mode == "fb"       ? EMPC_MODE_FB
-                  : o.only_mode == "lut-ff" ? EMPC_MODE_LUT_FF
-                                            : EMPC_MODE_MPC_FF;
-    run_untimed(blob, m, o.steps);
-    return;
-  }
   empc_info info;
   empc_get_info(&c, &info);
-  nlohmann::json modes = nlohmann::json::array();
+
+  std::unique_ptr<grids::Grid> grid;
+  std::unique_ptr<OnlineSteps> online;
+  std::string design_from = "none";
+  if (!o.synthetic) {
+    grid = std::make_unique<grids::Grid>(grids::load_grid(o.grid));
+    if (grid->n_e_rpm.size() != info.n_speed || grid->fuel_mg.size() != info.n_fuel)
+      throw InputError(o.grid + ": expected the grid the blob was compiled from (" +
+                       std::to_string(info.n_speed) + " x " + std::to_string(info.n_fuel) +
+                       " nodes), got " + std::to_string(grid->n_e_rpm.size()) + " x " +
+                       std::to_string(grid->fuel_mg.size()));
+    if (!o.no_online)
+      online = std::make_unique<OnlineSteps>(*grid, blob_formulation(o.blob_path, &design_from));
+  }
+  const bool callgrind = !o.no_callgrind && valgrind_available();
   out.text() << "empc bench runtime: " << source << ", " << info.total_size << " bytes, "
-             << info.n_ctrl << " controllers, deepest tree " << info.max_depth << " levels, "
-             << o.steps << " steps per mode\n";
+             << info.n_ctrl << " controllers, deepest tree " << info.max_depth << " levels\n";
+  if (!o.no_callgrind && !callgrind)
+    out.text() << "  (valgrind not found: no instruction counts)\n";
+
+  nlohmann::json modes = nlohmann::json::array(), goals = nlohmann::json::array();
+  std::string seq_source;
+  long online_count_all = 0;
   for (const int m : {EMPC_MODE_FB, EMPC_MODE_LUT_FF, EMPC_MODE_MPC_FF}) {
-    ModeResult r = time_mode(blob, m, o.steps);
-    if (o.callgrind)
-      r.instructions_mean = callgrind_instructions(blob_path, m, std::min(o.steps, 2000));
-    // bound from the blob alone: four corners, each tree at its deepest
+    const InputSequence seq =
+        o.synthetic ? synthetic_sequence(c, o.steps > 0 ? o.steps : 20000, m)
+                    : closed_loop_sequence(*grid, blob, m, o.cycle, o.steps, o.quiet || o.json);
+    seq_source = seq.source;
+    if (!o.save_sequences.empty())
+      save_sequence(fs::path(o.save_sequences) / (std::string(mode_name(m)) + ".bin"), seq);
+    const long n = static_cast<long>(seq.steps.size());
+    const Replay rep = time_replay(blob, seq, o.passes);
+    double levels_mean = 0, macs_mean = 0;
+    unsigned levels_max = 0, macs_max = 0;
+    long heaviest = 0;
+    for (long k = 0; k < n; ++k) {
+      const empc_outputs& y = rep.out[static_cast<std::size_t>(k)];
+      levels_mean += y.levels;
+      macs_mean += y.macs;
+      levels_max = std::max(levels_max, y.levels);
+      if (y.macs > macs_max) macs_max = y.macs, heaviest = k;
+    }
+    levels_mean /= static_cast<double>(n);
+    macs_mean /= static_cast<double>(n);
+    const double median = percentile(rep.ns, 0.5), p99 = percentile(rep.ns, 0.99);
+    const double max_ns = *std::max_element(rep.ns.begin(), rep.ns.end());
+    const double max_best = *std::max_element(rep.best_ns.begin(), rep.best_ns.end());
+
+    // Instructions: the window steps for the mean, plus the 100 steps with the most
+    // multiply-adds (the deepest descents) for the maximum.
+    double ins_mean = NAN, ins_max = NAN;
+    long ins_max_step = -1;
+    if (callgrind) {
+      const std::vector<long> win = window_steps(n, o.callgrind_steps, o.online_windows);
+      std::vector<long> order(static_cast<std::size_t>(n));
+      for (long k = 0; k < n; ++k) order[static_cast<std::size_t>(k)] = k;
+      const long top = std::min<long>(100, n);
+      std::partial_sort(order.begin(), order.begin() + top, order.end(), [&](long a, long b) {
+        return rep.out[static_cast<std::size_t>(a)].macs >
+               rep.out[static_cast<std::size_t>(b)].macs;
+      });
+      std::vector<long> measured = win;
+      measured.insert(measured.end(), order.begin(), order.begin() + top);
+      const StepInstructions ins = callgrind_steps(blob_path, seq, measured);
+      double sum = 0;
+      long cnt = 0;
+      std::size_t w = 0;
+      std::vector<long> win_sorted = win;
+      std::sort(win_sorted.begin(), win_sorted.end());
+      for (std::size_t q = 0; q < ins.index.size(); ++q) {
+        while (w < win_sorted.size() && win_sorted[w] < ins.index[q]) ++w;
+        if (w < win_sorted.size() && win_sorted[w] == ins.index[q])
+          sum += ins.instructions[q], ++cnt;
+        if (!(ins.instructions[q] <= ins_max))
+          ins_max = ins.instructions[q], ins_max_step = ins.index[q];
+      }
+      ins_mean = cnt ? sum / static_cast<double>(cnt) : NAN;
+    }
+
+    double online_med = NAN, online_solve_med = NAN, blocked_med = NAN;
+    long paper_failed = 0, blocked_failed = 0, online_count = 0;
+    if (online) {
+      const std::vector<long> win = window_steps(n, o.online_steps, o.online_windows);
+      const OnlineTimes t = time_online(*online, rep, win);
+      online_med = percentile(t.paper_ns, 0.5);
+      online_solve_med = percentile(t.paper_solve_ns, 0.5);
+      blocked_med = percentile(t.blocked_ns, 0.5);
+      paper_failed = t.paper_failed;
+      blocked_failed = t.blocked_failed;
+      online_count = static_cast<long>(win.size());
+      online_count_all = online_count;
+    }
+
     const unsigned trees = m == EMPC_MODE_MPC_FF ? 2 : 1;
     const unsigned macs_bound = 4 * (info.max_depth * EMPC_P_FB + 2 * EMPC_P_FB) +
                                 (trees == 2 ? 4 * (info.max_depth * EMPC_P_FF + 2 * EMPC_P_FF) : 0);
-    char line[400];
-    std::snprintf(
-        line, sizeof line,
-        "  %-7s median %7.0f ns  p99 %7.0f ns  max %8.0f ns  levels %5.1f (max %u, bound %u)"
-        "  multiply-adds %6.1f (max %u, bound %u)",
-        mode_name(m), r.median_ns, r.p99_ns, r.max_ns, r.levels_mean, r.levels_max,
-        4 * trees * info.max_depth, r.macs_mean, r.macs_max, macs_bound);
+    char line[600];
+    std::snprintf(line, sizeof line,
+                  "  %-7s median %6.0f ns  p99 %6.0f ns  max %7.0f ns (worst step, best of %d "
+                  "passes: %5.0f ns)  levels %5.1f (max %u)  multiply-adds %6.1f (max %u, bound "
+                  "%u)\n",
+                  mode_name(m), median, p99, max_ns, o.passes, max_best, levels_mean, levels_max,
+                  macs_mean, macs_max, macs_bound);
     out.text() << line;
-    if (o.callgrind) out.text() << "  instructions " << r.instructions_mean;
-    out.text() << "\n";
-    nlohmann::json j = {
-        {"mode", mode_name(m)},
-        {"median_ns", r.median_ns},
-        {"p99_ns", r.p99_ns},
-        {"max_ns", r.max_ns},
-        {"levels_mean", r.levels_mean},
-        {"levels_max", r.levels_max},
-        {"levels_bound", 4 * trees * info.max_depth},
-        {"macs_mean", r.macs_mean},
-        {"macs_max", r.macs_max},
-        {"macs_bound", macs_bound},
-        {"instructions_mean", o.callgrind ? nlohmann::json(r.instructions_mean) : nlohmann::json()},
-        {"instructions_max", nullptr},
-        {"online_median_ns", nullptr},
-        {"online_blocked_median_ns", nullptr}};
-    modes.push_back(j);
+    if (callgrind) {
+      std::snprintf(line, sizeof line, "          instructions mean %.0f, max %.0f (step %ld)\n",
+                    ins_mean, ins_max, ins_max_step);
+      out.text() << line;
+    }
+    if (online) {
+      std::snprintf(line, sizeof line,
+                    "          online (a) N = 50 free moves, condensed each step: median %.0f ns "
+                    "(QP solve alone %.0f ns), %.0f x the explicit median; %ld of %ld failed\n"
+                    "          online (b) blocked QP at the nearest node, warm-started: median "
+                    "%.0f ns, %.1f x the explicit max; %ld failed\n",
+                    online_med, online_solve_med, online_med / median, paper_failed, online_count,
+                    blocked_med, blocked_med / max_ns, blocked_failed);
+      out.text() << line;
+    }
+    modes.push_back({{"mode", mode_name(m)},
+                     {"steps", n},
+                     {"median_ns", median},
+                     {"p99_ns", p99},
+                     {"max_ns", max_ns},
+                     {"max_best_of_passes_ns", max_best},
+                     {"passes", o.passes},
+                     {"instructions_mean", number_or_null(ins_mean)},
+                     {"instructions_max", number_or_null(ins_max)},
+                     {"instructions_max_step", ins_max_step},
+                     {"levels_mean", levels_mean},
+                     {"levels_max", levels_max},
+                     {"levels_bound", 4 * trees * info.max_depth},
+                     {"macs_mean", macs_mean},
+                     {"macs_max", macs_max},
+                     {"macs_max_step", heaviest},
+                     {"macs_bound", macs_bound},
+                     {"online_median_ns", number_or_null(online_med)},
+                     {"online_solve_median_ns", number_or_null(online_solve_med)},
+                     {"online_blocked_median_ns", number_or_null(blocked_med)},
+                     {"online_steps", online_count},
+                     {"online_failed", paper_failed},
+                     {"online_blocked_failed", blocked_failed},
+                     {"online_ratio", number_or_null(online_med / median)},
+                     {"online_blocked_ratio", number_or_null(blocked_med / max_ns)}});
+    if (m == EMPC_MODE_MPC_FF) {
+      const auto goal = [&](const std::string& what, double value, double limit, bool below) {
+        const bool ok = std::isfinite(value) && std::isfinite(limit) &&
+                        (below ? value < limit : value >= limit);
+        goals.push_back({{"goal", what},
+                         {"value", number_or_null(value)},
+                         {"limit", number_or_null(limit)},
+                         {"met", ok}});
+        char g[300];
+        std::snprintf(g, sizeof g, "  goal: %-62s %10.1f vs %10.1f  %s\n", what.c_str(), value,
+                      limit,
+                      !std::isfinite(value) || !std::isfinite(limit) ? "not measured"
+                      : ok                                           ? "met"
+                                                                     : "NOT met");
+        goals.back()["text"] = g;
+      };
+      goal("FF MPC + FB worst step (max_ns) under 1 us", max_ns, 1000.0, true);
+      goal("FF MPC + FB median at least 100 x faster than (a)", online_med / median, 100.0, false);
+      goal("FF MPC + FB worst step (max_ns) below the median of (b)", max_ns, blocked_med, true);
+    }
   }
-  out.text()
-      << "  (online QP comparisons: not measured here yet, they need explicit/'s online MPC)\n";
-  if (o.synthetic && o.callgrind) std::filesystem::remove(blob_path);
+  out.text() << "  inputs: " << seq_source << "; online (a) and (b) on "
+             << (online ? std::to_string(online_count_all) : "no") << " steps in "
+             << o.online_windows << " windows spread over them; design of (b): " << design_from
+             << "\n";
+  for (const auto& g : goals) out.text() << g["text"].get<std::string>();
+  if (temp_blob) fs::remove(blob_path);
   out.emit({{"blob", source},
             {"bytes", info.total_size},
             {"max_depth", info.max_depth},
-            {"steps", o.steps},
-            {"modes", modes}});
+            {"inputs", seq_source},
+            {"design", design_from},
+            {"modes", modes},
+            {"goals", goals}});
 }
 
 }  // namespace
@@ -239,21 +390,41 @@ void register_bench_runtime(CLI::App& bench) {
   auto o = std::make_shared<Options>();
   CLI::App* sub = bench.add_subcommand(
       "runtime",
-      "The ECU runtime's time per step for each mode (FB, LUT FF + FB, FF MPC + FB), tree levels "
-      "and multiply-adds per step, instructions per step with --callgrind");
+      "The ECU runtime's time per step for each mode (FB, LUT FF + FB, FF MPC + FB) over the "
+      "inputs of a closed-loop WHTC run, instructions per step (callgrind), tree levels and "
+      "multiply-adds, and the same steps solved online as QPs");
   sub->add_option("blob", o->blob_path, "Controller blob (from empc compile)");
+  sub->add_option("--grid", o->grid, "The grid the blob was compiled from (empc grid build)");
+  sub->add_option("--cycle", o->cycle, "Cycle CSV for the closed loop (default: the shipped WHTC)");
   sub->add_flag("--synthetic", o->synthetic,
-                "Bench a synthetic 9 x 11 grid of full trees instead of a blob file");
+                "Bench a synthetic 9 x 11 grid of full trees on a synthetic walk (no online QPs)");
   sub->add_option("--depth", o->depth, "Tree depth of the synthetic grid")
       ->check(CLI::Range(0, 20));
   sub->add_option("--laws", o->laws, "Laws per controller of the synthetic grid")
       ->check(CLI::Range(1, 100000));
   sub->add_option("--scalar", o->scalar, "Scalar type of the synthetic blob")
       ->check(CLI::IsMember({"float32", "float64"}));
-  sub->add_option("--steps", o->steps, "Steps per mode")->check(CLI::Range(10, 10000000));
-  sub->add_flag("--callgrind", o->callgrind, "Count instructions per step with valgrind (slow)");
-  sub->add_option("--only-mode", o->only_mode, "Internal: run one mode untimed (for callgrind)")
-      ->check(CLI::IsMember({"fb", "lut-ff", "mpc-ff"}))
+  sub->add_option("--steps", o->steps,
+                  "Samples per mode: the first this many of the cycle (default: all of it; "
+                  "synthetic: 20000)")
+      ->check(CLI::Range(10L, 10000000L));
+  sub->add_option("--passes", o->passes, "Timed replays of the sequence")
+      ->check(CLI::Range(1, 100));
+  sub->add_option("--online-steps", o->online_steps, "Steps timed online (a) and (b) per mode")
+      ->check(CLI::Range(1L, 10000000L));
+  sub->add_option("--online-windows", o->online_windows,
+                  "Runs of consecutive steps the online and callgrind steps are taken in")
+      ->check(CLI::Range(1, 1000));
+  sub->add_option("--callgrind-steps", o->callgrind_steps,
+                  "Window steps counted by callgrind per mode (plus the 100 heaviest)")
+      ->check(CLI::Range(1L, 100000L));
+  sub->add_flag("--no-callgrind", o->no_callgrind, "Do not count instructions with valgrind");
+  sub->add_flag("--no-online", o->no_online, "Do not time the online QPs");
+  sub->add_flag("--quiet", o->quiet, "No progress lines");
+  sub->add_option("--replay", o->replay, "Internal: the callgrind child's sequence")->group("");
+  sub->add_option("--measure", o->measure, "Internal: the callgrind child's steps")->group("");
+  sub->add_option("--save-sequences", o->save_sequences,
+                  "Write each mode's input sequence to DIR/<mode>.bin (for profiling the runtime)")
       ->group("");
   sub->add_flag("--json", o->json, "Print one JSON object on stdout");
   sub->callback([o] { run(*o); });

@@ -119,6 +119,15 @@ empc_status empc_steady_state(const empc_ctrl* c, double speed, double fuel, dou
 empc_status empc_eval_node(const empc_ctrl* c, uint32_t node, uint32_t kind, uint32_t variant,
                            const double* theta, double move[2], int* clamped);
 
+/* The step state, for tools that redo a step elsewhere (the online QP comparisons of
+ * `empc bench runtime`, the tests): whether a previous step exists and its mode (-1 after a
+ * reset), the previous measurement, command and feedforward, and the FF model state. */
+typedef struct empc_state {
+  int have_prev, last_mode;
+  double x_prev[2], u_prev[2], u_ff_prev[2], x_ff[2];
+} empc_state;
+empc_status empc_get_state(const empc_ctrl* c, empc_state* state);
+
 const char* empc_status_name(empc_status s);
 
 #ifdef __cplusplus
