@@ -30,9 +30,13 @@ static inline uint32_t empc_rd_u32(const unsigned char* p) {
 }
 
 static inline double empc_rd_f32(const unsigned char* p) {
-  const uint32_t bits = empc_rd_u32(p);
   float f;
+#if EMPC_HOST_LE
+  memcpy(&f, p, sizeof f); /* one float load: no detour through an integer register */
+#else
+  const uint32_t bits = empc_rd_u32(p);
   memcpy(&f, &bits, sizeof f);
+#endif
   return (double)f;
 }
 

@@ -2,19 +2,61 @@
 #include "blob_read.h"
 #include "empc/blob_format.h"
 
+/* The step is written once and compiled twice, for float32 and for float64 blobs: every reader
+ * below takes the scalar type as a constant `f32` argument and is inlined into step_typed, which
+ * empc_step calls with a literal 0 or 1. So no scalar read tests the type, and the inner loops
+ * (fixed p, fixed type) unroll. */
+#if defined(__GNUC__)
+#define EMPC_HOT static inline __attribute__((always_inline))
+#else
+#define EMPC_HOT static inline
+#endif
+
 /* One corner of the grid cell: its node index and bilinear weight. */
 typedef struct corner {
   uint32_t node;
   double w;
 } corner;
 
-/* Index of the cell containing v on a strictly increasing axis (clamped onto it) and the
- * position t in [0, 1] inside it. Returns 1 when v had to be clamped. */
-static int locate_axis(const empc_ctrl* c, uint32_t axis, uint32_t n, double v, uint32_t* cell,
-                       double* t) {
-  const double lo = empc_scalar(c, axis), hi = empc_scalar(c, axis + n - 1);
-  uint32_t i = 0;
-  double a, b;
+EMPC_HOT double rd_at(const unsigned char* p, const int f32) {
+  return f32 ? empc_rd_f32(p) : empc_rd_f64(p);
+}
+
+/* Where scalar i is. The hot loops take this pointer once per record and then read at constant
+ * offsets from it: uint32 index arithmetic per element would cost an instruction per read. */
+EMPC_HOT const unsigned char* scalar_at(const unsigned char* s, uint32_t i, const int f32) {
+  return s + (f32 ? 4u : 8u) * (size_t)i;
+}
+
+EMPC_HOT double rd_scalar(const unsigned char* s, uint32_t i, const int f32) {
+  return rd_at(scalar_at(s, i, f32), f32);
+}
+
+/* sum_m p[m] x[m] for a constant n (8 or 4). The descent is a chain of dependent levels and a
+ * level's latency is that of its dot product, so the products are summed as a tree, not as one
+ * running sum; the lanes are paired (m, m + n/2) so that a compiler can do it two doubles at a
+ * time (float32: the floats are copied out in one go, then widened). */
+EMPC_HOT double dot(const unsigned char* p, const double* x, const uint32_t n, const int f32) {
+  double a[EMPC_P_MAX];
+  uint32_t m;
+  if (f32 && EMPC_HOST_LE) {
+    float f[EMPC_P_MAX];
+    memcpy(f, p, sizeof(float) * n);
+    for (m = 0; m < n; ++m) a[m] = (double)f[m] * x[m];
+  } else {
+    for (m = 0; m < n; ++m) a[m] = rd_at(p + (f32 ? 4u : 8u) * m, f32) * x[m];
+  }
+  if (n == 4) return (a[0] + a[2]) + (a[1] + a[3]);
+  return ((a[0] + a[4]) + (a[2] + a[6])) + ((a[1] + a[5]) + (a[3] + a[7]));
+}
+
+/* Index of the cell containing v on a strictly increasing axis of n >= 2 points (clamped onto
+ * it) and the position t in [0, 1] inside it, by bisection. Returns 1 when v had to be clamped. */
+EMPC_HOT int locate_axis(const unsigned char* s, uint32_t axis, uint32_t n, double v,
+                         uint32_t* cell, double* t, const int f32) {
+  const double lo = rd_scalar(s, axis, f32), hi = rd_scalar(s, axis + n - 1, f32);
+  uint32_t a = 0, b = n - 1; /* invariant: axis[a] <= v, and v < axis[b] or b = n - 1 */
+  double xa, xb;
   int clamped = 0;
   if (v < lo) {
     v = lo;
@@ -23,67 +65,45 @@ static int locate_axis(const empc_ctrl* c, uint32_t axis, uint32_t n, double v, 
     v = hi;
     clamped = 1;
   }
-  while (i + 2 < n && empc_scalar(c, axis + i + 1) <= v) ++i;
-  a = empc_scalar(c, axis + i);
-  b = empc_scalar(c, axis + i + 1);
-  *cell = i;
-  *t = (v - a) / (b - a);
+  while (b - a > 1) {
+    const uint32_t mid = (a + b) / 2;
+    if (rd_scalar(s, axis + mid, f32) <= v) {
+      a = mid;
+    } else {
+      b = mid;
+    }
+  }
+  xa = rd_scalar(s, axis + a, f32);
+  xb = rd_scalar(s, axis + a + 1, f32);
+  *cell = a;
+  *t = (v - xa) / (xb - xa);
   if (!(*t >= 0.0)) *t = 0.0; /* rounding, or an overflowing b - a: v is inside [a, b] */
   if (*t > 1.0) *t = 1.0;
   return clamped;
 }
 
-static double node_scalar(const empc_ctrl* c, uint32_t node, uint32_t field) {
-  return empc_scalar(c, c->node_scalars + node * EMPC_NODE_SCALARS + field);
-}
-
-/* Where a controller's numbers and tree are, as local pointers: the hot loops then keep them in
- * registers instead of re-reading c's fields after every store (the uint32 counters could alias
- * them as far as the compiler knows). */
-typedef struct view {
-  const unsigned char* s; /* scalar section */
-  const unsigned char* t; /* this controller's first tree node */
-  int f32;
-} view;
-
-static inline double v_scalar(const view* v, uint32_t i) {
-  return v->f32 ? empc_rd_f32(v->s + 4u * (size_t)i) : empc_rd_f64(v->s + 8u * (size_t)i);
-}
-
-static inline double v_dot(const view* v, uint32_t i, const double* x, const uint32_t n) {
-  double acc = 0.0;
-  uint32_t m;
-  if (v->f32) {
-    const unsigned char* p = v->s + 4u * (size_t)i;
-    for (m = 0; m < n; ++m) acc += empc_rd_f32(p + 4u * m) * x[m];
-  } else {
-    const unsigned char* p = v->s + 8u * (size_t)i;
-    for (m = 0; m < n; ++m) acc += empc_rd_f64(p + 8u * m) * x[m];
-  }
-  return acc;
-}
-
 /* Clamps theta onto the controller's box (returns 1 if it moved), descends its tree and
- * evaluates the leaf's law: out = K theta + k. Returns the levels descended in *levels. The
- * caller passes p as a constant (init proved the controller has it), so each of the two inlined
- * copies has fixed-length inner loops the compiler unrolls. */
-static inline int eval_controller(const empc_ctrl* c, uint32_t ctrl, double* theta, double out[2],
-                                  uint32_t* levels, const uint32_t p) {
-  const uint32_t w = c->ctrl_words + ctrl * EMPC_CTRL_WORDS;
-  const uint32_t node_first = empc_word(c, w + EMPC_C_NODE_FIRST);
-  const uint32_t hp_first = empc_word(c, w + EMPC_C_HP_FIRST);
-  const uint32_t depth = empc_word(c, w + EMPC_C_DEPTH);
-  const uint32_t box = empc_word(c, w + EMPC_C_BOX);
-  const uint32_t law_first = empc_word(c, w + EMPC_C_LAW_FIRST);
-  view v;
-  uint32_t m, lvl, node = 0, base, w0 = 0;
+ * evaluates the leaf's law: out = K theta + k. Returns the levels descended in *levels. p is a
+ * constant (init proved the controller has it). */
+EMPC_HOT int eval_controller(const empc_ctrl* c, uint32_t ctrl, double* theta, double out[2],
+                             uint32_t* levels, const uint32_t p, const int f32) {
+  const unsigned char* const s = c->blob + c->scalars_offset;
+  const unsigned char* const wd = c->blob + c->words_offset;
+  const unsigned char* const rec =
+      wd + 4u * ((size_t)c->ctrl_words + (size_t)ctrl * EMPC_CTRL_WORDS);
+  const uint32_t node_first = empc_rd_u32(rec + 4u * EMPC_C_NODE_FIRST);
+  const uint32_t hp_first = empc_rd_u32(rec + 4u * EMPC_C_HP_FIRST);
+  const uint32_t depth = empc_rd_u32(rec + 4u * EMPC_C_DEPTH);
+  const uint32_t box = empc_rd_u32(rec + 4u * EMPC_C_BOX);
+  const uint32_t law_first = empc_rd_u32(rec + 4u * EMPC_C_LAW_FIRST);
+  const unsigned char* const tree =
+      wd + 4u * ((size_t)c->tree_words + (size_t)node_first * EMPC_TREE_WORDS);
+  uint32_t m, lvl, node = 0, w0 = 0;
   int clamped = 0;
-  v.s = c->blob + c->scalars_offset;
-  v.t = c->blob + c->words_offset +
-        4u * ((size_t)c->tree_words + (size_t)node_first * EMPC_TREE_WORDS);
-  v.f32 = c->scalar_type == EMPC_SCALAR_FLOAT32;
+  const unsigned char* const bx = scalar_at(s, box, f32);
+  const size_t z = f32 ? 4u : 8u;
   for (m = 0; m < p; ++m) {
-    const double lb = v_scalar(&v, box + m), ub = v_scalar(&v, box + p + m);
+    const double lb = rd_at(bx + z * m, f32), ub = rd_at(bx + z * (p + m), f32);
     if (!(theta[m] >= lb)) { /* also catches NaN (from overflowing inputs): it becomes lb */
       theta[m] = lb;
       clamped = 1;
@@ -92,25 +112,121 @@ static inline int eval_controller(const empc_ctrl* c, uint32_t ctrl, double* the
       clamped = 1;
     }
   }
-  /* init proved every path reaches a leaf within `depth` levels; the bound makes it explicit */
+  /* init proved every path reaches a leaf within `depth` levels; the bound makes it explicit.
+   * The comparison picks the child by arithmetic, not by a branch. */
   for (lvl = 0; lvl <= depth; ++lvl) {
-    const unsigned char* tn = v.t + 4u * EMPC_TREE_WORDS * (size_t)node;
+    const unsigned char* tn = tree + 4u * EMPC_TREE_WORDS * (size_t)node;
     w0 = empc_rd_u32(tn);
     if (w0 & EMPC_TREE_LEAF) break;
-    base = hp_first + w0 * (p + 1);
-    node = empc_rd_u32(tn + 4) + (v_dot(&v, base, theta, p) > v_scalar(&v, base + p) ? 1u : 0u);
+    const unsigned char* hp = scalar_at(s, hp_first + w0 * (p + 1), f32);
+    node = empc_rd_u32(tn + 4) + (dot(hp, theta, p, f32) > rd_at(hp + z * p, f32));
   }
   *levels = lvl;
-  base = law_first + (w0 & ~EMPC_TREE_LEAF) * EMPC_NU * (p + 1);
-  for (m = 0; m < EMPC_NU; ++m) {
-    out[m] = v_dot(&v, base + m * p, theta, p) + v_scalar(&v, base + EMPC_NU * p + m);
+  {
+    const unsigned char* law =
+        scalar_at(s, law_first + (w0 & ~EMPC_TREE_LEAF) * EMPC_NU * (p + 1), f32);
+    out[0] = dot(law, theta, p, f32) + rd_at(law + z * EMPC_NU * p, f32);
+    out[1] = dot(law + z * p, theta, p, f32) + rd_at(law + z * (EMPC_NU * p + 1), f32);
   }
   return clamped;
 }
 
+/* The four corners' controllers of one kind at once: each theta clamped onto its box, the four
+ * trees descended in lockstep, then the laws. The four descents are independent chains of
+ * dependent loads; interleaved level by level the processor overlaps them, where one after the
+ * other each waited for its own loads (and a mispredicted leaf exit) before the next began.
+ * Returns 1 if some theta was clamped; levels[n] as eval_controller. */
+EMPC_HOT int eval_corners(const empc_ctrl* c, const uint32_t ctrl[4], double theta[4][EMPC_P_MAX],
+                          double out[4][2], uint32_t levels[4], const uint32_t p, const int f32) {
+  const unsigned char* const s = c->blob + c->scalars_offset;
+  const unsigned char* const wd = c->blob + c->words_offset;
+  const size_t z = f32 ? 4u : 8u;
+  const unsigned char* tree[4];
+  uint32_t hp_first[4], law_first[4], node[4], w0[4], done[4], n, m, lvl, deepest = 0;
+  int clamped = 0;
+  for (n = 0; n < 4; ++n) {
+    const unsigned char* rec =
+        wd + 4u * ((size_t)c->ctrl_words + (size_t)ctrl[n] * EMPC_CTRL_WORDS);
+    const uint32_t depth = empc_rd_u32(rec + 4u * EMPC_C_DEPTH);
+    const unsigned char* bx = scalar_at(s, empc_rd_u32(rec + 4u * EMPC_C_BOX), f32);
+    tree[n] = wd + 4u * ((size_t)c->tree_words +
+                         (size_t)empc_rd_u32(rec + 4u * EMPC_C_NODE_FIRST) * EMPC_TREE_WORDS);
+    hp_first[n] = empc_rd_u32(rec + 4u * EMPC_C_HP_FIRST);
+    law_first[n] = empc_rd_u32(rec + 4u * EMPC_C_LAW_FIRST);
+    if (depth > deepest) deepest = depth;
+    node[n] = 0;
+    w0[n] = 0;
+    done[n] = 0;
+    for (m = 0; m < p; ++m) {
+      const double lb = rd_at(bx + z * m, f32), ub = rd_at(bx + z * (p + m), f32);
+      if (!(theta[n][m] >= lb)) { /* also catches NaN (from overflowing inputs): it becomes lb */
+        theta[n][m] = lb;
+        clamped = 1;
+      } else if (theta[n][m] > ub) {
+        theta[n][m] = ub;
+        clamped = 1;
+      }
+    }
+  }
+  /* init proved every path of a tree reaches a leaf within its depth, so within `deepest`
+   * levels every corner is at a leaf; the bound makes it explicit. */
+  for (lvl = 0; lvl <= deepest; ++lvl) {
+    uint32_t walking = 0;
+    for (n = 0; n < 4; ++n) {
+      const unsigned char* tn;
+      if (done[n]) continue;
+      tn = tree[n] + 4u * EMPC_TREE_WORDS * (size_t)node[n];
+      w0[n] = empc_rd_u32(tn);
+      if (w0[n] & EMPC_TREE_LEAF) {
+        done[n] = 1;
+        levels[n] = lvl;
+        continue;
+      }
+      {
+        const unsigned char* hp = scalar_at(s, hp_first[n] + w0[n] * (p + 1), f32);
+        node[n] = empc_rd_u32(tn + 4) + (dot(hp, theta[n], p, f32) > rd_at(hp + z * p, f32));
+      }
+      walking = 1;
+    }
+    if (!walking) break;
+  }
+  for (n = 0; n < 4; ++n) {
+    const unsigned char* law =
+        scalar_at(s, law_first[n] + (w0[n] & ~EMPC_TREE_LEAF) * EMPC_NU * (p + 1), f32);
+    if (!done[n]) levels[n] = lvl; /* unreachable after a successful init */
+    out[n][0] = dot(law, theta[n], p, f32) + rd_at(law + z * EMPC_NU * p, f32);
+    out[n][1] = dot(law + z * p, theta[n], p, f32) + rd_at(law + z * (EMPC_NU * p + 1), f32);
+  }
+  return clamped;
+}
+
+EMPC_HOT double node_field(const empc_ctrl* c, uint32_t node, uint32_t field, const int f32) {
+  return rd_scalar(c->blob + c->scalars_offset, c->node_scalars + node * EMPC_NODE_SCALARS + field,
+                   f32);
+}
+
+/* Finds the cell's four corners and their weights out of rho; returns the flags it raised. */
+EMPC_HOT uint32_t find_corners(const empc_ctrl* c, double speed, double fuel, corner k[4],
+                               const int f32) {
+  const unsigned char* const s = c->blob + c->scalars_offset;
+  uint32_t i, j, flags = 0;
+  double ts, tf;
+  if (locate_axis(s, c->speed_axis, c->n_speed, speed, &i, &ts, f32)) flags |= EMPC_F_RHO_CLAMPED;
+  if (locate_axis(s, c->fuel_axis, c->n_fuel, fuel, &j, &tf, f32)) flags |= EMPC_F_RHO_CLAMPED;
+  k[0].node = i * c->n_fuel + j;
+  k[0].w = (1.0 - ts) * (1.0 - tf);
+  k[1].node = (i + 1) * c->n_fuel + j;
+  k[1].w = ts * (1.0 - tf);
+  k[2].node = i * c->n_fuel + j + 1;
+  k[2].w = (1.0 - ts) * tf;
+  k[3].node = (i + 1) * c->n_fuel + j + 1;
+  k[3].w = ts * tf;
+  return flags;
+}
+
 static void hold_default(empc_ctrl* c) {
-  c->u_prev[0] = node_scalar(c, 0, EMPC_NS_U_SS);
-  c->u_prev[1] = node_scalar(c, 0, EMPC_NS_U_SS + 1);
+  c->u_prev[0] = empc_scalar(c, c->node_scalars + EMPC_NS_U_SS);
+  c->u_prev[1] = empc_scalar(c, c->node_scalars + EMPC_NS_U_SS + 1);
 }
 
 void empc_reset(empc_ctrl* c) {
@@ -137,30 +253,12 @@ static int inputs_finite(const empc_inputs* in) {
          empc_finite(in->fuel) && empc_finite(in->r_p_im) && empc_finite(in->r_x_egr);
 }
 
-/* Finds the cell's four corners and their weights out of rho; returns the flags it raised. */
-static uint32_t find_corners(const empc_ctrl* c, const empc_inputs* in, corner k[4]) {
-  uint32_t i, j, flags = 0;
-  double ts, tf;
-  if (locate_axis(c, c->speed_axis, c->n_speed, in->speed, &i, &ts)) flags |= EMPC_F_RHO_CLAMPED;
-  if (locate_axis(c, c->fuel_axis, c->n_fuel, in->fuel, &j, &tf)) flags |= EMPC_F_RHO_CLAMPED;
-  k[0].node = i * c->n_fuel + j;
-  k[0].w = (1.0 - ts) * (1.0 - tf);
-  k[1].node = (i + 1) * c->n_fuel + j;
-  k[1].w = ts * (1.0 - tf);
-  k[2].node = i * c->n_fuel + j + 1;
-  k[2].w = (1.0 - ts) * tf;
-  k[3].node = (i + 1) * c->n_fuel + j + 1;
-  k[3].w = ts * tf;
-  return flags;
-}
-
-empc_status empc_step(empc_ctrl* c, const empc_inputs* in, empc_outputs* out) {
+EMPC_HOT empc_status step_typed(empc_ctrl* c, const empc_inputs* in, empc_outputs* out,
+                                const int f32) {
   corner k[4];
   double x[2], r[2], u_ff[2] = {0.0, 0.0}, du0[2] = {0.0, 0.0}, ubar[2], u[2];
   double x_ss[2] = {0.0, 0.0}, u_ss[2] = {0.0, 0.0}, A[4] = {0, 0, 0, 0}, B[4] = {0, 0, 0, 0};
   uint32_t flags = 0, levels = 0, macs = 0, n, m, variant[4];
-  if (c == NULL || in == NULL || out == NULL) return EMPC_E_NULL;
-  if (c->ready != EMPC_READY) return EMPC_E_NOT_INIT;
   if (in->mode != EMPC_MODE_FB && in->mode != EMPC_MODE_LUT_FF && in->mode != EMPC_MODE_MPC_FF) {
     return EMPC_E_MODE;
   }
@@ -190,13 +288,13 @@ empc_status empc_step(empc_ctrl* c, const empc_inputs* in, empc_outputs* out) {
     c->x_ff[0] = x[0];
     c->x_ff[1] = x[1];
   }
-  flags |= find_corners(c, in, k);
+  flags |= find_corners(c, in->speed, in->fuel, k, f32);
 
   /* Interpolated node data and the tuning variant of each corner (by the measured x_egr). */
   for (n = 0; n < 4; ++n) {
     const uint32_t node = k[n].node;
     const double w = k[n].w;
-    variant[n] = x[1] >= node_scalar(c, node, EMPC_NS_X_EGR_SPLIT) ? 1u : 0u;
+    variant[n] = x[1] >= node_field(c, node, EMPC_NS_X_EGR_SPLIT, f32) ? 1u : 0u;
     if (w > 0.0) {
       if (variant[n]) flags |= EMPC_F_VARIANT1;
       if (!(empc_word(c, c->node_words + node * EMPC_NODE_WORDS + EMPC_NW_FLAGS) &
@@ -205,12 +303,12 @@ empc_status empc_step(empc_ctrl* c, const empc_inputs* in, empc_outputs* out) {
       }
     }
     for (m = 0; m < 2; ++m) {
-      x_ss[m] += w * node_scalar(c, node, EMPC_NS_X_SS + m);
-      u_ss[m] += w * node_scalar(c, node, EMPC_NS_U_SS + m);
+      x_ss[m] += w * node_field(c, node, EMPC_NS_X_SS + m, f32);
+      u_ss[m] += w * node_field(c, node, EMPC_NS_U_SS + m, f32);
     }
     for (m = 0; m < 4; ++m) {
-      A[m] += w * node_scalar(c, node, EMPC_NS_A + m);
-      B[m] += w * node_scalar(c, node, EMPC_NS_B + m);
+      A[m] += w * node_field(c, node, EMPC_NS_A + m, f32);
+      B[m] += w * node_field(c, node, EMPC_NS_B + m, f32);
     }
   }
 
@@ -219,21 +317,24 @@ empc_status empc_step(empc_ctrl* c, const empc_inputs* in, empc_outputs* out) {
     u_ff[0] = u_ss[0];
     u_ff[1] = u_ss[1];
   } else if (in->mode == EMPC_MODE_MPC_FF) {
+    uint32_t ctrl[4], lv[4];
+    double theta[4][EMPC_P_MAX], ut[4][2];
     for (n = 0; n < 4; ++n) {
       const uint32_t node = k[n].node;
-      const uint32_t ctrl =
-          empc_word(c, c->node_words + node * EMPC_NODE_WORDS + EMPC_NW_FF + variant[n]);
-      double theta[EMPC_P_FF], ut[2];
+      ctrl[n] = empc_word(c, c->node_words + node * EMPC_NODE_WORDS + EMPC_NW_FF + variant[n]);
       for (m = 0; m < 2; ++m) {
-        const double xs = node_scalar(c, node, EMPC_NS_X_SS + m);
-        theta[m] = c->x_ff[m] - xs;
-        theta[2 + m] = r[m] - xs;
+        const double xs = node_field(c, node, EMPC_NS_X_SS + m, f32);
+        theta[n][m] = c->x_ff[m] - xs;
+        theta[n][2 + m] = r[m] - xs;
       }
-      uint32_t lv;
-      if (eval_controller(c, ctrl, theta, ut, &lv, EMPC_P_FF)) flags |= EMPC_F_THETA_FF_CLAMPED;
-      levels += lv;
-      macs += (lv + EMPC_NU) * EMPC_P_FF;
-      for (m = 0; m < 2; ++m) u_ff[m] += k[n].w * (node_scalar(c, node, EMPC_NS_U_SS + m) + ut[m]);
+    }
+    if (eval_corners(c, ctrl, theta, ut, lv, EMPC_P_FF, f32)) flags |= EMPC_F_THETA_FF_CLAMPED;
+    for (n = 0; n < 4; ++n) {
+      levels += lv[n];
+      macs += (lv[n] + EMPC_NU) * EMPC_P_FF;
+      for (m = 0; m < 2; ++m) {
+        u_ff[m] += k[n].w * (node_field(c, k[n].node, EMPC_NS_U_SS + m, f32) + ut[n][m]);
+      }
     }
   }
   /* A changed mode (or the first step) takes the new feedforward as its own previous value, so
@@ -244,27 +345,30 @@ empc_status empc_step(empc_ctrl* c, const empc_inputs* in, empc_outputs* out) {
   }
 
   /* Feedback: theta_fb = [dx, e, x_prev, ubar_prev], the same for every corner. */
-  for (n = 0; n < 4; ++n) {
-    const uint32_t node = k[n].node;
-    const uint32_t ctrl =
-        empc_word(c, c->node_words + node * EMPC_NODE_WORDS + EMPC_NW_FB + variant[n]);
-    double theta[EMPC_P_FB], d[2];
-    for (m = 0; m < 2; ++m) {
-      theta[m] = x[m] - c->x_prev[m];
-      theta[2 + m] = x[m] - r[m];
-      theta[4 + m] = c->x_prev[m];
-      theta[6 + m] = ubar[m];
+  {
+    uint32_t ctrl[4], lv[4];
+    double theta[4][EMPC_P_MAX], d[4][2];
+    for (n = 0; n < 4; ++n) {
+      ctrl[n] = empc_word(c, c->node_words + k[n].node * EMPC_NODE_WORDS + EMPC_NW_FB + variant[n]);
+      for (m = 0; m < 2; ++m) {
+        theta[n][m] = x[m] - c->x_prev[m];
+        theta[n][2 + m] = x[m] - r[m];
+        theta[n][4 + m] = c->x_prev[m];
+        theta[n][6 + m] = ubar[m];
+      }
     }
-    uint32_t lv;
-    if (eval_controller(c, ctrl, theta, d, &lv, EMPC_P_FB)) flags |= EMPC_F_THETA_FB_CLAMPED;
-    levels += lv;
-    macs += (lv + EMPC_NU) * EMPC_P_FB;
-    du0[0] += k[n].w * d[0];
-    du0[1] += k[n].w * d[1];
+    if (eval_corners(c, ctrl, theta, d, lv, EMPC_P_FB, f32)) flags |= EMPC_F_THETA_FB_CLAMPED;
+    for (n = 0; n < 4; ++n) {
+      levels += lv[n];
+      macs += (lv[n] + EMPC_NU) * EMPC_P_FB;
+      du0[0] += k[n].w * d[n][0];
+      du0[1] += k[n].w * d[n][1];
+    }
   }
 
   for (m = 0; m < 2; ++m) {
-    const double lo = empc_scalar(c, c->limits + m), hi = empc_scalar(c, c->limits + 2 + m);
+    const double lo = rd_scalar(c->blob + c->scalars_offset, c->limits + m, f32);
+    const double hi = rd_scalar(c->blob + c->scalars_offset, c->limits + 2 + m, f32);
     u[m] = ubar[m] + du0[m];
     if (u[m] < lo) {
       u[m] = lo;
@@ -325,21 +429,33 @@ empc_status empc_step(empc_ctrl* c, const empc_inputs* in, empc_outputs* out) {
   return EMPC_OK;
 }
 
+empc_status empc_step(empc_ctrl* c, const empc_inputs* in, empc_outputs* out) {
+  if (c == NULL || in == NULL || out == NULL) return EMPC_E_NULL;
+  if (c->ready != EMPC_READY) return EMPC_E_NOT_INIT;
+  return c->scalar_type == EMPC_SCALAR_FLOAT32 ? step_typed(c, in, out, 1)
+                                               : step_typed(c, in, out, 0);
+}
+
 empc_status empc_steady_state(const empc_ctrl* c, double speed, double fuel, double x_ss[2],
                               double u_ss[2]) {
-  empc_inputs in;
   corner k[4];
   uint32_t n, m;
   if (c == NULL || x_ss == NULL || u_ss == NULL) return EMPC_E_NULL;
   if (c->ready != EMPC_READY) return EMPC_E_NOT_INIT;
-  in.speed = empc_finite(speed) ? speed : 0.0;
-  in.fuel = empc_finite(fuel) ? fuel : 0.0;
-  find_corners(c, &in, k);
+  speed = empc_finite(speed) ? speed : 0.0;
+  fuel = empc_finite(fuel) ? fuel : 0.0;
+  if (c->scalar_type == EMPC_SCALAR_FLOAT32) {
+    find_corners(c, speed, fuel, k, 1);
+  } else {
+    find_corners(c, speed, fuel, k, 0);
+  }
   for (m = 0; m < 2; ++m) {
     x_ss[m] = u_ss[m] = 0.0;
     for (n = 0; n < 4; ++n) {
-      x_ss[m] += k[n].w * node_scalar(c, k[n].node, EMPC_NS_X_SS + m);
-      u_ss[m] += k[n].w * node_scalar(c, k[n].node, EMPC_NS_U_SS + m);
+      x_ss[m] += k[n].w *
+                 empc_scalar(c, c->node_scalars + k[n].node * EMPC_NODE_SCALARS + EMPC_NS_X_SS + m);
+      u_ss[m] += k[n].w *
+                 empc_scalar(c, c->node_scalars + k[n].node * EMPC_NODE_SCALARS + EMPC_NS_U_SS + m);
     }
   }
   return EMPC_OK;
@@ -360,8 +476,13 @@ empc_status empc_eval_node(const empc_ctrl* c, uint32_t node, uint32_t kind, uin
   }
   ctrl = empc_word(
       c, c->node_words + node * EMPC_NODE_WORDS + (kind == 0u ? EMPC_NW_FB : EMPC_NW_FF) + variant);
-  moved = kind == 0u ? eval_controller(c, ctrl, t, move, &levels, EMPC_P_FB)
-                     : eval_controller(c, ctrl, t, move, &levels, EMPC_P_FF);
+  if (c->scalar_type == EMPC_SCALAR_FLOAT32) {
+    moved = kind == 0u ? eval_controller(c, ctrl, t, move, &levels, EMPC_P_FB, 1)
+                       : eval_controller(c, ctrl, t, move, &levels, EMPC_P_FF, 1);
+  } else {
+    moved = kind == 0u ? eval_controller(c, ctrl, t, move, &levels, EMPC_P_FB, 0)
+                       : eval_controller(c, ctrl, t, move, &levels, EMPC_P_FF, 0);
+  }
   if (clamped != NULL) *clamped = moved;
   return EMPC_OK;
 }

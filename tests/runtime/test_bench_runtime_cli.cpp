@@ -3,11 +3,14 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+
+#include "real_grid_blob.hpp"
 
 namespace {
 
@@ -48,6 +51,66 @@ TEST(BenchRuntimeCli, RejectsABadBlob) {
   const std::string cmd = std::string(EMPC_BINARY) + " bench runtime " + bad + " >/dev/null 2>&1";
   const int status = std::system(cmd.c_str());
   EXPECT_EQ(WEXITSTATUS(status), 1);
+}
+
+}  // namespace
+
+// On the real grid, with a blob of its unconstrained laws and the shipped design's manifest: the
+// closed-loop inputs, instructions from callgrind (not under the sanitizers: valgrind cannot
+// run them), the online comparisons and the goals, every figure present and finite.
+namespace {
+
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kCallgrind = false;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kCallgrind = false;
+#else
+constexpr bool kCallgrind = true;
+#endif
+#else
+constexpr bool kCallgrind = true;
+#endif
+
+TEST(BenchRuntimeCli, ClosedLoopJsonHasEveryFigure) {
+  const bool callgrind = kCallgrind && std::system("valgrind --version >/dev/null 2>&1") == 0;
+  const std::string args = "bench runtime '" + empc::test::unconstrained_blob_file() +
+                           "' --grid '" + empc::sim::test::real_grid_file().string() +
+                           "' --steps 300 --passes 2 --online-steps 20 --online-windows 2"
+                           " --callgrind-steps 20 --quiet --json" +
+                           (callgrind ? "" : " --no-callgrind");
+  const std::string out = run(args);
+  const auto j = nlohmann::json::parse(out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << out;
+  EXPECT_NE(j.at("inputs").get<std::string>().find("WHTC closed loop"), std::string::npos);
+  EXPECT_NE(j.at("design").get<std::string>().find(".json"), std::string::npos);  // the manifest
+  ASSERT_EQ(j.at("modes").size(), 3u);
+  const char* names[] = {"fb", "lut-ff", "mpc-ff"};
+  std::vector<std::string> keys = {
+      "median_ns",   "max_ns",   "p99_ns", "online_median_ns", "online_blocked_median_ns",
+      "levels_mean", "macs_mean"};
+  if (callgrind) keys.insert(keys.end(), {"instructions_mean", "instructions_max"});
+  for (int m = 0; m < 3; ++m) {
+    const auto& r = j.at("modes")[m];
+    EXPECT_EQ(r.at("mode"), names[m]);
+    EXPECT_EQ(r.at("steps"), 300);
+    for (const std::string& k : keys) {
+      ASSERT_TRUE(r.contains(k) && r.at(k).is_number()) << names[m] << " " << k << ": " << r.dump();
+      EXPECT_TRUE(std::isfinite(r.at(k).get<double>())) << names[m] << " " << k;
+      EXPECT_GT(r.at(k).get<double>(), 0.0) << names[m] << " " << k;
+    }
+    EXPECT_GE(r.at("max_ns").get<double>(), r.at("median_ns").get<double>());
+    if (callgrind) {
+      EXPECT_GE(r.at("instructions_max").get<double>(), r.at("instructions_mean").get<double>());
+    }
+    // the online step solves QPs: far more work than a table look-up
+    EXPECT_GT(r.at("online_median_ns").get<double>(), r.at("median_ns").get<double>());
+    EXPECT_EQ(r.at("online_steps"), 20);
+    // unconstrained laws: one leaf, no levels
+    EXPECT_EQ(r.at("levels_max"), 0);
+  }
+  ASSERT_EQ(j.at("goals").size(), 3u);
+  for (const auto& g : j.at("goals")) EXPECT_TRUE(g.at("met").is_boolean());
 }
 
 }  // namespace

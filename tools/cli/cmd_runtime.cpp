@@ -190,10 +190,6 @@ void run(const Options& o) {
   } else {
     if (o.blob_path.empty())
       throw Exit(kExitUsage, "empc bench runtime: give a blob file (with --grid) or --synthetic");
-    if (o.grid.empty())
-      throw Exit(kExitUsage,
-                 "empc bench runtime: --grid GRID.json is needed for the closed-loop WHTC inputs "
-                 "and the online QPs (or --synthetic for a synthetic walk)");
     const std::string bytes = read_file(o.blob_path);
     blob.assign(bytes.begin(), bytes.end());
     source = o.blob_path;
@@ -204,6 +200,10 @@ void run(const Options& o) {
     throw InputError(o.blob_path + ": expected a valid controller blob: " + empc_status_name(s));
   empc_info info;
   empc_get_info(&c, &info);
+  if (!o.synthetic && o.grid.empty())
+    throw Exit(kExitUsage,
+               "empc bench runtime: --grid GRID.json is needed for the closed-loop WHTC inputs "
+               "and the online QPs (or --synthetic for a synthetic walk)");
 
   std::unique_ptr<grids::Grid> grid;
   std::unique_ptr<OnlineSteps> online;
