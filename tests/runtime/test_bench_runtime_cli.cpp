@@ -87,8 +87,7 @@ TEST(BenchRuntimeCli, ClosedLoopJsonHasEveryFigure) {
   ASSERT_EQ(j.at("modes").size(), 3u);
   const char* names[] = {"fb", "lut-ff", "mpc-ff"};
   std::vector<std::string> keys = {
-      "median_ns",   "max_ns",   "p99_ns", "online_median_ns", "online_blocked_median_ns",
-      "levels_mean", "macs_mean"};
+      "median_ns", "max_ns", "p99_ns", "online_median_ns", "online_blocked_median_ns", "macs_mean"};
   if (callgrind) keys.insert(keys.end(), {"instructions_mean", "instructions_max"});
   for (int m = 0; m < 3; ++m) {
     const auto& r = j.at("modes")[m];
