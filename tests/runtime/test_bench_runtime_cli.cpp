@@ -108,7 +108,7 @@ TEST(BenchRuntimeCli, ClosedLoopJsonHasEveryFigure) {
     // unconstrained laws: one leaf, no levels
     EXPECT_EQ(r.at("levels_max"), 0);
   }
-  ASSERT_EQ(j.at("goals").size(), 3u);
+  ASSERT_EQ(j.at("goals").size(), 7u);
   for (const auto& g : j.at("goals")) EXPECT_TRUE(g.at("met").is_boolean());
 }
 

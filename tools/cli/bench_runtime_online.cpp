@@ -124,7 +124,8 @@ OnlineResult OnlineSteps::paper_step(const RuntimeStep& s) {
       warm_fb_.clear();
     }
     r.ok = ok && fb_ok;
-  } catch (const std::exception&) {
+  } catch (const std::exception& e) {
+    if (build_failures_ == 0) first_failure_ = e.what();
     ++build_failures_;  // an interpolated model the formulation rejects (counted, reported)
     r.ok = false;
   }

@@ -11,6 +11,7 @@
 #include <Eigen/Dense>
 #include <map>
 #include <memory>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -42,6 +43,7 @@ class OnlineSteps {
   OnlineResult blocked_step(const RuntimeStep& s);  // (b)
   void reset_warm_starts();
   long build_failures() const { return build_failures_; }
+  const std::string& first_build_failure() const { return first_failure_; }
 
  private:
   // The grid node nearest rho (the bilinear corner with the largest weight) and its tuning slot
@@ -54,6 +56,7 @@ class OnlineSteps {
   std::map<std::tuple<int, int, int>, std::unique_ptr<expl::OnlineMpc>> blocked_;
   std::vector<int> warm_fb_, warm_ff_;  // (a)'s warm starts (its QP's shape never changes)
   long build_failures_ = 0;
+  std::string first_failure_;
 };
 
 // theta as the runtime forms it for this step (docs/conventions.md).

@@ -85,6 +85,7 @@ struct Replay {
   std::vector<empc_outputs> out;
   std::vector<double> ns;       // every pass's time of every step
   std::vector<double> best_ns;  // per step, the fastest of the passes
+  std::vector<double> hot_ns;   // per step, the fastest of five runs in a row (hot cache)
 };
 
 // Replays the sequence `passes` times (after one untimed pass to warm the caches), timing each
@@ -105,6 +106,21 @@ Replay time_replay(const std::vector<std::uint8_t>& blob, const InputSequence& s
     empc_step(&c, &seq.steps[k], &r.out[k]);
   }
   empc_outputs out;
+  // Each step again from its saved state, five times in a row: the fastest is the step with the
+  // blob's lines it touches in the cache (what the step costs when memory is not the limit).
+  r.hot_ns.assign(n, INFINITY);
+  start_replay(c, seq);
+  for (std::size_t k = 0; k < n; ++k) {
+    const empc_ctrl saved = c;
+    for (int q = 0; q < 5; ++q) {
+      empc_ctrl t = saved;
+      const auto t0 = std::chrono::steady_clock::now();
+      empc_step(&t, &seq.steps[k], &out);
+      const auto t1 = std::chrono::steady_clock::now();
+      r.hot_ns[k] = std::min(r.hot_ns[k], ns_between(t0, t1));
+    }
+    empc_step(&c, &seq.steps[k], &out);
+  }
   for (int p = 0; p < passes; ++p) {
     start_replay(c, seq);
     for (std::size_t k = 0; k < n; ++k) {
@@ -132,14 +148,21 @@ OnlineTimes time_online(OnlineSteps& online, const Replay& rep, const std::vecto
     auto t0 = std::chrono::steady_clock::now();
     const OnlineResult a = online.paper_step(s);
     auto t1 = std::chrono::steady_clock::now();
-    t.paper_ns.push_back(ns_between(t0, t1));
-    t.paper_solve_ns.push_back(a.solve_ns);
-    if (!a.ok) ++t.paper_failed;
+    // a failed step is not timed: it did not do the step's work
+    if (a.ok) {
+      t.paper_ns.push_back(ns_between(t0, t1));
+      t.paper_solve_ns.push_back(a.solve_ns);
+    } else {
+      ++t.paper_failed;
+    }
     t0 = std::chrono::steady_clock::now();
     const OnlineResult b = online.blocked_step(s);
     t1 = std::chrono::steady_clock::now();
-    t.blocked_ns.push_back(ns_between(t0, t1));
-    if (!b.ok) ++t.blocked_failed;
+    if (b.ok) {
+      t.blocked_ns.push_back(ns_between(t0, t1));
+    } else {
+      ++t.blocked_failed;
+    }
   }
   return t;
 }
@@ -251,6 +274,8 @@ void run(const Options& o) {
     const double median = percentile(rep.ns, 0.5), p99 = percentile(rep.ns, 0.99);
     const double max_ns = *std::max_element(rep.ns.begin(), rep.ns.end());
     const double max_best = *std::max_element(rep.best_ns.begin(), rep.best_ns.end());
+    const double max_hot = *std::max_element(rep.hot_ns.begin(), rep.hot_ns.end());
+    const double median_hot = percentile(rep.hot_ns, 0.5);
 
     // Instructions: the window steps for the mean, plus the 100 steps with the most
     // multiply-adds (the deepest descents) for the maximum.
@@ -302,11 +327,11 @@ void run(const Options& o) {
                                 (trees == 2 ? 4 * (info.max_depth * EMPC_P_FF + 2 * EMPC_P_FF) : 0);
     char line[600];
     std::snprintf(line, sizeof line,
-                  "  %-7s median %6.0f ns  p99 %6.0f ns  max %7.0f ns (worst step, best of %d "
-                  "passes: %5.0f ns)  levels %5.1f (max %u)  multiply-adds %6.1f (max %u, bound "
-                  "%u)\n",
-                  mode_name(m), median, p99, max_ns, o.passes, max_best, levels_mean, levels_max,
-                  macs_mean, macs_max, macs_bound);
+                  "  %-7s median %6.0f ns  p99 %6.0f ns  max %7.0f ns  worst step (best of %d "
+                  "passes) %5.0f ns  worst step hot in cache %5.0f ns\n"
+                  "          levels %5.1f (max %u)  multiply-adds %6.1f (max %u, bound %u)\n",
+                  mode_name(m), median, p99, max_ns, o.passes, max_best, max_hot, levels_mean,
+                  levels_max, macs_mean, macs_max, macs_bound);
     out.text() << line;
     if (callgrind) {
       std::snprintf(line, sizeof line, "          instructions mean %.0f, max %.0f (step %ld)\n",
@@ -330,6 +355,8 @@ void run(const Options& o) {
                      {"max_ns", max_ns},
                      {"max_best_of_passes_ns", max_best},
                      {"passes", o.passes},
+                     {"max_hot_ns", max_hot},
+                     {"median_hot_ns", median_hot},
                      {"instructions_mean", number_or_null(ins_mean)},
                      {"instructions_max", number_or_null(ins_max)},
                      {"instructions_max_step", ins_max_step},
@@ -357,16 +384,25 @@ void run(const Options& o) {
                          {"limit", number_or_null(limit)},
                          {"met", ok}});
         char g[300];
-        std::snprintf(g, sizeof g, "  goal: %-62s %10.1f vs %10.1f  %s\n", what.c_str(), value,
+        std::snprintf(g, sizeof g, "  goal: %-68s %10.1f vs %10.1f  %s\n", what.c_str(), value,
                       limit,
                       !std::isfinite(value) || !std::isfinite(limit) ? "not measured"
                       : ok                                           ? "met"
                                                                      : "NOT met");
         goals.back()["text"] = g;
       };
-      goal("FF MPC + FB worst step (max_ns) under 1 us", max_ns, 1000.0, true);
+      // The worst step three ways: every timed step (OS preemption included), each step's
+      // fastest pass (the blob's lines as cold as a pass over the cycle leaves them), and each
+      // step hot in the cache (the step's own work).
+      goal("FF MPC + FB worst step under 1 us: max_ns", max_ns, 1000.0, true);
+      goal("FF MPC + FB worst step under 1 us: best of the passes", max_best, 1000.0, true);
+      goal("FF MPC + FB worst step under 1 us: hot in the cache", max_hot, 1000.0, true);
       goal("FF MPC + FB median at least 100 x faster than (a)", online_med / median, 100.0, false);
-      goal("FF MPC + FB worst step (max_ns) below the median of (b)", max_ns, blocked_med, true);
+      goal("FF MPC + FB worst step below the median of (b): max_ns", max_ns, blocked_med, true);
+      goal("FF MPC + FB worst step below the median of (b): best of the passes", max_best,
+           blocked_med, true);
+      goal("FF MPC + FB worst step below the median of (b): hot in the cache", max_hot, blocked_med,
+           true);
     }
   }
   out.text() << "  inputs: " << seq_source << "; online (a) and (b) on "
@@ -374,6 +410,11 @@ void run(const Options& o) {
              << o.online_windows << " windows spread over them; design of (b): " << design_from
              << "\n";
   for (const auto& g : goals) out.text() << g["text"].get<std::string>();
+  if (online && online->build_failures() > 0)
+    out.text() << "  online (a): " << online->build_failures()
+               << " steps (over the three modes) whose interpolated model the formulation "
+                  "rejected, the first: "
+               << online->first_build_failure() << "\n";
   if (temp_blob) fs::remove(blob_path);
   out.emit({{"blob", source},
             {"bytes", info.total_size},
