@@ -28,6 +28,7 @@
 #include "tools/cli/bench_runtime_online.hpp"
 #include "tools/cli/bench_runtime_sequence.hpp"
 #include "tools/cli/compile_options.hpp"
+#include "tools/plot/plot.hpp"
 
 namespace empc::cli {
 
@@ -48,6 +49,7 @@ struct Options {
   long callgrind_steps = 1000;  // window steps counted by callgrind (plus the heaviest steps)
   bool no_callgrind = false, no_online = false, quiet = false, json = false;
   std::string replay, measure;  // internal: the callgrind child
+  std::string plot;             // PNG of the step-time distributions
   std::string save_sequences;   // internal: write each mode's sequence there (for profiling)
 };
 
@@ -248,6 +250,7 @@ void run(const Options& o) {
     out.text() << "  (valgrind not found: no instruction counts)\n";
 
   nlohmann::json modes = nlohmann::json::array(), goals = nlohmann::json::array();
+  plot::Panel dist{"time per step, sorted", "fraction of the steps [%]", "ns", {}};
   std::string seq_source;
   long online_count_all = 0;
   for (const int m : {EMPC_MODE_FB, EMPC_MODE_LUT_FF, EMPC_MODE_MPC_FF}) {
@@ -275,6 +278,17 @@ void run(const Options& o) {
     const double max_ns = *std::max_element(rep.ns.begin(), rep.ns.end());
     const double max_best = *std::max_element(rep.best_ns.begin(), rep.best_ns.end());
     const double max_hot = *std::max_element(rep.hot_ns.begin(), rep.hot_ns.end());
+    for (const auto& [v, what] : {std::pair{&rep.best_ns, "fastest of the passes"},
+                                  std::pair{&rep.hot_ns, "hot in the cache"}}) {
+      std::vector<double> sorted = *v;
+      std::sort(sorted.begin(), sorted.end());
+      plot::Series ser{std::string(mode_name(m)) + ", " + what, {}, {}, "lines"};
+      for (int q = 0; q <= 1000; ++q) {
+        ser.x.push_back(q / 10.0);
+        ser.y.push_back(sorted[static_cast<std::size_t>(q * (sorted.size() - 1) / 1000)]);
+      }
+      dist.series.push_back(ser);
+    }
     const double median_hot = percentile(rep.hot_ns, 0.5);
 
     // Instructions: the window steps for the mean, plus the 100 steps with the most
@@ -415,12 +429,17 @@ void run(const Options& o) {
                << " steps (over the three modes) whose interpolated model the formulation "
                   "rejected, the first: "
                << online->first_build_failure() << "\n";
+  if (!o.plot.empty()) {
+    plot::lines(o.plot, "empc bench runtime: " + source, {dist});
+    out.text() << "  wrote " << o.plot << "\n";
+  }
   if (temp_blob) fs::remove(blob_path);
   out.emit({{"blob", source},
             {"bytes", info.total_size},
             {"max_depth", info.max_depth},
             {"inputs", seq_source},
             {"design", design_from},
+            {"png", o.plot.empty() ? nlohmann::json() : nlohmann::json(o.plot)},
             {"modes", modes},
             {"goals", goals}});
 }
@@ -459,6 +478,7 @@ void register_bench_runtime(CLI::App& bench) {
   sub->add_option("--callgrind-steps", o->callgrind_steps,
                   "Window steps counted by callgrind per mode (plus the 100 heaviest)")
       ->check(CLI::Range(1L, 100000L));
+  sub->add_option("--plot", o->plot, "PNG of the sorted time per step of each mode");
   sub->add_flag("--no-callgrind", o->no_callgrind, "Do not count instructions with valgrind");
   sub->add_flag("--no-online", o->no_online, "Do not time the online QPs");
   sub->add_flag("--quiet", o->quiet, "No progress lines");
