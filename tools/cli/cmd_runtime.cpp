@@ -251,6 +251,7 @@ void run(const Options& o) {
 
   nlohmann::json modes = nlohmann::json::array(), goals = nlohmann::json::array();
   plot::Panel dist{"time per step, sorted", "fraction of the steps [%]", "ns", {}};
+  plot::Panel tail{"the slowest 1 % of the steps", "fraction of the steps [%]", "ns", {}};
   std::string seq_source;
   long online_count_all = 0;
   for (const int m : {EMPC_MODE_FB, EMPC_MODE_LUT_FF, EMPC_MODE_MPC_FF}) {
@@ -288,6 +289,14 @@ void run(const Options& o) {
         ser.y.push_back(sorted[static_cast<std::size_t>(q * (sorted.size() - 1) / 1000)]);
       }
       dist.series.push_back(ser);
+      plot::Series top{ser.label, {}, {}, "lines"};
+      for (int q = 0; q <= 1000; ++q) {
+        const double f = 0.99 + 0.01 * q / 1000.0;
+        top.x.push_back(100.0 * f);
+        top.y.push_back(
+            sorted[static_cast<std::size_t>(f * static_cast<double>(sorted.size() - 1))]);
+      }
+      tail.series.push_back(top);
     }
     const double median_hot = percentile(rep.hot_ns, 0.5);
 
@@ -430,7 +439,7 @@ void run(const Options& o) {
                   "rejected, the first: "
                << online->first_build_failure() << "\n";
   if (!o.plot.empty()) {
-    plot::lines(o.plot, "empc bench runtime: " + source, {dist});
+    plot::lines(o.plot, "empc bench runtime: " + source, {dist, tail});
     out.text() << "  wrote " << o.plot << "\n";
   }
   if (temp_blob) fs::remove(blob_path);
