@@ -8,8 +8,10 @@
  * (fixed p, fixed type) unroll. */
 #if defined(__GNUC__)
 #define EMPC_HOT static inline __attribute__((always_inline))
+#define EMPC_PREFETCH(ptr) __builtin_prefetch((ptr))
 #else
 #define EMPC_HOT static inline
+#define EMPC_PREFETCH(ptr) ((void)(ptr))
 #endif
 
 /* One corner of the grid cell: its node index and bilinear weight. */
@@ -184,7 +186,15 @@ EMPC_HOT int eval_corners(const empc_ctrl* c, const uint32_t ctrl[4], double the
       }
       {
         const unsigned char* hp = scalar_at(s, hp_first[n] + w0[n] * (p + 1), f32);
-        node[n] = empc_rd_u32(tn + 4) + (dot(hp, theta[n], p, f32) > rd_at(hp + z * p, f32));
+        const uint32_t left = empc_rd_u32(tn + 4);
+        /* Look one level ahead while this dot product runs: both children's words (init proved
+         * left + 1 is inside the tree) and, for an internal child, its hyperplane, so the next
+         * level finds them in the cache instead of waiting for two dependent misses. */
+        const unsigned char* ch = tree[n] + 4u * EMPC_TREE_WORDS * (size_t)left;
+        const uint32_t c0 = empc_rd_u32(ch), c1 = empc_rd_u32(ch + 4u * EMPC_TREE_WORDS);
+        EMPC_PREFETCH(scalar_at(s, hp_first[n] + ((c0 & EMPC_TREE_LEAF) ? 0u : c0) * (p + 1), f32));
+        EMPC_PREFETCH(scalar_at(s, hp_first[n] + ((c1 & EMPC_TREE_LEAF) ? 0u : c1) * (p + 1), f32));
+        node[n] = left + (dot(hp, theta[n], p, f32) > rd_at(hp + z * p, f32));
       }
       walking = 1;
     }
