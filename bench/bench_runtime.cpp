@@ -11,6 +11,7 @@
 //                            condensed every step, the project's dense QP,
 //   and at the end the ratios (a) / explicit and (b) / explicit measured in this one run.
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -122,6 +123,8 @@ void BM_Online(benchmark::State& state, int mode, bool paper) {
 // Prints as the console does and, at the end, the ratios of the online steps to explicit/.
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
+  // colours only on a terminal
+  RatioReporter() : ConsoleReporter(isatty(1) ? OO_Defaults : OO_Tabular) {}
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs)
       if (r.run_type == Run::RT_Iteration) time_[r.benchmark_name()] = r.GetAdjustedRealTime();
