@@ -174,7 +174,7 @@ nlohmann::json number_or_null(double v) {
 }
 
 // The blob's design: the compile's manifest next to it, or the shipped defaults.
-expl::FormulationOptions blob_formulation(const std::string& blob, std::string* where) {
+expl::FormulationOptions design_of_blob(const std::string& blob, std::string* where) {
   const std::string manifest = manifest_path(blob);
   if (!fs::exists(manifest)) {
     *where = "the shipped design (no manifest " + manifest + ")";
@@ -241,7 +241,7 @@ void run(const Options& o) {
                        " nodes), got " + std::to_string(grid->n_e_rpm.size()) + " x " +
                        std::to_string(grid->fuel_mg.size()));
     if (!o.no_online)
-      online = std::make_unique<OnlineSteps>(*grid, blob_formulation(o.blob_path, &design_from));
+      online = std::make_unique<OnlineSteps>(*grid, design_of_blob(o.blob_path, &design_from));
   }
   const bool callgrind = !o.no_callgrind && valgrind_available();
   out.text() << "empc bench runtime: " << source << ", " << info.total_size << " bytes, "
