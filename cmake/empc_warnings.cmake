@@ -20,3 +20,28 @@ function(empc_folder_sources out folder pattern)
   file(GLOB_RECURSE files CONFIGURE_DEPENDS "${folder}/${pattern}")
   set(${out} ${files} PARENT_SCOPE)
 endfunction()
+
+# empc_source_hash(target NAME dir...): a generated header <NAME_lowercase>.h on the target's
+# private include path defining NAME as the SHA-256 of every .cpp/.hpp/.h/.c in the folders.
+# Rebuilt whenever one of them changes (caches key on it; see explicit/compile_grid.cpp).
+function(empc_source_hash target name)
+  set(files "")
+  foreach(dir IN LISTS ARGN)
+    file(GLOB_RECURSE found CONFIGURE_DEPENDS "${dir}/*.cpp" "${dir}/*.hpp" "${dir}/*.h" "${dir}/*.c")
+    list(APPEND files ${found})
+  endforeach()
+  list(SORT files)
+  string(TOLOWER "${name}" base)
+  set(gen "${CMAKE_CURRENT_BINARY_DIR}/generated")
+  string(REPLACE ";" "\n" lines "${files}")
+  file(WRITE "${gen}/${base}.files" "${lines}\n")
+  add_custom_command(
+    OUTPUT "${gen}/${base}.h"
+    COMMAND ${CMAKE_COMMAND} -DLIST_FILE=${gen}/${base}.files -DOUT=${gen}/${base}.h -DNAME=${name}
+            -P "${PROJECT_SOURCE_DIR}/cmake/source_hash.cmake"
+    DEPENDS ${files} "${PROJECT_SOURCE_DIR}/cmake/source_hash.cmake"
+    COMMENT "Hashing the sources behind ${name}"
+    VERBATIM)
+  target_sources(${target} PRIVATE "${gen}/${base}.h")
+  target_include_directories(${target} PRIVATE "${gen}")
+endfunction()

@@ -13,3 +13,6 @@ empc_warnings(empc_tools)
 add_executable(empc cli/main.cpp)
 target_link_libraries(empc PRIVATE empc_tools)
 empc_warnings(empc)
+# The demo's grid cache depends on the code that builds the grid: key it on that code.
+empc_source_hash(empc_tools EMPC_GRID_CODE_HASH ${PROJECT_SOURCE_DIR}/grids
+                 ${PROJECT_SOURCE_DIR}/tools/engine)

@@ -25,6 +25,9 @@ void add_compile_settings(CLI::App& c, CompileSettings& s) {
       ->capture_default_str();
   c.add_option("--time-limit", s.time_limit_s, "seconds per mpQP before it is cut short (0: none)")
       ->capture_default_str();
+  c.add_option("--min-radius", s.min_radius,
+               "regions thinner than this (Chebyshev radius, unit box) are left out of the tree")
+      ->capture_default_str();
   c.add_option("--threads", s.threads, "worker threads (default: all cores)");
   c.add_flag("--merge", s.merge, "merge same-law neighbouring regions into convex unions");
 }
@@ -45,12 +48,14 @@ expl::CompileOptions compile_options(const CompileSettings& s) {
       throw bad("--steps", "strictly increasing steps within 1.." + std::to_string(s.horizon));
   if (!(s.envelope_margin >= 0 && s.envelope_margin <= 5)) throw bad("--theta-margin", "0..5");
   if (!(s.time_limit_s >= 0)) throw bad("--time-limit", "seconds >= 0");
+  if (!(s.min_radius >= 0 && s.min_radius < 0.1)) throw bad("--min-radius", "0 <= r < 0.1");
   expl::CompileOptions o;
   o.formulation.design.N = s.horizon;
   o.formulation.design.blocking.lengths = s.blocks;
   o.formulation.design.constrained_steps = s.steps;
   o.formulation.envelope_margin = s.envelope_margin;
   o.time_limit_s = s.time_limit_s;
+  o.min_radius = s.min_radius;
   o.threads = s.threads;
   o.reduce.merge = s.merge;
   return o;
@@ -62,6 +67,7 @@ nlohmann::json compile_settings_json(const CompileSettings& s) {
           {"steps", s.steps},
           {"theta_margin", s.envelope_margin},
           {"time_limit_s", s.time_limit_s},
+          {"min_radius", s.min_radius},
           {"merge", s.merge}};
 }
 
@@ -84,6 +90,7 @@ CompileSettings compile_settings_from_json(const nlohmann::json& j, const std::s
   s.envelope_margin = r.number("theta_margin");
   s.time_limit_s = r.number("time_limit_s");
   s.merge = j.value("merge", false);
+  if (j.contains("min_radius")) s.min_radius = r.number("min_radius");
   compile_options(s);  // the same checks as the command line
   return s;
 }

@@ -16,6 +16,9 @@ struct CompileSettings {
   std::vector<int> steps = expl::FormulationOptions().design.constrained_steps;
   double envelope_margin = expl::FormulationOptions().envelope_margin;
   double time_limit_s = 300;
+  // Regions thinner than this (Chebyshev radius in unit-box coordinates) are left out of the
+  // tree; see docs/compile.md on slivers.
+  double min_radius = expl::CompileOptions().min_radius;
   bool merge = false;  // merge same-law neighbours into convex unions before the tree
   unsigned threads = 0;
 };
