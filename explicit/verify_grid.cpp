@@ -52,13 +52,26 @@ nlohmann::json VerifyReport::to_json() const {
                    {"infeasible", c.infeasible},
                    {"uncovered", c.uncovered},
                    {"centres", c.centres},
+                   {"uncovered_steep", c.uncovered_steep},
                    {"max_error", c.max_error},
-                   {"float32_max_error", c.float32_max_error}});
+                   {"max_error_not_steep", c.max_error_not_steep},
+                   {"float32_max_error", c.float32_max_error},
+                   {"worst",
+                    c.worst_theta.size() == 0
+                        ? nlohmann::json(nullptr)
+                        : nlohmann::json{{"theta", std::vector<double>(c.worst_theta.data(),
+                                                                       c.worst_theta.data() +
+                                                                           c.worst_theta.size())},
+                                         {"explicit", {c.worst_explicit(0), c.worst_explicit(1)}},
+                                         {"qp", {c.worst_qp(0), c.worst_qp(1)}},
+                                         {"steep", c.worst_steep}}}});
   return {{"points", points},
           {"controllers", controllers},
           {"samples", samples},
           {"infeasible", infeasible},
           {"uncovered", uncovered},
+          {"uncovered_steep", uncovered_steep},
+          {"max_error_not_steep", max_error_not_steep},
           {"centres", centres},
           {"controllers_without_centres", controllers_without_centres},
           {"max_error", max_error},
@@ -114,6 +127,23 @@ VerifyReport verify_blob(const grids::Grid& grid, const std::vector<std::uint8_t
           const std::uint32_t kind = it.kind == MpcKind::Fb ? 0u : 1u;
           const int p = q.p();
           std::vector<int> warm;
+          // Whether the QP's first move changes by at least `e` within the resolution of theta
+          // (one parameter at a time, both ways; cold starts, the warm start is left alone).
+          const Eigen::VectorXd half = 0.5 * (q.theta_ub - q.theta_lb);
+          auto qp_moves_by = [&](const Eigen::VectorXd& theta, const Eigen::Vector2d& ref,
+                                 double e) {
+            for (int k = 0; k < q.p(); ++k)
+              for (double sign : {-1.0, 1.0}) {
+                Eigen::VectorXd th = theta;
+                th(k) += sign * o.resolution * half(k);
+                const mpqp::QpResult r = qp.solve(q.f + q.F * th, q.b + q.B * th, {});
+                if (r.status != mpqp::QpStatus::Optimal) continue;
+                const Eigen::Vector2d v = r.z.head<2>();
+                const double d = (v - ref).cwiseAbs().maxCoeff() / std::max(1.0, ref.cwiseAbs().maxCoeff());
+                if (d >= e) return true;
+              }
+            return false;
+          };
           auto check_at = [&](const Eigen::VectorXd& theta, long* counter) {
             const mpqp::QpResult r = qp.solve(q.f + q.F * theta, q.b + q.B * theta, warm);
             if (r.status != mpqp::QpStatus::Optimal) {
@@ -129,8 +159,18 @@ VerifyReport verify_blob(const grids::Grid& grid, const std::vector<std::uint8_t
                                nullptr) != EMPC_OK)
               throw InputError("the runtime could not evaluate the controller");
             const double e = move_error(u, ref);
-            c.max_error = std::max(c.max_error, e);
-            if (!(e <= o.tol)) ++c.uncovered;
+            const bool bad = !(e <= o.tol);
+            const bool steep = bad && qp_moves_by(theta, ref, e);
+            if (bad) ++c.uncovered;
+            if (steep) ++c.uncovered_steep;
+            if (!steep) c.max_error_not_steep = std::max(c.max_error_not_steep, e);
+            if (e > c.max_error || c.worst_theta.size() == 0) {
+              c.max_error = std::max(c.max_error, e);
+              c.worst_theta = theta;
+              c.worst_explicit = Eigen::Vector2d(u[0], u[1]);
+              c.worst_qp = ref;
+              c.worst_steep = steep;
+            }
             if (rt32 && empc_eval_node(&rt32->ctrl, static_cast<std::uint32_t>(it.point), kind,
                                        static_cast<std::uint32_t>(it.slot), theta.data(), u,
                                        nullptr) == EMPC_OK)
@@ -144,8 +184,13 @@ VerifyReport verify_blob(const grids::Grid& grid, const std::vector<std::uint8_t
               theta(k) = q.theta_lb(k) + unit(rng) * (q.theta_ub(k) - q.theta_lb(k));
             check_at(theta, &c.samples);
           }
+          const auto named = o.centre_keys.find(
+              {it.point, it.variant, it.kind == MpcKind::Fb ? 0 : 1});
           const std::vector<double> centres =
-              load_centres(o.compile.cache_dir, controller_key(q, o.compile), p);
+              load_centres(o.compile.cache_dir,
+                           named != o.centre_keys.end() ? named->second
+                                                        : controller_key(q, o.compile),
+                           p);
           for (std::size_t k = 0; k + static_cast<std::size_t>(p) <= centres.size();
                k += static_cast<std::size_t>(p))
             check_at(Eigen::Map<const Eigen::VectorXd>(centres.data() + k, p), &c.centres);
@@ -163,6 +208,8 @@ VerifyReport verify_blob(const grids::Grid& grid, const std::vector<std::uint8_t
     rep.samples += c.samples;
     rep.infeasible += c.infeasible;
     rep.uncovered += c.uncovered;
+    rep.uncovered_steep += c.uncovered_steep;
+    rep.max_error_not_steep = std::max(rep.max_error_not_steep, c.max_error_not_steep);
     rep.centres += c.centres;
     rep.controllers_without_centres += c.centres == 0;
     rep.max_error = std::max(rep.max_error, c.max_error);

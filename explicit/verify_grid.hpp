@@ -8,7 +8,15 @@
 // The error of a move is |u_explicit - u_qp|_inf / max(1, |u_qp|_inf) (model units: percent for
 // the inputs). A sample whose error exceeds `tol` is counted as uncovered: the tree always
 // reaches a leaf, so a hole in the partition (or a wrongly located region) shows as a wrong move.
+// Each uncovered sample is also classified: it is *steep* when the QP's own first move changes
+// by at least the error within `resolution` (a fraction of the box's half-widths, along any one
+// parameter) of it. There the law is near-discontinuous (a sliver with a slope of 1e6..1e7,
+// docs/mpqp_degeneracy.md) and no point location that resolves to `resolution` can do better;
+// the others are wrong moves away from such places.
 #include <cstdint>
+#include <map>
+#include <string>
+#include <tuple>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <vector>
@@ -19,8 +27,13 @@ namespace empc::expl {
 
 struct VerifyOptions {
   CompileOptions compile;  // the compile's design (formulation) and its cache (for the centres)
+  // Cache keys of the compiled controllers by (point, variant, kind), from the compile's
+  // manifest: the centres are looked up under them, so a blob stays verifiable by a later build
+  // (whose own key, carrying its code hash, differs). Missing entries: the key of this build.
+  std::map<std::tuple<int, int, int>, std::string> centre_keys;
   long samples = 100000;   // per controller
   double tol = 1e-8;
+  double resolution = 1e-6;  // see above: the tree locates to side_tol 1e-7 of the unit box
   std::uint64_t seed = 1;
   unsigned threads = 0;
   bool quiet = false;
@@ -30,14 +43,20 @@ struct ControllerCheck {
   int point = 0, variant = 0;
   MpcKind kind = MpcKind::Fb;
   long samples = 0, infeasible = 0, uncovered = 0, centres = 0;
+  long uncovered_steep = 0;  // of the uncovered, those where the QP's move is steep (see above)
   double max_error = 0, float32_max_error = 0;
+  double max_error_not_steep = 0;  // over samples and centres that are not steep
+  // The worst parameter, its explicit and QP moves (empty when no parameter was checked).
+  Eigen::VectorXd worst_theta;
+  Eigen::Vector2d worst_explicit = Eigen::Vector2d::Zero(), worst_qp = Eigen::Vector2d::Zero();
+  bool worst_steep = false;
 };
 
 struct VerifyReport {
   int points = 0, controllers = 0;
-  long samples = 0, infeasible = 0, uncovered = 0;
+  long samples = 0, infeasible = 0, uncovered = 0, uncovered_steep = 0;
   long centres = 0, controllers_without_centres = 0;
-  double max_error = 0;
+  double max_error = 0, max_error_not_steep = 0;
   double float32_max_error = -1;  // < 0: no float32 blob given
   double seconds = 0;
   std::vector<ControllerCheck> per_controller;

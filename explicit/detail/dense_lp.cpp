@@ -10,6 +10,7 @@ constexpr double kPivotTol = 1e-10;       // smallest usable pivot
 constexpr double kOptimalityTol = 1e-11;  // reduced cost counted as improving
 constexpr double kFeasibilityTol = 1e-9;  // phase-1 infeasibility threshold
 constexpr int kDegenerateRunForBland = 20;
+constexpr double kResultFeasibilityTol = 1e-8;  // an optimum's rows checked as given
 }  // namespace
 
 void DenseLp::reset(int n, const double* lb, const double* ub) {
@@ -178,6 +179,18 @@ LpResult DenseLp::maximize(const double* c) {
   x_.assign(lb_.begin(), lb_.end());
   for (int i = 0; i < m_; ++i)
     if (basic_[i] < n_) x_[basic_[i]] += std::max(rhs_[i], 0.0);
+  // The dictionary is updated in place, pivot after pivot, without refactorization; on
+  // degenerate cells (a region touching several path planes) rounding can leave it claiming an
+  // optimum at a point that violates the rows. Such an answer would put a region on the wrong
+  // side of a plane, so it is checked against the rows as given and reported as a failure.
+  for (int i = 0; i < m_; ++i) {
+    double v = -rhs0_[static_cast<std::size_t>(i)];
+    for (int j = 0; j < n_; ++j)
+      v += rows_[static_cast<std::size_t>(i) * n_ + j] * (x_[j] - lb_[j]);
+    if (!(v <= kResultFeasibilityTol)) return result;
+  }
+  for (int j = 0; j < n_; ++j)
+    if (!(x_[j] >= lb_[j] - kResultFeasibilityTol)) return result;
   result.status = LpStatus::optimal;
   result.value = 0;
   for (int j = 0; j < n_; ++j) result.value += c[j] * x_[j];

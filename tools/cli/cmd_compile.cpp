@@ -43,7 +43,8 @@ nlohmann::json controller_json(const ControllerReport& r) {
           {"bytes_float32", r.bytes_float32},
           {"solve_seconds", r.solve_seconds},
           {"tree_seconds", r.tree_seconds},
-          {"cached", r.cached}};
+          {"cached", r.cached},
+          {"key", r.key}};
 }
 
 void print_controllers(std::ostream& out, const expl::CompileResult& res) {

@@ -41,6 +41,12 @@ void run_verify(const VerifyArgs& a) {
   o.compile = compile_options(compile_settings_from_json(m["design"], manifest + " design"));
   o.compile.cache_dir =
       !a.cache.empty() ? fs::path(a.cache) : fs::path(m.value("cache", std::string()));
+  if (m.contains("per_controller") && m["per_controller"].is_array())
+    for (const nlohmann::json& c : m["per_controller"])
+      if (c.is_object() && c.contains("key") && c["key"].is_string() && c.contains("point") &&
+          c.contains("variant") && c.contains("kind") && c["kind"].is_string())
+        o.centre_keys[{c["point"].get<int>(), c["variant"].get<int>(),
+                       c["kind"].get<std::string>() == "FB" ? 0 : 1}] = c["key"];
   o.samples = a.samples;
   o.tol = a.tol;
   o.seed = a.seed;
