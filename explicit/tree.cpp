@@ -16,6 +16,7 @@
 #include "common/parallel.hpp"
 #include "common/progress.hpp"
 #include "explicit/detail/dense_lp.hpp"
+#include "mpqp/exact_lp.hpp"
 
 namespace empc::expl {
 
@@ -107,6 +108,9 @@ class Builder {
   void bound_regions();
   Split process(const Work& work, bool inner_parallel);
   int majority_law(const std::vector<int>& regs) const;
+  // Exactly: max objective'x over the region, the path's half-spaces and the box, against rhs.
+  mpqp::ExactLpAnswer exact_side(const Cell& cell, const std::vector<PathStep>& path,
+                                 const double* objective, double rhs);
   // Exact sides of `region` for each of `planes` within the cell of `path`.
   void classify(int region, const std::vector<int>& planes, const std::vector<PathStep>& path,
                 DenseLp& lp, Side* out);
@@ -128,6 +132,7 @@ class Builder {
   std::vector<Cell> cells_;
   std::vector<double> plane_a_, plane_b_;
   std::atomic<long> lp_calls_{0};
+  std::atomic<long> exact_lp_calls_{0};  // LPs decided exactly after a floating-point failure
 };
 
 void Builder::normalize_regions() {
@@ -307,14 +312,24 @@ void Builder::classify(int region, const std::vector<int>& planes,
       const bool probe_max = (probe == 0) == max_first;
       const auto res = lp.maximize(probe_max ? a : c.data());
       lp_calls_.fetch_add(1, std::memory_order_relaxed);
-      if (res.status == LpStatus::infeasible) {
+      bool reaches = false;
+      if (res.status == LpStatus::failed) {
+        // The floating-point LP could not answer (it checks its optimum against the rows):
+        // decide exactly, as the guide has it for decisions floating point is unsure of.
+        const mpqp::ExactLpAnswer ans =
+            exact_side(cell, path, probe_max ? a : c.data(),
+                       probe_max ? b + opt_.side_tol : -(b - opt_.side_tol));
+        if (ans == mpqp::ExactLpAnswer::Infeasible) {
+          empty = true;
+          break;
+        }
+        reaches = ans != mpqp::ExactLpAnswer::AtMost;
+      } else if (res.status == LpStatus::infeasible) {
         empty = true;
         break;
+      } else {
+        reaches = probe_max ? res.value > b + opt_.side_tol : -res.value < b - opt_.side_tol;
       }
-      // A failed LP is answered conservatively: the region may be on that side.
-      const bool reaches =
-          res.status != LpStatus::optimal ||
-          (probe_max ? res.value > b + opt_.side_tol : -res.value < b - opt_.side_tol);
       (probe_max ? right : left) = reaches;
       if (!reaches) break;  // entirely on the other side (it meets the cell, so it is there)
     }
@@ -328,6 +343,34 @@ void Builder::classify(int region, const std::vector<int>& planes,
     }
     out[q] = static_cast<Side>((left ? kLeft : 0) | (right ? kRight : 0));
   }
+}
+
+mpqp::ExactLpAnswer Builder::exact_side(const Cell& cell, const std::vector<PathStep>& path,
+                                        const double* objective, double rhs) {
+  exact_lp_calls_.fetch_add(1, std::memory_order_relaxed);
+  const int m = static_cast<int>(cell.rhs.size());
+  const int rows = m + static_cast<int>(path.size()) + 2 * p_;
+  Eigen::MatrixXd G(rows, p_);
+  Eigen::VectorXd h(rows);
+  int r = 0;
+  for (int i = 0; i < m; ++i, ++r) {
+    for (int j = 0; j < p_; ++j) G(r, j) = cell.rows[static_cast<std::size_t>(i) * p_ + j];
+    h(r) = cell.rhs[i];
+  }
+  for (const PathStep& step : path) {
+    const double* a = plane_a(step.plane);
+    for (int j = 0; j < p_; ++j) G(r, j) = step.side * a[j];
+    h(r++) = step.side * plane_b_[step.plane];
+  }
+  for (int j = 0; j < p_; ++j)
+    for (double sign : {1.0, -1.0}) {
+      G.row(r).setZero();
+      G(r, j) = sign;
+      h(r++) = 1.0;
+    }
+  std::vector<int> all(static_cast<std::size_t>(rows));
+  for (int i = 0; i < rows; ++i) all[static_cast<std::size_t>(i)] = i;
+  return mpqp::exact_max_compare(G, h, all, Eigen::Map<const Eigen::VectorXd>(objective, p_), rhs);
 }
 
 Split Builder::process(const Work& work, bool inner_parallel) {
@@ -524,6 +567,7 @@ TreeBuild Builder::run() {
   st.nodes = static_cast<int>(ctl.nodes.size());
   st.candidate_planes = static_cast<int>(plane_b_.size());
   st.lp_calls = lp_calls_.load();
+  st.exact_lp_calls = exact_lp_calls_.load();
   st.bytes_float64 = controller_bytes(ctl, 8);
   st.bytes_float32 = controller_bytes(ctl, 4);
   st.build_seconds =

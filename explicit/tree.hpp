@@ -62,6 +62,7 @@ struct TreeStats {
   int unresolved_leaves = 0;  // leaves where no plane could separate regions of different laws
   bool truncated = false;     // stopped at TreeOptions::max_nodes: nodes is a lower bound
   long lp_calls = 0;
+  long exact_lp_calls = 0;  // side tests the floating-point LP could not answer, decided exactly
   double build_seconds = 0;
   std::size_t bytes_float64 = 0, bytes_float32 = 0;  // controller_bytes() of the result
 };

@@ -12,6 +12,7 @@ nlohmann::json to_json(const TreeStats& stats) {
           {"candidate_planes", stats.candidate_planes},
           {"unresolved_leaves", stats.unresolved_leaves},
           {"truncated", stats.truncated},
+          {"exact_lp_calls", stats.exact_lp_calls},
           {"lp_calls", stats.lp_calls},
           {"build_seconds", stats.build_seconds},
           {"bytes_float64", stats.bytes_float64},
