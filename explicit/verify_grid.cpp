@@ -45,26 +45,26 @@ double move_error(const double* u, const Eigen::Vector2d& ref) {
 nlohmann::json VerifyReport::to_json() const {
   nlohmann::json per = nlohmann::json::array();
   for (const ControllerCheck& c : per_controller)
-    per.push_back({{"point", c.point},
-                   {"variant", c.variant},
-                   {"kind", to_string(c.kind)},
-                   {"samples", c.samples},
-                   {"infeasible", c.infeasible},
-                   {"uncovered", c.uncovered},
-                   {"centres", c.centres},
-                   {"uncovered_steep", c.uncovered_steep},
-                   {"max_error", c.max_error},
-                   {"max_error_not_steep", c.max_error_not_steep},
-                   {"float32_max_error", c.float32_max_error},
-                   {"worst",
-                    c.worst_theta.size() == 0
-                        ? nlohmann::json(nullptr)
-                        : nlohmann::json{{"theta", std::vector<double>(c.worst_theta.data(),
-                                                                       c.worst_theta.data() +
-                                                                           c.worst_theta.size())},
-                                         {"explicit", {c.worst_explicit(0), c.worst_explicit(1)}},
-                                         {"qp", {c.worst_qp(0), c.worst_qp(1)}},
-                                         {"steep", c.worst_steep}}}});
+    per.push_back(
+        {{"point", c.point},
+         {"variant", c.variant},
+         {"kind", to_string(c.kind)},
+         {"samples", c.samples},
+         {"infeasible", c.infeasible},
+         {"uncovered", c.uncovered},
+         {"centres", c.centres},
+         {"uncovered_steep", c.uncovered_steep},
+         {"max_error", c.max_error},
+         {"max_error_not_steep", c.max_error_not_steep},
+         {"float32_max_error", c.float32_max_error},
+         {"worst", c.worst_theta.size() == 0
+                       ? nlohmann::json(nullptr)
+                       : nlohmann::json{{"theta", std::vector<double>(
+                                                      c.worst_theta.data(),
+                                                      c.worst_theta.data() + c.worst_theta.size())},
+                                        {"explicit", {c.worst_explicit(0), c.worst_explicit(1)}},
+                                        {"qp", {c.worst_qp(0), c.worst_qp(1)}},
+                                        {"steep", c.worst_steep}}}});
   return {{"points", points},
           {"controllers", controllers},
           {"samples", samples},
@@ -139,7 +139,8 @@ VerifyReport verify_blob(const grids::Grid& grid, const std::vector<std::uint8_t
                 const mpqp::QpResult r = qp.solve(q.f + q.F * th, q.b + q.B * th, {});
                 if (r.status != mpqp::QpStatus::Optimal) continue;
                 const Eigen::Vector2d v = r.z.head<2>();
-                const double d = (v - ref).cwiseAbs().maxCoeff() / std::max(1.0, ref.cwiseAbs().maxCoeff());
+                const double d =
+                    (v - ref).cwiseAbs().maxCoeff() / std::max(1.0, ref.cwiseAbs().maxCoeff());
                 if (d >= e) return true;
               }
             return false;
@@ -184,13 +185,11 @@ VerifyReport verify_blob(const grids::Grid& grid, const std::vector<std::uint8_t
               theta(k) = q.theta_lb(k) + unit(rng) * (q.theta_ub(k) - q.theta_lb(k));
             check_at(theta, &c.samples);
           }
-          const auto named = o.centre_keys.find(
-              {it.point, it.variant, it.kind == MpcKind::Fb ? 0 : 1});
-          const std::vector<double> centres =
-              load_centres(o.compile.cache_dir,
-                           named != o.centre_keys.end() ? named->second
-                                                        : controller_key(q, o.compile),
-                           p);
+          const auto named =
+              o.centre_keys.find({it.point, it.variant, it.kind == MpcKind::Fb ? 0 : 1});
+          const std::vector<double> centres = load_centres(
+              o.compile.cache_dir,
+              named != o.centre_keys.end() ? named->second : controller_key(q, o.compile), p);
           for (std::size_t k = 0; k + static_cast<std::size_t>(p) <= centres.size();
                k += static_cast<std::size_t>(p))
             check_at(Eigen::Map<const Eigen::VectorXd>(centres.data() + k, p), &c.centres);

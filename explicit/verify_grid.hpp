@@ -14,11 +14,11 @@
 // docs/mpqp_degeneracy.md) and no point location that resolves to `resolution` can do better;
 // the others are wrong moves away from such places.
 #include <cstdint>
+#include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <tuple>
-#include <filesystem>
-#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "explicit/compile_grid.hpp"
@@ -31,7 +31,7 @@ struct VerifyOptions {
   // manifest: the centres are looked up under them, so a blob stays verifiable by a later build
   // (whose own key, carrying its code hash, differs). Missing entries: the key of this build.
   std::map<std::tuple<int, int, int>, std::string> centre_keys;
-  long samples = 100000;   // per controller
+  long samples = 100000;  // per controller
   double tol = 1e-8;
   double resolution = 1e-6;  // see above: the tree locates to side_tol 1e-7 of the unit box
   std::uint64_t seed = 1;

@@ -64,8 +64,8 @@ TEST(TreeReal, DegenerateCellsOfTheShippedFbPartitionAreLocatedExactly) {
   // the region on one side only, and the parameter below (well inside it, 0.028 from its
   // facets) got the law of [1, 2]: u_vgt 24.4 instead of -11.4. An optimum is now checked
   // against the rows, and a failed LP keeps the region on both sides.
-  const empc::mpqp::Problem q = empc::mpqp::load_problem(
-      std::filesystem::path(EMPC_SOURCE_DIR) / "tests/explicit/data/fb_6_10.json");
+  const empc::mpqp::Problem q = empc::mpqp::load_problem(std::filesystem::path(EMPC_SOURCE_DIR) /
+                                                         "tests/explicit/data/fb_6_10.json");
   empc::mpqp::SolverOptions so;
   so.threads = 1;
   so.min_radius = 1e-7;  // as the compile keeps them
@@ -80,9 +80,8 @@ TEST(TreeReal, DegenerateCellsOfTheShippedFbPartitionAreLocatedExactly) {
     return Eigen::Vector2d(r.z.head<2>());
   };
   Eigen::VectorXd recorded(8);
-  recorded << 0.051536490268633134, -0.026002088723352024, -2.828978543596373,
-      0.2876215509077465, 1.529065314461807, 0.19339705038160618, 0.12930710718517513,
-      75.62510744626863;
+  recorded << 0.051536490268633134, -0.026002088723352024, -2.828978543596373, 0.2876215509077465,
+      1.529065314461807, 0.19339705038160618, 0.12930710718517513, 75.62510744626863;
   EXPECT_LT((evaluate(built.controller, recorded) - first_move(recorded)).cwiseAbs().maxCoeff(),
             1e-8);
   std::mt19937_64 rng(11);
