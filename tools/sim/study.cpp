@@ -306,9 +306,12 @@ StudyResult run_study(const StudyOptions& o) {
   // it cannot follow, e.g. p_im down 0.05 bar at low load with the VGT already at its limit,
   // saturate both actuators; the saturated loop oscillates and grows a 1e-12 difference of the
   // laws into 4e-3 within 20 s.)
-  const grids::GridPoint& node = compare_node(grid, scenario);
-  const Scenario held = node_scenario(node.n_e_rpm, node.fuel_mg, 20,
-                                      {{0.02, 0.0}, {0.02, 0.01}, {-0.02, -0.01}}, grid.dt_s);
+  // Only with compare (and a scenario to take the median of).
+  const grids::GridPoint* node =
+      o.compare && scenario.size() > 0 ? &compare_node(grid, scenario) : nullptr;
+  const Scenario held = node ? node_scenario(node->n_e_rpm, node->fuel_mg, 20,
+                                             {{0.02, 0.0}, {0.02, 0.01}, {-0.02, -0.01}}, grid.dt_s)
+                             : Scenario{};
 
   std::vector<Job> jobs;
   for (std::size_t c = 0; c < cases.size(); ++c)
@@ -390,7 +393,7 @@ StudyResult run_study(const StudyOptions& o) {
       r.compare.push_back({scheme_name(s), trace_difference(*a, *b), a->shadow_max_du_pct,
                            trace_difference(*na, *nb)});
     }
-  if (o.compare) r.node_rpm = node.n_e_rpm, r.node_mg = node.fuel_mg;
+  if (node) r.node_rpm = node->n_e_rpm, r.node_mg = node->fuel_mg;
 
   const std::string stem = "study_" + o.scenario;
   if (o.write_traces)
