@@ -425,7 +425,15 @@ Split Builder::process(const Work& work, bool inner_parallel) {
   std::sort(ranked.begin(), ranked.end());
 
   // Exact scoring of the best-ranked candidates, batch after batch until one is usable.
-  const std::size_t batch = static_cast<std::size_t>(std::max(1, opt_.exact_candidates));
+  // The ranking is an inner estimate (it misses crossings), and misjudged planes near the root
+  // are repeated in every subtree below, so a large cell scores more of its best-ranked planes
+  // exactly: n / 2 of them, between kMinExact and exact_candidates. On the largest FB partition
+  // of the shipped grid (77 regions) a fixed 4 gave 8 863 nodes and depth 21; this gives 5 443
+  // and 20 with the same number of LPs (the smaller tree has fewer cells to process).
+  constexpr int kMinExact = 4;
+  const int exact =
+      std::max(std::min(kMinExact, opt_.exact_candidates), std::min(opt_.exact_candidates, n / 2));
+  const std::size_t batch = static_cast<std::size_t>(std::max(1, exact));
   for (std::size_t first = 0; first < ranked.size(); first += batch) {
     std::vector<int> planes;
     for (std::size_t q = first; q < std::min(ranked.size(), first + batch); ++q)

@@ -40,9 +40,9 @@ struct TreeOptions {
   // 16 000 nodes, 2 unresolved, no wrong law in 20 000 samples; 1e-6 10 500 nodes but merges
   // distinct planes (6 of 20 000 samples get a wrong law, off by up to 19 %).
   double side_tol = 1e-7;
-  double cut_weight = 0.3;   // 0: TJB's pure balance; larger: fewer cut regions, deeper trees
-  int exact_candidates = 4;  // candidates per node scored exactly (more: slower, rarely smaller)
-  int approx_sample = 256;   // regions per node used by the cheap ranking
+  double cut_weight = 0.3;    // 0: TJB's pure balance; larger: fewer cut regions, deeper trees
+  int exact_candidates = 16;  // most candidates per node scored exactly (tree.cpp: n/2, >= 4)
+  int approx_sample = 256;    // regions per node used by the cheap ranking
   // Node budget (0: none). A tree that would grow beyond it stops there: every open cell becomes
   // a leaf with its most frequent law (TreeStats::truncated, unresolved_leaves count them), so a
   // design whose tree cannot fit is reported instead of built for hours.

@@ -17,6 +17,7 @@
 #include "explicit/synthetic_partition.hpp"
 #include "explicit/tree.hpp"
 #include "explicit/tree_eval.hpp"
+#include "mpqp/partition_io.hpp"
 
 using namespace empc::expl;
 
@@ -77,4 +78,43 @@ TEST(TreeFigures, DISABLED_SyntheticArrangements) {
     }
     EXPECT_EQ(wrong, 0);
   }
+}
+
+// The tree of a real partition file (from `empc mpqp solve`), with the options above:
+//   EMPC_TREE_PARTITION=part.json ./build/tests/test_explicit --gtest_also_run_disabled_tests
+//     --gtest_filter='*TreeFigures.DISABLED_PartitionFile*'
+// It prints the tree's figures and how often each region is repeated over the leaves' cells.
+TEST(TreeFigures, DISABLED_PartitionFile) {
+  const char* path = std::getenv("EMPC_TREE_PARTITION");
+  if (path == nullptr) GTEST_SKIP() << "set EMPC_TREE_PARTITION";
+  const empc::mpqp::Partition part = empc::mpqp::load_partition(path);
+  TreeOptions options;
+  if (const char* env = std::getenv("EMPC_TREE_EXACT")) options.exact_candidates = std::atoi(env);
+  if (const char* env = std::getenv("EMPC_TREE_SAMPLE")) options.approx_sample = std::atoi(env);
+  if (const char* env = std::getenv("EMPC_TREE_CUT_WEIGHT")) options.cut_weight = std::atof(env);
+  ReduceOptions reduce;
+  reduce.merge = std::getenv("EMPC_TREE_MERGE") && std::atoi(std::getenv("EMPC_TREE_MERGE"));
+  const TreeBuild built = compile_explicit(part, 2, reduce, options);
+  std::printf(
+      "regions %d located %d laws %d nodes %d leaves %d depth %d candidates %d lp %ld "
+      "exact %ld unresolved %d seconds %.3f\n",
+      built.stats.regions, built.stats.located_regions, built.stats.unique_laws, built.stats.nodes,
+      built.stats.leaves, built.stats.depth, built.stats.candidate_planes, built.stats.lp_calls,
+      built.stats.exact_lp_calls, built.stats.unresolved_leaves, built.stats.build_seconds);
+  // Mean and worst number of plane tests over 10^4 points of the box, and law errors.
+  const ReducedPartition red = reduce_partition(part, 2, reduce);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int wrong = 0, inside = 0;
+  for (int s = 0; s < 10000; ++s) {
+    Eigen::VectorXd theta(part.theta_lb.size());
+    for (int j = 0; j < theta.size(); ++j)
+      theta(j) = part.theta_lb(j) + unit(rng) * (part.theta_ub(j) - part.theta_lb(j));
+    const int region = find_region(part, theta);
+    if (region < 0) continue;
+    ++inside;
+    if (locate(built.controller, theta).law != red.region_law[region]) ++wrong;
+  }
+  std::printf("samples in regions %d, wrong law %d\n", inside, wrong);
+  EXPECT_EQ(wrong, 0);
 }
