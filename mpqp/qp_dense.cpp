@@ -74,15 +74,18 @@ int DenseQp::m() const {
 }
 
 namespace {
-
 constexpr double kInf = std::numeric_limits<double>::infinity();
+}  // namespace
 
-// One solve's state and workspace. Each thread keeps one instance (solve() below) whose vectors
-// keep their storage from solve to solve of the same size, so a solve allocates only its result.
+namespace detail {
+
+// One solve's state and workspace. Its vectors keep their storage from solve to solve of the
+// same size, and run() writes into the caller's result, so a solve allocates nothing once both
+// have been used at this size (solve() below keeps one per thread; QpWorkspace holds one).
 class GoldfarbIdnani {
  public:
-  QpResult run(const DenseQp::Impl& P, const QpOptions& opt, const Eigen::VectorXd& g,
-               const Eigen::VectorXd& b, const std::vector<int>& warm);
+  void run(const DenseQp::Impl& P, const QpOptions& opt, const Eigen::VectorXd& g,
+           const Eigen::VectorXd& b, const std::vector<int>& warm, QpResult& out);
 
  private:
   bool start(const Eigen::VectorXd& g, const Eigen::VectorXd& b, const std::vector<int>& warm);
@@ -92,7 +95,7 @@ class GoldfarbIdnani {
   bool drop_negative_multipliers();
   int most_violated();
   QpStatus raise(int p);
-  QpResult finish(QpStatus status, const Eigen::VectorXd& g) const;
+  void finish(QpStatus status, const Eigen::VectorXd& g, QpResult& out);
 
   const DenseQp::Impl& P() const { return *P_; }
   const QpOptions& opt() const { return *opt_; }
@@ -104,6 +107,7 @@ class GoldfarbIdnani {
   Eigen::VectorXd x0_, x_;  // unconstrained and current minimizer
   Eigen::VectorXd lam_;     // multipliers of the working set, by position (first q used)
   Eigen::VectorXd r_, rhs_, shift_, viol_;  // r_, rhs_: n entries, first q used
+  Eigen::VectorXd Hx_;                      // H x for the objective
   std::vector<int> W_;                      // working set: row indices by position
   std::vector<char> in_W_;                  // by row
   int iterations_ = 0;
@@ -246,25 +250,27 @@ QpStatus GoldfarbIdnani::raise(int p) {
   }
 }
 
-QpResult GoldfarbIdnani::finish(QpStatus status, const Eigen::VectorXd& g) const {
-  QpResult res;
-  res.status = status;
-  res.z = x_;
-  res.lambda = Eigen::VectorXd::Zero(P().m);
-  res.active = W_;
+// Into `out`'s storage (same sizes as last time: no allocation).
+void GoldfarbIdnani::finish(QpStatus status, const Eigen::VectorXd& g, QpResult& out) {
+  out.status = status;
+  out.z = x_;
+  out.lambda.setZero(P().m);
+  if (out.active.capacity() < static_cast<std::size_t>(P().n))
+    out.active.reserve(static_cast<std::size_t>(P().n));
+  out.active = W_;
   for (int j = 0; j < static_cast<int>(W_.size()); ++j)
-    res.lambda[W_[j]] = lam_[j] / P().row_norm[W_[j]];
-  res.objective = 0.5 * x_.dot(P().H * x_) + g.dot(x_);
-  res.iterations = iterations_;
-  return res;
+    out.lambda[W_[j]] = lam_[j] / P().row_norm[W_[j]];
+  Hx_.noalias() = P().H * x_;
+  out.objective = 0.5 * x_.dot(Hx_) + g.dot(x_);
+  out.iterations = iterations_;
 }
 
-QpResult GoldfarbIdnani::run(const DenseQp::Impl& P, const QpOptions& opt, const Eigen::VectorXd& g,
-                             const Eigen::VectorXd& b, const std::vector<int>& warm) {
+void GoldfarbIdnani::run(const DenseQp::Impl& P, const QpOptions& opt, const Eigen::VectorXd& g,
+                         const Eigen::VectorXd& b, const std::vector<int>& warm, QpResult& out) {
   P_ = &P;
   opt_ = &opt;
   iterations_ = 0;
-  if (!start(g, b, warm)) return finish(QpStatus::Infeasible, g);
+  if (!start(g, b, warm)) return finish(QpStatus::Infeasible, g, out);
   // Iterate until no row is violated at a freshly recomputed (x, lambda); the recomputation
   // removes the drift that the step updates accumulate.
   bool fresh = true;  // start() left x, lambda as the working set's equality minimizer
@@ -284,22 +290,46 @@ QpResult GoldfarbIdnani::run(const DenseQp::Impl& P, const QpOptions& opt, const
     }
     fresh = false;
     const QpStatus s = raise(p);
-    if (s != QpStatus::Optimal) return finish(s, g);
+    if (s != QpStatus::Optimal) return finish(s, g, out);
   }
-  if (!x_.allFinite()) return finish(QpStatus::NumericalError, g);
-  return finish(QpStatus::Optimal, g);
+  if (!x_.allFinite()) return finish(QpStatus::NumericalError, g, out);
+  finish(QpStatus::Optimal, g, out);
+}
+
+}  // namespace detail
+
+QpWorkspace::QpWorkspace() : solver_(std::make_unique<detail::GoldfarbIdnani>()) {}
+QpWorkspace::~QpWorkspace() = default;
+QpWorkspace::QpWorkspace(QpWorkspace&&) noexcept = default;
+QpWorkspace& QpWorkspace::operator=(QpWorkspace&&) noexcept = default;
+
+namespace {
+
+void check_sizes(const DenseQp::Impl& P, const Eigen::VectorXd& g, const Eigen::VectorXd& b) {
+  if (g.size() != P.n || b.size() != P.m)
+    throw std::invalid_argument("DenseQp::solve: g has " + std::to_string(g.size()) +
+                                " entries and b " + std::to_string(b.size()) + ", expected " +
+                                std::to_string(P.n) + " and " + std::to_string(P.m));
 }
 
 }  // namespace
 
 QpResult DenseQp::solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b,
                         const std::vector<int>& warm_active, const QpOptions& opt) const {
-  if (g.size() != impl_->n || b.size() != impl_->m)
-    throw std::invalid_argument("DenseQp::solve: g has " + std::to_string(g.size()) +
-                                " entries and b " + std::to_string(b.size()) + ", expected " +
-                                std::to_string(impl_->n) + " and " + std::to_string(impl_->m));
-  thread_local GoldfarbIdnani solver;
-  return solver.run(*impl_, opt, g, b, warm_active);
+  check_sizes(*impl_, g, b);
+  thread_local detail::GoldfarbIdnani solver;
+  QpResult res;
+  solver.run(*impl_, opt, g, b, warm_active, res);
+  return res;
+}
+
+QpStatus DenseQp::solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b,
+                        const std::vector<int>& warm_active, QpWorkspace& ws, QpResult& out,
+                        const QpOptions& opt) const {
+  check_sizes(*impl_, g, b);
+  if (!ws.solver_) ws.solver_ = std::make_unique<detail::GoldfarbIdnani>();  // a moved-from one
+  ws.solver_->run(*impl_, opt, g, b, warm_active, out);
+  return out.status;
 }
 
 QpResult solve_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::MatrixXd& A,

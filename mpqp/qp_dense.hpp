@@ -35,17 +35,47 @@ struct QpOptions {
   double dependence_tol = 1e-12;
 };
 
+namespace detail {
+class GoldfarbIdnani;
+}
+
+// One solver's vectors and matrices (the working set's factorization, the iterates), kept from
+// solve to solve: after the first solve of a given size, a solve through a workspace allocates
+// nothing (what an online controller on an ECU would do; tests/runtime/test_dense_qp_no_alloc).
+// One workspace per thread; it may serve DenseQps of different sizes (it then regrows once).
+class QpWorkspace {
+ public:
+  QpWorkspace();
+  ~QpWorkspace();
+  QpWorkspace(QpWorkspace&&) noexcept;
+  QpWorkspace& operator=(QpWorkspace&&) noexcept;
+  QpWorkspace(const QpWorkspace&) = delete;
+  QpWorkspace& operator=(const QpWorkspace&) = delete;
+
+ private:
+  friend class DenseQp;
+  std::unique_ptr<detail::GoldfarbIdnani> solver_;
+};
+
 // Factorizes H once (Cholesky) so repeated solves with the same H and A (an MPC's steps, a
 // verification's samples) cost only the active-set iterations. Warm start from a previous
 // working set is supported: its rows are taken as equalities, rows whose multiplier comes out
 // negative are dropped, and the dual iterations continue from there; a wrong working set costs
-// iterations, never correctness. solve() is const and thread-safe (all workspace is per call).
+// iterations, never correctness. solve() is const and thread-safe (all workspace is per call,
+// or the caller's QpWorkspace).
 class DenseQp {
  public:
   // Throws std::invalid_argument for mismatched sizes or an H that is not positive definite.
   DenseQp(const Eigen::MatrixXd& H, const Eigen::MatrixXd& A);
   QpResult solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b,
                  const std::vector<int>& warm_active = {}, const QpOptions& opt = {}) const;
+  // The same solve into the caller's workspace and result, whose storage is reused: with both
+  // kept from a previous solve of this size (and warm_active's capacity at least n), nothing is
+  // allocated. warm_active may be `out.active` itself (it is read before `out` is written).
+  // Returns out.status. Same results as solve() to the last bit.
+  QpStatus solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b,
+                 const std::vector<int>& warm_active, QpWorkspace& ws, QpResult& out,
+                 const QpOptions& opt = {}) const;
 
   int n() const;
   int m() const;

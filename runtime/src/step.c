@@ -1,6 +1,9 @@
 /* empc_step and the step state. Reads only what empc_init validated. */
 #include "blob_read.h"
 #include "empc/blob_format.h"
+#if defined(__SSE2__) && EMPC_HOST_LE
+#include <emmintrin.h> /* the compiler's own header: no library behind it */
+#endif
 
 /* The step is written once and compiled twice, for float32 and for float64 blobs: every reader
  * below takes the scalar type as a constant `f32` argument and is inlined into step_typed, which
@@ -36,21 +39,92 @@ EMPC_HOT double rd_scalar(const unsigned char* s, uint32_t i, const int f32) {
 
 /* sum_m p[m] x[m] for a constant n (8 or 4). The descent is a chain of dependent levels and a
  * level's latency is that of its dot product, so the products are summed as a tree, not as one
- * running sum; the lanes are paired (m, m + n/2) so that a compiler can do it two doubles at a
- * time (float32: the floats are copied out in one go, then widened). */
+ * running sum; the lanes are paired (m, m + n/2):
+ *   n = 8: ((a0 + a4) + (a2 + a6)) + ((a1 + a5) + (a3 + a7)),   n = 4: (a0 + a2) + (a1 + a3),
+ * which is what two doubles at a time give: (a0, a1) + (a4, a5) etc., then the two lanes. With
+ * SSE2 (every x86-64) it is written so: a float32 record is loaded four floats at a time and
+ * widened two at a time (cvtps2pd), where the compiler on its own widened one float per
+ * instruction out of a stack copy. Same products, same order: the same bits as the portable
+ * loop below. */
+#if defined(__SSE2__) && EMPC_HOST_LE
+EMPC_HOT __m128d mul2_f32(const __m128 f, const double* x) {
+  return _mm_mul_pd(_mm_cvtps_pd(f), _mm_loadu_pd(x));
+}
+EMPC_HOT double dot(const unsigned char* p, const double* x, const uint32_t n, const int f32) {
+  __m128d s;
+  if (f32) {
+    const __m128 f0 = _mm_loadu_ps((const float*)(const void*)p);
+    const __m128d a01 = mul2_f32(f0, x), a23 = mul2_f32(_mm_movehl_ps(f0, f0), x + 2);
+    if (n == 4) {
+      s = _mm_add_pd(a01, a23);
+    } else {
+      const __m128 f1 = _mm_loadu_ps((const float*)(const void*)(p + 16));
+      const __m128d a45 = mul2_f32(f1, x + 4), a67 = mul2_f32(_mm_movehl_ps(f1, f1), x + 6);
+      s = _mm_add_pd(_mm_add_pd(a01, a45), _mm_add_pd(a23, a67));
+    }
+  } else {
+    const double* d = (const double*)(const void*)p;
+    const __m128d a01 = _mm_mul_pd(_mm_loadu_pd(d), _mm_loadu_pd(x));
+    const __m128d a23 = _mm_mul_pd(_mm_loadu_pd(d + 2), _mm_loadu_pd(x + 2));
+    if (n == 4) {
+      s = _mm_add_pd(a01, a23);
+    } else {
+      const __m128d a45 = _mm_mul_pd(_mm_loadu_pd(d + 4), _mm_loadu_pd(x + 4));
+      const __m128d a67 = _mm_mul_pd(_mm_loadu_pd(d + 6), _mm_loadu_pd(x + 6));
+      s = _mm_add_pd(_mm_add_pd(a01, a45), _mm_add_pd(a23, a67));
+    }
+  }
+  return _mm_cvtsd_f64(s) + _mm_cvtsd_f64(_mm_unpackhi_pd(s, s));
+}
+#else
 EMPC_HOT double dot(const unsigned char* p, const double* x, const uint32_t n, const int f32) {
   double a[EMPC_P_MAX];
   uint32_t m;
-  if (f32 && EMPC_HOST_LE) {
-    float f[EMPC_P_MAX];
-    memcpy(f, p, sizeof(float) * n);
-    for (m = 0; m < n; ++m) a[m] = (double)f[m] * x[m];
-  } else {
-    for (m = 0; m < n; ++m) a[m] = rd_at(p + (f32 ? 4u : 8u) * m, f32) * x[m];
-  }
+  for (m = 0; m < n; ++m) a[m] = rd_at(p + (f32 ? 4u : 8u) * m, f32) * x[m];
   if (n == 4) return (a[0] + a[2]) + (a[1] + a[3]);
   return ((a[0] + a[4]) + (a[2] + a[6])) + ((a[1] + a[5]) + (a[3] + a[7]));
 }
+#endif
+
+/* Clamps theta[0..n-1] onto the box [lb, ub] (bx: lb then ub, n each; init proved lb <= ub);
+ * returns 1 if it moved. A NaN (from overflowing inputs) becomes lb. */
+#if defined(__SSE2__) && EMPC_HOST_LE
+EMPC_HOT __m128d bound2(const unsigned char* p, const uint32_t i, const int f32) {
+  /* scalars i, i+1 of a box half, widened; a float pair is one 8-byte load */
+  return f32 ? _mm_cvtps_pd(_mm_castpd_ps(_mm_load_sd((const double*)(const void*)(p + 4u * i))))
+             : _mm_loadu_pd((const double*)(const void*)(p + 8u * i));
+}
+EMPC_HOT int clamp_theta(double* theta, const unsigned char* bx, const uint32_t n, const int f32) {
+  const unsigned char* const ub = bx + (f32 ? 4u : 8u) * n;
+  __m128d moved = _mm_setzero_pd();
+  uint32_t m;
+  for (m = 0; m < n; m += 2) {
+    const __m128d t = _mm_loadu_pd(theta + m);
+    /* max(t, lb) gives lb for t NaN; min(., ub) then ub above it: the scalar rule's values */
+    const __m128d c = _mm_min_pd(_mm_max_pd(t, bound2(bx, m, f32)), bound2(ub, m, f32));
+    moved = _mm_or_pd(moved, _mm_cmpneq_pd(c, t)); /* NaN != anything: flagged */
+    _mm_storeu_pd(theta + m, c);
+  }
+  return _mm_movemask_pd(moved) != 0;
+}
+#else
+EMPC_HOT int clamp_theta(double* theta, const unsigned char* bx, const uint32_t n, const int f32) {
+  const size_t z = f32 ? 4u : 8u;
+  uint32_t m;
+  int clamped = 0;
+  for (m = 0; m < n; ++m) {
+    const double lb = rd_at(bx + z * m, f32), ub = rd_at(bx + z * (n + m), f32);
+    if (!(theta[m] >= lb)) {
+      theta[m] = lb;
+      clamped = 1;
+    } else if (theta[m] > ub) {
+      theta[m] = ub;
+      clamped = 1;
+    }
+  }
+  return clamped;
+}
+#endif
 
 /* Index of the cell containing v on a strictly increasing axis of n >= 2 points (clamped onto
  * it) and the position t in [0, 1] inside it, by bisection. Returns 1 when v had to be clamped. */
@@ -100,20 +174,11 @@ EMPC_HOT int eval_controller(const empc_ctrl* c, uint32_t ctrl, double* theta, d
   const uint32_t law_first = empc_rd_u32(rec + 4u * EMPC_C_LAW_FIRST);
   const unsigned char* const tree =
       wd + 4u * ((size_t)c->tree_words + (size_t)node_first * EMPC_TREE_WORDS);
-  uint32_t m, lvl, node = 0, w0 = 0;
+  uint32_t lvl, node = 0, w0 = 0;
   int clamped = 0;
   const unsigned char* const bx = scalar_at(s, box, f32);
   const size_t z = f32 ? 4u : 8u;
-  for (m = 0; m < p; ++m) {
-    const double lb = rd_at(bx + z * m, f32), ub = rd_at(bx + z * (p + m), f32);
-    if (!(theta[m] >= lb)) { /* also catches NaN (from overflowing inputs): it becomes lb */
-      theta[m] = lb;
-      clamped = 1;
-    } else if (theta[m] > ub) {
-      theta[m] = ub;
-      clamped = 1;
-    }
-  }
+  clamped = clamp_theta(theta, bx, p, f32);
   /* init proved every path reaches a leaf within `depth` levels; the bound makes it explicit.
    * The comparison picks the child by arithmetic, not by a branch. */
   for (lvl = 0; lvl <= depth; ++lvl) {
@@ -144,7 +209,7 @@ EMPC_HOT int eval_corners(const empc_ctrl* c, const uint32_t ctrl[4], double the
   const unsigned char* const wd = c->blob + c->words_offset;
   const size_t z = f32 ? 4u : 8u;
   const unsigned char* tree[4];
-  uint32_t hp_first[4], law_first[4], node[4], w0[4], done[4], n, m, lvl, deepest = 0;
+  uint32_t hp_first[4], law_first[4], node[4], w0[4], done[4], n, lvl, deepest = 0;
   int clamped = 0;
   for (n = 0; n < 4; ++n) {
     const unsigned char* rec =
@@ -159,16 +224,7 @@ EMPC_HOT int eval_corners(const empc_ctrl* c, const uint32_t ctrl[4], double the
     node[n] = 0;
     w0[n] = 0;
     done[n] = 0;
-    for (m = 0; m < p; ++m) {
-      const double lb = rd_at(bx + z * m, f32), ub = rd_at(bx + z * (p + m), f32);
-      if (!(theta[n][m] >= lb)) { /* also catches NaN (from overflowing inputs): it becomes lb */
-        theta[n][m] = lb;
-        clamped = 1;
-      } else if (theta[n][m] > ub) {
-        theta[n][m] = ub;
-        clamped = 1;
-      }
-    }
+    clamped |= clamp_theta(theta[n], bx, p, f32);
   }
   /* init proved every path of a tree reaches a leaf within its depth, so within `deepest`
    * levels every corner is at a leaf; the bound makes it explicit. */
@@ -189,7 +245,9 @@ EMPC_HOT int eval_corners(const empc_ctrl* c, const uint32_t ctrl[4], double the
         const uint32_t left = empc_rd_u32(tn + 4);
         /* Look one level ahead while this dot product runs: both children's words (init proved
          * left + 1 is inside the tree) and, for an internal child, its hyperplane, so the next
-         * level finds them in the cache instead of waiting for two dependent misses. */
+         * level finds them in the cache instead of waiting for two dependent misses. (Without
+         * this the step runs ~1 600 fewer instructions at the worst step and ~10 ns faster at the
+         * median, but its cold tail grows: p99.9 of the best-of-passes by ~20 %.) */
         const unsigned char* ch = tree[n] + 4u * EMPC_TREE_WORDS * (size_t)left;
         const uint32_t c0 = empc_rd_u32(ch), c1 = empc_rd_u32(ch + 4u * EMPC_TREE_WORDS);
         EMPC_PREFETCH(scalar_at(s, hp_first[n] + ((c0 & EMPC_TREE_LEAF) ? 0u : c0) * (p + 1), f32));

@@ -86,8 +86,13 @@ TEST(BenchRuntimeCli, ClosedLoopJsonHasEveryFigure) {
   EXPECT_NE(j.at("design").get<std::string>().find(".json"), std::string::npos);  // the manifest
   ASSERT_EQ(j.at("modes").size(), 3u);
   const char* names[] = {"fb", "lut-ff", "mpc-ff"};
-  std::vector<std::string> keys = {
-      "median_ns", "max_ns", "p99_ns", "online_median_ns", "online_blocked_median_ns", "macs_mean"};
+  std::vector<std::string> keys = {"median_ns",
+                                   "max_ns",
+                                   "p99_ns",
+                                   "online_median_ns",
+                                   "online_blocked_median_ns",
+                                   "online_blocked_step_median_ns",
+                                   "macs_mean"};
   if (callgrind) keys.insert(keys.end(), {"instructions_mean", "instructions_max"});
   for (int m = 0; m < 3; ++m) {
     const auto& r = j.at("modes")[m];

@@ -40,7 +40,9 @@ Eigen::Vector2d step_x_ff(const RuntimeStep& s) {
 }
 
 OnlineSteps::OnlineSteps(const grids::Grid& grid, const expl::FormulationOptions& formulation)
-    : grid_(grid), online_(sim::build_online_grid(grid, formulation)) {}
+    : grid_(grid), online_(sim::build_online_grid(grid, formulation)) {
+  blocked_.resize(online_.models.size() * 4);
+}
 
 std::pair<int, int> OnlineSteps::node_slot(const empc_inputs& in) const {
   const grids::BilinearCell c =
@@ -54,18 +56,17 @@ std::pair<int, int> OnlineSteps::node_slot(const empc_inputs& in) const {
   return {node, slot};
 }
 
-expl::OnlineMpc& OnlineSteps::blocked(int node, int slot, expl::MpcKind kind) {
-  auto& p = blocked_[{node, slot, static_cast<int>(kind)}];
-  if (!p) {
-    const expl::PointModel& m =
-        online_.models[static_cast<std::size_t>(node)][static_cast<std::size_t>(slot)];
-    p = std::make_unique<expl::OnlineMpc>(kind, m, m.design);
-  }
+LeanBlockedMpc& OnlineSteps::blocked(int node, int slot, expl::MpcKind kind) {
+  auto& p = blocked_[static_cast<std::size_t>((node * 2 + slot) * 2 + static_cast<int>(kind))];
+  if (!p)
+    p = std::make_unique<LeanBlockedMpc>(
+        kind, online_.models[static_cast<std::size_t>(node)][static_cast<std::size_t>(slot)]);
   return *p;
 }
 
 void OnlineSteps::reset_warm_starts() {
-  for (auto& [key, mpc] : blocked_) mpc->reset_warm_start();
+  for (auto& mpc : blocked_)
+    if (mpc) mpc->reset_warm_start();
   warm_fb_.clear();
   warm_ff_.clear();
 }
@@ -134,29 +135,31 @@ OnlineResult OnlineSteps::paper_step(const RuntimeStep& s) {
 
 OnlineResult OnlineSteps::blocked_step(const RuntimeStep& s) {
   OnlineResult r;
+  {
+    // Condensing and factorizing are the blocked scheme's offline work: done before the clock
+    // (the first time a node's QPs are needed).
+    const auto [node, slot] = node_slot(s.in);
+    blocked(node, slot, expl::MpcKind::Fb);
+    if (s.in.mode == EMPC_MODE_MPC_FF) blocked(node, slot, expl::MpcKind::Ff);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
   const auto [node, slot] = node_slot(s.in);
   const Eigen::Vector2d x(s.in.p_im, s.in.x_egr), rr(s.in.r_p_im, s.in.r_x_egr);
-  // Condensing and factorizing are the blocked scheme's offline work: done before the clock.
-  expl::OnlineMpc& fb = blocked(node, slot, expl::MpcKind::Fb);
-  expl::OnlineMpc* ffp =
-      s.in.mode == EMPC_MODE_MPC_FF ? &blocked(node, slot, expl::MpcKind::Ff) : nullptr;
-  const auto t0 = std::chrono::steady_clock::now();
+  LeanBlockedMpc& fb = blocked(node, slot, expl::MpcKind::Fb);
   Eigen::Vector2d u_ff = Eigen::Vector2d::Zero();
   bool ok = true;
-  if (s.in.mode == EMPC_MODE_LUT_FF)
-    u_ff = online_.models[static_cast<std::size_t>(node)][static_cast<std::size_t>(slot)].u_ss;
-  if (ffp) {
-    expl::OnlineMpc& ff = *ffp;
-    expl::OnlineStep st;
-    u_ff = ff.ff_input(step_x_ff(s), rr, &st);
-    ok = st.ok();
-    r.ut0 = st.move;
+  if (s.in.mode == EMPC_MODE_LUT_FF) u_ff = fb.model().u_ss;
+  if (s.in.mode == EMPC_MODE_MPC_FF) {
+    LeanBlockedMpc& ff = blocked(node, slot, expl::MpcKind::Ff);
+    ok = ff.ff_move(step_x_ff(s), rr, r.ut0);
+    r.solve_ns += ff.last_solve_ns();
+    u_ff = ff.model().u_ss + r.ut0;
   }
-  expl::OnlineStep st;
-  fb.fb_input(x, step_x_prev(s), rr, step_ubar(s, u_ff), &st);
-  r.du0 = st.move;
-  r.ok = ok && st.ok();
-  r.solve_ns = ns_since(t0);
+  const Eigen::Vector2d x_prev = step_x_prev(s), ubar = step_ubar(s, u_ff);
+  const bool fb_ok = fb.fb_move(x, x_prev, rr, ubar, r.du0);
+  r.solve_ns += fb.last_solve_ns();
+  r.ok = ok && fb_ok;
+  r.step_ns = ns_since(t0);
   return r;
 }
 

@@ -4,12 +4,13 @@
 //       N = 50 free moves and solved by the project's dense QP (mpqp::DenseQp), all of it inside
 //       the step, as an ECU without the explicit build would have to do it;
 //   (b) the explicit build's own blocked QP (the blob's design) at the grid node nearest rho,
-//       condensed once offline and warm-started from that QP's previous solve.
+//       condensed once offline and warm-started from that QP's previous solve, solved without
+//       heap allocation (LeanBlockedMpc, bench_runtime_lean_qp.hpp) as a lean online controller
+//       would.
 // FB QP in every mode, and in FF MPC mode the FF QP too. Each is given the runtime's own step:
 // its inputs and its state before the step (empc_get_state), from which theta is formed as the
 // runtime forms it, so every online step answers the same question the timed explicit step did.
 #include <Eigen/Dense>
-#include <map>
 #include <memory>
 #include <string>
 #include <utility>
@@ -19,6 +20,7 @@
 #include "explicit/online_mpc.hpp"
 #include "explicit/point_from_grid.hpp"
 #include "grids/grid.hpp"
+#include "tools/cli/bench_runtime_lean_qp.hpp"
 #include "tools/sim/online_grid.hpp"
 
 namespace empc::cli::benchrt {
@@ -32,7 +34,8 @@ struct RuntimeStep {
 struct OnlineResult {
   bool ok = false;  // every QP of the step solved
   Eigen::Vector2d du0 = Eigen::Vector2d::Zero(), ut0 = Eigen::Vector2d::Zero();
-  double solve_ns = 0;  // the QP solves alone (without interpolation and condensing)
+  double solve_ns = 0;  // the QP solves alone (without interpolation, condensing, forming g, b)
+  double step_ns = 0;   // (b): the whole step from the inputs to the moves (node, theta, g, b, QPs)
 };
 
 class OnlineSteps {
@@ -49,11 +52,11 @@ class OnlineSteps {
   // The grid node nearest rho (the bilinear corner with the largest weight) and its tuning slot
   // for the measured x_egr (the runtime's variant rule).
   std::pair<int, int> node_slot(const empc_inputs& in) const;
-  expl::OnlineMpc& blocked(int node, int slot, expl::MpcKind kind);
+  LeanBlockedMpc& blocked(int node, int slot, expl::MpcKind kind);
 
   const grids::Grid& grid_;
   sim::OnlineGrid online_;
-  std::map<std::tuple<int, int, int>, std::unique_ptr<expl::OnlineMpc>> blocked_;
+  std::vector<std::unique_ptr<LeanBlockedMpc>> blocked_;  // by (node, slot, kind), built on use
   std::vector<int> warm_fb_, warm_ff_;  // (a)'s warm starts (its QP's shape never changes)
   long build_failures_ = 0;
   std::string first_failure_;

@@ -2,7 +2,8 @@
 // closed-loop WHTC run (or a synthetic walk), instructions per step from callgrind, tree levels
 // and multiply-adds, and the same steps done online (issue 7):
 //   (a) the paper's online MPC (50 free moves, the interpolated model condensed each step),
-//   (b) the blob's own blocked QP at the nearest grid node, warm-started,
+//   (b) the blob's own blocked QP at the nearest grid node, warm-started, without heap
+//       allocation (its QP solves alone, which the goals use, and its whole step),
 // with the ratios and the issue's goals.
 #include <unistd.h>
 
@@ -138,7 +139,7 @@ Replay time_replay(const std::vector<std::uint8_t>& blob, const InputSequence& s
 }
 
 struct OnlineTimes {
-  std::vector<double> paper_ns, paper_solve_ns, blocked_ns;
+  std::vector<double> paper_ns, paper_solve_ns, blocked_ns, blocked_step_ns;
   long paper_failed = 0, blocked_failed = 0;
 };
 
@@ -157,11 +158,11 @@ OnlineTimes time_online(OnlineSteps& online, const Replay& rep, const std::vecto
     } else {
       ++t.paper_failed;
     }
-    t0 = std::chrono::steady_clock::now();
+    // (b): its QP solves alone (the figure the goals compare with) and its whole step
     const OnlineResult b = online.blocked_step(s);
-    t1 = std::chrono::steady_clock::now();
     if (b.ok) {
-      t.blocked_ns.push_back(ns_between(t0, t1));
+      t.blocked_ns.push_back(b.solve_ns);
+      t.blocked_step_ns.push_back(b.step_ns);
     } else {
       ++t.blocked_failed;
     }
@@ -331,7 +332,7 @@ void run(const Options& o) {
       ins_mean = cnt ? sum / static_cast<double>(cnt) : NAN;
     }
 
-    double online_med = NAN, online_solve_med = NAN, blocked_med = NAN;
+    double online_med = NAN, online_solve_med = NAN, blocked_med = NAN, blocked_step_med = NAN;
     long paper_failed = 0, blocked_failed = 0, online_count = 0;
     if (online) {
       const std::vector<long> win = window_steps(n, o.online_steps, o.online_windows);
@@ -339,6 +340,7 @@ void run(const Options& o) {
       online_med = percentile(t.paper_ns, 0.5);
       online_solve_med = percentile(t.paper_solve_ns, 0.5);
       blocked_med = percentile(t.blocked_ns, 0.5);
+      blocked_step_med = percentile(t.blocked_step_ns, 0.5);
       paper_failed = t.paper_failed;
       blocked_failed = t.blocked_failed;
       online_count = static_cast<long>(win.size());
@@ -365,10 +367,11 @@ void run(const Options& o) {
       std::snprintf(line, sizeof line,
                     "          online (a) N = 50 free moves, condensed each step: median %.0f ns "
                     "(QP solve alone %.0f ns), %.0f x the explicit median; %ld of %ld failed\n"
-                    "          online (b) blocked QP at the nearest node, warm-started: median "
-                    "%.0f ns, %.1f x the explicit max; %ld failed\n",
+                    "          online (b) blocked QP at the nearest node, warm-started, no heap: "
+                    "QP solves median %.0f ns (whole step %.0f ns), %.1f x the explicit max; "
+                    "%ld failed\n",
                     online_med, online_solve_med, online_med / median, paper_failed, online_count,
-                    blocked_med, blocked_med / max_ns, blocked_failed);
+                    blocked_med, blocked_step_med, blocked_med / max_ns, blocked_failed);
       out.text() << line;
     }
     modes.push_back({{"mode", mode_name(m)},
@@ -393,6 +396,7 @@ void run(const Options& o) {
                      {"online_median_ns", number_or_null(online_med)},
                      {"online_solve_median_ns", number_or_null(online_solve_med)},
                      {"online_blocked_median_ns", number_or_null(blocked_med)},
+                     {"online_blocked_step_median_ns", number_or_null(blocked_step_med)},
                      {"online_steps", online_count},
                      {"online_failed", paper_failed},
                      {"online_blocked_failed", blocked_failed},
