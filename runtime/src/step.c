@@ -273,6 +273,29 @@ EMPC_HOT double node_field(const empc_ctrl* c, uint32_t node, uint32_t field, co
                    f32);
 }
 
+/* acc[i] += w * field[first + i] of `node` for i < count (count even; the fields in one run). */
+#if defined(__SSE2__) && EMPC_HOST_LE
+EMPC_HOT void blend_fields(const empc_ctrl* c, uint32_t node, uint32_t first, const uint32_t count,
+                           const double w, double* acc, const int f32) {
+  const unsigned char* const f = scalar_at(c->blob + c->scalars_offset,
+                                           c->node_scalars + node * EMPC_NODE_SCALARS + first, f32);
+  const __m128d w2 = _mm_set1_pd(w);
+  uint32_t i;
+  for (i = 0; i < count; i += 2) {
+    const __m128d v =
+        f32 ? _mm_cvtps_pd(_mm_castpd_ps(_mm_load_sd((const double*)(const void*)(f + 4u * i))))
+            : _mm_loadu_pd((const double*)(const void*)(f + 8u * i));
+    _mm_storeu_pd(acc + i, _mm_add_pd(_mm_loadu_pd(acc + i), _mm_mul_pd(w2, v)));
+  }
+}
+#else
+EMPC_HOT void blend_fields(const empc_ctrl* c, uint32_t node, uint32_t first, const uint32_t count,
+                           const double w, double* acc, const int f32) {
+  uint32_t i;
+  for (i = 0; i < count; ++i) acc[i] += w * node_field(c, node, first + i, f32);
+}
+#endif
+
 /* Finds the cell's four corners and their weights out of rho; returns the flags it raised. */
 EMPC_HOT uint32_t find_corners(const empc_ctrl* c, double speed, double fuel, corner k[4],
                                const int f32) {
@@ -325,7 +348,12 @@ EMPC_HOT empc_status step_typed(empc_ctrl* c, const empc_inputs* in, empc_output
                                 const int f32) {
   corner k[4];
   double x[2], r[2], u_ff[2] = {0.0, 0.0}, du0[2] = {0.0, 0.0}, ubar[2], u[2];
-  double x_ss[2] = {0.0, 0.0}, u_ss[2] = {0.0, 0.0}, A[4] = {0, 0, 0, 0}, B[4] = {0, 0, 0, 0};
+  /* The bilinearly interpolated node fields x_ss[2], u_ss[2], A[4], B[4] (their blob order). */
+  double lpv[12] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+  const double* const x_ss = lpv + EMPC_NS_X_SS;
+  const double* const u_ss = lpv + EMPC_NS_U_SS;
+  const double* const A = lpv + EMPC_NS_A;
+  const double* const B = lpv + EMPC_NS_B;
   uint32_t flags = 0, levels = 0, macs = 0, n, m, variant[4];
   if (in->mode != EMPC_MODE_FB && in->mode != EMPC_MODE_LUT_FF && in->mode != EMPC_MODE_MPC_FF) {
     return EMPC_E_MODE;
@@ -370,13 +398,11 @@ EMPC_HOT empc_status step_typed(empc_ctrl* c, const empc_inputs* in, empc_output
         flags |= EMPC_F_INFEASIBLE_NODE;
       }
     }
-    for (m = 0; m < 2; ++m) {
-      x_ss[m] += w * node_field(c, node, EMPC_NS_X_SS + m, f32);
-      u_ss[m] += w * node_field(c, node, EMPC_NS_U_SS + m, f32);
-    }
-    for (m = 0; m < 4; ++m) {
-      A[m] += w * node_field(c, node, EMPC_NS_A + m, f32);
-      B[m] += w * node_field(c, node, EMPC_NS_B + m, f32);
+    /* Only what the mode uses: u_ss for the LUT feedforward, all of them for the FF model. */
+    if (in->mode == EMPC_MODE_MPC_FF) {
+      blend_fields(c, node, EMPC_NS_X_SS, 12u, w, lpv, f32);
+    } else if (in->mode == EMPC_MODE_LUT_FF) {
+      blend_fields(c, node, EMPC_NS_U_SS, 2u, w, lpv + EMPC_NS_U_SS, f32);
     }
   }
 
