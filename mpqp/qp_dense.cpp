@@ -160,7 +160,8 @@ bool GoldfarbIdnani::start(const Eigen::VectorXd& g, const Eigen::VectorXd& b,
   rhs_.resize(n);
   shift_.resize(n);
   x0_.noalias() = P().J0.transpose() * g;
-  x_.noalias() = -(P().J0 * x0_);
+  x_.noalias() = P().J0 * x0_;  // -(J0 x0) in one expression makes Eigen allocate a temporary
+  x_ = -x_;
   x0_ = x_;
   lam_.setZero(n);
   in_W_.assign(m, 0);

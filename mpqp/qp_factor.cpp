@@ -42,7 +42,7 @@ void ActiveFactor::reset(const Eigen::MatrixXd& J0) {
   q_ = 0;
 }
 
-double ActiveFactor::project(const Eigen::VectorXd& a) {
+double ActiveFactor::project(const Eigen::Ref<const Eigen::VectorXd>& a) {
   const int n = dim(), k = n - q_;
   d_.noalias() = J_.transpose() * a;
   const double length = d_.norm();

@@ -23,7 +23,8 @@ class ActiveFactor {
   // Afterwards d[q] >= 0 is the length of a's component outside the working set (0 when q == n)
   // and the primal direction that keeps the working set is d[q] * J.col(q). Returns ||d||, the
   // H^-1-length of a.
-  double project(const Eigen::VectorXd& a);
+  // (a Ref: a column of A' is passed in place, not copied into a temporary vector)
+  double project(const Eigen::Ref<const Eigen::VectorXd>& a);
   const Eigen::VectorXd& d() const { return d_; }
   double outside() const { return q_ < dim() ? d_[q_] : 0.0; }
   auto column(int j) const { return J_.col(j); }
