@@ -91,7 +91,8 @@ EMPC_HOT double dot(const unsigned char* p, const double* x, const uint32_t n, c
 #if defined(__SSE2__) && EMPC_HOST_LE
 EMPC_HOT __m128d bound2(const unsigned char* p, const uint32_t i, const int f32) {
   /* scalars i, i+1 of a box half, widened; a float pair is one 8-byte load */
-  return f32 ? _mm_cvtps_pd(_mm_castpd_ps(_mm_load_sd((const double*)(const void*)(p + 4u * i))))
+  return f32 ? _mm_cvtps_pd(
+                   _mm_castsi128_ps(_mm_loadl_epi64((const __m128i*)(const void*)(p + 4u * i))))
              : _mm_loadu_pd((const double*)(const void*)(p + 8u * i));
 }
 EMPC_HOT int clamp_theta(double* theta, const unsigned char* bx, const uint32_t n, const int f32) {
@@ -282,9 +283,9 @@ EMPC_HOT void blend_fields(const empc_ctrl* c, uint32_t node, uint32_t first, co
   const __m128d w2 = _mm_set1_pd(w);
   uint32_t i;
   for (i = 0; i < count; i += 2) {
-    const __m128d v =
-        f32 ? _mm_cvtps_pd(_mm_castpd_ps(_mm_load_sd((const double*)(const void*)(f + 4u * i))))
-            : _mm_loadu_pd((const double*)(const void*)(f + 8u * i));
+    const __m128d v = f32 ? _mm_cvtps_pd(_mm_castsi128_ps(
+                                _mm_loadl_epi64((const __m128i*)(const void*)(f + 4u * i))))
+                          : _mm_loadu_pd((const double*)(const void*)(f + 8u * i));
     _mm_storeu_pd(acc + i, _mm_add_pd(_mm_loadu_pd(acc + i), _mm_mul_pd(w2, v)));
   }
 }
