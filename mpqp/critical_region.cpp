@@ -38,22 +38,32 @@ RegionBuilder::RegionBuilder(const Problem& scaled)
 bool RegionBuilder::build(const std::vector<int>& S, RegionRows& out) const {
   const int k = static_cast<int>(S.size());
   if (k > n_) return false;
-  // Affine maps of s are kept as n x (p+1) matrices [linear part, constant].
+  // Affine maps of s are kept as n x (p+1+k) matrices [linear part, constant, perturbation]: the
+  // last k columns are the derivatives with respect to the lexicographic perturbation
+  // b_i/|A_i| + eps^(i+1) of the active rows (see the header), which decide the rows whose
+  // condition is identically tight.
   // Equality-constrained QP on the active rows (unit-norm), solved through a QR factorization of
   // A_S' instead of the Gram matrix A_S H^-1 A_S': with a slack weight 1e4..1e5 times the move
   // weights, the Gram matrix squares a condition number of ~1e7 into one beyond 1e11 on sets that
   // satisfy LICQ with margin (two soft limits whose rows differ in one small coefficient), which
   // a Gram-based test rejected and whose multipliers it computed with ~1e-5 relative error.
-  Eigen::MatrixXd Z(n_, p_ + 1), Lam(k, p_ + 1);
+  const int cols = p_ + 1 + k;
+  Eigen::MatrixXd G(n_, cols);
+  G.leftCols(p_ + 1) = G_;
+  G.rightCols(k).setZero();
+  Eigen::MatrixXd Z(n_, cols), Lam(k, cols);
+  std::vector<char> zero_multiplier(static_cast<std::size_t>(k), 0);
   if (k == 0) {
-    Z = -llt_.solve(G_);
+    Z = -llt_.solve(G);
   } else {
-    Eigen::MatrixXd AS(k, n_), C(k, p_ + 1);
+    Eigen::MatrixXd AS(k, n_), C(k, cols);
     for (int a = 0; a < k; ++a) {
       const double w = P_.A.row(S[a]).norm();
       if (!(w > 0)) return false;
       AS.row(a) = P_.A.row(S[a]) / w;
-      C.row(a) << P_.B.row(S[a]) / w, P_.b(S[a]) / w;
+      C.row(a).head(p_ + 1) << P_.B.row(S[a]) / w, P_.b(S[a]) / w;
+      C.row(a).tail(k).setZero();
+      C(a, p_ + 1 + a) = 1.0;
     }
     // LICQ: the unit-norm active rows must be linearly independent, decided on their own
     // geometry (column-pivoted QR of A_S'), independently of the scaling of H.
@@ -71,16 +81,22 @@ bool RegionBuilder::build(const std::vector<int>& S, RegionRows& out) const {
     if (k < n_) {  // minimise over the null space N of A_S: z = Zp + N w
       const Eigen::MatrixXd N = Q.rightCols(n_ - k);
       const Eigen::LLT<Eigen::MatrixXd> red(N.transpose() * P_.H * N);
-      Z -= N * red.solve(N.transpose() * (P_.H * Zp + G_));
+      Z -= N * red.solve(N.transpose() * (P_.H * Zp + G));
     }
     // Multipliers: A_S' lambda = -(H z + g)  <=>  R1 P' lambda = -Q1' (H z + g).
-    const Eigen::MatrixXd rhs = -Q1.transpose() * (P_.H * Z + G_);
+    const Eigen::MatrixXd rhs = -Q1.transpose() * (P_.H * Z + G);
     Lam = perm * R1.triangularView<Eigen::Upper>().solve(rhs);
-    // A multiplier that is identically zero (or negative) leaves no interior where the row is
-    // strictly active: the region is that of the set without the row (weakly active everywhere).
-    const double scale = 1.0 + Lam.cwiseAbs().maxCoeff();
-    for (int a = 0; a < k; ++a)
-      if (Lam.row(a).head(p_).norm() <= 1e-11 * scale && Lam(a, p_) <= 1e-11 * scale) return false;
+    // A multiplier that is identically zero leaves no interior where the row is strictly active
+    // unless the perturbation makes it positive: lexicographically, the first non-zero
+    // derivative (in row order) must be positive; otherwise the region belongs to the set
+    // without the row. An identically negative one leaves nothing.
+    const double scale = 1.0 + Lam.leftCols(p_ + 1).cwiseAbs().maxCoeff();
+    for (int a = 0; a < k; ++a) {
+      if (Lam.row(a).head(p_).norm() > 1e-11 * scale || Lam(a, p_) > 1e-11 * scale) continue;
+      if (Lam(a, p_) < -1e-11 * scale) return false;
+      if (!lex_positive(S, Lam.row(a).tail(k), -1, 0.0)) return false;
+      zero_multiplier[static_cast<std::size_t>(a)] = 1;  // no row: it holds everywhere
+    }
   }
   if (!Z.allFinite() || !Lam.allFinite()) return false;
   out.K = Z.leftCols(p_);
@@ -93,6 +109,7 @@ bool RegionBuilder::build(const std::vector<int>& S, RegionRows& out) const {
   for (int a = 0; a < k; ++a) in[S[a]] = 1;
   int r = 0;
   for (int a = 0; a < k; ++a) {  // lambda_a(s) >= 0  <=>  -L_a s <= l_a
+    if (zero_multiplier[static_cast<std::size_t>(a)]) continue;
     out.A.row(r) = -Lam.row(a).head(p_);
     out.b(r) = Lam(a, p_);
     out.tags[r++] = m_ + S[a];
@@ -102,6 +119,15 @@ bool RegionBuilder::build(const std::vector<int>& S, RegionRows& out) const {
     // A_i z(s) = A_i K s + A_i k  <=  b_i + B_i s
     out.A.row(r) = P_.A.row(i) * out.K - P_.B.row(i);
     out.b(r) = P_.b(i) - P_.A.row(i).dot(out.k);
+    // Identically tight (a row linearly dependent on the active ones, right-hand side included,
+    // e.g. the soft limits of one state at later steps once the moves have ended): the
+    // perturbation decides whether the set keeps it satisfied; the region's rows do not.
+    const double w = P_.A.row(i).norm();
+    if (w > 0 && out.A.row(r).norm() < 1e-10 * w && std::abs(out.b(r)) <= 1e-10 * w) {
+      const Eigen::RowVectorXd slack = (P_.A.row(i) / w) * Z.rightCols(k);
+      if (!lex_positive(S, -slack, i, 1.0)) return false;
+      continue;  // a zero row: nothing to keep
+    }
     out.tags[r++] = i;
   }
   for (int q = 0; q < p_; ++q) {
@@ -114,7 +140,33 @@ bool RegionBuilder::build(const std::vector<int>& S, RegionRows& out) const {
     out.b(r) = 1.0;
     out.tags[r++] = 2 * m_ + p_ + q;
   }
+  out.A.conservativeResize(r, Eigen::NoChange);
+  out.b.conservativeResize(r);
+  out.tags.resize(static_cast<std::size_t>(r));
   return normalize_rows(out.A, out.b, out.tags);
+}
+
+bool RegionBuilder::lex_positive(const std::vector<int>& S, const Eigen::RowVectorXd& coef,
+                                 int extra, double extra_coef) {
+  // The coefficients of eps^(j+1), j the row index: S[a] carries coef(a), `extra` extra_coef.
+  // Both lists are ascending, so merging them visits the powers of eps in increasing order.
+  const double tol = 1e-9 * (1.0 + (coef.size() > 0 ? coef.cwiseAbs().maxCoeff() : 0.0));
+  std::size_t a = 0;
+  const std::size_t k = S.size();
+  bool extra_done = extra < 0;
+  while (a < k || !extra_done) {
+    double c;
+    if (!extra_done && (a == k || extra < S[a])) {
+      c = extra_coef;
+      extra_done = true;
+    } else {
+      c = coef(static_cast<Eigen::Index>(a));
+      ++a;
+    }
+    if (c > tol) return true;
+    if (c < -tol) return false;
+  }
+  return false;
 }
 
 }  // namespace empc::mpqp

@@ -39,6 +39,15 @@ class RegionBuilder {
   // identically zero (the row is weakly active on the whole region, which belongs to the set
   // without it) or the row set is empty for a trivial reason (a violated constant row). `active`
   // ascending.
+  //
+  // Degenerate rows are decided by the lexicographic perturbation b_i/|A_i| -> b_i/|A_i| +
+  // eps^(i+1) (eps -> 0+), which makes every optimal active set unique: when rows are linearly
+  // dependent right-hand side included (several soft limits of one state after the last move),
+  // all of them are tight wherever enough of them are, LICQ fails for the tight set and each
+  // independent subset of it has a region with the same law; without a rule those regions
+  // overlap. Under the perturbation only one subset is optimal at each point: an inactive row
+  // whose slack is identically zero must stay lexicographically feasible, an active row whose
+  // multiplier is identically zero must be lexicographically positive.
   bool build(const std::vector<int>& active, RegionRows& out) const;
   int m() const { return m_; }
   int p() const { return p_; }
@@ -46,6 +55,10 @@ class RegionBuilder {
   const Problem& problem() const { return P_; }
 
  private:
+  // True when the lexicographic sum of coef(a) eps^(S[a]+1) (+ extra_coef eps^(extra+1) when
+  // extra >= 0, a row not in S) is positive: its first non-zero coefficient in power order is.
+  static bool lex_positive(const std::vector<int>& S, const Eigen::RowVectorXd& coef, int extra,
+                           double extra_coef);
   const Problem& P_;
   int n_, m_, p_;
   Eigen::LLT<Eigen::MatrixXd> llt_;

@@ -43,16 +43,48 @@ class Explorer {
     return r.A.rows() == 0 || (r.A * s - r.b).maxCoeff() <= 1e-10;
   }
 
-  // The QP's optimal active sets at s: its working set and the strictly active part of it.
+  // The QP's optimal active sets at s: its working set and the strictly active part of it, and,
+  // when neither is the optimal set as the builder defines it (degenerate points, where the
+  // lexicographic rule picks one independent subset of the tight rows), the first subset of the
+  // tight rows holding the strictly active ones that is.
   std::vector<std::vector<int>> qp_active_sets(const Eigen::VectorXd& s) const {
-    const QpResult res = qp_.solve(S_.P.f + S_.P.F * s, S_.P.b + S_.P.B * s);
+    const Problem& P = S_.P;
+    const QpResult res = qp_.solve(P.f + P.F * s, P.b + P.B * s);
     if (res.status != QpStatus::Optimal) return {};
     std::vector<int> strong;
     const double scale = 1e-9 * (1.0 + res.lambda.cwiseAbs().maxCoeff());
     for (int i : res.active)
       if (res.lambda(i) > scale) strong.push_back(i);
-    if (strong == res.active) return {res.active};
-    return {res.active, strong};
+    std::vector<std::vector<int>> out{res.active};
+    if (strong != res.active) out.push_back(strong);
+    for (const auto& c : out)
+      if (optimal_at(c, s)) return out;
+    std::vector<int> loose;  // tight at the solution, not strictly active
+    const Eigen::VectorXd slack = P.b + P.B * s - P.A * res.z;
+    for (int i = 0; i < P.m(); ++i) {
+      const double w = P.A.row(i).norm();
+      if (w > 0 && std::abs(slack(i)) <= 1e-9 * w &&
+          !std::binary_search(strong.begin(), strong.end(), i))
+        loose.push_back(i);
+    }
+    const int free = static_cast<int>(P.n() - strong.size());
+    if (loose.size() > 12 || free <= 0) return out;
+    // Subsets of `loose` by size, smallest first (a set with fewer rows is the usual answer).
+    for (int size = 1; size <= std::min<int>(free, static_cast<int>(loose.size())); ++size) {
+      std::vector<char> pick(loose.size(), 0);
+      std::fill(pick.begin(), pick.begin() + size, 1);
+      do {
+        std::vector<int> c = strong;
+        for (std::size_t j = 0; j < loose.size(); ++j)
+          if (pick[j]) c.push_back(loose[j]);
+        std::sort(c.begin(), c.end());
+        if (optimal_at(c, s)) {
+          out.insert(out.begin(), std::move(c));
+          return out;
+        }
+      } while (std::prev_permutation(pick.begin(), pick.end()));
+    }
+    return out;
   }
 
   Explored explore(const std::vector<int>& active) const {
