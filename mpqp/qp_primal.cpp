@@ -63,8 +63,17 @@ QpResult PrimalQp::solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b_in,
   std::vector<char> inW(static_cast<std::size_t>(m), 0);
   const int max_iter = 10 * (m + n) + 50;
   Eigen::VectorXd lam;
+  std::vector<int> skip;  // rows found dependent on the working set in this iteration
+  auto depends_on = [&](const std::vector<int>& Wk, int i) {
+    Eigen::MatrixXd AWt(n, static_cast<int>(Wk.size()));
+    for (std::size_t j = 0; j < Wk.size(); ++j) AWt.col(static_cast<int>(j)) = A_.row(Wk[j]);
+    const Eigen::VectorXd a = A_.row(i).transpose();
+    const Eigen::VectorXd coef = AWt.colPivHouseholderQr().solve(a);
+    return (AWt * coef - a).norm() <= 1e-10;
+  };
   for (int it = 0; it < max_iter; ++it) {
     res.iterations = it + 1;
+    const bool bland = it > m + n;
     const int k = static_cast<int>(W.size());
     Eigen::VectorXd zW;
     if (k == 0) {
@@ -84,11 +93,18 @@ QpResult PrimalQp::solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b_in,
       zW = -Hig - HiAt * lam;
     }
     const Eigen::VectorXd p = zW - z;
-    if (p.norm() <= 1e-13 * (1.0 + z.norm())) {
+    // With n rows in the working set the step is rounding noise (no null space is left).
+    if (k >= n || p.norm() <= 1e-13 * (1.0 + z.norm())) {
+      // The most negative multiplier leaves; after m + n iterations (degenerate vertices, where
+      // more rows are tight than the working set holds, e.g. soft limits that are linearly
+      // dependent right-hand side included, can cycle that rule) the negative one of the
+      // smallest row index leaves (Bland's rule; the entering row is already the smallest index
+      // among equal step lengths).
       int leave = -1;
       double most = -1e-12 * (1.0 + g.norm());
       for (int j = 0; j < k; ++j)
-        if (lam(j) < most) {
+        if (bland ? (lam(j) < -1e-12 * (1.0 + g.norm()) && (leave < 0 || W[j] < W[leave]))
+                  : lam(j) < most) {
           most = lam(j);
           leave = j;
         }
@@ -108,16 +124,33 @@ QpResult PrimalQp::solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b_in,
     double alpha = 1.0;
     int block = -1;
     const double piv = 1e-14 * p.norm();
+    // Under Bland's rule, step lengths within rounding of the shortest count as ties, so that the
+    // smallest row index among the tight rows enters, not the one rounding favours.
+    const double tie = bland ? 1e-12 : 0.0;
     for (int i = 0; i < m; ++i) {
       if (inW[i] || scale_(i) == 0.0) continue;
+      if (std::find(skip.begin(), skip.end(), i) != skip.end()) continue;
       const double ap = A_.row(i).dot(p);
       if (ap <= piv) continue;
       const double t = std::max(0.0, b(i) - A_.row(i).dot(z)) / ap;
-      if (t < alpha) {
+      if (t < alpha - tie) {
         alpha = t;
         block = i;
+      } else if (t < alpha && block >= 0) {
+        alpha = t;  // a tie: the earlier (smaller) index stays
       }
     }
+    // A blocking row in the span of the working set (more rows tight than independent ones, at
+    // a degenerate vertex) blocks only through rounding in p: adding it would make the working
+    // set dependent and the multipliers meaningless (the method then cycled). Such a row is
+    // skipped, and the ratio test repeated without it.
+    if (block >= 0 && k > 0 && depends_on(W, block)) {
+      skip.push_back(block);
+      --it;
+      if (static_cast<int>(skip.size()) > m) break;
+      continue;
+    }
+    skip.clear();
     z += alpha * p;
     if (block >= 0) {
       W.push_back(block);
