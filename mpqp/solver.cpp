@@ -59,32 +59,46 @@ class Explorer {
     if (strong != res.active) out.push_back(strong);
     for (const auto& c : out)
       if (optimal_at(c, s)) return out;
-    std::vector<int> loose;  // tight at the solution, not strictly active
+    std::vector<int> tight;  // at the solution
     const Eigen::VectorXd slack = P.b + P.B * s - P.A * res.z;
     for (int i = 0; i < P.m(); ++i) {
       const double w = P.A.row(i).norm();
-      if (w > 0 && std::abs(slack(i)) <= 1e-9 * w &&
-          !std::binary_search(strong.begin(), strong.end(), i))
-        loose.push_back(i);
+      if (w > 0 && std::abs(slack(i)) <= 1e-9 * w) tight.push_back(i);
     }
-    const int free = static_cast<int>(P.n() - strong.size());
-    if (loose.size() > 12 || free <= 0) return out;
-    // Subsets of `loose` by size, smallest first (a set with fewer rows is the usual answer).
+    // First the subsets holding the QP's strictly active rows, then any subset: where the tight
+    // rows are dependent the multipliers are not unique, and the QP's need not be the
+    // lexicographic set's.
+    if (auto c = tight_subset(strong, tight, s); !c.empty()) {
+      out.insert(out.begin(), std::move(c));
+      return out;
+    }
+    if (auto c = tight_subset({}, tight, s); !c.empty()) out.insert(out.begin(), std::move(c));
+    return out;
+  }
+
+  // The first set `base` + a subset of the other `tight` rows (by size, smallest first) that is
+  // optimal at s; empty when none is (or the search would be too large).
+  std::vector<int> tight_subset(const std::vector<int>& base, const std::vector<int>& tight,
+                                const Eigen::VectorXd& s) const {
+    std::vector<int> loose;
+    for (int i : tight)
+      if (!std::binary_search(base.begin(), base.end(), i)) loose.push_back(i);
+    const int free = S_.P.n() - static_cast<int>(base.size());
+    if (loose.size() > 16 || free <= 0) return {};
+    long tried = 0;
     for (int size = 1; size <= std::min<int>(free, static_cast<int>(loose.size())); ++size) {
       std::vector<char> pick(loose.size(), 0);
       std::fill(pick.begin(), pick.begin() + size, 1);
       do {
-        std::vector<int> c = strong;
+        if (++tried > 20000) return {};
+        std::vector<int> c = base;
         for (std::size_t j = 0; j < loose.size(); ++j)
           if (pick[j]) c.push_back(loose[j]);
         std::sort(c.begin(), c.end());
-        if (optimal_at(c, s)) {
-          out.insert(out.begin(), std::move(c));
-          return out;
-        }
+        if (optimal_at(c, s)) return c;
       } while (std::prev_permutation(pick.begin(), pick.end()));
     }
-    return out;
+    return {};
   }
 
   Explored explore(const std::vector<int>& active) const {
