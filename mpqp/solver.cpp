@@ -68,18 +68,23 @@ class Explorer {
     // First the subsets holding the QP's strictly active rows, then any subset: where the tight
     // rows are dependent the multipliers are not unique, and the QP's need not be the
     // lexicographic set's.
-    if (auto c = tight_subset(strong, tight, s); !c.empty()) {
+    const Eigen::VectorXd r = -(P.H * res.z + P.f + P.F * s);  // = A_S' lambda_S at the optimum
+    if (auto c = tight_subset(strong, tight, s, r); !c.empty()) {
       out.insert(out.begin(), std::move(c));
       return out;
     }
-    if (auto c = tight_subset({}, tight, s); !c.empty()) out.insert(out.begin(), std::move(c));
+    if (auto c = tight_subset({}, tight, s, r); !c.empty()) out.insert(out.begin(), std::move(c));
     return out;
   }
 
   // The first set `base` + a subset of the other `tight` rows (by size, smallest first) that is
   // optimal at s; empty when none is (or the search would be too large).
+  // r = -(H z + g) at the optimum: a set can only be optimal when r is a non-negative
+  // combination of its rows, which a small least-squares solve tests before the region is built.
   std::vector<int> tight_subset(const std::vector<int>& base, const std::vector<int>& tight,
-                                const Eigen::VectorXd& s) const {
+                                const Eigen::VectorXd& s, const Eigen::VectorXd& r) const {
+    const Problem& P = S_.P;
+    const double tol = 1e-7 * (1.0 + r.norm());
     std::vector<int> loose;
     for (int i : tight)
       if (!std::binary_search(base.begin(), base.end(), i)) loose.push_back(i);
@@ -95,6 +100,13 @@ class Explorer {
         for (std::size_t j = 0; j < loose.size(); ++j)
           if (pick[j]) c.push_back(loose[j]);
         std::sort(c.begin(), c.end());
+        Eigen::MatrixXd At(P.n(), static_cast<int>(c.size()));
+        for (std::size_t j = 0; j < c.size(); ++j)
+          At.col(static_cast<int>(j)) = P.A.row(c[j]).transpose() / P.A.row(c[j]).norm();
+        const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(At);
+        if (qr.rank() < static_cast<int>(c.size())) continue;
+        const Eigen::VectorXd lam = qr.solve(r);
+        if ((At * lam - r).norm() > tol || lam.minCoeff() < -tol) continue;
         if (optimal_at(c, s)) return c;
       } while (std::prev_permutation(pick.begin(), pick.end()));
     }
