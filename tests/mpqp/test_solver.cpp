@@ -57,7 +57,9 @@ TEST(Solver, DegenerateCornerWithDuplicatedAndRedundantRows) {
   const Problem P = degenerate_corner();
   const auto s = solve_and_check(P, 20000);
   // Three rows meet at the corner z = (1, 1): {0,1}, {0,2}, {1,2} are all optimal active sets
-  // there and their regions overlap, with the same law z = (1, 1). Everything else must hold.
+  // there, with the same law z = (1, 1); the lexicographic rule keeps one of them at each point,
+  // so their regions do not overlap. Everything else must hold too.
+  expect_valid(s, P.name);
   EXPECT_TRUE(s.stats.complete);
   EXPECT_EQ(s.report.uncovered, 0);
   EXPECT_LE(s.report.max_error, 1e-8);

@@ -1,0 +1,100 @@
+// Rows that are linearly dependent right-hand side included (issue #3): wherever enough of them
+// are tight, all are, LICQ fails for the tight set and every independent subset of it has a
+// region with the same law. The solver must return one region per point (the lexicographic
+// rule), cover the box and agree with the online QP; the primal QP must not cycle there.
+#include <gtest/gtest.h>
+
+#include "mpqp/benchmarks.hpp"
+#include "mpqp/exact_qp.hpp"
+#include "mpqp/qp_primal.hpp"
+#include "solver_support.hpp"
+
+using namespace empc::mpqp;
+using empc::mpqp::test::expect_valid;
+using empc::mpqp::test::solve_and_check;
+
+namespace {
+
+// z* = theta without constraints; rows 0 and 1 move with theta, rows 2 and 3 are the
+// combinations row0 + row1 and 2 row0 + row1 of them (A, B and b alike), so all four are tight
+// wherever rows 0 and 1 are.
+Problem dependent_limits() {
+  Problem P;
+  P.H = Eigen::Matrix2d{{1.0, 0.3}, {0.3, 2.0}};
+  P.f = Eigen::Vector2d::Zero();
+  P.F = -P.H;
+  Eigen::MatrixXd A(6, 2), B(6, 2);
+  Eigen::VectorXd b(6);
+  A.row(0) << 1, 0;
+  B.row(0) << 0, 0.25;
+  b(0) = 0.5;
+  A.row(1) << 0, 1;
+  B.row(1) << -0.25, 0;
+  b(1) = 0.5;
+  A.row(2) = A.row(0) + A.row(1);
+  B.row(2) = B.row(0) + B.row(1);
+  b(2) = b(0) + b(1);
+  A.row(3) = 2 * A.row(0) + A.row(1);
+  B.row(3) = 2 * B.row(0) + B.row(1);
+  b(3) = 2 * b(0) + b(1);
+  A.row(4) << -1, 0;
+  B.row(4) << 0, 0;
+  b(4) = 1.5;
+  A.row(5) << 0, -1;
+  B.row(5) << 0, 0;
+  b(5) = 1.5;
+  P.A = A;
+  P.B = B;
+  P.b = b;
+  P.theta_lb = Eigen::Vector2d(-2, -2);
+  P.theta_ub = Eigen::Vector2d(2, 2);
+  P.name = "dependent limits";
+  return P;
+}
+
+}  // namespace
+
+TEST(DependentRows, HandMadeLimitsGiveOneRegionPerPoint) {
+  const Problem P = dependent_limits();
+  const auto s = solve_and_check(P, 20000);
+  expect_valid(s, P.name);
+  // The corner law z = (0.5 + 0.25 theta2, 0.5 - 0.25 theta1) holds at theta = (1.5, 1.5), in
+  // exactly one region (the check's overlap LPs say the same for every pair).
+  const Eigen::Vector2d th(1.5, 1.5);
+  int holding = 0;
+  for (const Region& r : s.part.regions) {
+    if (((r.Ath * th - r.bth).array() > 1e-9).any()) continue;
+    ++holding;
+    const Eigen::VectorXd z = r.K * th + r.k;
+    EXPECT_NEAR(z(0), 0.5 + 0.25 * 1.5, 1e-12);
+    EXPECT_NEAR(z(1), 0.5 - 0.25 * 1.5, 1e-12);
+  }
+  EXPECT_EQ(holding, 1);
+}
+
+TEST(DependentRows, PrimalQpAtTheDependentCornerMatchesExact) {
+  const Problem P = dependent_limits();
+  const PrimalQp qp(P.H, P.A);
+  for (double t1 : {0.5, 1.0, 2.0})
+    for (double t2 : {0.5, 1.0, 2.0}) {
+      const Eigen::Vector2d th(t1, t2);
+      const Eigen::VectorXd g = P.f + P.F * th, b = P.b + P.B * th;
+      const QpResult r = qp.solve(g, b);
+      const ExactQpResult e = solve_qp_exact(P.H, g, P.A, b);
+      ASSERT_EQ(e.status, QpStatus::Optimal);
+      ASSERT_EQ(r.status, QpStatus::Optimal) << t1 << " " << t2;
+      EXPECT_LE((r.z - e.z).cwiseAbs().maxCoeff(), 1e-10) << t1 << " " << t2;
+    }
+}
+
+// The benchmark's 2-move-block tracking MPC (n = 5, m = 33, p = 8): the soft limits of one
+// state at steps 5, 10, 25 and 50 are dependent once the moves have ended (rank 3 of 5 rows).
+// Before the lexicographic rule its partition had ~1.2e5 overlapping pairs, and the primal QP
+// cycled at 234 centres. About 10 s in Release (2 threads); exclude with
+// --gtest_filter=-DependentRows.TwoBlockTrackingMpcPassesEveryCheck where that is too slow.
+TEST(DependentRows, TwoBlockTrackingMpcPassesEveryCheck) {
+  const Problem P = rate_tracking_mpc(2);
+  const auto s = solve_and_check(P, 5000);
+  expect_valid(s, P.name);
+  EXPECT_EQ(s.report.facets_without_neighbour, 0);
+}
