@@ -98,3 +98,29 @@ TEST(DependentRows, TwoBlockTrackingMpcPassesEveryCheck) {
   expect_valid(s, P.name);
   EXPECT_EQ(s.report.facets_without_neighbour, 0);
 }
+
+// Chebyshev centres of the 2-block tracking MPC where the primal QP used to cycle between
+// working sets to its iteration limit (it added a tight row dependent on its working set); the
+// check counted them as infeasible. They must solve, and match CGAL's exact QP.
+TEST(DependentRows, PrimalQpDoesNotCycleAtDegenerateTrackingPoints) {
+  const Problem P = rate_tracking_mpc(2);
+  const PrimalQp qp(P.H, P.A);
+  const std::vector<std::vector<double>> points{
+      {-0.049999445338472955, -0.009999445338472948, 0.49999944533847296, -0.09999944533847296,
+       1.0000005546615274, 0.23500000000001228, 95.43998128683788, 50.0},
+      {0.017577919882281277, -0.006671278657845256, 0.49667127865784516, 0.08570925279232418,
+       1.0033287213421547, 0.0702119484591297, 49.99999999999941, 99.99667127865786},
+      {0.04892331596138273, 0.008923315961382735, -0.4989233159613827, 0.021487439861887624,
+       2.7989233159613827, 0.021076684038617302, 3.4830796147019742, 98.03597874519868},
+      {0.049999545408854734, 0.009999545408854728, -0.4999995454088547, 0.09999954540885472,
+       2.799999545408854, 0.2349999999999903, 3.5732595966715746, 50.0}};
+  for (const auto& pt : points) {
+    const Eigen::VectorXd th = Eigen::Map<const Eigen::VectorXd>(pt.data(), 8);
+    const Eigen::VectorXd g = P.f + P.F * th, b = P.b + P.B * th;
+    const QpResult r = qp.solve(g, b);
+    const ExactQpResult e = solve_qp_exact(P.H, g, P.A, b);
+    ASSERT_EQ(e.status, QpStatus::Optimal);
+    ASSERT_EQ(r.status, QpStatus::Optimal) << th.transpose();
+    EXPECT_LE((r.z - e.z).cwiseAbs().maxCoeff() / std::max(1.0, e.z.cwiseAbs().maxCoeff()), 1e-8);
+  }
+}
