@@ -133,7 +133,7 @@ QpResult PrimalQp::solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b_in,
       const double ap = A_.row(i).dot(p);
       if (ap <= piv) continue;
       const double t = std::max(0.0, b(i) - A_.row(i).dot(z)) / ap;
-      if (t < alpha - tie) {
+      if (t < alpha - tie || (block < 0 && t < alpha)) {
         alpha = t;
         block = i;
       } else if (t < alpha && block >= 0) {
