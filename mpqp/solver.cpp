@@ -43,16 +43,74 @@ class Explorer {
     return r.A.rows() == 0 || (r.A * s - r.b).maxCoeff() <= 1e-10;
   }
 
-  // The QP's optimal active sets at s: its working set and the strictly active part of it.
+  // The QP's optimal active sets at s: its working set and the strictly active part of it, and,
+  // when neither is the optimal set as the builder defines it (degenerate points, where the
+  // lexicographic rule picks one independent subset of the tight rows), the first subset of the
+  // tight rows holding the strictly active ones that is.
   std::vector<std::vector<int>> qp_active_sets(const Eigen::VectorXd& s) const {
-    const QpResult res = qp_.solve(S_.P.f + S_.P.F * s, S_.P.b + S_.P.B * s);
+    const Problem& P = S_.P;
+    const QpResult res = qp_.solve(P.f + P.F * s, P.b + P.B * s);
     if (res.status != QpStatus::Optimal) return {};
     std::vector<int> strong;
     const double scale = 1e-9 * (1.0 + res.lambda.cwiseAbs().maxCoeff());
     for (int i : res.active)
       if (res.lambda(i) > scale) strong.push_back(i);
-    if (strong == res.active) return {res.active};
-    return {res.active, strong};
+    std::vector<std::vector<int>> out{res.active};
+    if (strong != res.active) out.push_back(strong);
+    for (const auto& c : out)
+      if (optimal_at(c, s)) return out;
+    std::vector<int> tight;  // at the solution
+    const Eigen::VectorXd slack = P.b + P.B * s - P.A * res.z;
+    for (int i = 0; i < P.m(); ++i) {
+      const double w = P.A.row(i).norm();
+      if (w > 0 && std::abs(slack(i)) <= 1e-9 * w) tight.push_back(i);
+    }
+    // First the subsets holding the QP's strictly active rows, then any subset: where the tight
+    // rows are dependent the multipliers are not unique, and the QP's need not be the
+    // lexicographic set's.
+    const Eigen::VectorXd r = -(P.H * res.z + P.f + P.F * s);  // = A_S' lambda_S at the optimum
+    if (auto c = tight_subset(strong, tight, s, r); !c.empty()) {
+      out.insert(out.begin(), std::move(c));
+      return out;
+    }
+    if (auto c = tight_subset({}, tight, s, r); !c.empty()) out.insert(out.begin(), std::move(c));
+    return out;
+  }
+
+  // The first set `base` + a subset of the other `tight` rows (by size, smallest first) that is
+  // optimal at s; empty when none is (or the search would be too large).
+  // r = -(H z + g) at the optimum: a set can only be optimal when r is a non-negative
+  // combination of its rows, which a small least-squares solve tests before the region is built.
+  std::vector<int> tight_subset(const std::vector<int>& base, const std::vector<int>& tight,
+                                const Eigen::VectorXd& s, const Eigen::VectorXd& r) const {
+    const Problem& P = S_.P;
+    const double tol = 1e-7 * (1.0 + r.norm());
+    std::vector<int> loose;
+    for (int i : tight)
+      if (!std::binary_search(base.begin(), base.end(), i)) loose.push_back(i);
+    const int free = S_.P.n() - static_cast<int>(base.size());
+    if (loose.size() > 16 || free <= 0) return {};
+    long tried = 0;
+    for (int size = 1; size <= std::min<int>(free, static_cast<int>(loose.size())); ++size) {
+      std::vector<char> pick(loose.size(), 0);
+      std::fill(pick.begin(), pick.begin() + size, 1);
+      do {
+        if (++tried > 20000) return {};
+        std::vector<int> c = base;
+        for (std::size_t j = 0; j < loose.size(); ++j)
+          if (pick[j]) c.push_back(loose[j]);
+        std::sort(c.begin(), c.end());
+        Eigen::MatrixXd At(P.n(), static_cast<int>(c.size()));
+        for (std::size_t j = 0; j < c.size(); ++j)
+          At.col(static_cast<int>(j)) = P.A.row(c[j]).transpose() / P.A.row(c[j]).norm();
+        const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(At);
+        if (qr.rank() < static_cast<int>(c.size())) continue;
+        const Eigen::VectorXd lam = qr.solve(r);
+        if ((At * lam - r).norm() > tol || lam.minCoeff() < -tol) continue;
+        if (optimal_at(c, s)) return c;
+      } while (std::prev_permutation(pick.begin(), pick.end()));
+    }
+    return {};
   }
 
   Explored explore(const std::vector<int>& active) const {
