@@ -11,6 +11,7 @@
 #include "grids/excitation.hpp"
 #include "grids/identification.hpp"
 #include "grids/limits.hpp"
+#include "grids/static_gain.hpp"
 
 namespace empc::grids {
 
@@ -71,9 +72,16 @@ void identify_point(GridPoint& p, Plant& plant, const GridConfig& config) {
   const int n_train = static_cast<int>(std::lround(es.train_s / config.dt_s));
   const int n_valid = static_cast<int>(std::lround(es.valid_s / config.dt_s));
   const unsigned seed = es.seed ^ (0x9E3779B9u * static_cast<unsigned>(p.i * kFuels + p.j + 1));
-  const Excitation ex =
-      make_excitation(p.u_ss, p.w_ss, config.dt_s, n_train + n_valid, es, config.calibration.u_lo,
-                      config.calibration.u_hi, full_load_fuel(config, p.n_e_rpm), seed);
+  // The experiment moves the actuators within their limits (those the MPCs get), not within the
+  // calibration's search box: the calibration keeps its set-points a margin inside the limits
+  // precisely so that the feedback, and hence the experiment, can act both ways.
+  const double fuel_hi = full_load_fuel(config, p.n_e_rpm);
+  const Excitation ex = make_excitation(p.u_ss, p.w_ss, config.dt_s, n_train + n_valid, es,
+                                        config.u_min, config.u_max, fuel_hi, seed);
+  // Prior knowledge: the static gain over the same range, from the engine's steady states.
+  const Eigen::Vector3d amp(es.amp_egr_pct, es.amp_vgt_pct, es.amp_fuel_rel * p.w_ss);
+  const StaticGain gain = measure_static_gain(plant, p.n_e_rpm, p.u_ss, p.w_ss, amp, config.u_min,
+                                              config.u_max, fuel_hi);
   const Record rec = run_experiment(plant, p.n_e_rpm, p.u_ss, p.w_ss, ex, config.dt_s);
   const OperatingPoint op{p.x_ss, p.u_ss, p.w_ss};
   const auto nt = static_cast<std::size_t>(n_train);
@@ -84,7 +92,11 @@ void identify_point(GridPoint& p, Plant& plant, const GridConfig& config) {
   const Fit ls_free = free_run_fit(id.model, op, rec, nt, nv);
   p.fit_free_ls_p_im = ls_free.p_im;
   p.fit_free_ls_x_egr = ls_free.x_egr;
-  const Refined refined = refine_output_error(id.model, op, rec, 0, nt);
+  GainPrior prior;
+  prior.G = gain.G;
+  prior.amp = gain.step / 2;  // the half range actually covered (0 where not measured)
+  prior.weight = es.gain_prior_weight;
+  const Refined refined = identify_with_gain_prior(id, op, rec, 0, nt, prior).refined;
   p.A = refined.model.A;
   p.B = refined.model.B;
   p.B_f = refined.model.B_f;

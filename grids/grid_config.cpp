@@ -60,6 +60,11 @@ GridConfig load_grid_config(const std::filesystem::path& path) {
   cs.u_lo = pair(cal, "u_lo_pct");
   cs.u_hi = pair(cal, "u_hi_pct");
   if (!(cs.u_hi.array() > cs.u_lo.array()).all()) cal.fail("u_hi_pct", "u_hi > u_lo");
+  // The calibration may keep a margin inside the actuator limits, never go outside them.
+  if (!(cs.u_lo.array() >= c.u_min.array()).all())
+    cal.fail("u_lo_pct", "values at or above actuators.u_min_pct");
+  if (!(cs.u_hi.array() <= c.u_max.array()).all())
+    cal.fail("u_hi_pct", "values at or below actuators.u_max_pct");
   cs.u_start = pair(cal, "u_start_pct");
   cs.max_evals = cal.integer("max_evals");
   if (cs.max_evals < 10) cal.fail("max_evals", "at least 10");
@@ -76,6 +81,7 @@ GridConfig load_grid_config(const std::filesystem::path& path) {
   es.levels = ex.integer("levels");
   if (es.levels < 2) ex.fail("levels", "at least 2 (2 = PRBS)");
   es.seed = static_cast<unsigned>(ex.integer("seed"));
+  es.gain_prior_weight = ex.number_in("gain_prior_weight", 0.0, 100.0);
 
   const JsonReader lim = root.object("limits");
   c.limits.lambda_min = lim.number_in("lambda_min", 0.5, 5.0);

@@ -49,6 +49,9 @@ struct ExcitationSettings {
   double amp_fuel_rel = 0.04;               // largest fuel deviation, fraction of the point's fuel
   int levels = 5;                           // levels evenly spread over [-amp, amp]
   unsigned seed = 20220830;                 // base seed; each point mixes in its index
+  // Weight of the static-gain prior in the output-error identification (GainPrior::weight in
+  // grids/identification.hpp; 0 = none).
+  double gain_prior_weight = 0.25;
 };
 
 // Engine limits that become C x <= d at every point (model units).

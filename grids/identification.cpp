@@ -154,8 +154,78 @@ double simulate(const Theta& t, const OperatingPoint& op, const Record& rec, std
 
 }  // namespace
 
+Eigen::Matrix<double, 2, 3> static_gain_of(const LinearModel& m) {
+  Eigen::Matrix<double, 2, 3> Bb;
+  Bb << m.B, m.B_f;
+  const Eigen::Matrix2d M = Eigen::Matrix2d::Identity() - m.A;
+  if (!(std::abs(M.determinant()) > 1e-300))
+    return Eigen::Matrix<double, 2, 3>::Constant(std::numeric_limits<double>::infinity());
+  return M.inverse() * Bb;
+}
+
+namespace {
+
+// The prior's residuals (6: output i, input j at 3 * i + j) and, if J is given, their exact
+// Jacobian w.r.t. Theta (same parameter order as simulate). With M = I - A, G_m = M^-1 [B B_f]:
+// dG_m = M^-1 (dA G_m + d[B B_f]).
+void prior_rows(const Theta& t, const GainPrior& prior, double scale, const Eigen::Vector2d& w,
+                Eigen::Matrix<double, 6, 1>* res, Eigen::Matrix<double, 6, 10>* J) {
+  const LinearModel m = model_of(t);
+  const Eigen::Matrix<double, 2, 3> Gm = static_gain_of(m);
+  const Eigen::Matrix2d Minv = (Eigen::Matrix2d::Identity() - m.A).inverse();
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 3; ++j)
+      (*res)(3 * i + j) = scale * w(i) * prior.amp(j) * (Gm(i, j) - prior.G(i, j));
+  if (!J) return;
+  J->setZero();
+  for (int c = 0; c < 2; ++c)
+    for (int q = 0; q < 5; ++q) {
+      // Parameter theta(q, c) is A(c, q) (q < 2), B(c, q - 2) (q = 2, 3) or B_f(c) (q = 4).
+      Eigen::RowVector3d row = Eigen::RowVector3d::Zero();
+      if (q < 2)
+        row = Gm.row(q);
+      else
+        row(q - 2) = 1.0;
+      const Eigen::Matrix<double, 2, 3> dG = Minv.col(c) * row;
+      for (int i = 0; i < 2; ++i)
+        for (int j = 0; j < 3; ++j)
+          (*J)(3 * i + j, c * 5 + q) = scale * w(i) * prior.amp(j) * dG(i, j);
+    }
+}
+
+// Free-run cost plus the prior term; residuals and Jacobian stacked (prior rows last).
+double total_cost(const Theta& t, const OperatingPoint& op, const Record& rec, std::size_t k0,
+                  std::size_t k1, const Eigen::Vector2d& w, const GainPrior* prior,
+                  Eigen::VectorXd* res, Eigen::MatrixXd* J) {
+  Eigen::VectorXd r_sim;
+  Eigen::MatrixXd J_sim;
+  double cost = simulate(t, op, rec, k0, k1, w, res ? &r_sim : nullptr, J ? &J_sim : nullptr);
+  if (!prior) {
+    if (res) *res = std::move(r_sim);
+    if (J) *J = std::move(J_sim);
+    return cost;
+  }
+  const double scale = std::sqrt(prior->weight * static_cast<double>(k1 - k0));
+  Eigen::Matrix<double, 6, 1> r_p;
+  Eigen::Matrix<double, 6, 10> J_p;
+  prior_rows(t, *prior, scale, w, &r_p, J ? &J_p : nullptr);
+  cost += r_p.squaredNorm();
+  if (res) {
+    res->resize(r_sim.size() + 6);
+    *res << r_sim, r_p;
+  }
+  if (J) {
+    J->resize(J_sim.rows() + 6, 10);
+    *J << J_sim, J_p;
+  }
+  return cost;
+}
+
+}  // namespace
+
 Refined refine_output_error(const LinearModel& start, const OperatingPoint& op, const Record& rec,
-                            std::size_t k_begin, std::size_t k_end, int max_iterations) {
+                            std::size_t k_begin, std::size_t k_end, int max_iterations,
+                            const GainPrior* prior) {
   if (k_end > rec.samples() || k_begin + 10 > k_end)
     throw std::invalid_argument("refine_output_error: need at least 10 transitions");
   // Weights: one over each output's spread on the range (0 for an output that does not move).
@@ -177,7 +247,7 @@ Refined refine_output_error(const LinearModel& start, const OperatingPoint& op, 
   Theta t = theta_of(begin);
   Eigen::VectorXd res;
   Eigen::MatrixXd J;
-  double cost = simulate(t, op, rec, k_begin, k_end, w, &res, &J);
+  double cost = total_cost(t, op, rec, k_begin, k_end, w, prior, &res, &J);
   out.cost_start = cost;
   if (!std::isfinite(cost) || !(spectral_radius(begin.A) < 0.9995)) {
     out.model = start;
@@ -198,12 +268,12 @@ Refined refine_output_error(const LinearModel& start, const OperatingPoint& op, 
         for (int q = 0; q < 5; ++q) tn(q, c) += step(c * 5 + q);
       const Eigen::Matrix2d An = tn.topRows<2>().transpose();
       const double cn = spectral_radius(An) < 0.9995
-                            ? simulate(tn, op, rec, k_begin, k_end, w, nullptr, nullptr)
+                            ? total_cost(tn, op, rec, k_begin, k_end, w, prior, nullptr, nullptr)
                             : std::numeric_limits<double>::infinity();
       if (std::isfinite(cn) && cn < cost) {
         const double gain = (cost - cn) / std::max(cost, 1e-300);
         t = tn;
-        cost = simulate(t, op, rec, k_begin, k_end, w, &res, &J);
+        cost = total_cost(t, op, rec, k_begin, k_end, w, prior, &res, &J);
         mu = std::max(mu / 3, 1e-9);
         improved = true;
         out.iterations = it + 1;
@@ -216,6 +286,54 @@ Refined refine_output_error(const LinearModel& start, const OperatingPoint& op, 
   }
   out.model = model_of(t);
   out.cost_end = cost;
+  return out;
+}
+
+LinearModel identify_gain_constrained(const Record& rec, const OperatingPoint& op,
+                                      std::size_t k_begin, std::size_t k_end,
+                                      const Eigen::Matrix<double, 2, 3>& G) {
+  if (k_end > rec.samples() || k_begin + 10 > k_end)
+    throw std::invalid_argument("identify_gain_constrained: need at least 10 transitions");
+  const Eigen::Index n = static_cast<Eigen::Index>(k_end - k_begin);
+  Eigen::MatrixXd phi(n, 2), y(n, 2);
+  for (Eigen::Index r = 0; r < n; ++r) {
+    const std::size_t k = k_begin + static_cast<std::size_t>(r);
+    const Eigen::Vector3d v(rec.u[k](0) - op.u_ss(0), rec.u[k](1) - op.u_ss(1), rec.w[k] - op.w_ss);
+    const Eigen::Vector2d gv = G * v;
+    phi.row(r) = (rec.x[k] - op.x_ss - gv).transpose();
+    y.row(r) = (rec.x[k + 1] - op.x_ss - gv).transpose();
+  }
+  Eigen::Vector2d scale;
+  for (int c = 0; c < 2; ++c) {
+    const double norm = phi.col(c).norm();
+    scale(c) = norm > 0 ? 1.0 / norm : 0.0;
+  }
+  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(phi * scale.asDiagonal());
+  cod.setThreshold(1e-10);
+  const Eigen::MatrixXd theta = scale.asDiagonal() * cod.solve(y);  // 2 x 2 = A^T
+  LinearModel m;
+  m.A = theta.transpose();
+  const Eigen::Matrix2d M = Eigen::Matrix2d::Identity() - m.A;
+  m.B = M * G.leftCols<2>();
+  m.B_f = M * G.col(2);
+  return m;
+}
+
+PriorIdentified identify_with_gain_prior(const Identified& ls, const OperatingPoint& op,
+                                         const Record& rec, std::size_t k_begin, std::size_t k_end,
+                                         const GainPrior& prior) {
+  PriorIdentified out;
+  const LinearModel starts[2] = {ls.model,
+                                 identify_gain_constrained(rec, op, k_begin, k_end, prior.G)};
+  for (int s = 0; s < 2; ++s) {
+    const Refined r = refine_output_error(starts[s], op, rec, k_begin, k_end, 40, &prior);
+    const bool stable = spectral_radius(r.model.A) < 0.9995;
+    out.cost[s] = stable ? r.cost_end : std::numeric_limits<double>::infinity();
+    if (s == 0 || out.cost[s] < out.cost[out.start_used]) {
+      out.refined = r;
+      out.start_used = s;
+    }
+  }
   return out;
 }
 
