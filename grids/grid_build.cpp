@@ -78,10 +78,6 @@ void identify_point(GridPoint& p, Plant& plant, const GridConfig& config) {
   const double fuel_hi = full_load_fuel(config, p.n_e_rpm);
   const Excitation ex = make_excitation(p.u_ss, p.w_ss, config.dt_s, n_train + n_valid, es,
                                         config.u_min, config.u_max, fuel_hi, seed);
-  // Prior knowledge: the static gain over the same range, from the engine's steady states.
-  const Eigen::Vector3d amp(es.amp_egr_pct, es.amp_vgt_pct, es.amp_fuel_rel * p.w_ss);
-  const StaticGain gain = measure_static_gain(plant, p.n_e_rpm, p.u_ss, p.w_ss, amp, config.u_min,
-                                              config.u_max, fuel_hi);
   const Record rec = run_experiment(plant, p.n_e_rpm, p.u_ss, p.w_ss, ex, config.dt_s);
   const OperatingPoint op{p.x_ss, p.u_ss, p.w_ss};
   const auto nt = static_cast<std::size_t>(n_train);
@@ -92,11 +88,22 @@ void identify_point(GridPoint& p, Plant& plant, const GridConfig& config) {
   const Fit ls_free = free_run_fit(id.model, op, rec, nt, nv);
   p.fit_free_ls_p_im = ls_free.p_im;
   p.fit_free_ls_x_egr = ls_free.x_egr;
-  GainPrior prior;
-  prior.G = gain.G;
-  prior.amp = gain.step / 2;  // the half range actually covered (0 where not measured)
-  prior.weight = es.gain_prior_weight;
-  const Refined refined = identify_with_gain_prior(id, op, rec, 0, nt, prior).refined;
+  // With a positive gain_prior_weight, prior knowledge joins: the static gain over the
+  // excitation's range from the engine's steady states (docs/grid.md, "Static-gain prior"). With
+  // 0 the refinement is the plain output-error one from the least-squares start.
+  Refined refined;
+  if (es.gain_prior_weight > 0) {
+    const Eigen::Vector3d amp(es.amp_egr_pct, es.amp_vgt_pct, es.amp_fuel_rel * p.w_ss);
+    const StaticGain gain = measure_static_gain(plant, p.n_e_rpm, p.u_ss, p.w_ss, amp, config.u_min,
+                                                config.u_max, fuel_hi);
+    GainPrior prior;
+    prior.G = gain.G;
+    prior.amp = gain.step / 2;  // the half range actually covered (0 where not measured)
+    prior.weight = es.gain_prior_weight;
+    refined = identify_with_gain_prior(id, op, rec, 0, nt, prior).refined;
+  } else {
+    refined = refine_output_error(id.model, op, rec, 0, nt);
+  }
   p.A = refined.model.A;
   p.B = refined.model.B;
   p.B_f = refined.model.B_f;

@@ -163,3 +163,30 @@ TEST(GridBuild, IdentifyPointWarnsAboutUnexcitedChannels) {
   // The rest of the model is still the true one.
   EXPECT_LT((p.A - LinearTestPlant::A_of(1500)).cwiseAbs().maxCoeff(), 1e-8);
 }
+
+TEST(GridBuild, IdentifyPointWithTheGainPriorKeepsTheTrueModelOfALinearPlant) {
+  // A linear plant's secant gain is its true static gain, so the prior agrees with the data and
+  // the identified model must still be the true one; the VGT sits on its 20 % limit, so the
+  // excitation and the secant are one-sided there.
+  LinearTestPlant plant;
+  g::GridConfig c = test_config();
+  c.excitation.gain_prior_weight = 0.25;
+  g::GridPoint p;
+  p.n_e_rpm = 900;
+  p.fuel_mg = 100;
+  p.w_ss = 100;
+  p.u_ss = Eigen::Vector2d(40, 20);
+  g::PlantInputs in;
+  in.n_e_rpm = 900;
+  in.u_delta_mg = 100;
+  in.u_egr_pct = 40;
+  in.u_vgt_pct = 20;
+  p.x_ss = LinearTestPlant::equilibrium(in);
+  g::identify_point(p, plant, c);
+  EXPECT_EQ(p.rank, 5);
+  EXPECT_LT((p.A - LinearTestPlant::A_of(900)).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT((p.B - LinearTestPlant::B_true()).cwiseAbs().maxCoeff(), 1e-7);
+  EXPECT_LT((p.B_f - LinearTestPlant::Bf_true()).cwiseAbs().maxCoeff(), 1e-7);
+  EXPECT_GT(p.fit_free_p_im, 99.9);
+  EXPECT_GT(p.fit_free_x_egr, 99.9);
+}
