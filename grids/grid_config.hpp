@@ -51,7 +51,7 @@ struct ExcitationSettings {
   unsigned seed = 20220830;                 // base seed; each point mixes in its index
   // Weight of the static-gain prior in the output-error identification (GainPrior::weight in
   // grids/identification.hpp; 0 = none).
-  double gain_prior_weight = 0.25;
+  double gain_prior_weight = 0;
 };
 
 // Engine limits that become C x <= d at every point (model units).
