@@ -247,6 +247,7 @@ std::string controller_key(const mpqp::Problem& q, const CompileOptions& o) {
   h.number(o.time_limit_s);
   h.number(o.min_radius);
   h.number(o.reduce.law_rel_tol);
+  h.number(o.reduce.law_abs_tol);
   h.integer(o.reduce.merge);
   h.number(o.tree.side_tol);
   h.number(o.tree.cut_weight);

@@ -61,7 +61,8 @@ ReducedPartition reduce_partition(const mpqp::Partition& partition, int nu,
     first[i].k = reg.k.head(nu);
     out.output_scale = out.output_scale.cwiseMax(max_abs_over_box(first[i].K, first[i].k, c, r));
   }
-  const Eigen::VectorXd tol = options.law_rel_tol * out.output_scale;
+  const Eigen::VectorXd tol =
+      (options.law_rel_tol * out.output_scale).cwiseMin(options.law_abs_tol);
 
   // Representatives indexed by their first output at the box centre: equal laws differ there by
   // at most tol_0, so only that window needs the full comparison.

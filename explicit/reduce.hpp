@@ -8,10 +8,15 @@
 // output row j, their largest difference over the box Theta,
 //   max_theta |(K1_j - K2_j) theta + (k1_j - k2_j)| = |dK_j c + dk_j| + |dK_j| r
 //   (c, r: the box's centre and half-widths),
-// is at most rel_tol * S_j, where S_j is the largest |u_j| any of the partition's laws reaches
-// over Theta (the output's own scale). Laws are compared with the representatives found so far,
-// in region order; a law equal to none becomes a new representative. Every region's law is thus
-// within rel_tol * S of the law stored for it anywhere in Theta (no chaining of near-equal laws).
+// is at most min(rel_tol * S_j, abs_tol), where S_j is the largest |u_j| any of the partition's
+// laws reaches over Theta (the output's own scale). The absolute cap matters where a law is
+// steep: at a point where a valve has almost no authority (the EGR column of B ~ 1e-6, 500 rpm /
+// 154 mg on some grids) the laws extrapolated over Theta reach |u| ~ 2e6, the relative rule alone
+// allowed differences of 2e-3, and verify found moves 5e-6 off (1.4 % of the samples); the cap
+// keeps every merged law within a tenth of verify's 1e-8 of the one it replaces. Laws are compared
+// with the representatives found so far, in region order; a law equal to none becomes a new
+// representative. Every region's law is thus within rel_tol * S of the law stored for it anywhere
+// in Theta (no chaining of near-equal laws).
 #include <Eigen/Dense>
 #include <vector>
 
@@ -22,6 +27,7 @@ namespace empc::expl {
 
 struct ReduceOptions {
   double law_rel_tol = 1e-9;
+  double law_abs_tol = 1e-9;  // in the outputs' units (% of actuator travel)
   // Merge same-law neighbours into convex unions (merge_regions.hpp) before locating.
   bool merge = false;
 };

@@ -38,7 +38,7 @@ TEST(TreeReduce, MergesLawsWithinTheToleranceAndKeepsTheOthers) {
       {2.0, 1.0 + 2.0 * tol * S},   // offset beyond: kept
       {2.0 + 0.3 * tol * S, 1.0},   // 0.3 tol S * 5 = 1.5 tol S: kept
   };
-  const ReducedPartition red = reduce_partition(strip(laws), 1, {tol});
+  const ReducedPartition red = reduce_partition(strip(laws), 1, {tol, 1.0});  // no absolute cap
   ASSERT_EQ(red.laws.size(), 3u);
   EXPECT_NEAR(red.output_scale(0), S, 1e-6);
   EXPECT_EQ(red.region_law[0], 0);
@@ -64,12 +64,30 @@ TEST(TreeReduce, DoesNotChainNearEqualLaws) {
   // Each law is within tolerance of the previous, but the third is not within tolerance of the
   // first: it must not join the first's group through the second.
   const double S = 1.0 + 1.6e-9, tol = 1e-9;
-  const ReducedPartition red =
-      reduce_partition(strip({{0.0, 1.0}, {0.0, 1.0 + 0.8e-9}, {0.0, 1.0 + 1.6e-9}}), 1, {tol});
+  const ReducedPartition red = reduce_partition(
+      strip({{0.0, 1.0}, {0.0, 1.0 + 0.8e-9}, {0.0, 1.0 + 1.6e-9}}), 1, {tol, 1.0});
   ASSERT_NEAR(red.output_scale(0), S, 1e-12);
   ASSERT_EQ(red.laws.size(), 2u);
   EXPECT_EQ(red.region_law[1], 0);
   EXPECT_EQ(red.region_law[2], 1);
+}
+
+TEST(TreeReduce, SteepLawsAreMergedOnlyWithinTheAbsoluteCap) {
+  // One steep law makes the output scale huge (S = 2e6 * 4 over [0, 4], as at a grid point where a
+  // valve has almost no authority): the relative rule alone would take laws 1e-5 apart as one,
+  // moves verify would find 1e-5 off. With the cap (1e-9 by default) they stay apart, and laws
+  // within the cap are still merged.
+  const std::vector<std::pair<double, double>> laws = {
+      {2e6, 0.0}, {0.0, 1.0}, {0.0, 1.0 + 1e-5}, {0.0, 1.0 + 4e-10}};
+  const ReducedPartition capped = reduce_partition(strip(laws), 1);
+  EXPECT_EQ(capped.output_scale(0), 8e6);
+  ASSERT_EQ(capped.laws.size(), 3u);
+  EXPECT_NE(capped.region_law[1], capped.region_law[2]);
+  EXPECT_EQ(capped.region_law[3], capped.region_law[1]);
+  ReduceOptions relative_only;
+  relative_only.law_abs_tol = 1.0;
+  const ReducedPartition loose = reduce_partition(strip(laws), 1, relative_only);
+  EXPECT_EQ(loose.region_law[2], loose.region_law[1]);  // what the cap prevents
 }
 
 TEST(TreeReduce, OnlyTheFirstMoveRowsCount) {
