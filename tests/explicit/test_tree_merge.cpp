@@ -76,7 +76,8 @@ TEST(TreeMerge, MergedPiecesKeepTheLawsAndTheTreeLocatesThem) {
     spec.law_pool = 6;  // few laws: many same-law neighbours
     spec.seed = 77;
     const auto part = arrangement_partition(spec);
-    const ReducedPartition red = reduce_partition(part, spec.nu, {1e-9, true});
+    const ReducedPartition red =
+        reduce_partition(part, spec.nu, {.law_rel_tol = 1e-9, .merge = true});
     SCOPED_TRACE(local ? "local cuts" : "arrangement");
     EXPECT_LT(red.regions.size(), part.regions.size());
     const TreeBuild built = build_tree(red);

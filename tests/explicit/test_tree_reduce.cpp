@@ -38,7 +38,8 @@ TEST(TreeReduce, MergesLawsWithinTheToleranceAndKeepsTheOthers) {
       {2.0, 1.0 + 2.0 * tol * S},   // offset beyond: kept
       {2.0 + 0.3 * tol * S, 1.0},   // 0.3 tol S * 5 = 1.5 tol S: kept
   };
-  const ReducedPartition red = reduce_partition(strip(laws), 1, {tol, 1.0});  // no absolute cap
+  const ReducedPartition red = reduce_partition(
+      strip(laws), 1, {.law_rel_tol = tol, .law_abs_tol = 1.0});  // no absolute cap
   ASSERT_EQ(red.laws.size(), 3u);
   EXPECT_NEAR(red.output_scale(0), S, 1e-6);
   EXPECT_EQ(red.region_law[0], 0);
@@ -64,8 +65,9 @@ TEST(TreeReduce, DoesNotChainNearEqualLaws) {
   // Each law is within tolerance of the previous, but the third is not within tolerance of the
   // first: it must not join the first's group through the second.
   const double S = 1.0 + 1.6e-9, tol = 1e-9;
-  const ReducedPartition red = reduce_partition(
-      strip({{0.0, 1.0}, {0.0, 1.0 + 0.8e-9}, {0.0, 1.0 + 1.6e-9}}), 1, {tol, 1.0});
+  const ReducedPartition red =
+      reduce_partition(strip({{0.0, 1.0}, {0.0, 1.0 + 0.8e-9}, {0.0, 1.0 + 1.6e-9}}), 1,
+                       {.law_rel_tol = tol, .law_abs_tol = 1.0});
   ASSERT_NEAR(red.output_scale(0), S, 1e-12);
   ASSERT_EQ(red.laws.size(), 2u);
   EXPECT_EQ(red.region_law[1], 0);
