@@ -38,7 +38,7 @@
 namespace {
 std::atomic<long> g_allocations{0};
 std::atomic<bool> g_counting{false};
-void note_allocation() {
+[[maybe_unused]] void note_allocation() {  // unused where the sanitizers own malloc
   if (g_counting.load(std::memory_order_relaxed))
     g_allocations.fetch_add(1, std::memory_order_relaxed);
 }
