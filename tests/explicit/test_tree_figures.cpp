@@ -21,6 +21,25 @@
 
 using namespace empc::expl;
 
+namespace {
+
+TreeOptions tree_options_from_env() {
+  TreeOptions options;
+  if (const char* env = std::getenv("EMPC_TREE_EXACT")) options.exact_candidates = std::atoi(env);
+  if (const char* env = std::getenv("EMPC_TREE_SAMPLE")) options.approx_sample = std::atoi(env);
+  if (const char* env = std::getenv("EMPC_TREE_CUT_WEIGHT")) options.cut_weight = std::atof(env);
+  return options;
+}
+
+ReduceOptions reduce_options_from_env() {
+  ReduceOptions reduce;
+  const char* merge = std::getenv("EMPC_TREE_MERGE");
+  reduce.merge = merge != nullptr && std::atoi(merge) != 0;
+  return reduce;
+}
+
+}  // namespace
+
 TEST(TreeFigures, DISABLED_SyntheticArrangements) {
   std::string cases =
       "4:16:0:0,4:34:0:0,8:12:0:0,8:17:0:0,4:1000:0:1,4:10000:0:1,8:1000:0:1,8:10000:0:1";
@@ -46,12 +65,8 @@ TEST(TreeFigures, DISABLED_SyntheticArrangements) {
       part = arrangement_partition(spec);
     }
     const double gen = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    TreeOptions options;
-    if (const char* env = std::getenv("EMPC_TREE_EXACT")) options.exact_candidates = std::atoi(env);
-    if (const char* env = std::getenv("EMPC_TREE_SAMPLE")) options.approx_sample = std::atoi(env);
-    if (const char* env = std::getenv("EMPC_TREE_CUT_WEIGHT")) options.cut_weight = std::atof(env);
-    ReduceOptions reduce;
-    reduce.merge = std::getenv("EMPC_TREE_MERGE") && std::atoi(std::getenv("EMPC_TREE_MERGE"));
+    const TreeOptions options = tree_options_from_env();
+    const ReduceOptions reduce = reduce_options_from_env();
     const auto t1 = std::chrono::steady_clock::now();
     const std::clock_t c1 = std::clock();
     const TreeBuild built = compile_explicit(part, spec.nu, reduce, options);
@@ -83,17 +98,13 @@ TEST(TreeFigures, DISABLED_SyntheticArrangements) {
 // The tree of a real partition file (from `empc mpqp solve`), with the options above:
 //   EMPC_TREE_PARTITION=part.json ./build/tests/test_explicit --gtest_also_run_disabled_tests
 //     --gtest_filter='*TreeFigures.DISABLED_PartitionFile*'
-// It prints the tree's figures and how often each region is repeated over the leaves' cells.
+// It prints the tree's figures, and checks the located law at 10^4 points of the box.
 TEST(TreeFigures, DISABLED_PartitionFile) {
   const char* path = std::getenv("EMPC_TREE_PARTITION");
   if (path == nullptr) GTEST_SKIP() << "set EMPC_TREE_PARTITION";
   const empc::mpqp::Partition part = empc::mpqp::load_partition(path);
-  TreeOptions options;
-  if (const char* env = std::getenv("EMPC_TREE_EXACT")) options.exact_candidates = std::atoi(env);
-  if (const char* env = std::getenv("EMPC_TREE_SAMPLE")) options.approx_sample = std::atoi(env);
-  if (const char* env = std::getenv("EMPC_TREE_CUT_WEIGHT")) options.cut_weight = std::atof(env);
-  ReduceOptions reduce;
-  reduce.merge = std::getenv("EMPC_TREE_MERGE") && std::atoi(std::getenv("EMPC_TREE_MERGE"));
+  const TreeOptions options = tree_options_from_env();
+  const ReduceOptions reduce = reduce_options_from_env();
   const TreeBuild built = compile_explicit(part, 2, reduce, options);
   std::printf(
       "regions %d located %d laws %d nodes %d leaves %d depth %d candidates %d lp %ld "
