@@ -40,6 +40,22 @@ const g::Grid& built() {
   return grid;
 }
 
+// A point of the linear test plant in steady state at (speed, 100 mg, u_egr, u_vgt).
+g::GridPoint steady_point(double n_e_rpm, double u_egr_pct, double u_vgt_pct) {
+  g::GridPoint p;
+  p.n_e_rpm = n_e_rpm;
+  p.fuel_mg = 100;
+  p.w_ss = 100;
+  p.u_ss = Eigen::Vector2d(u_egr_pct, u_vgt_pct);
+  g::PlantInputs in;
+  in.n_e_rpm = n_e_rpm;
+  in.u_delta_mg = 100;
+  in.u_egr_pct = u_egr_pct;
+  in.u_vgt_pct = u_vgt_pct;
+  p.x_ss = LinearTestPlant::equilibrium(in);
+  return p;
+}
+
 }  // namespace
 
 TEST(GridBuild, IdentifiesTheTruePlantAtEveryFeasiblePoint) {
@@ -144,17 +160,7 @@ TEST(GridBuild, IdentifyPointWarnsAboutUnexcitedChannels) {
   LinearTestPlant plant;
   g::GridConfig c = test_config();
   c.excitation.amp_fuel_rel = 0;  // fuel never moves: B_f cannot be identified
-  g::GridPoint p;
-  p.n_e_rpm = 1500;
-  p.fuel_mg = 100;
-  p.w_ss = 100;
-  p.u_ss = Eigen::Vector2d(40, 50);
-  g::PlantInputs in;
-  in.n_e_rpm = 1500;
-  in.u_delta_mg = 100;
-  in.u_egr_pct = 40;
-  in.u_vgt_pct = 50;
-  p.x_ss = LinearTestPlant::equilibrium(in);
+  g::GridPoint p = steady_point(1500, 40, 50);
   g::identify_point(p, plant, c);
   EXPECT_EQ(p.rank, 4);
   ASSERT_FALSE(p.warnings.empty());
@@ -171,17 +177,7 @@ TEST(GridBuild, IdentifyPointWithTheGainPriorKeepsTheTrueModelOfALinearPlant) {
   LinearTestPlant plant;
   g::GridConfig c = test_config();
   c.excitation.gain_prior_weight = 0.25;
-  g::GridPoint p;
-  p.n_e_rpm = 900;
-  p.fuel_mg = 100;
-  p.w_ss = 100;
-  p.u_ss = Eigen::Vector2d(40, 20);
-  g::PlantInputs in;
-  in.n_e_rpm = 900;
-  in.u_delta_mg = 100;
-  in.u_egr_pct = 40;
-  in.u_vgt_pct = 20;
-  p.x_ss = LinearTestPlant::equilibrium(in);
+  g::GridPoint p = steady_point(900, 40, 20);
   g::identify_point(p, plant, c);
   EXPECT_EQ(p.rank, 5);
   EXPECT_LT((p.A - LinearTestPlant::A_of(900)).cwiseAbs().maxCoeff(), 1e-6);
