@@ -196,6 +196,10 @@ int main(int argc, char** argv) {
           rec.steps.push_back(s);
           empc_step(&c, &in, &out);
         }
+        // The blocked QPs of every node the run visits are condensed and factorized here, as
+        // the blocked scheme does offline; done lazily, the first timed iteration would carry
+        // that work and spoil the benchmark's own estimate of how many iterations to run.
+        for (const RuntimeStep& s : rec.steps) (void)r.online->blocked_step(s);
         r.modes[m] = std::move(rec);
         const std::string n = mode_name(m);
         benchmark::RegisterBenchmark(("explicit/" + n).c_str(), BM_Explicit, m);

@@ -223,12 +223,23 @@ TEST(LeanBlockedMpc, RealNodeMovesEqualOnlineMpcWithoutAllocating) {
     fb_ref.fb_input(s.x, s.x_prev, s.r, s.ubar, &fb_st);
     ff_ref.ff_input(s.x_ff, s.r, &ff_st);
     ASSERT_TRUE(fb_st.ok() && ff_st.ok()) << "step " << k;
-    EXPECT_EQ((du - fb_st.move).cwiseAbs().maxCoeff(), 0.0) << "step " << k;
-    EXPECT_EQ((ut - ff_st.move).cwiseAbs().maxCoeff(), 0.0) << "step " << k;
+    // The warm-start check solves the same KKT system by another route: equal to rounding.
+    EXPECT_LE((du - fb_st.move).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + fb_st.move.norm()))
+        << "step " << k;
+    EXPECT_LE((ut - ff_st.move).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + ff_st.move.norm()))
+        << "step " << k;
+    EXPECT_LE((fb.last().z - fb_st.z).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + fb_st.z.norm()))
+        << "step " << k;
     if (!fb.last().active.empty()) ++constrained;
   }
   EXPECT_EQ(allocations, 0);
   EXPECT_GT(constrained, 20) << "the signals should reach the FB QP's limits";
+  // Both routes ran: most warm starts are optimal as they stand, and the steps that cross into
+  // another active set went to the dense QP.
+  for (const cli::benchrt::LeanBlockedMpc* q : {&fb, &ff}) {
+    EXPECT_GT(q->warm_accepted(), q->dense_solves());
+    EXPECT_GT(q->dense_solves(), 5);
+  }
 }
 
 // The C runtime's step allocates nothing (issue 7: no heap), over a WHTC-like walk of the real

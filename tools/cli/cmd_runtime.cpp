@@ -25,6 +25,7 @@
 #include "explicit/synthetic_table.hpp"
 #include "grids/grid.hpp"
 #include "tools/cli/app.hpp"
+#include "tools/cli/bench_memory_latency.hpp"
 #include "tools/cli/bench_runtime_callgrind.hpp"
 #include "tools/cli/bench_runtime_online.hpp"
 #include "tools/cli/bench_runtime_sequence.hpp"
@@ -249,6 +250,19 @@ void run(const Options& o) {
              << info.n_ctrl << " controllers, deepest tree " << info.max_depth << " levels\n";
   if (!o.no_callgrind && !callgrind)
     out.text() << "  (valgrind not found: no instruction counts)\n";
+  // What a cache miss costs here: the scale of a cold step (levels in a row x this).
+  const std::size_t kSmall = std::size_t{16} << 10, kLarge = std::size_t{64} << 20;
+  const double load_small = dependent_load_ns(kSmall, 2000000);
+  const double load_blob = dependent_load_ns(info.total_size, 2000000);
+  const double load_large = dependent_load_ns(kLarge, 500000);
+  {
+    char line[300];
+    std::snprintf(line, sizeof line,
+                  "  this machine: one dependent load %.1f ns within 16 KB, %.1f ns within the "
+                  "blob's size, %.1f ns within 64 MB (cache lines in random order)\n",
+                  load_small, load_blob, load_large);
+    out.text() << line;
+  }
 
   nlohmann::json modes = nlohmann::json::array(), goals = nlohmann::json::array();
   plot::Panel dist{"time per step, sorted", "fraction of the steps [%]", "ns", {}};
@@ -333,6 +347,7 @@ void run(const Options& o) {
     }
 
     double online_med = NAN, online_solve_med = NAN, blocked_med = NAN, blocked_step_med = NAN;
+    double blocked_p99 = NAN, blocked_max = NAN;  // (b)'s tail: its iterations are not bounded
     long paper_failed = 0, blocked_failed = 0, online_count = 0;
     if (online) {
       const std::vector<long> win = window_steps(n, o.online_steps, o.online_windows);
@@ -341,6 +356,8 @@ void run(const Options& o) {
       online_solve_med = percentile(t.paper_solve_ns, 0.5);
       blocked_med = percentile(t.blocked_ns, 0.5);
       blocked_step_med = percentile(t.blocked_step_ns, 0.5);
+      blocked_p99 = percentile(t.blocked_ns, 0.99);
+      blocked_max = percentile(t.blocked_ns, 1.0);
       paper_failed = t.paper_failed;
       blocked_failed = t.blocked_failed;
       online_count = static_cast<long>(win.size());
@@ -369,9 +386,11 @@ void run(const Options& o) {
                     "(QP solve alone %.0f ns), %.0f x the explicit median; %ld of %ld failed\n"
                     "          online (b) blocked QP at the nearest node, warm-started, no heap: "
                     "QP solves median %.0f ns (whole step %.0f ns), %.1f x the explicit max; "
-                    "%ld failed\n",
+                    "%ld failed\n"
+                    "          online (b) tail: QP solves p99 %.0f ns, max %.0f ns\n",
                     online_med, online_solve_med, online_med / median, paper_failed, online_count,
-                    blocked_med, blocked_step_med, blocked_med / max_ns, blocked_failed);
+                    blocked_med, blocked_step_med, blocked_med / max_ns, blocked_failed,
+                    blocked_p99, blocked_max);
       out.text() << line;
     }
     modes.push_back({{"mode", mode_name(m)},
@@ -397,6 +416,8 @@ void run(const Options& o) {
                      {"online_solve_median_ns", number_or_null(online_solve_med)},
                      {"online_blocked_median_ns", number_or_null(blocked_med)},
                      {"online_blocked_step_median_ns", number_or_null(blocked_step_med)},
+                     {"online_blocked_p99_ns", number_or_null(blocked_p99)},
+                     {"online_blocked_max_ns", number_or_null(blocked_max)},
                      {"online_steps", online_count},
                      {"online_failed", paper_failed},
                      {"online_blocked_failed", blocked_failed},
@@ -453,6 +474,8 @@ void run(const Options& o) {
             {"inputs", seq_source},
             {"design", design_from},
             {"png", o.plot.empty() ? nlohmann::json() : nlohmann::json(o.plot)},
+            {"dependent_load_ns",
+             {{"16KB", load_small}, {"blob_size", load_blob}, {"64MB", load_large}}},
             {"modes", modes},
             {"goals", goals}});
 }
