@@ -1,5 +1,6 @@
 #include "grids/calibration.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <nlopt.hpp>
@@ -10,7 +11,7 @@ namespace empc::grids {
 namespace {
 
 constexpr double kFeasTol = 1e-4;
-constexpr int kConstraints = 5;
+constexpr int kConstraints = 6;
 
 // One calibration problem: evaluates the steady state once per decision point and serves the
 // objective and all constraints from that evaluation (COBYLA asks for them at the same point).
@@ -50,7 +51,7 @@ struct Problem {
       last_g = Eigen::VectorXd::Constant(kConstraints, 1.0);
       last_f = 10.0;
     } else {
-      last_g = calibration_constraints(last.y, *s);
+      last_g = calibration_constraints(last.y, u(0), *s);
       last_f = calibration_objective(last.y, u, *s);
     }
     const double viol = last.converged ? last_g.maxCoeff() : std::numeric_limits<double>::max();
@@ -92,8 +93,12 @@ void run_start(Problem& p, const Eigen::Vector2d& u0) {
   opt.set_upper_bounds(std::vector<double>{1.0, 1.0});
   opt.set_min_objective(objective, &p);
   std::vector<ConstraintRef> refs;
-  refs.reserve(kConstraints);
-  for (int k = 0; k < kConstraints; ++k) refs.push_back({&p, k});
+  // The EGR driving-pressure bound (the last) is given to COBYLA only when it is on: a constant
+  // constraint still changes COBYLA's path, and with the bound off the calibration must be the
+  // one it was without it.
+  const int active = s.dp_egr_min_bar > 0 ? kConstraints : kConstraints - 1;
+  refs.reserve(static_cast<std::size_t>(active));
+  for (int k = 0; k < active; ++k) refs.push_back({&p, k});
   for (auto& r : refs) opt.add_inequality_constraint(constraint, &r, 1e-6);
   opt.set_maxeval(s.max_evals);
   opt.set_xtol_abs(1e-5);  // 1e-5 of the search box: about 1e-3 % of valve travel
@@ -116,13 +121,19 @@ double calibration_objective(const PlantOutputs& y, const Eigen::Vector2d& u,
   return -y.x_egr + s.pump_weight * (y.p_em_Pa - y.p_im_Pa) / 1e5 + s.valve_weight * u(0) / 100.0;
 }
 
-Eigen::VectorXd calibration_constraints(const PlantOutputs& y, const CalibrationSettings& s) {
+Eigen::VectorXd calibration_constraints(const PlantOutputs& y, double u_egr_pct,
+                                        const CalibrationSettings& s) {
   Eigen::VectorXd g(kConstraints);
   g(0) = (s.lambda_target - y.lambda_O) / s.lambda_target;
   g(1) = (y.p_em_Pa - y.p_im_Pa) / 1e5 - s.dp_pump_max_bar;
   g(2) = y.omega_t_rad_s / s.omega_t_max_rad_s - 1.0;
   g(3) = y.p_em_Pa / 1e5 / s.p_em_max_bar - 1.0;
   g(4) = y.x_egr - s.x_egr_max;
+  // EGR driving pressure, required only where the valve is open: phased in over the first
+  // kEgrOpenPct of valve travel so the constraint is continuous (COBYLA needs that) and a closed
+  // valve (no EGR, dp irrelevant) always meets it. Normalised like g(1), in bar.
+  const double open = std::clamp(u_egr_pct / kEgrOpenPct, 0.0, 1.0);
+  g(5) = s.dp_egr_min_bar > 0 ? open * (s.dp_egr_min_bar - (y.p_em_Pa - y.p_im_Pa) / 1e5) : -1.0;
   return g;
 }
 
@@ -184,7 +195,7 @@ CalibrationResult calibrate_point(const SteadyStateModel& model, double n_e_rpm,
     if (p.have_feasible) {
       r.u = p.best_u;
       r.steady = p.best_ss;
-      r.max_violation = calibration_constraints(p.best_ss.y, s).maxCoeff();
+      r.max_violation = calibration_constraints(p.best_ss.y, p.best_u(0), s).maxCoeff();
       r.lambda_target = s.lambda_target;
       r.note = attempt == 0 ? ""
                             : "lambda margin reduced to " + std::to_string(s.lambda_target) +

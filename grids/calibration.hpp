@@ -8,6 +8,7 @@
 //                                                     a smaller margin near full load)
 //              p_em - p_im <= dp_pump_max          (pumping loss, i.e. fuel consumption)
 //              omega_t <= omega_t_max, p_em <= p_em_max, x_egr <= x_egr_max
+//              min(1, u_egr / 5 %) (dp_egr_min - (p_em - p_im)) <= 0   (EGR driving pressure)
 //              u_lo <= (u_egr, u_vgt) <= u_hi
 //
 // Much EGR lowers NOx; the smoke limit bounds it at high load, the EGR cap at low load; the
@@ -43,7 +44,13 @@ CalibrationResult calibrate_point(const SteadyStateModel& model, double n_e_rpm,
 double calibration_objective(const PlantOutputs& y, const Eigen::Vector2d& u,
                              const CalibrationSettings& s);
 
-// The normalised constraint values g(y) <= 0 of the calibration, in the order above (5 entries).
-Eigen::VectorXd calibration_constraints(const PlantOutputs& y, const CalibrationSettings& s);
+// The normalised constraint values g(y) <= 0 of the calibration, in the order above (6 entries;
+// the last is the EGR driving pressure, -1 when dp_egr_min_bar is 0).
+Eigen::VectorXd calibration_constraints(const PlantOutputs& y, double u_egr_pct,
+                                        const CalibrationSettings& s);
+
+// Valve travel (%) over which the EGR driving-pressure bound is phased in: at u_egr = 0 it does
+// not apply, from this opening on it is p_em - p_im >= dp_egr_min_bar in full.
+constexpr double kEgrOpenPct = 5.0;
 
 }  // namespace empc::grids

@@ -49,6 +49,9 @@ GridConfig load_grid_config(const std::filesystem::path& path) {
   auto& cs = c.calibration;
   cs.lambda_target = cal.number_in("lambda_target", 1.0, 5.0);
   cs.dp_pump_max_bar = cal.number_in("dp_pump_max_bar", 0.0, 10.0);
+  cs.dp_egr_min_bar = cal.number_in("dp_egr_min_bar", 0.0, 10.0);
+  if (cs.dp_egr_min_bar >= cs.dp_pump_max_bar)
+    cal.fail("dp_egr_min_bar", "a value below dp_pump_max_bar (else no point may use EGR)");
   cs.omega_t_max_rad_s = cal.number_in("omega_t_max_rad_s", 100.0, 1e5);
   cs.p_em_max_bar = cal.number_in("p_em_max_bar", 1.0, 30.0);
   cs.x_egr_max = cal.number_in("x_egr_max", 0.0, 0.9);

@@ -25,7 +25,13 @@ struct CalibrationSettings {
   // Near full load the margin cannot be kept; a point is then calibrated with this smaller one
   // (still above LimitSettings::lambda_min) and says so in its note.
   double lambda_target_full_load = 1.25;
-  double dp_pump_max_bar = 0.8;      // p_em - p_im <= this
+  double dp_pump_max_bar = 0.8;  // p_em - p_im <= this
+  // Minimum EGR driving pressure where EGR is used: p_em - p_im >= this whenever the valve is
+  // open (phased in over the first kEgrOpenPct of valve travel, grids/calibration.hpp). Near
+  // p_im / p_em = 1 the EGR flow hangs on a pressure difference that a small VGT move changes by
+  // its own size (Psi_egr is steepest there and clamped to zero beyond), so a set-point there is
+  // strongly nonlinear. 0 = no such bound.
+  double dp_egr_min_bar = 0;
   double omega_t_max_rad_s = 20000;  // turbo speed bound (about 191 000 rpm)
   double p_em_max_bar = 3.5;         // exhaust manifold pressure bound
   double x_egr_max = 0.35;           // EGR-rate cap of the calibration

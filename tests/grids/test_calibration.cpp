@@ -44,7 +44,7 @@ double brute_force_best(const SyntheticSteady& m, double n_e, double fuel,
       in.u_egr_pct = s.u_lo(0) + (s.u_hi(0) - s.u_lo(0)) * a / 400.0;
       in.u_vgt_pct = s.u_lo(1) + (s.u_hi(1) - s.u_lo(1)) * b / 400.0;
       const auto y = m.steady(in).y;
-      if (g::calibration_constraints(y, s).maxCoeff() <= 0)
+      if (g::calibration_constraints(y, in.u_egr_pct, s).maxCoeff() <= 0)
         best = std::max(best, objective(y, Eigen::Vector2d(in.u_egr_pct, in.u_vgt_pct), s));
     }
   return best;
@@ -110,4 +110,60 @@ TEST(Calibration, ReportsAnUnreachableSmokeLimit) {
   EXPECT_FALSE(r.feasible);
   EXPECT_GT(r.max_violation, 0);
   EXPECT_NE(r.note.find("constraints"), std::string::npos) << r.note;
+}
+
+TEST(Calibration, DrivingPressureBoundAppliesOnlyWhereTheValveIsOpen) {
+  auto s = settings();
+  g::PlantOutputs y;
+  y.p_im_Pa = 1.5e5;
+  y.p_em_Pa = 1.6e5;  // dp 0.1 bar
+  y.x_egr = 0.1;
+  y.lambda_O = 2;
+  y.omega_t_rad_s = 5000;
+  EXPECT_EQ(g::calibration_constraints(y, 50, s)(5), -1.0);  // bound off (0)
+  s.dp_egr_min_bar = 0.3;
+  // Closed valve: no EGR, the driving pressure does not matter.
+  EXPECT_LE(g::calibration_constraints(y, 0, s)(5), 0.0);
+  // Open past the phase-in: the full shortfall in bar; half way in: half of it.
+  EXPECT_NEAR(g::calibration_constraints(y, 50, s)(5), 0.2, 1e-12);
+  EXPECT_NEAR(g::calibration_constraints(y, g::kEgrOpenPct / 2, s)(5), 0.1, 1e-12);
+  y.p_em_Pa = 2.0e5;  // dp 0.5 bar: met
+  EXPECT_LT(g::calibration_constraints(y, 50, s)(5), 0.0);
+}
+
+TEST(Calibration, KeepsTheEgrDrivingPressureWhereEgrIsUsed) {
+  const SyntheticSteady m;
+  auto s = settings();
+  const auto free = g::calibrate_point(m, 1500, 40, s);
+  ASSERT_TRUE(free.feasible) << free.note;
+  const double dp_free = (free.steady.y.p_em_Pa - free.steady.y.p_im_Pa) / 1e5;
+  s.dp_egr_min_bar = dp_free + 0.15;  // the unconstrained optimum violates it
+  ASSERT_LT(s.dp_egr_min_bar, s.dp_pump_max_bar);
+  const auto r = g::calibrate_point(m, 1500, 40, s);
+  ASSERT_TRUE(r.feasible) << r.note;
+  const double dp = (r.steady.y.p_em_Pa - r.steady.y.p_im_Pa) / 1e5;
+  // EGR is still used (the VGT closes instead), so the bound applies in full.
+  EXPECT_GT(r.steady.y.x_egr, 0.1);
+  ASSERT_GE(r.u(0), g::kEgrOpenPct);
+  EXPECT_GE(dp, s.dp_egr_min_bar - 1e-3);
+  // At least as good as the best lattice point that meets the bound strictly (valve closed or
+  // dp >= dp_min: the phase-in only admits more points), written out independently.
+  double best = -1e9;
+  for (int a = 0; a <= 200; ++a)
+    for (int b = 0; b <= 200; ++b) {
+      g::PlantInputs in;
+      in.n_e_rpm = 1500;
+      in.u_delta_mg = 40;
+      in.u_egr_pct = s.u_lo(0) + (s.u_hi(0) - s.u_lo(0)) * a / 200.0;
+      in.u_vgt_pct = s.u_lo(1) + (s.u_hi(1) - s.u_lo(1)) * b / 200.0;
+      const auto y = m.steady(in).y;
+      const double dpy = (y.p_em_Pa - y.p_im_Pa) / 1e5;
+      const bool ok = y.lambda_O >= s.lambda_target && dpy <= s.dp_pump_max_bar &&
+                      y.x_egr <= s.x_egr_max && y.p_em_Pa / 1e5 <= s.p_em_max_bar &&
+                      y.omega_t_rad_s <= s.omega_t_max_rad_s &&
+                      (in.u_egr_pct == 0 || dpy >= s.dp_egr_min_bar);
+      if (ok) best = std::max(best, objective(y, Eigen::Vector2d(in.u_egr_pct, in.u_vgt_pct), s));
+    }
+  EXPECT_GE(objective(r.steady.y, r.u, s), best - 2e-3);
+  EXPECT_LT(objective(r.steady.y, r.u, s), objective(free.steady.y, free.u, s));
 }

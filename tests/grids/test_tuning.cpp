@@ -1,6 +1,9 @@
 // Tuning regions: the default config, region lookup, boundary variants, and rejected configs.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+
 #include "common/error.hpp"
 #include "common/json_read.hpp"
 #include "grids/grid_config.hpp"
@@ -79,4 +82,38 @@ TEST(Tuning, RejectsGapsOverlapsWrongCountsAndIndefiniteWeights) {
   } catch (const empc::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("regions[2].R"), std::string::npos) << e.what();
   }
+}
+
+// The EGR driving-pressure bound: a key like the others (missing or out of range is an error
+// naming it), and it must stay below the pumping-loss bound, else no point could use EGR.
+TEST(GridConfig, EgrDrivingPressureBoundIsValidated) {
+  const nlohmann::json base = empc::JsonReader::from_file(kDefault).doc();
+  const auto path = std::filesystem::temp_directory_path() / "empc_test_dp_egr_min.json";
+  const auto rejected = [&](const nlohmann::json& doc) -> std::string {
+    {
+      std::ofstream out(path);
+      out << doc.dump(1);
+    }
+    try {
+      (void)g::load_grid_config(path);
+    } catch (const empc::InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  nlohmann::json doc = base;
+  doc["calibration"]["dp_egr_min_bar"] = 0.1;
+  EXPECT_EQ(rejected(doc), "");
+  EXPECT_DOUBLE_EQ(g::load_grid_config(path).calibration.dp_egr_min_bar, 0.1);
+  doc["calibration"]["dp_egr_min_bar"] = doc["calibration"]["dp_pump_max_bar"];
+  std::string msg = rejected(doc);
+  EXPECT_NE(msg.find("dp_egr_min_bar"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(path.string()), std::string::npos) << msg;
+  doc["calibration"]["dp_egr_min_bar"] = -0.1;
+  msg = rejected(doc);
+  EXPECT_NE(msg.find("dp_egr_min_bar"), std::string::npos) << msg;
+  doc["calibration"].erase("dp_egr_min_bar");
+  msg = rejected(doc);
+  EXPECT_NE(msg.find("dp_egr_min_bar"), std::string::npos) << msg;
+  std::filesystem::remove(path);
 }
