@@ -7,6 +7,31 @@
 #include "mpqp/lp.hpp"
 
 namespace empc::mpqp {
+namespace {
+
+// A sum of products accumulated as in twice the working precision (Ogita, Rump and Oishi's
+// Dot2, with Dekker's product through Veltkamp's split so that no fused multiply-add is needed).
+struct Dot2 {
+  double s = 0.0, c = 0.0;
+  static void split(double x, double& hi, double& lo) {
+    const double t = 134217729.0 * x;  // 2^27 + 1
+    hi = t - (t - x);
+    lo = x - hi;
+  }
+  void add(double x, double y) {
+    const double h = x * y;
+    double xh, xl, yh, yl;
+    split(x, xh, xl);
+    split(y, yh, yl);
+    const double e = ((xh * yh - h) + xh * yl + xl * yh) + xl * yl;
+    const double t = s + h, z = t - s;
+    c += ((s - (t - z)) + (h - z)) + e;
+    s = t;
+  }
+  double value() const { return s + c; }
+};
+
+}  // namespace
 
 ScaledProblem scale_to_unit_box(const Problem& P) {
   ScaledProblem S;
@@ -74,18 +99,62 @@ bool RegionBuilder::build(const std::vector<int>& S, RegionRows& out) const {
     const Eigen::MatrixXd R1 = qr.matrixR().topLeftCorner(k, k).triangularView<Eigen::Upper>();
     const auto perm = qr.colsPermutation();
     // A_S' P = Q1 R1: A_S z = C  <=>  R1' Q1' z = P' C.
-    const Eigen::MatrixXd PtC = perm.transpose() * C;
     const Eigen::MatrixXd Q1 = Q.leftCols(k);
-    const Eigen::MatrixXd Zp = Q1 * R1.transpose().triangularView<Eigen::Lower>().solve(PtC);
-    Z = Zp;
+    Eigen::MatrixXd N;
+    Eigen::LLT<Eigen::MatrixXd> red;
     if (k < n_) {  // minimise over the null space N of A_S: z = Zp + N w
-      const Eigen::MatrixXd N = Q.rightCols(n_ - k);
-      const Eigen::LLT<Eigen::MatrixXd> red(N.transpose() * P_.H * N);
-      Z -= N * red.solve(N.transpose() * (P_.H * Zp + G));
+      N = Q.rightCols(n_ - k);
+      red.compute(N.transpose() * P_.H * N);
     }
-    // Multipliers: A_S' lambda = -(H z + g)  <=>  R1 P' lambda = -Q1' (H z + g).
-    const Eigen::MatrixXd rhs = -Q1.transpose() * (P_.H * Z + G);
-    Lam = perm * R1.triangularView<Eigen::Upper>().solve(rhs);
+    // (Gx, Cx) -> (Zx, Lx) with H Zx + Gx + A_S' Lx = 0, A_S Zx = Cx (linear in both).
+    auto solve = [&](const Eigen::MatrixXd& Gx, const Eigen::MatrixXd& Cx, Eigen::MatrixXd& Zx,
+                     Eigen::MatrixXd& Lx) {
+      const Eigen::MatrixXd Zp =
+          Q1 * R1.transpose().triangularView<Eigen::Lower>().solve(perm.transpose() * Cx);
+      Zx = Zp;
+      if (k < n_) Zx -= N * red.solve(N.transpose() * (P_.H * Zp + Gx));
+      // Multipliers: A_S' lambda = -(H z + g)  <=>  R1 P' lambda = -Q1' (H z + g).
+      Lx = perm * R1.triangularView<Eigen::Upper>().solve(-Q1.transpose() * (P_.H * Zx + Gx));
+    };
+    solve(G, C, Z, Lam);
+    // Iterative refinement of the law and the multipliers (columns s and 1; the perturbation
+    // columns only decide signs), with the residuals of the original rows computed in twice the
+    // working precision. Slivers of nearly dependent active rows (singular values down to 1e-7)
+    // have laws with |K| up to 3e7; solved once in double, such a law was right at the region's
+    // centre but off by up to 2.7e-4 (against CGAL's exact QP) at its facets 0.1 to 1 away, which
+    // the continuity check saw as jumps to the neighbour. The correction is solved with the same
+    // factorisation; the residual in double would be rounding noise of size 1e-16 |A| |Z|.
+    const int c1 = p_ + 1;
+    Eigen::VectorXd wS(k);
+    for (int a = 0; a < k; ++a) wS(a) = P_.A.row(S[a]).norm();
+    Eigen::MatrixXd ell = wS.cwiseInverse().asDiagonal() * Lam.leftCols(c1);  // original rows
+    Eigen::MatrixXd Rg(n_, cols), Rc(k, cols), dZ, dL;
+    Rg.rightCols(k).setZero();
+    Rc.rightCols(k).setZero();
+    for (int it = 0; it < 3; ++it) {
+      for (int j = 0; j < c1; ++j) {
+        for (int i = 0; i < n_; ++i) {  // -(g + H z + A_S' ell)
+          Dot2 d;
+          d.add(G(i, j), 1.0);
+          for (int l = 0; l < n_; ++l) d.add(P_.H(i, l), Z(l, j));
+          for (int a = 0; a < k; ++a) d.add(P_.A(S[a], i), ell(a, j));
+          Rg(i, j) = -d.value();
+        }
+        for (int a = 0; a < k; ++a) {  // (c - A_S z) / |A_S|
+          Dot2 d;
+          d.add(j < p_ ? P_.B(S[a], j) : P_.b(S[a]), 1.0);
+          for (int l = 0; l < n_; ++l) d.add(P_.A(S[a], l), -Z(l, j));
+          Rc(a, j) = d.value() / wS(a);
+        }
+      }
+      solve(-Rg, Rc, dZ, dL);
+      Z.leftCols(c1) += dZ.leftCols(c1);
+      ell += wS.cwiseInverse().asDiagonal() * dL.leftCols(c1);
+      if (dZ.leftCols(c1).cwiseAbs().maxCoeff() <=
+          1e-15 * (1.0 + Z.leftCols(c1).cwiseAbs().maxCoeff()))
+        break;
+    }
+    Lam.leftCols(c1) = wS.asDiagonal() * ell;
     // A multiplier that is identically zero leaves no interior where the row is strictly active
     // unless the perturbation makes it positive: lexicographically, the first non-zero
     // derivative (in row order) must be positive; otherwise the region belongs to the set
@@ -122,8 +191,17 @@ bool RegionBuilder::build(const std::vector<int>& S, RegionRows& out) const {
     // Identically tight (a row linearly dependent on the active ones, right-hand side included,
     // e.g. the soft limits of one state at later steps once the moves have ended): the
     // perturbation decides whether the set keeps it satisfied; the region's rows do not.
+    // The test is relative to the size of the terms that cancel: A_i K - B_i carries rounding of
+    // about 1e-16 |A_i| |K| times the conditioning of the solve; with n = 7 and |K| ~ 450 it
+    // was 1.1e-10 to 1.8e-10 (a row exactly dependent on seven active ones), past the absolute
+    // 1e-10 used before, so a zero row was kept, normalised
+    // into a hyperplane of arbitrary direction, and cut the region (overlaps, a facet without
+    // neighbour and jumps on the 3-block tracking MPC).
     const double w = P_.A.row(i).norm();
-    if (w > 0 && out.A.row(r).norm() < 1e-10 * w && std::abs(out.b(r)) <= 1e-10 * w) {
+    const double tol =
+        w * (1e-10 + 1e-11 * (out.K.norm() + out.k.norm() +
+                              (P_.B.row(i).norm() + std::abs(P_.b(i))) / std::max(w, 1e-300)));
+    if (w > 0 && out.A.row(r).norm() <= tol && std::abs(out.b(r)) <= tol) {
       const Eigen::RowVectorXd slack = (P_.A.row(i) / w) * Z.rightCols(k);
       if (!lex_positive(S, -slack, i, 1.0)) return false;
       continue;  // a zero row: nothing to keep

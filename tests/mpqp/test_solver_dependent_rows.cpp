@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include "mpqp/benchmarks.hpp"
+#include "mpqp/critical_region.hpp"
 #include "mpqp/exact_qp.hpp"
+#include "mpqp/lp.hpp"
 #include "mpqp/qp_primal.hpp"
 #include "solver_support.hpp"
 
@@ -122,5 +124,46 @@ TEST(DependentRows, PrimalQpDoesNotCycleAtDegenerateTrackingPoints) {
     ASSERT_EQ(e.status, QpStatus::Optimal);
     ASSERT_EQ(r.status, QpStatus::Optimal) << th.transpose();
     EXPECT_LE((r.z - e.z).cwiseAbs().maxCoeff() / std::max(1.0, e.z.cwiseAbs().maxCoeff()), 1e-8);
+  }
+}
+
+// Active sets of the 3-block tracking MPC (n = 7, m = 37, no duplicate rows) where the partition
+// failed the check. Each region is built alone and its law compared with CGAL's exact QP at
+// the point of each facet farthest out (the facet points of the continuity check lie on them).
+// - {8 10 14 24 28 32 34}: seven active rows, row 22 exactly dependent on them right-hand side
+//   included; A_22 K - B_22 came out 1.3e-10 (rounding, |K| = 447), past the absolute 1e-10 of
+//   the identically-tight test, and was kept as a region row of arbitrary direction.
+// - the others: slivers of nearly dependent rows with |K| 1e6..3e7, whose laws solved once in
+//   double were off by 1e-7 to 2e-6 at their facets (jumps of the check), before refinement.
+TEST(DependentRows, ThreeBlockSliverLawsAreExactAtTheirFacets) {
+  const ScaledProblem S = scale_to_unit_box(rate_tracking_mpc(3));
+  const Problem& P = S.P;
+  const RegionBuilder builder(P);
+  const std::vector<std::vector<int>> sets{{8, 10, 14, 24, 28, 32, 34},
+                                           {12, 20, 22, 28, 32, 35},
+                                           {15, 20, 23, 29, 33, 34},
+                                           {13, 14, 21, 22, 32, 35},
+                                           {1, 13, 21, 22, 30, 32, 34}};
+  for (const auto& set : sets) {
+    RegionRows rr;
+    ASSERT_TRUE(builder.build(set, rr));
+    if (set[0] == 8) {
+      for (int t : rr.tags) EXPECT_NE(t, 22) << "an identically tight row kept as a region row";
+    }
+    const Ball ball = chebyshev_ball(rr.A, rr.b, Eigen::VectorXd::Zero(P.p()), 10.0);
+    ASSERT_GT(ball.radius, 0.0);
+    int tested = 0;
+    for (Eigen::Index f = 0; f < rr.A.rows(); ++f) {
+      const LpResult lp = solve_lp(-rr.A.row(f).transpose(), rr.A, rr.b, ball.center);
+      if (lp.status != LpStatus::Optimal) continue;  // as in the check: degenerate slivers
+      ++tested;
+      const Eigen::VectorXd s = lp.x;
+      const ExactQpResult e = solve_qp_exact(P.H, P.f + P.F * s, P.A, P.b + P.B * s);
+      ASSERT_EQ(e.status, QpStatus::Optimal);
+      const Eigen::VectorXd z = rr.K * s + rr.k;
+      EXPECT_LE((z - e.z).cwiseAbs().maxCoeff() / std::max(1.0, e.z.cwiseAbs().maxCoeff()), 1e-8)
+          << "set starting " << set[0] << " facet " << f;
+    }
+    EXPECT_GE(tested, P.p()) << "set starting " << set[0];
   }
 }
