@@ -71,6 +71,13 @@ void OnlineSteps::reset_warm_starts() {
   warm_ff_.clear();
 }
 
+std::pair<long, long> OnlineSteps::blocked_routes() const {
+  std::pair<long, long> r{0, 0};
+  for (const auto& mpc : blocked_)
+    if (mpc) r.first += mpc->warm_accepted(), r.second += mpc->dense_solves();
+  return r;
+}
+
 OnlineResult OnlineSteps::paper_step(const RuntimeStep& s) {
   OnlineResult r;
   const auto [node, slot] = node_slot(s.in);

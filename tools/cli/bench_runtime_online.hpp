@@ -45,6 +45,8 @@ class OnlineSteps {
   OnlineResult paper_step(const RuntimeStep& s);    // (a)
   OnlineResult blocked_step(const RuntimeStep& s);  // (b)
   void reset_warm_starts();
+  // (b)'s solves so far: those its warm-start check settled, and those the dense QP did.
+  std::pair<long, long> blocked_routes() const;
   long build_failures() const { return build_failures_; }
   const std::string& first_build_failure() const { return first_failure_; }
 

@@ -142,8 +142,14 @@ Replay time_replay(const std::vector<std::uint8_t>& blob, const InputSequence& s
 struct OnlineTimes {
   std::vector<double> paper_ns, paper_solve_ns, blocked_ns, blocked_step_ns;
   long paper_failed = 0, blocked_failed = 0;
+  long blocked_warm = 0, blocked_dense = 0;  // (b)'s solves by route in the timed pass
 };
 
+// (a) over the steps, then (b) in a pass of its own: interleaved with (a), whose condensing
+// sweeps megabytes, every (b) step would start from a cache (a) had just emptied, and (b) would be
+// timed cold where the explicit step is timed over passes of its own. (b) gets what the explicit
+// step gets: one untimed pass (its nodes' QPs condensed and factorized, its data in the cache),
+// then the timed pass, each from reset warm starts so both see the same sequence of working sets.
 OnlineTimes time_online(OnlineSteps& online, const Replay& rep, const std::vector<long>& steps) {
   OnlineTimes t;
   online.reset_warm_starts();
@@ -159,13 +165,24 @@ OnlineTimes time_online(OnlineSteps& online, const Replay& rep, const std::vecto
     } else {
       ++t.paper_failed;
     }
-    // (b): its QP solves alone (the figure the goals compare with) and its whole step
-    const OnlineResult b = online.blocked_step(s);
-    if (b.ok) {
-      t.blocked_ns.push_back(b.solve_ns);
-      t.blocked_step_ns.push_back(b.step_ns);
-    } else {
-      ++t.blocked_failed;
+  }
+  for (const bool timed : {false, true}) {
+    online.reset_warm_starts();
+    const std::pair<long, long> before = online.blocked_routes();
+    for (long k : steps) {
+      // (b): its QP solves alone (the figure the goals compare with) and its whole step
+      const OnlineResult b = online.blocked_step(rep.steps[static_cast<std::size_t>(k)]);
+      if (!timed) continue;
+      if (b.ok) {
+        t.blocked_ns.push_back(b.solve_ns);
+        t.blocked_step_ns.push_back(b.step_ns);
+      } else {
+        ++t.blocked_failed;
+      }
+    }
+    if (timed) {
+      t.blocked_warm = online.blocked_routes().first - before.first;
+      t.blocked_dense = online.blocked_routes().second - before.second;
     }
   }
   return t;
@@ -348,6 +365,7 @@ void run(const Options& o) {
 
     double online_med = NAN, online_solve_med = NAN, blocked_med = NAN, blocked_step_med = NAN;
     double blocked_p99 = NAN, blocked_max = NAN;  // (b)'s tail: its iterations are not bounded
+    long blocked_warm = 0, blocked_dense = 0;
     long paper_failed = 0, blocked_failed = 0, online_count = 0;
     if (online) {
       const std::vector<long> win = window_steps(n, o.online_steps, o.online_windows);
@@ -358,6 +376,8 @@ void run(const Options& o) {
       blocked_step_med = percentile(t.blocked_step_ns, 0.5);
       blocked_p99 = percentile(t.blocked_ns, 0.99);
       blocked_max = percentile(t.blocked_ns, 1.0);
+      blocked_warm = t.blocked_warm;
+      blocked_dense = t.blocked_dense;
       paper_failed = t.paper_failed;
       blocked_failed = t.blocked_failed;
       online_count = static_cast<long>(win.size());
@@ -387,10 +407,11 @@ void run(const Options& o) {
                     "          online (b) blocked QP at the nearest node, warm-started, no heap: "
                     "QP solves median %.0f ns (whole step %.0f ns), %.1f x the explicit max; "
                     "%ld failed\n"
-                    "          online (b) tail: QP solves p99 %.0f ns, max %.0f ns\n",
+                    "          online (b) tail: QP solves p99 %.0f ns, max %.0f ns; %ld solves "
+                    "settled by the warm-start check, %ld by the dense QP\n",
                     online_med, online_solve_med, online_med / median, paper_failed, online_count,
                     blocked_med, blocked_step_med, blocked_med / max_ns, blocked_failed,
-                    blocked_p99, blocked_max);
+                    blocked_p99, blocked_max, blocked_warm, blocked_dense);
       out.text() << line;
     }
     modes.push_back({{"mode", mode_name(m)},
@@ -418,6 +439,8 @@ void run(const Options& o) {
                      {"online_blocked_step_median_ns", number_or_null(blocked_step_med)},
                      {"online_blocked_p99_ns", number_or_null(blocked_p99)},
                      {"online_blocked_max_ns", number_or_null(blocked_max)},
+                     {"online_blocked_warm_start_solves", blocked_warm},
+                     {"online_blocked_dense_solves", blocked_dense},
                      {"online_steps", online_count},
                      {"online_failed", paper_failed},
                      {"online_blocked_failed", blocked_failed},
