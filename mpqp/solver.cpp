@@ -14,6 +14,7 @@
 #include "mpqp/lp.hpp"
 #include "mpqp/polytope.hpp"
 #include "mpqp/qp_primal.hpp"
+#include "mpqp/redundancy_tolerance.hpp"
 
 namespace empc::mpqp {
 namespace {
@@ -126,12 +127,7 @@ class Explorer {
     out.kind = Explored::Full;
     std::vector<char> is_box(rr.tags.size());
     for (std::size_t i = 0; i < rr.tags.size(); ++i) is_box[i] = builder_.is_box_tag(rr.tags[i]);
-    // A row the LPs find within `tol` of touching is dropped, which grows the region by up to
-    // tol; outside its true region a law grows apart from the true optimizer at the rate |K|, so
-    // tol shrinks with |K|. Slivers of the 3-block tracking MPC (radius 1e-8, |K| ~ 5e6 in the
-    // unit box) lost a multiplier row violated by 5e-10 with tol 1e-9, and their laws were off by
-    // up to 2.7e-4 at the check's facet points there (jumps to the neighbour).
-    const double tol = std::clamp(1e-9 / (1.0 + rr.K.norm()), 1e-13, 1e-9);
+    const double tol = redundancy_tolerance(rr.K);
     const Irredundant irr =
         irredundant_rows(rr.A, rr.b, is_box, ball.center, opt_.seed ^ ActiveSetHash{}(active), tol);
     out.lps = irr.lps;

@@ -8,7 +8,9 @@
 #include "mpqp/critical_region.hpp"
 #include "mpqp/exact_qp.hpp"
 #include "mpqp/lp.hpp"
+#include "mpqp/polytope.hpp"
 #include "mpqp/qp_primal.hpp"
+#include "mpqp/redundancy_tolerance.hpp"
 #include "solver_support.hpp"
 
 using namespace empc::mpqp;
@@ -161,6 +163,47 @@ TEST(DependentRows, ThreeBlockSliverLawsAreExactAtTheirFacets) {
       const ExactQpResult e = solve_qp_exact(P.H, P.f + P.F * s, P.A, P.b + P.B * s);
       ASSERT_EQ(e.status, QpStatus::Optimal);
       const Eigen::VectorXd z = rr.K * s + rr.k;
+      EXPECT_LE((z - e.z).cwiseAbs().maxCoeff() / std::max(1.0, e.z.cwiseAbs().maxCoeff()), 1e-8)
+          << "set starting " << set[0] << " facet " << f;
+    }
+    EXPECT_GE(tested, P.p()) << "set starting " << set[0];
+  }
+}
+
+// Two more 3-block slivers (radius ~5e-9, |K| ~ 3e6..5e6 in the unit box): among their rows is a
+// multiplier row violated by less than 1e-9 all over the true region, so irredundant_rows with a
+// fixed 1e-9 dropped it, and the region reached past its boundary, where its steep law is wrong
+// (by 7e-3 and 1.2e-4 at the region's farthest vertices, with the lost row). With the tolerance
+// scaled by |K| the region keeps that row and its law is the exact optimizer at every vertex
+// reached by maximising a facet's normal.
+TEST(DependentRows, ThreeBlockSliverRegionsKeepBarelyViolatedRows) {
+  const ScaledProblem S = scale_to_unit_box(rate_tracking_mpc(3));
+  const Problem& P = S.P;
+  const RegionBuilder builder(P);
+  for (const std::vector<int>& set : {std::vector<int>{1, 13, 16, 21, 22, 32, 34},
+                                      std::vector<int>{11, 12, 17, 20, 23, 33, 35}}) {
+    RegionRows rr;
+    ASSERT_TRUE(builder.build(set, rr));
+    const Ball ball = chebyshev_ball(rr.A, rr.b, Eigen::VectorXd::Zero(P.p()), 10.0);
+    ASSERT_GT(ball.radius, 0.0);
+    std::vector<char> is_box(rr.tags.size());
+    for (std::size_t i = 0; i < rr.tags.size(); ++i) is_box[i] = builder.is_box_tag(rr.tags[i]);
+    const Irredundant irr =
+        irredundant_rows(rr.A, rr.b, is_box, ball.center, 1, redundancy_tolerance(rr.K));
+    Eigen::MatrixXd A(static_cast<Eigen::Index>(irr.rows.size()), P.p());
+    Eigen::VectorXd b(A.rows());
+    for (Eigen::Index r = 0; r < A.rows(); ++r) {
+      A.row(r) = rr.A.row(irr.rows[static_cast<std::size_t>(r)]);
+      b(r) = rr.b(irr.rows[static_cast<std::size_t>(r)]);
+    }
+    int tested = 0;
+    for (Eigen::Index f = 0; f < A.rows(); ++f) {
+      const LpResult lp = solve_lp(-A.row(f).transpose(), A, b, ball.center);
+      if (lp.status != LpStatus::Optimal) continue;
+      ++tested;
+      const ExactQpResult e = solve_qp_exact(P.H, P.f + P.F * lp.x, P.A, P.b + P.B * lp.x);
+      ASSERT_EQ(e.status, QpStatus::Optimal);
+      const Eigen::VectorXd z = rr.K * lp.x + rr.k;
       EXPECT_LE((z - e.z).cwiseAbs().maxCoeff() / std::max(1.0, e.z.cwiseAbs().maxCoeff()), 1e-8)
           << "set starting " << set[0] << " facet " << f;
     }
