@@ -257,8 +257,10 @@ void run_bench(bool quick, double time_limit, unsigned threads, const std::strin
   }
   const double rate = total_seconds > 0 ? total_regions / total_seconds : 0.0;
   t << "total: " << total_regions << " regions in " << fmt("%.1f", total_seconds) << " s ("
-    << fmt("%.0f", rate) << " regions/s); largest solved within " << fmt("%.0f", time_limit)
-    << " s: " << largest << " (" << largest_regions << " regions)\n";
+    << fmt("%.0f", rate) << " regions/s); largest solved within " << fmt("%g", time_limit) << " s: "
+    << (largest_regions < 0 ? std::string("none")
+                            : largest + " (" + std::to_string(largest_regions) + " regions)")
+    << "\n";
   o.emit({{"problems", rows},
           {"total_regions", total_regions},
           {"total_seconds", total_seconds},
