@@ -4,7 +4,9 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <memory>
 #include <random>
+#include <unordered_map>
 #include <unordered_set>
 
 #include "common/parallel.hpp"
@@ -18,12 +20,30 @@
 namespace empc::mpqp {
 namespace {
 
+// The builder's answer for one active set: its rows when `ok` (LICQ and the lexicographic rule
+// hold), nothing otherwise. The builder is a pure function of the set, so an answer can be reused
+// wherever the same set is built again: the decisions are those of a fresh build, bit for bit.
+struct Built {
+  bool ok = false;
+  RegionRows rows;
+};
+using BuiltPtr = std::shared_ptr<const Built>;
+
+// The sets built while exploring one region, by active set. Profiling the 3-block tracking MPC
+// (perf, one thread) put a third of the time in RegionBuilder::build, much of it on sets built
+// more than once: the same QP answers come back at each shrinking step across a facet and across
+// several facets, and every neighbour guess built for its facet test was built again when its
+// own turn came.
+using BuildCache = std::unordered_map<std::vector<int>, BuiltPtr, ActiveSetHash>;
+
 // One explored active set: its region (unit-box coordinates) when full-dimensional, and the
-// active sets found across its facets.
+// active sets found across its facets (with the builder's answer when one was computed here,
+// handed on so that the neighbour's exploration does not build it again).
 struct Explored {
   enum Kind { Full, Singular, Thin } kind = Singular;
   Region region;  // in unit-box coordinates; Ath/bth are the irredundant rows
   std::vector<std::vector<int>> neighbours;
+  std::vector<BuiltPtr> neighbour_built;  // per neighbour; null when not built here
   long lps = 0, exact_lps = 0, qp_steps = 0;
 };
 
@@ -36,10 +56,21 @@ class Explorer {
   Explorer(const ScaledProblem& S, const SolverOptions& opt)
       : S_(S), builder_(S.P), qp_(S.P.H, S.P.A), opt_(opt) {}
 
+  // The builder's answer for `active`, from `cache` when it was built before.
+  BuiltPtr built(const std::vector<int>& active, BuildCache& cache) const {
+    auto it = cache.find(active);
+    if (it != cache.end()) return it->second;
+    auto b = std::make_shared<Built>();
+    b->ok = builder_.build(active, b->rows);
+    return cache.emplace(active, std::move(b)).first->second;
+  }
+
   // True when `active` is the optimal active set at s (its KKT conditions hold there).
-  bool optimal_at(const std::vector<int>& active, const Eigen::VectorXd& s) const {
-    RegionRows r;
-    if (!builder_.build(active, r)) return false;
+  bool optimal_at(const std::vector<int>& active, const Eigen::VectorXd& s,
+                  BuildCache& cache) const {
+    const BuiltPtr b = built(active, cache);
+    if (!b->ok) return false;
+    const RegionRows& r = b->rows;
     return r.A.rows() == 0 || (r.A * s - r.b).maxCoeff() <= 1e-10;
   }
 
@@ -47,7 +78,7 @@ class Explorer {
   // when neither is the optimal set as the builder defines it (degenerate points, where the
   // lexicographic rule picks one independent subset of the tight rows), the first subset of the
   // tight rows holding the strictly active ones that is.
-  std::vector<std::vector<int>> qp_active_sets(const Eigen::VectorXd& s) const {
+  std::vector<std::vector<int>> qp_active_sets(const Eigen::VectorXd& s, BuildCache& cache) const {
     const Problem& P = S_.P;
     const QpResult res = qp_.solve(P.f + P.F * s, P.b + P.B * s);
     if (res.status != QpStatus::Optimal) return {};
@@ -58,7 +89,7 @@ class Explorer {
     std::vector<std::vector<int>> out{res.active};
     if (strong != res.active) out.push_back(strong);
     for (const auto& c : out)
-      if (optimal_at(c, s)) return out;
+      if (optimal_at(c, s, cache)) return out;
     std::vector<int> tight;  // at the solution
     const Eigen::VectorXd slack = P.b + P.B * s - P.A * res.z;
     for (int i = 0; i < P.m(); ++i) {
@@ -69,11 +100,16 @@ class Explorer {
     // rows are dependent the multipliers are not unique, and the QP's need not be the
     // lexicographic set's.
     const Eigen::VectorXd r = -(P.H * res.z + P.f + P.F * s);  // = A_S' lambda_S at the optimum
-    if (auto c = tight_subset(strong, tight, s, r); !c.empty()) {
+    bool searched = false;
+    if (auto c = tight_subset(strong, tight, s, r, cache, nullptr, &searched); !c.empty()) {
       out.insert(out.begin(), std::move(c));
       return out;
     }
-    if (auto c = tight_subset({}, tight, s, r); !c.empty()) out.insert(out.begin(), std::move(c));
+    // The second search meets again every strict superset of `strong` that the first one tried
+    // (same set, same test, same failure): those are skipped when the first ran to its end.
+    if (auto c = tight_subset({}, tight, s, r, cache, searched ? &strong : nullptr, nullptr);
+        !c.empty())
+      out.insert(out.begin(), std::move(c));
     return out;
   }
 
@@ -81,9 +117,15 @@ class Explorer {
   // optimal at s; empty when none is (or the search would be too large).
   // r = -(H z + g) at the optimum: a set can only be optimal when r is a non-negative
   // combination of its rows, which a small least-squares solve tests before the region is built.
+  // `known_failed`: sets strictly holding these rows are known to fail (they are still counted
+  // towards the search's limit, so the search ends where it would have). `complete` (when given)
+  // says whether every candidate was tried.
   std::vector<int> tight_subset(const std::vector<int>& base, const std::vector<int>& tight,
-                                const Eigen::VectorXd& s, const Eigen::VectorXd& r) const {
+                                const Eigen::VectorXd& s, const Eigen::VectorXd& r,
+                                BuildCache& cache, const std::vector<int>* known_failed,
+                                bool* complete) const {
     const Problem& P = S_.P;
+    if (complete) *complete = false;
     const double tol = 1e-7 * (1.0 + r.norm());
     std::vector<int> loose;
     for (int i : tight)
@@ -91,32 +133,46 @@ class Explorer {
     const int free = S_.P.n() - static_cast<int>(base.size());
     if (loose.size() > 16 || free <= 0) return {};
     long tried = 0;
+    // The search runs up to 20000 small QRs per call, the largest cost of the 3-block tracking
+    // MPC (a third of its time with the allocations): the work arrays are kept across the
+    // candidates of one size (the same factorisation, without an allocation per candidate).
+    std::vector<int> c;
+    Eigen::MatrixXd At;
+    Eigen::VectorXd lam;
     for (int size = 1; size <= std::min<int>(free, static_cast<int>(loose.size())); ++size) {
       std::vector<char> pick(loose.size(), 0);
       std::fill(pick.begin(), pick.begin() + size, 1);
+      const int cols = static_cast<int>(base.size()) + size;
+      At.resize(P.n(), cols);
+      Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(P.n(), cols);
       do {
         if (++tried > 20000) return {};
-        std::vector<int> c = base;
+        c.assign(base.begin(), base.end());
         for (std::size_t j = 0; j < loose.size(); ++j)
           if (pick[j]) c.push_back(loose[j]);
         std::sort(c.begin(), c.end());
-        Eigen::MatrixXd At(P.n(), static_cast<int>(c.size()));
-        for (std::size_t j = 0; j < c.size(); ++j)
-          At.col(static_cast<int>(j)) = P.A.row(c[j]).transpose() / P.A.row(c[j]).norm();
-        const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(At);
-        if (qr.rank() < static_cast<int>(c.size())) continue;
-        const Eigen::VectorXd lam = qr.solve(r);
+        if (known_failed && c.size() > known_failed->size() &&
+            std::includes(c.begin(), c.end(), known_failed->begin(), known_failed->end()))
+          continue;
+        for (int j = 0; j < cols; ++j) At.col(j) = P.A.row(c[j]).transpose() / P.A.row(c[j]).norm();
+        qr.compute(At);
+        if (qr.rank() < cols) continue;
+        lam = qr.solve(r);
         if ((At * lam - r).norm() > tol || lam.minCoeff() < -tol) continue;
-        if (optimal_at(c, s)) return c;
+        if (optimal_at(c, s, cache)) return c;
       } while (std::prev_permutation(pick.begin(), pick.end()));
     }
+    if (complete) *complete = true;
     return {};
   }
 
-  Explored explore(const std::vector<int>& active) const {
+  // `prebuilt`: the builder's answer for `active` when an earlier exploration computed it.
+  Explored explore(const std::vector<int>& active, const BuiltPtr& prebuilt) const {
     Explored out;
-    RegionRows rr;
-    if (!builder_.build(active, rr)) return out;
+    BuildCache cache;
+    const BuiltPtr self = prebuilt ? prebuilt : built(active, cache);
+    if (!self->ok) return out;
+    const RegionRows& rr = self->rows;
     const int p = builder_.p();
     const Ball ball = chebyshev_ball(rr.A, rr.b, Eigen::VectorXd::Zero(p), 10.0);
     if (!(ball.radius >= opt_.min_radius)) {
@@ -165,14 +221,20 @@ class Explorer {
       } else {
         guess.erase(std::find(guess.begin(), guess.end(), tag - m));
       }
-      if (optimal_at(guess, s1)) {
+      if (optimal_at(guess, s1, cache)) {
         out.neighbours.push_back(std::move(guess));
         continue;
       }
       // The guess may still be the neighbour, as a region thinner than delta (near-LICQ
       // violations give slivers of width ~1e-6 with steep laws): its own exploration decides.
       out.neighbours.push_back(std::move(guess));
-      step_across(rr.A.row(f).transpose(), fc, delta, out);
+      step_across(rr.A.row(f).transpose(), fc, delta, out, cache);
+    }
+    // Hand on the answers for the neighbours (the caller keeps those of sets not seen before).
+    out.neighbour_built.reserve(out.neighbours.size());
+    for (const auto& c : out.neighbours) {
+      auto it = cache.find(c);
+      out.neighbour_built.push_back(it != cache.end() ? it->second : nullptr);
     }
     return out;
   }
@@ -180,16 +242,17 @@ class Explorer {
   // Across the facet of normal a at its point fc: the QP's optimal active sets at fc + delta a,
   // and again at smaller steps while the region found there does not reach back to fc (something
   // thinner than the step lies in between, which would otherwise be jumped over).
-  void step_across(const Eigen::VectorXd& a, const Eigen::VectorXd& fc, double delta,
-                   Explored& out) const {
+  void step_across(const Eigen::VectorXd& a, const Eigen::VectorXd& fc, double delta, Explored& out,
+                   BuildCache& cache) const {
     for (double d = delta; d >= kMinStep; d *= 0.1) {
       const Eigen::VectorXd s1 = fc + d * a;
       ++out.qp_steps;
-      const auto sets = qp_active_sets(s1);  // empty: infeasible across, the feasible set's edge
+      const auto sets = qp_active_sets(s1, cache);  // empty: infeasible across, the set's edge
       bool found = false, reaches = sets.empty();
       for (const auto& c : sets) {
-        RegionRows r;
-        if (!builder_.build(c, r)) continue;
+        const BuiltPtr b = built(c, cache);
+        if (!b->ok) continue;
+        const RegionRows& r = b->rows;
         if (r.A.rows() > 0 && (r.A * s1 - r.b).maxCoeff() > 1e-10) continue;
         out.neighbours.push_back(c);
         found = true;
@@ -216,8 +279,9 @@ class Explorer {
     const Eigen::VectorXd deep = deepest_feasible_parameter();
     if (deep.size() == p) pts.push_back(deep);
     std::vector<std::vector<int>> out;
+    BuildCache cache;
     for (const auto& s : pts)
-      for (auto& c : qp_active_sets(s)) out.push_back(std::move(c));
+      for (auto& c : qp_active_sets(s, cache)) out.push_back(std::move(c));
     return out;
   }
 
@@ -314,9 +378,15 @@ Partition solve_mpqp(const Problem& P, const SolverOptions& opt, SolverStats* st
   part.theta_ub = P.theta_ub;
 
   std::unordered_set<std::vector<int>, ActiveSetHash> seen;
-  std::deque<std::vector<int>> queue;
+  // The frontier, with the builder's answer for each set when its discoverer computed it (held
+  // only while the set waits: the frontier is a small part of the sets explored).
+  struct Pending {
+    std::vector<int> active;
+    BuiltPtr built;
+  };
+  std::deque<Pending> queue;
   for (auto& c : ex.seeds())
-    if (seen.insert(c).second) queue.push_back(std::move(c));
+    if (seen.insert(c).second) queue.push_back({std::move(c), nullptr});
   const unsigned threads = opt.threads ? opt.threads : default_threads();
   while (!queue.empty()) {
     if ((opt.time_limit > 0 && elapsed() > opt.time_limit) ||
@@ -325,12 +395,17 @@ Partition solve_mpqp(const Problem& P, const SolverOptions& opt, SolverStats* st
       break;
     }
     const std::size_t nb = std::min<std::size_t>(queue.size(), 64 * threads);
-    std::vector<std::vector<int>> batch(std::make_move_iterator(queue.begin()),
-                                        std::make_move_iterator(queue.begin() + nb));
+    std::vector<Pending> batch(std::make_move_iterator(queue.begin()),
+                               std::make_move_iterator(queue.begin() + nb));
     queue.erase(queue.begin(), queue.begin() + nb);
     std::vector<Explored> done(nb);
     parallel_for(
-        nb, [&](std::size_t i) { done[i] = ex.explore(batch[i]); }, threads);
+        nb,
+        [&](std::size_t i) {
+          done[i] = ex.explore(batch[i].active, batch[i].built);
+          batch[i].built.reset();
+        },
+        threads);
     for (auto& e : done) {
       ++st.candidates;
       st.lps += e.lps;
@@ -338,8 +413,10 @@ Partition solve_mpqp(const Problem& P, const SolverOptions& opt, SolverStats* st
       st.qp_steps += e.qp_steps;
       if (e.kind == Explored::Singular) ++st.licq_failures;
       if (e.kind == Explored::Thin) ++st.lower_dimensional;
-      for (auto& c : e.neighbours)
-        if (seen.insert(c).second) queue.push_back(std::move(c));
+      for (std::size_t j = 0; j < e.neighbours.size(); ++j)
+        if (seen.insert(e.neighbours[j]).second)
+          queue.push_back({std::move(e.neighbours[j]), std::move(e.neighbour_built[j])});
+      e.neighbour_built.clear();
       if (e.kind == Explored::Full) part.regions.push_back(std::move(e.region));
     }
     if (opt.on_progress)
