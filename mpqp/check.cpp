@@ -1,16 +1,18 @@
 #include "mpqp/check.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <iostream>
 #include <mutex>
-#include <unordered_map>
 
 #include "common/parallel.hpp"
-#include "mpqp/active_set.hpp"
 #include "mpqp/lp.hpp"
 #include "mpqp/polytope.hpp"
 #include "mpqp/qp_primal.hpp"
+#include "mpqp/region_locator.hpp"
 
 namespace empc::mpqp {
 
@@ -35,80 +37,43 @@ struct Reference {
   }
 };
 
-// Regions in unit-box coordinates s (theta = c + D s) with unit rows: tolerances mean the same in
-// every direction there.
-struct ScaledRegions {
-  std::vector<Eigen::MatrixXd> A;
-  std::vector<Eigen::VectorXd> b;
-  Eigen::VectorXd c, D;
-  Eigen::VectorXd to_s(const Eigen::VectorXd& th) const { return (th - c).cwiseQuotient(D); }
-  Eigen::VectorXd to_theta(const Eigen::VectorXd& s) const { return c + D.cwiseProduct(s); }
-};
-
-ScaledRegions scale_regions(const Partition& part) {
-  ScaledRegions S;
-  S.c = 0.5 * (part.theta_lb + part.theta_ub);
-  S.D = (0.5 * (part.theta_ub - part.theta_lb)).cwiseMax(1e-300);
-  for (const Region& r : part.regions) {
-    Eigen::MatrixXd A = r.Ath * S.D.asDiagonal();
-    Eigen::VectorXd b = r.bth - r.Ath * S.c;
-    for (Eigen::Index i = 0; i < A.rows(); ++i) {
-      const double nrm = A.row(i).norm();
-      if (nrm > 0) {
-        A.row(i) /= nrm;
-        b(i) /= nrm;
-      }
-    }
-    S.A.push_back(std::move(A));
-    S.b.push_back(std::move(b));
-  }
-  return S;
-}
-
-class Locator {
+// Phase times: printed to stderr as progress (when asked) and kept in the report.
+class Phases {
  public:
-  Locator(const Partition& part, const ScaledRegions& S) : part_(part), S_(S) {
-    for (std::size_t r = 0; r < part.regions.size(); ++r)
-      by_active_.emplace(part.regions[r].active, static_cast<int>(r));
-  }
-  bool contains(int r, const Eigen::VectorXd& s, double tol) const {
-    return S_.A[r].rows() == 0 || (S_.A[r] * s - S_.b[r]).maxCoeff() <= tol;
-  }
-  // The region containing s: first the ones named by the QP's active sets, then a full scan.
-  int locate(const Eigen::VectorXd& s, const QpResult* qp, bool& by_scan) const {
-    return locate_if(s, qp, by_scan, kTol, [](int) { return true; });
-  }
-  // The same among the regions `accept` takes, with containment tolerance `tol`.
-  template <class Accept>
-  int locate_if(const Eigen::VectorXd& s, const QpResult* qp, bool& by_scan, double tol,
-                const Accept& accept) const {
-    by_scan = false;
-    if (qp) {
-      std::vector<std::vector<int>> hints{qp->active};
-      std::vector<int> strong;
-      const double eps = 1e-9 * (1.0 + qp->lambda.cwiseAbs().maxCoeff());
-      for (int i : qp->active)
-        if (qp->lambda(i) > eps) strong.push_back(i);
-      hints.push_back(strong);
-      for (const auto& h : hints) {
-        const auto it = by_active_.find(h);
-        if (it != by_active_.end() && accept(it->second) && contains(it->second, s, tol))
-          return it->second;
-      }
+  Phases(CheckReport& rep, bool print) : rep_(rep), print_(print), t_(Clock::now()) {}
+  void done(const std::string& name, const std::string& detail = "") {
+    const auto now = Clock::now();
+    const double sec = std::chrono::duration<double>(now - t_).count();
+    t_ = now;
+    rep_.phase_seconds.emplace_back(name, sec);
+    if (print_) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.2f s", sec);
+      std::cerr << "mpqp check: " << name << " " << buf << (detail.empty() ? "" : ", ") << detail
+                << std::endl;
     }
-    by_scan = true;
-    for (std::size_t r = 0; r < part_.regions.size(); ++r)
-      if (accept(static_cast<int>(r)) && contains(static_cast<int>(r), s, tol))
-        return static_cast<int>(r);
-    return -1;
   }
-  static constexpr double kTol = 1e-9;
 
  private:
-  const Partition& part_;
-  const ScaledRegions& S_;
-  std::unordered_map<std::vector<int>, int, ActiveSetHash> by_active_;
+  using Clock = std::chrono::steady_clock;
+  CheckReport& rep_;
+  bool print_;
+  Clock::time_point t_;
 };
+
+// Whether one row a'x <= b of region i leaves less than `margin` of region j's box on its side:
+// then i and j meet at most in a slab of width `margin`, whose Chebyshev radius is <= margin / 2.
+bool separated_by_row(const ScaledRegions& S, int i, const Eigen::VectorXd& lo,
+                      const Eigen::VectorXd& hi, double margin) {
+  const Eigen::MatrixXd& A = S.A[i];
+  const Eigen::VectorXd& b = S.b[i];
+  for (Eigen::Index k = 0; k < A.rows(); ++k) {
+    double m = 0.0;  // min of a'x over the box
+    for (Eigen::Index q = 0; q < A.cols(); ++q) m += A(k, q) * (A(k, q) > 0 ? lo(q) : hi(q));
+    if (m >= b(k) - margin) return true;
+  }
+  return false;
+}
 
 double rel_error(const Eigen::VectorXd& z, const Eigen::VectorXd& ref) {
   return (z - ref).cwiseAbs().maxCoeff() / std::max(1.0, ref.cwiseAbs().maxCoeff());
@@ -118,9 +83,75 @@ Eigen::VectorXd law(const Region& r, const Eigen::VectorXd& th) {
   return r.K * th + r.k;
 }
 
+// Directions along which the regions' extents separate more pairs than along the axes: the
+// principal axes of the regions' centres (the shape of the feasible set) and of their facet
+// normals (the directions the regions are thin in). Unit vectors, as columns.
+Eigen::MatrixXd separating_directions(const ScaledRegions& S,
+                                      const std::vector<Eigen::VectorXd>& x0) {
+  const Eigen::Index p = S.c.size();
+  Eigen::MatrixXd U(p, 0);
+  if (x0.size() < 2) return U;
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(p);
+  for (const auto& x : x0) mean += x;
+  mean /= static_cast<double>(x0.size());
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(p, p), N = Eigen::MatrixXd::Zero(p, p);
+  for (const auto& x : x0) C += (x - mean) * (x - mean).transpose();
+  for (const auto& A : S.A) N += A.transpose() * A;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> ec(C), en(N);
+  U.resize(p, 2 * p);
+  U << ec.eigenvectors(), en.eigenvectors();
+  return U;
+}
+
+// The interval of u'x over each region, for each column u of U (by LP from the centre); where an
+// LP fails, the interval is unbounded on that side.
+void region_extents(const ScaledRegions& S, const std::vector<Eigen::VectorXd>& x0,
+                    const Eigen::MatrixXd& U, std::vector<Eigen::VectorXd>& lo,
+                    std::vector<Eigen::VectorXd>& hi, unsigned threads) {
+  const std::size_t nr = S.A.size();
+  lo.assign(nr, Eigen::VectorXd());
+  hi.assign(nr, Eigen::VectorXd());
+  parallel_for(
+      nr,
+      [&](std::size_t r) {
+        lo[r] = Eigen::VectorXd::Constant(U.cols(), -1e300);
+        hi[r] = Eigen::VectorXd::Constant(U.cols(), 1e300);
+        for (Eigen::Index d = 0; d < U.cols(); ++d) {
+          const Eigen::VectorXd u = U.col(d);
+          const LpResult a = solve_lp(-u, S.A[r], S.b[r], x0[r]);
+          if (a.status == LpStatus::Optimal) hi[r](d) = u.dot(a.x);
+          const LpResult b = solve_lp(u, S.A[r], S.b[r], x0[r]);
+          if (b.status == LpStatus::Optimal) lo[r](d) = u.dot(b.x);
+        }
+      },
+      threads);
+}
+
+// Whether a row a'x <= b of region i and a nearly opposite row a_l'x <= b_l of region j (a shared
+// facet, as between neighbours) leave only a slab thinner than `margin`: with e = a + a_l, on the
+// intersection (inside i's box) a'x >= min_box(e'x) - b_l, so a'x lies in an interval of width
+// b + b_l - min_box(e'x).
+bool separated_by_facet(const ScaledRegions& S, int i, int j, const Eigen::VectorXd& lo,
+                        const Eigen::VectorXd& hi, double margin) {
+  const Eigen::MatrixXd &Ai = S.A[i], &Aj = S.A[j];
+  for (Eigen::Index k = 0; k < Ai.rows(); ++k)
+    for (Eigen::Index l = 0; l < Aj.rows(); ++l) {
+      if (Ai.row(k).dot(Aj.row(l)) > -0.999) continue;
+      double m = 0.0;  // min of e'x over the box
+      for (Eigen::Index q = 0; q < Ai.cols(); ++q) {
+        const double e = Ai(k, q) + Aj(l, q);
+        m += e * (e > 0 ? lo(q) : hi(q));
+      }
+      if (S.b[i](k) + S.b[j](l) - m <= margin) return true;
+    }
+  return false;
+}
+
 }  // namespace
 
 nlohmann::json CheckReport::to_json() const {
+  nlohmann::json phases = nlohmann::json::object();
+  for (const auto& [name, sec] : phase_seconds) phases[name] = sec;
   return {{"regions", regions},
           {"samples", samples},
           {"infeasible", infeasible},
@@ -133,12 +164,15 @@ nlohmann::json CheckReport::to_json() const {
           {"bad_centers", bad_centers},
           {"overlaps", overlaps},
           {"overlap_pairs_tested", overlap_pairs_tested},
+          {"overlap_candidate_pairs", overlap_candidate_pairs},
+          {"overlap_pairs_separated", overlap_pairs_separated},
           {"overlap_check_complete", overlap_check_complete},
           {"facets_tested", facets_tested},
           {"discontinuities", discontinuities},
           {"facets_without_neighbour", facets_without_neighbour},
           {"max_jump", max_jump},
           {"seconds", seconds},
+          {"phase_seconds", phases},
           {"ok", ok()},
           {"failures", failures}};
 }
@@ -150,9 +184,16 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
   const int p = P.p();
   const Reference ref(P);
   const ScaledRegions S = scale_regions(part);
-  const Locator loc(part, S);
   std::mutex mu;
   const unsigned threads = opt.threads ? opt.threads : default_threads();
+  Phases phase(rep, opt.progress);
+  const std::size_t nr = part.regions.size();
+  // Bounding boxes of the regions (in s): for the overlap sweep, the continuity scan and the
+  // spatial index of the searches.
+  const RegionBoxes boxes = region_boxes(part, S, threads);
+  const std::vector<Eigen::VectorXd>&lo = boxes.lo, &hi = boxes.hi;
+  const Locator loc(part, S, &boxes, opt.index);
+  phase.done("bounding boxes and index", std::to_string(nr) + " regions");
 
   // Coverage and optimality at samples.
   const long chunk = 500;
@@ -201,6 +242,9 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
       },
       threads);
 
+  phase.done("samples", std::to_string(rep.samples) + " samples, " +
+                            std::to_string(rep.located_by_scan) + " located by search");
+
   // Optimality at the Chebyshev centres.
   parallel_for(
       part.regions.size(),
@@ -218,65 +262,72 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
       },
       threads);
   rep.max_error = std::max(rep.max_error, rep.max_center_error);
+  phase.done("centres");
 
-  // Overlaps: bounding boxes (in s), a sweep over the first coordinate, an LP for each candidate.
-  const std::size_t nr = part.regions.size();
-  // Bounding boxes of the regions (in s), for the overlap sweep and the continuity scan.
-  std::vector<Eigen::VectorXd> lo(nr), hi(nr);
-  if ((opt.overlaps && nr > 1) || opt.continuity)
-    parallel_for(
-        nr,
-        [&](std::size_t r) {
-          lo[r] = -Eigen::VectorXd::Ones(p);
-          hi[r] = Eigen::VectorXd::Ones(p);
-          const Eigen::VectorXd x0 = S.to_s(part.regions[r].center);
-          for (int q = 0; q < p; ++q) {
-            Eigen::VectorXd c = Eigen::VectorXd::Zero(p);
-            c(q) = -1.0;
-            const LpResult a = solve_lp(c, S.A[r], S.b[r], x0);
-            if (a.status == LpStatus::Optimal) hi[r](q) = std::min(1.0, a.x(q));
-            c(q) = 1.0;
-            const LpResult b = solve_lp(c, S.A[r], S.b[r], x0);
-            if (b.status == LpStatus::Optimal) lo[r](q) = std::max(-1.0, b.x(q));
-          }
-        },
-        threads);
+  // Overlaps: a sweep over the first coordinate of the bounding boxes gives the candidate pairs;
+  // a pair one of whose rows leaves the other's box a slab thinner than the margin cannot overlap
+  // by the LP's criterion (Chebyshev radius > margin); the other pairs go to an LP.
   if (opt.overlaps && nr > 1) {
     std::vector<int> order(nr);
     for (std::size_t r = 0; r < nr; ++r) order[r] = static_cast<int>(r);
     std::sort(order.begin(), order.end(), [&](int a, int b) { return lo[a](0) < lo[b](0); });
     const double margin = 1e-7;
-    std::vector<std::pair<int, int>> pairs;
-    for (std::size_t a = 0; a < nr && rep.overlap_check_complete; ++a)
-      for (std::size_t b = a + 1; b < nr; ++b) {
-        const int i = order[a], j = order[b];
-        if (lo[j](0) >= hi[i](0) - margin) break;
-        bool meet = true;
-        for (int q = 1; q < p && meet; ++q)
-          meet = lo[j](q) < hi[i](q) - margin && lo[i](q) < hi[j](q) - margin;
-        if (!meet) continue;
-        if (static_cast<long>(pairs.size()) >= opt.max_overlap_pairs) {
-          rep.overlap_check_complete = false;
-          break;
-        }
-        pairs.emplace_back(i, j);
-      }
-    rep.overlap_pairs_tested = static_cast<long>(pairs.size());
+    std::vector<Eigen::VectorXd> x0(nr), elo, ehi;
+    for (std::size_t r = 0; r < nr; ++r) x0[r] = S.to_s(part.regions[r].center);
+    const Eigen::MatrixXd U =
+        opt.overlap_prefilter ? separating_directions(S, x0) : Eigen::MatrixXd(p, 0);
+    region_extents(S, x0, U, elo, ehi, threads);
+    phase.done("extents", std::to_string(U.cols()) + " directions");
+    std::atomic<long> lp_pairs{0};
     parallel_for(
-        pairs.size(),
-        [&](std::size_t k) {
-          const auto [i, j] = pairs[k];
-          Eigen::MatrixXd A(S.A[i].rows() + S.A[j].rows(), p);
-          Eigen::VectorXd b(A.rows());
-          A << S.A[i], S.A[j];
-          b << S.b[i], S.b[j];
-          const Ball ball = chebyshev_ball(A, b, S.to_s(part.regions[i].center), 10.0);
-          if (ball.radius > margin) {
-            std::lock_guard<std::mutex> lock(mu);
-            ++rep.overlaps;
+        nr,
+        [&](std::size_t a) {
+          long candidates = 0, separated = 0, lps = 0, overlaps = 0;
+          bool budget = false;
+          const int i = order[a];
+          for (std::size_t b = a + 1; b < nr; ++b) {
+            const int j = order[b];
+            if (lo[j](0) >= hi[i](0) - margin) break;
+            bool meet = true;
+            for (int q = 1; q < p && meet; ++q)
+              meet = lo[j](q) < hi[i](q) - margin && lo[i](q) < hi[j](q) - margin;
+            if (!meet) continue;
+            ++candidates;
+            // Extents along u that overlap by at most the margin: the regions meet at most in a
+            // slab {u'x in [lo, lo + margin]}, whose Chebyshev radius is <= margin / 2.
+            bool apart = false;
+            for (Eigen::Index d = 0; d < U.cols() && !apart; ++d)
+              apart = elo[j](d) >= ehi[i](d) - margin || elo[i](d) >= ehi[j](d) - margin;
+            if (apart ||
+                (opt.overlap_prefilter && (separated_by_row(S, i, lo[j], hi[j], margin) ||
+                                           separated_by_row(S, j, lo[i], hi[i], margin) ||
+                                           separated_by_facet(S, i, j, lo[i], hi[i], margin)))) {
+              ++separated;
+              continue;
+            }
+            if (lp_pairs.fetch_add(1) >= opt.max_overlap_pairs) {
+              budget = true;  // the safety limit on LPs: the check is then incomplete
+              break;
+            }
+            ++lps;
+            Eigen::MatrixXd A(S.A[i].rows() + S.A[j].rows(), p);
+            Eigen::VectorXd bb(A.rows());
+            A << S.A[i], S.A[j];
+            bb << S.b[i], S.b[j];
+            const Ball ball = chebyshev_ball(A, bb, S.to_s(part.regions[i].center), 10.0);
+            if (ball.radius > margin) ++overlaps;
           }
+          std::lock_guard<std::mutex> lock(mu);
+          rep.overlap_candidate_pairs += candidates;
+          rep.overlap_pairs_separated += separated;
+          rep.overlap_pairs_tested += lps;
+          rep.overlaps += overlaps;
+          if (budget) rep.overlap_check_complete = false;
         },
         threads);
+    phase.done("overlaps", std::to_string(rep.overlap_candidate_pairs) + " candidate pairs, " +
+                               std::to_string(rep.overlap_pairs_separated) + " separated, " +
+                               std::to_string(rep.overlap_pairs_tested) + " LPs");
   }
 
   // Continuity: each facet's Chebyshev centre, the region just across it, both laws there.
@@ -291,6 +342,7 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
           for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = static_cast<int>(i);
           long tested = 0, jumps = 0, gaps = 0;
           double worst = 0.0;
+          std::vector<int> near;
           for (int f = 0; f < A.rows(); ++f) {
             const LpResult on = solve_lp(-A.row(f).transpose(), A, b, x0);
             if (on.status != LpStatus::Optimal) continue;
@@ -325,18 +377,21 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
             // law steep) may lie between r and the region found: the true neighbour is the one
             // that meets the facet point most closely.
             double v = (S.A[nb] * xf - S.b[nb]).maxCoeff();
-            if (v > 1e-13)
-              for (std::size_t c = 0; c < nr; ++c) {
-                if (c == r || static_cast<int>(c) == nb) continue;
+            if (v > 1e-13) {
+              // The index returns every region whose box (widened by kTol) holds xf, and more.
+              loc.candidates(xf, 2 * Locator::kTol, near);
+              for (const int c : near) {
+                if (c == static_cast<int>(r) || c == nb) continue;
                 if (((xf - lo[c]).array() < -Locator::kTol).any() ||
                     ((hi[c] - xf).array() < -Locator::kTol).any())
                   continue;
                 const double vc = (S.A[c] * xf - S.b[c]).maxCoeff();
                 if (vc < v) {
                   v = vc;
-                  nb = static_cast<int>(c);
+                  nb = c;
                 }
               }
+            }
             ++tested;
             const Eigen::VectorXd thf = S.to_theta(xf);
             const double jump = rel_error(law(part.regions[r], thf), law(part.regions[nb], thf));
@@ -350,6 +405,7 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
           rep.max_jump = std::max(rep.max_jump, worst);
         },
         threads);
+    phase.done("continuity", std::to_string(rep.facets_tested) + " facets");
   }
 
   if (rep.uncovered > 0)

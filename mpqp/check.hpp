@@ -4,14 +4,18 @@
 //    in none (checked on up to `infeasible_scans` of them by a full scan);
 //  - optimality: the region's law equals the QP solution within `tol` (relative to max(1,|z|))
 //    at every sample and at every region's Chebyshev centre;
-//  - overlaps: no two regions share interior (pairwise LPs on bounding-box candidates);
+//  - overlaps: no two regions share interior (pairwise LPs on bounding-box candidates, except
+//    pairs one of whose rows leaves the other's box only a slab thinner than the LP's margin);
 //  - continuity: at each facet's Chebyshev centre, the laws on both sides agree. The region on the
 //    other side is found by stepping across at 1e-6, 1e-7, ... 1e-9 (unit-box coordinates) until
 //    the region there also holds the facet centre, so that both laws are compared at a point both
 //    regions hold; when none does, the facet has no neighbour: an uncovered sliver lies across.
+// Searches for the region holding a point use a spatial index over the regions' boxes
+// (region_locator.hpp), with the answers of a scan over all regions.
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mpqp/partition.hpp"
@@ -25,8 +29,11 @@ struct CheckOptions {
   std::uint64_t seed = 1;
   unsigned threads = 0;
   long infeasible_scans = 2000;
-  long max_overlap_pairs = 5000000;  // bounding-box candidate pairs tested by LP at most
+  long max_overlap_pairs = 5000000;  // candidate pairs tested by LP at most (a safety limit)
   bool overlaps = true, continuity = true;
+  bool index = true;  // false: searches scan all regions (same answers, slower; for tests)
+  bool overlap_prefilter = true;  // false: every candidate pair goes to an LP (for tests)
+  bool progress = false;          // print each phase's time to stderr
 };
 
 struct CheckReport {
@@ -36,12 +43,16 @@ struct CheckReport {
   double max_error = 0.0;    // over samples and centres (relative, see CheckOptions::tol)
   double max_center_error = 0.0;
   long bad_centers = 0;  // centres where the law is off or the QP is infeasible
-  long overlaps = 0, overlap_pairs_tested = 0;
+  long overlaps = 0;
+  long overlap_candidate_pairs = 0;  // pairs whose bounding boxes meet
+  long overlap_pairs_separated = 0;  // of those, pairs a row of one separates from the other's box
+  long overlap_pairs_tested = 0;     // pairs tested by LP (the rest)
   bool overlap_check_complete = true;
   long facets_tested = 0, discontinuities = 0;
   long facets_without_neighbour = 0;  // feasible across, but no region there meets the facet
   double max_jump = 0.0;
   double seconds = 0.0;
+  std::vector<std::pair<std::string, double>> phase_seconds;  // wall time of each phase, in order
   std::vector<std::string> failures;  // human-readable, empty when everything passed
   bool ok() const { return failures.empty(); }
   nlohmann::json to_json() const;
