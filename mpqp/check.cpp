@@ -61,8 +61,9 @@ class Phases {
   Clock::time_point t_;
 };
 
-// Whether one row a'x <= b of region i leaves less than `margin` of region j's box on its side:
-// then i and j meet at most in a slab of width `margin`, whose Chebyshev radius is <= margin / 2.
+// Whether one row a'x <= b of region i leaves less than `margin` of a box holding the intersection
+// of regions i and j (the intersection of their boxes) on its side: then i and j meet at most in a
+// slab of width `margin`, whose Chebyshev radius is <= margin / 2.
 bool separated_by_row(const ScaledRegions& S, int i, const Eigen::VectorXd& lo,
                       const Eigen::VectorXd& hi, double margin) {
   const Eigen::MatrixXd& A = S.A[i];
@@ -129,7 +130,7 @@ void region_extents(const ScaledRegions& S, const std::vector<Eigen::VectorXd>& 
 
 // Whether a row a'x <= b of region i and a nearly opposite row a_l'x <= b_l of region j (a shared
 // facet, as between neighbours) leave only a slab thinner than `margin`: with e = a + a_l, on the
-// intersection (inside i's box) a'x >= min_box(e'x) - b_l, so a'x lies in an interval of width
+// intersection (inside the box) a'x >= min_box(e'x) - b_l, so a'x lies in an interval of width
 // b + b_l - min_box(e'x).
 bool separated_by_facet(const ScaledRegions& S, int i, int j, const Eigen::VectorXd& lo,
                         const Eigen::VectorXd& hi, double margin) {
@@ -298,10 +299,14 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
             bool apart = false;
             for (Eigen::Index d = 0; d < U.cols() && !apart; ++d)
               apart = elo[j](d) >= ehi[i](d) - margin || elo[i](d) >= ehi[j](d) - margin;
-            if (apart ||
-                (opt.overlap_prefilter && (separated_by_row(S, i, lo[j], hi[j], margin) ||
-                                           separated_by_row(S, j, lo[i], hi[i], margin) ||
-                                           separated_by_facet(S, i, j, lo[i], hi[i], margin)))) {
+            // The intersection lies in both boxes: the row tests bound over their intersection.
+            if (!apart && opt.overlap_prefilter) {
+              const Eigen::VectorXd blo = lo[i].cwiseMax(lo[j]), bhi = hi[i].cwiseMin(hi[j]);
+              apart = separated_by_row(S, i, blo, bhi, margin) ||
+                      separated_by_row(S, j, blo, bhi, margin) ||
+                      separated_by_facet(S, i, j, blo, bhi, margin);
+            }
+            if (apart) {
               ++separated;
               continue;
             }

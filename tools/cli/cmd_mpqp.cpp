@@ -74,7 +74,8 @@ void run_solve(const fs::path& in, const fs::path& out, double time_limit, unsig
 }
 
 void run_check(const fs::path& part_file, const fs::path& prob_file, long samples,
-               std::uint64_t seed, double tol, unsigned threads, bool quiet, const Output& o) {
+               std::uint64_t seed, double tol, unsigned threads, long max_lps, bool quiet,
+               const Output& o) {
   const Partition part = load_partition(part_file);
   const Problem P = load_problem(prob_file);
   if (part.theta_lb.size() != P.theta_lb.size() || part.theta_lb != P.theta_lb ||
@@ -90,6 +91,7 @@ void run_check(const fs::path& part_file, const fs::path& prob_file, long sample
   opt.seed = seed;
   opt.tol = tol;
   opt.threads = threads;
+  opt.max_overlap_pairs = max_lps;
   opt.progress = !quiet;  // phase times on stderr
   const CheckReport rep = check_partition(part, P, opt);
   std::ostream& t = o.text();
@@ -301,6 +303,7 @@ void register_mpqp(CLI::App& app) {
     auto seed = std::make_shared<std::uint64_t>(1);
     auto tol = std::make_shared<double>(1e-8);
     auto threads = std::make_shared<unsigned>(0);
+    auto max_lps = std::make_shared<long>(CheckOptions{}.max_overlap_pairs);
     auto quiet = std::make_shared<bool>(false);
     auto json = std::make_shared<bool>(false);
     c->add_option("partition", *part, "partition file")->required()->check(CLI::ExistingFile);
@@ -309,10 +312,15 @@ void register_mpqp(CLI::App& app) {
     c->add_option("--seed", *seed, "sampling seed")->capture_default_str();
     c->add_option("--tol", *tol, "optimality tolerance (relative)")->capture_default_str();
     c->add_option("--threads", *threads, "worker threads (default: all cores)");
+    c->add_option("--max-overlap-lps", *max_lps,
+                  "pairs of regions tested by LP for overlap at most (a safety limit; beyond it "
+                  "the overlap check is reported incomplete)")
+        ->capture_default_str();
     c->add_flag("--quiet", *quiet, "no phase times on stderr");
     c->add_flag("--json", *json, "print a JSON report on stdout");
-    c->callback(
-        [=] { run_check(*part, *prob, *samples, *seed, *tol, *threads, *quiet, Output(*json)); });
+    c->callback([=] {
+      run_check(*part, *prob, *samples, *seed, *tol, *threads, *max_lps, *quiet, Output(*json));
+    });
   }
   {
     CLI::App* pl = mp->add_subcommand("plot", "PNG of a 2-D slice of a partition");
