@@ -175,7 +175,8 @@ nlohmann::json CheckReport::to_json() const {
           {"seconds", seconds},
           {"phase_seconds", phases},
           {"ok", ok()},
-          {"failures", failures}};
+          {"failures", failures},
+          {"discontinuity_details", discontinuity_details}};
 }
 
 CheckReport check_partition(const Partition& part, const Problem& P, const CheckOptions& opt) {
@@ -401,7 +402,24 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
             const Eigen::VectorXd thf = S.to_theta(xf);
             const double jump = rel_error(law(part.regions[r], thf), law(part.regions[nb], thf));
             worst = std::max(worst, jump);
-            if (jump > 10 * opt.tol) ++jumps;
+            if (jump > 10 * opt.tol) {
+              ++jumps;
+              const Region &R = part.regions[r], &N = part.regions[static_cast<std::size_t>(nb)];
+              std::lock_guard<std::mutex> lock(mu);
+              if (rep.discontinuity_details.size() < 20)
+                rep.discontinuity_details.push_back(
+                    {{"region", r},
+                     {"facet_row", f},
+                     {"neighbour", nb},
+                     {"jump", jump},
+                     {"theta", std::vector<double>(thf.data(), thf.data() + thf.size())},
+                     {"region_radius", R.radius},
+                     {"neighbour_radius", N.radius},
+                     {"region_K_norm", R.K.norm()},
+                     {"neighbour_K_norm", N.K.norm()},
+                     {"region_active", R.active},
+                     {"neighbour_active", N.active}});
+            }
           }
           std::lock_guard<std::mutex> lock(mu);
           rep.facets_tested += tested;
@@ -410,6 +428,11 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
           rep.max_jump = std::max(rep.max_jump, worst);
         },
         threads);
+    std::sort(rep.discontinuity_details.begin(), rep.discontinuity_details.end(),
+              [](const nlohmann::json& a, const nlohmann::json& b) {
+                return std::make_pair(a["region"].get<long>(), a["facet_row"].get<long>()) <
+                       std::make_pair(b["region"].get<long>(), b["facet_row"].get<long>());
+              });
     phase.done("continuity", std::to_string(rep.facets_tested) + " facets");
   }
 

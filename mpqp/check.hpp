@@ -53,6 +53,9 @@ struct CheckReport {
   double max_jump = 0.0;
   double seconds = 0.0;
   std::vector<std::pair<std::string, double>> phase_seconds;  // wall time of each phase, in order
+  // The first discontinuities found (at most 20): regions, facet row, jump, the facet point
+  // theta, both regions' Chebyshev radii, Frobenius norms of K and active sets.
+  std::vector<nlohmann::json> discontinuity_details;
   std::vector<std::string> failures;  // human-readable, empty when everything passed
   bool ok() const { return failures.empty(); }
   nlohmann::json to_json() const;

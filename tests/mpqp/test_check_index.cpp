@@ -26,8 +26,9 @@ std::vector<int> brute_query(const std::vector<Eigen::VectorXd>& lo,
   return out;
 }
 
-// Every report figure but the times and, when `b` ran without the prefilter, the split of the
-// candidate pairs into separated and LP ones.
+// Every report figure but the times, the discontinuity details (the first 20 found by threads)
+// and, when `b` ran without the prefilter, the split of the candidate pairs into separated and LP
+// ones.
 void expect_same(const CheckReport& a, const CheckReport& b) {
   nlohmann::json ja = a.to_json(), jb = b.to_json();
   for (auto* j : {&ja, &jb})
