@@ -18,6 +18,11 @@ namespace empc::mpqp {
 
 namespace {
 
+// The largest misfit between two regions' copies of a shared facet (unit-box units) that the
+// continuity check takes as rounding: the solver's own redundancy tolerance for steep laws goes
+// down to 1e-13, and a misfit beyond 1e-10 is a gap or an overlap, not rounding.
+constexpr double kMaxMisfit = 1e-10;
+
 std::uint64_t splitmix(std::uint64_t x) {
   x += 0x9e3779b97f4a7c15ull;
   x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
@@ -172,6 +177,7 @@ nlohmann::json CheckReport::to_json() const {
           {"discontinuities", discontinuities},
           {"facets_without_neighbour", facets_without_neighbour},
           {"max_jump", max_jump},
+          {"max_unexplained_jump", max_unexplained_jump},
           {"seconds", seconds},
           {"phase_seconds", phases},
           {"ok", ok()},
@@ -347,7 +353,7 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
           std::vector<int> rows(static_cast<std::size_t>(A.rows()));
           for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = static_cast<int>(i);
           long tested = 0, jumps = 0, gaps = 0;
-          double worst = 0.0;
+          double worst = 0.0, unexplained = 0.0;
           std::vector<int> near;
           for (int f = 0; f < A.rows(); ++f) {
             const LpResult on = solve_lp(-A.row(f).transpose(), A, b, x0);
@@ -400,9 +406,22 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
             }
             ++tested;
             const Eigen::VectorXd thf = S.to_theta(xf);
-            const double jump = rel_error(law(part.regions[r], thf), law(part.regions[nb], thf));
+            const Eigen::VectorXd zr = law(part.regions[r], thf), zn = law(part.regions[nb], thf);
+            const double jump = rel_error(zr, zn);
+            // The two H-representations need not put the shared facet at the same place to the
+            // last bit: a steep law's multiplier row carries its rounding (1e-13 for |K| ~ 1e7
+            // in the unit box), so xf, on r's facet, may lie a misfit v outside nb. Continuous
+            // laws then differ at xf by up to |(K_r - K_nb) D| v, which is what a steep sliver
+            // and its neighbour show on the 4-block tracking MPC (v = 1e-13..4e-13, jumps
+            // 1.2e-7..1.8e-7, both laws exact on their own side). That much is allowed, for a
+            // misfit of at most kMaxMisfit; a wrong law shows at points both regions hold.
+            const double misfit = std::clamp(v, 0.0, kMaxMisfit);
+            const Eigen::MatrixXd dK = (part.regions[r].K - part.regions[nb].K) * S.D.asDiagonal();
+            const double allowed = dK.cwiseAbs().rowwise().sum().maxCoeff() * misfit /
+                                   std::max(1.0, zn.cwiseAbs().maxCoeff());
             worst = std::max(worst, jump);
-            if (jump > 10 * opt.tol) {
+            unexplained = std::max(unexplained, jump - allowed);
+            if (jump > 10 * opt.tol + allowed) {
               ++jumps;
               const Region &R = part.regions[r], &N = part.regions[static_cast<std::size_t>(nb)];
               std::lock_guard<std::mutex> lock(mu);
@@ -412,6 +431,8 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
                      {"facet_row", f},
                      {"neighbour", nb},
                      {"jump", jump},
+                     {"misfit", misfit},
+                     {"allowed", allowed},
                      {"theta", std::vector<double>(thf.data(), thf.data() + thf.size())},
                      {"region_radius", R.radius},
                      {"neighbour_radius", N.radius},
@@ -426,6 +447,7 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
           rep.discontinuities += jumps;
           rep.facets_without_neighbour += gaps;
           rep.max_jump = std::max(rep.max_jump, worst);
+          rep.max_unexplained_jump = std::max(rep.max_unexplained_jump, unexplained);
         },
         threads);
     std::sort(rep.discontinuity_details.begin(), rep.discontinuity_details.end(),

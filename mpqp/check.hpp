@@ -50,7 +50,9 @@ struct CheckReport {
   bool overlap_check_complete = true;
   long facets_tested = 0, discontinuities = 0;
   long facets_without_neighbour = 0;  // feasible across, but no region there meets the facet
-  double max_jump = 0.0;
+  double max_jump = 0.0;              // largest law difference at a facet point (relative)
+  // ... less what the facet's misfit between the two regions explains (see check.cpp)
+  double max_unexplained_jump = 0.0;
   double seconds = 0.0;
   std::vector<std::pair<std::string, double>> phase_seconds;  // wall time of each phase, in order
   // The first discontinuities found (at most 20): regions, facet row, jump, the facet point

@@ -109,3 +109,36 @@ TEST(CheckContinuity, GenuineJumpIsCaught) {
   EXPECT_NEAR(rep.max_jump, 1.0, 1e-12);
   EXPECT_EQ(rep.facets_without_neighbour, 0);
 }
+
+TEST(CheckContinuity, RoundingMisfitAtASteepFacetIsNotAJump) {
+  // The sliver ends 2e-13 short of the region beyond (its facet's rounding, as a steep law's
+  // multiplier row has it): at the sliver's facet point the steep law has not reached 1 yet and
+  // differs from the flat law beyond by K * 2e-13 = 2e-6, although both laws are exact on their
+  // own side. The misfit explains that difference: no discontinuity.
+  const Problem P = steep_clamp();
+  const double gap = 2e-13;
+  const Partition part =
+      partition_of({slab(-1, 0, 0, 0, {1}), slab(0, 1 / kSlope - gap, kSlope, 0, {}),
+                    slab(1 / kSlope, 1, 0, 1, {0})});
+  const CheckReport rep = check_partition(part, P, options());
+  EXPECT_TRUE(rep.ok()) << rep.to_json().dump();
+  EXPECT_EQ(rep.facets_tested, 4);
+  EXPECT_NEAR(rep.max_jump, kSlope * gap, 1e-7);
+  EXPECT_LE(rep.max_unexplained_jump, 1e-8);
+}
+
+TEST(CheckContinuity, MisfitBeyondRoundingIsStillAJump) {
+  // The same with a gap of 5e-10: within the searches' containment tolerance (1e-9), so the
+  // region beyond is still the neighbour, but past what rounding explains (1e-10): the jump of
+  // K * 5e-10 = 5e-3 is reported.
+  const Problem P = steep_clamp();
+  const double gap = 5e-10;
+  const Partition part =
+      partition_of({slab(-1, 0, 0, 0, {1}), slab(0, 1 / kSlope - gap, kSlope, 0, {}),
+                    slab(1 / kSlope, 1, 0, 1, {0})});
+  const CheckReport rep = check_partition(part, P, options());
+  EXPECT_FALSE(rep.ok());
+  EXPECT_EQ(rep.discontinuities, 1) << rep.to_json().dump();
+  EXPECT_NEAR(rep.max_jump, kSlope * gap, 1e-6);
+  EXPECT_GT(rep.max_unexplained_jump, 1e-3);
+}

@@ -102,7 +102,8 @@ void run_check(const fs::path& part_file, const fs::path& prob_file, long sample
     << rep.overlap_pairs_separated << " separated, " << rep.overlap_pairs_tested << " by LP)"
     << (rep.overlap_check_complete ? "" : " (pair budget reached)") << ", " << rep.discontinuities
     << " discontinuities in " << rep.facets_tested << " facets (max jump "
-    << fmt("%.2e", rep.max_jump) << "), " << fmt("%.1f", rep.seconds) << " s\n";
+    << fmt("%.2e", rep.max_jump) << ", " << fmt("%.2e", rep.max_unexplained_jump)
+    << " beyond the facets' misfit), " << fmt("%.1f", rep.seconds) << " s\n";
   for (const auto& f : rep.failures) t << "FAIL: " << f << "\n";
   if (rep.ok()) t << "OK\n";
   o.emit(rep.to_json());
