@@ -105,7 +105,11 @@ void run_check(const fs::path& part_file, const fs::path& prob_file, long sample
     << fmt("%.2e", rep.max_jump) << ", " << fmt("%.2e", rep.max_unexplained_jump)
     << " beyond the facets' misfit), " << fmt("%.1f", rep.seconds) << " s\n";
   for (const auto& f : rep.failures) t << "FAIL: " << f << "\n";
-  if (rep.ok()) t << "OK\n";
+  if (rep.ok())
+    t << (rep.overlap_check_complete
+              ? "OK\n"
+              : "OK, except that overlaps are not proved absent: the LP budget (--max-overlap-lps) "
+                "ended the overlap check\n");
   o.emit(rep.to_json());
   if (!rep.ok()) throw Exit(kExitFailure, "");
 }
