@@ -29,7 +29,9 @@ struct CheckOptions {
   std::uint64_t seed = 1;
   unsigned threads = 0;
   long infeasible_scans = 2000;
-  long max_overlap_pairs = 10000000;  // candidate pairs tested by LP at most (a safety limit)
+  // Pairs tested by LP at most (a safety limit). The 4-block tracking MPC (35 554 regions) needs
+  // 4.3e7, about 13 minutes on 2 threads.
+  long max_overlap_pairs = 100000000;
   bool overlaps = true, continuity = true;
   bool index = true;  // false: searches scan all regions (same answers, slower; for tests)
   bool overlap_prefilter = true;  // false: every candidate pair goes to an LP (for tests)
