@@ -58,6 +58,12 @@ Partition partition_of(std::vector<Region> regions) {
   return part;
 }
 
+// The correct partition with the sliver ending `gap` short of the region beyond.
+Partition sliver_short_by(double gap) {
+  return partition_of({slab(-1, 0, 0, 0, {1}), slab(0, 1 / kSlope - gap, kSlope, 0, {}),
+                       slab(1 / kSlope, 1, 0, 1, {0})});
+}
+
 CheckOptions options() {
   CheckOptions o;
   o.samples = 2000;
@@ -115,12 +121,8 @@ TEST(CheckContinuity, RoundingMisfitAtASteepFacetIsNotAJump) {
   // multiplier row has it): at the sliver's facet point the steep law has not reached 1 yet and
   // differs from the flat law beyond by K * 2e-13 = 2e-6, although both laws are exact on their
   // own side. The misfit explains that difference: no discontinuity.
-  const Problem P = steep_clamp();
   const double gap = 2e-13;
-  const Partition part =
-      partition_of({slab(-1, 0, 0, 0, {1}), slab(0, 1 / kSlope - gap, kSlope, 0, {}),
-                    slab(1 / kSlope, 1, 0, 1, {0})});
-  const CheckReport rep = check_partition(part, P, options());
+  const CheckReport rep = check_partition(sliver_short_by(gap), steep_clamp(), options());
   EXPECT_TRUE(rep.ok()) << rep.to_json().dump();
   EXPECT_EQ(rep.facets_tested, 4);
   EXPECT_NEAR(rep.max_jump, kSlope * gap, 1e-7);
@@ -131,12 +133,8 @@ TEST(CheckContinuity, MisfitBeyondRoundingIsStillAJump) {
   // The same with a gap of 5e-10: within the searches' containment tolerance (1e-9), so the
   // region beyond is still the neighbour, but past what rounding explains (1e-10): the jump of
   // K * 5e-10 = 5e-3 is reported.
-  const Problem P = steep_clamp();
   const double gap = 5e-10;
-  const Partition part =
-      partition_of({slab(-1, 0, 0, 0, {1}), slab(0, 1 / kSlope - gap, kSlope, 0, {}),
-                    slab(1 / kSlope, 1, 0, 1, {0})});
-  const CheckReport rep = check_partition(part, P, options());
+  const CheckReport rep = check_partition(sliver_short_by(gap), steep_clamp(), options());
   EXPECT_FALSE(rep.ok());
   EXPECT_EQ(rep.discontinuities, 1) << rep.to_json().dump();
   EXPECT_NEAR(rep.max_jump, kSlope * gap, 1e-6);
