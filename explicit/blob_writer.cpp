@@ -27,9 +27,9 @@ namespace {
 
 // One controller in blob form, with indices local to it.
 struct Encoded {
-  std::uint32_t p = 0, depth = 0;
+  std::uint32_t p = 0, depth = 0, root = 0, root_hp = 0;
   std::vector<double> box, hp, laws;  // rounded to the blob's scalar type
-  std::vector<std::uint32_t> tree;    // EMPC_TREE_WORDS per node
+  std::vector<std::uint32_t> tree;    // EMPC_TREE_WORDS per split
   int hp_reused = 0;
 
   // Identical encodings are stored once.
@@ -41,6 +41,8 @@ struct Encoded {
       k.append(reinterpret_cast<const char*>(v->data()), v->size() * sizeof(double));
     }
     k.append(reinterpret_cast<const char*>(tree.data()), tree.size() * sizeof(std::uint32_t));
+    k.append(reinterpret_cast<const char*>(&root), sizeof root);
+    k.append(reinterpret_cast<const char*>(&root_hp), sizeof root_hp);
     return k;
   }
 };
@@ -63,37 +65,45 @@ class ControllerEncoder {
     }
     check_graph(c);
     std::map<std::vector<double>, std::uint32_t> hp_index, law_index;
-    // Breadth-first: the k-th internal node taken from the queue gets children 2k+1 and 2k+2,
-    // exactly the order in which they are queued.
+    // A child's reference and hyperplane, as its parent (or the controller record) names it.
+    // Splits are numbered in the order they are named, which is the order they are queued, so
+    // the k-th split taken from the queue is stored k-th: breadth-first.
     struct Item {
       int src;
       std::uint32_t depth;
     };
-    std::deque<Item> queue{{0, 0}};
-    std::uint32_t internal = 0;
-    while (!queue.empty()) {
-      const Item it = queue.front();
-      queue.pop_front();
-      const std::string at = "tree node " + std::to_string(it.src);
-      e.depth = std::max(e.depth, it.depth);
-      const TreeNode& n = c.nodes[static_cast<std::size_t>(it.src)];
+    std::deque<Item> queue;
+    std::uint32_t named = 0;
+    const auto name = [&](int src, std::uint32_t depth, std::uint32_t* ref, std::uint32_t* hp) {
+      const TreeNode& n = c.nodes[static_cast<std::size_t>(src)];
       if (n.left < 0 && n.right < 0) {
-        const std::uint32_t law = intern(law_index, law_values(c.laws[n.law], p), e.laws);
-        e.tree.push_back(EMPC_TREE_LEAF | law);
-        e.tree.push_back(0);
-        continue;
+        *ref = EMPC_TREE_LEAF | intern(law_index, law_values(c.laws[n.law], p), e.laws);
+        *hp = 0;
+        return;
       }
+      const std::string at = "tree node " + std::to_string(src);
       if (n.a.size() != p) fail(at, "a hyperplane of dimension " + std::to_string(p));
       std::vector<double> h;
       for (int m = 0; m < p; ++m) h.push_back(value(n.a[m], at + " a"));
       h.push_back(value(n.b, at + " b"));
       const std::size_t before = hp_index.size();
-      e.tree.push_back(intern(hp_index, std::move(h), e.hp));
+      *hp = intern(hp_index, std::move(h), e.hp);
       if (hp_index.size() == before) ++e.hp_reused;
-      e.tree.push_back(2 * internal + 1);
-      ++internal;
-      queue.push_back({n.left, it.depth + 1});
-      queue.push_back({n.right, it.depth + 1});
+      *ref = named++;
+      queue.push_back({src, depth});
+    };
+    name(0, 0, &e.root, &e.root_hp);
+    while (!queue.empty()) {
+      const Item it = queue.front();
+      queue.pop_front();
+      e.depth = std::max(e.depth, it.depth + 1);
+      const TreeNode& n = c.nodes[static_cast<std::size_t>(it.src)];
+      for (const int child : {n.left, n.right}) {
+        std::uint32_t ref = 0, hp = 0;
+        name(child, it.depth + 1, &ref, &hp);
+        e.tree.push_back(ref);
+        e.tree.push_back(hp);
+      }
     }
     return e;
   }
@@ -318,22 +328,25 @@ std::vector<std::uint8_t> write_blob(const ControllerTable& table, BlobScalar sc
     scalars.insert(scalars.end(), e.hp.begin(), e.hp.end());
     const auto law_first = static_cast<std::uint32_t>(scalars.size());
     scalars.insert(scalars.end(), e.laws.begin(), e.laws.end());
-    const auto n_nodes = static_cast<std::uint32_t>(e.tree.size() / EMPC_TREE_WORDS);
+    const auto n_splits = static_cast<std::uint32_t>(e.tree.size() / EMPC_TREE_WORDS);
     const auto n_hp = static_cast<std::uint32_t>(e.hp.size() / (e.p + 1));
     const auto n_laws = static_cast<std::uint32_t>(e.laws.size() / (EMPC_NU * (e.p + 1)));
     std::uint32_t rec[EMPC_CTRL_WORDS];
     rec[EMPC_C_P] = e.p;
-    rec[EMPC_C_N_NODES] = n_nodes;
-    rec[EMPC_C_NODE_FIRST] = static_cast<std::uint32_t>(tree_words.size() / EMPC_TREE_WORDS);
+    rec[EMPC_C_N_SPLITS] = n_splits;
+    rec[EMPC_C_SPLIT_FIRST] = static_cast<std::uint32_t>(tree_words.size() / EMPC_TREE_WORDS);
     rec[EMPC_C_N_HP] = n_hp;
     rec[EMPC_C_HP_FIRST] = hp_first;
     rec[EMPC_C_N_LAWS] = n_laws;
     rec[EMPC_C_LAW_FIRST] = law_first;
     rec[EMPC_C_BOX] = box;
     rec[EMPC_C_DEPTH] = e.depth;
+    rec[EMPC_C_ROOT] = e.root;
+    rec[EMPC_C_ROOT_HP] = e.root_hp;
     ctrl_words.insert(ctrl_words.end(), rec, rec + EMPC_CTRL_WORDS);
     tree_words.insert(tree_words.end(), e.tree.begin(), e.tree.end());
-    st.tree_nodes += static_cast<int>(n_nodes);
+    st.tree_nodes += static_cast<int>(2 * n_splits + 1);  // splits and leaves
+    st.splits += static_cast<int>(n_splits);
     st.hyperplanes += static_cast<int>(n_hp);
     st.laws += static_cast<int>(n_laws);
     st.hyperplanes_deduped += e.hp_reused;
@@ -393,7 +406,7 @@ std::vector<std::uint8_t> write_blob(const ControllerTable& table, BlobScalar sc
     st.scalar_bytes = scalars.size() * ssize;
     st.word_bytes = words.size() * 4;
     st.controllers = static_cast<int>(ctrls.size());
-    st.node_bytes = EMPC_TREE_WORDS * 4;
+    st.split_bytes = EMPC_TREE_WORDS * 4;
     st.hyperplane_fb_bytes = (EMPC_P_FB + 1) * ssize;
     st.hyperplane_ff_bytes = (EMPC_P_FF + 1) * ssize;
     st.law_fb_bytes = EMPC_NU * (EMPC_P_FB + 1) * ssize;

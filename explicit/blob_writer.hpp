@@ -23,11 +23,13 @@ struct BlobStats {
   std::size_t bytes = 0, scalar_bytes = 0, word_bytes = 0;
   int controllers = 0;         // distinct controllers stored
   int controllers_shared = 0;  // grid slots that reused an identical controller
-  int tree_nodes = 0, hyperplanes = 0, laws = 0;
-  int hyperplanes_deduped = 0;  // tree nodes that reused a hyperplane of their controller
+  int tree_nodes = 0;          // splits and leaves, as the trees were built
+  int splits = 0;              // split records stored (the nodes with a hyperplane)
+  int hyperplanes = 0, laws = 0;
+  int hyperplanes_deduped = 0;  // splits that reused a hyperplane of their controller
   int max_depth = 0;
   // Sizes of one record, in bytes, at the blob's scalar type.
-  std::size_t node_bytes = 0, hyperplane_fb_bytes = 0, hyperplane_ff_bytes = 0;
+  std::size_t split_bytes = 0, hyperplane_fb_bytes = 0, hyperplane_ff_bytes = 0;
   std::size_t law_fb_bytes = 0, law_ff_bytes = 0;
 };
 

@@ -36,7 +36,7 @@ static empc_status check_header(empc_ctrl* c, const unsigned char* b) {
   c->n_tree_nodes = hdr(b, EMPC_H_N_TREE_NODES);
   c->max_depth = hdr(b, EMPC_H_MAX_DEPTH);
   if (c->n_speed < 2 || c->n_speed > EMPC_MAX_AXIS || c->n_fuel < 2 || c->n_fuel > EMPC_MAX_AXIS ||
-      c->n_ctrl < 1 || c->n_tree_nodes < 1 || c->max_depth > EMPC_MAX_TREE_DEPTH) {
+      c->n_ctrl < 1 || c->max_depth > EMPC_MAX_TREE_DEPTH) {
     return EMPC_E_HEADER;
   }
   for (f = EMPC_H_RESERVED; f < EMPC_BLOB_HEADER_SIZE; f += 4) {
@@ -97,33 +97,48 @@ static empc_status check_numbers(const empc_ctrl* c) {
   return EMPC_OK;
 }
 
-/* One pass over a breadth-first full tree: the k-th internal node must have its left child at
- * 2k+1 (> its own index), the children of all internal nodes must be exactly nodes 1..n-1, and
- * the depth follows from where each level ends. Needs no memory and proves the descent in
- * empc_step ends at a leaf within `depth` levels. */
-static empc_status check_tree(const empc_ctrl* c, uint32_t first, uint32_t n, uint32_t n_hp,
-                              uint32_t n_laws, uint32_t* depth) {
-  uint32_t i, internal = 0, level_end = 1, next_end = 1, levels = 0;
+/* A child's (reference, hyperplane) pair: a leaf names a law and hyperplane 0; a split names
+ * the next split record in breadth-first order (*next, counted up) and a hyperplane. */
+static empc_status check_child(uint32_t ref, uint32_t hp, uint32_t n_hp, uint32_t n_laws,
+                               uint32_t* next) {
+  if (ref & EMPC_TREE_LEAF) {
+    if ((ref & ~EMPC_TREE_LEAF) >= n_laws) return EMPC_E_INDEX;
+    return hp == 0 ? EMPC_OK : EMPC_E_TREE;
+  }
+  if (ref != *next) return EMPC_E_TREE;
+  if (hp >= n_hp) return EMPC_E_INDEX;
+  ++*next;
+  return EMPC_OK;
+}
+
+/* One pass over a controller's split records, stored breadth-first: the split references, in
+ * storage order (the root's first), must be 0, 1, 2, ... and each split must have been named
+ * before it is reached, so every split is named exactly once, by the root's record or by a split
+ * stored before it: one tree, every child after its parent. The depth follows from where each
+ * level ends. Needs no memory and proves the descent in empc_step ends at a leaf within `depth`
+ * levels. */
+static empc_status check_tree(const empc_ctrl* c, uint32_t rec, uint32_t n_hp, uint32_t n_laws,
+                              uint32_t* depth) {
+  const uint32_t n = empc_word(c, rec + EMPC_C_N_SPLITS);
+  const uint32_t first = empc_word(c, rec + EMPC_C_SPLIT_FIRST);
+  uint32_t i, side, next = 0, level_end = 0, levels = 0;
+  empc_status s = check_child(empc_word(c, rec + EMPC_C_ROOT), empc_word(c, rec + EMPC_C_ROOT_HP),
+                              n_hp, n_laws, &next);
+  if (s != EMPC_OK) return s;
   for (i = 0; i < n; ++i) {
-    const uint32_t w0 = empc_word(c, c->tree_words + (first + i) * EMPC_TREE_WORDS);
-    const uint32_t w1 = empc_word(c, c->tree_words + (first + i) * EMPC_TREE_WORDS + 1);
-    if (i == level_end) {
+    const uint32_t w = c->tree_words + (first + i) * EMPC_TREE_WORDS;
+    if (i >= next) return EMPC_E_TREE; /* never named: not part of the tree */
+    if (i == level_end) {              /* a level begins; it ends where its parents' names end */
       ++levels;
-      level_end = next_end;
+      level_end = next;
     }
-    if (w0 & EMPC_TREE_LEAF) {
-      if ((w0 & ~EMPC_TREE_LEAF) >= n_laws) return EMPC_E_INDEX;
-      if (w1 != 0) return EMPC_E_TREE;
-    } else {
-      if (w0 >= n_hp) return EMPC_E_INDEX;
-      if ((uint64_t)w1 != 2u * (uint64_t)internal + 1u || w1 <= i || (uint64_t)w1 + 1u >= n) {
-        return EMPC_E_TREE;
-      }
-      ++internal;
-      next_end = 2u * internal + 1u;
+    for (side = 0; side < 2; ++side) {
+      s = check_child(empc_word(c, w + 2 * side), empc_word(c, w + 2 * side + 1), n_hp, n_laws,
+                      &next);
+      if (s != EMPC_OK) return s;
     }
   }
-  if ((uint64_t)n != 2u * (uint64_t)internal + 1u) return EMPC_E_TREE;
+  if (next != n) return EMPC_E_TREE; /* a split named but not stored */
   *depth = levels;
   return EMPC_OK;
 }
@@ -133,16 +148,15 @@ static empc_status check_controllers(const empc_ctrl* c) {
   for (k = 0; k < c->n_ctrl; ++k) {
     const uint32_t w = c->ctrl_words + k * EMPC_CTRL_WORDS;
     const uint32_t p = empc_word(c, w + EMPC_C_P);
-    const uint32_t n_nodes = empc_word(c, w + EMPC_C_N_NODES);
-    const uint32_t node_first = empc_word(c, w + EMPC_C_NODE_FIRST);
+    const uint32_t n_splits = empc_word(c, w + EMPC_C_N_SPLITS);
     const uint32_t n_hp = empc_word(c, w + EMPC_C_N_HP);
     const uint32_t n_laws = empc_word(c, w + EMPC_C_N_LAWS);
     const uint32_t box = empc_word(c, w + EMPC_C_BOX);
     uint32_t depth = 0;
     empc_status s;
     if (p != EMPC_P_FB && p != EMPC_P_FF) return EMPC_E_HEADER;
-    if (n_nodes < 1 || n_laws < 1) return EMPC_E_TREE;
-    if (!fits(node_first, n_nodes, 1, c->n_tree_nodes) ||
+    if (n_laws < 1) return EMPC_E_TREE;
+    if (!fits(empc_word(c, w + EMPC_C_SPLIT_FIRST), n_splits, 1, c->n_tree_nodes) ||
         !fits(empc_word(c, w + EMPC_C_HP_FIRST), n_hp, p + 1, c->n_scalars) ||
         !fits(empc_word(c, w + EMPC_C_LAW_FIRST), n_laws, EMPC_NU * (p + 1), c->n_scalars) ||
         !fits(box, 2, p, c->n_scalars)) {
@@ -151,7 +165,7 @@ static empc_status check_controllers(const empc_ctrl* c) {
     for (m = 0; m < p; ++m) {
       if (!(empc_scalar(c, box + m) <= empc_scalar(c, box + p + m))) return EMPC_E_VALUE;
     }
-    s = check_tree(c, node_first, n_nodes, n_hp, n_laws, &depth);
+    s = check_tree(c, w, n_hp, n_laws, &depth);
     if (s != EMPC_OK) return s;
     if (depth != empc_word(c, w + EMPC_C_DEPTH)) return EMPC_E_TREE;
     if (depth > deepest) deepest = depth;

@@ -159,43 +159,105 @@ EMPC_HOT int locate_axis(const unsigned char* s, uint32_t axis, uint32_t n, doub
   return clamped;
 }
 
+/* A controller's record, read once into locals. */
+typedef struct ctrl_view {
+  const unsigned char* splits; /* its split records */
+  const unsigned char* hp;     /* its hyperplanes */
+  const unsigned char* law;    /* its laws */
+  const unsigned char* box;    /* theta_lb then theta_ub */
+  uint32_t root, root_hp, depth;
+} ctrl_view;
+
+EMPC_HOT const unsigned char* ctrl_record(const empc_ctrl* c, uint32_t ctrl) {
+  return c->blob + c->words_offset + 4u * ((size_t)c->ctrl_words + (size_t)ctrl * EMPC_CTRL_WORDS);
+}
+
+EMPC_HOT ctrl_view view_controller(const empc_ctrl* c, uint32_t ctrl, const int f32) {
+  const unsigned char* const s = c->blob + c->scalars_offset;
+  const unsigned char* const wd = c->blob + c->words_offset;
+  const unsigned char* const rec = ctrl_record(c, ctrl);
+  ctrl_view v;
+  v.splits = wd + 4u * ((size_t)c->tree_words +
+                        (size_t)empc_rd_u32(rec + 4u * EMPC_C_SPLIT_FIRST) * EMPC_TREE_WORDS);
+  v.hp = scalar_at(s, empc_rd_u32(rec + 4u * EMPC_C_HP_FIRST), f32);
+  v.law = scalar_at(s, empc_rd_u32(rec + 4u * EMPC_C_LAW_FIRST), f32);
+  v.box = scalar_at(s, empc_rd_u32(rec + 4u * EMPC_C_BOX), f32);
+  v.root = empc_rd_u32(rec + 4u * EMPC_C_ROOT);
+  v.root_hp = empc_rd_u32(rec + 4u * EMPC_C_ROOT_HP);
+  v.depth = empc_rd_u32(rec + 4u * EMPC_C_DEPTH);
+  return v;
+}
+
+/* Where split record `ref` of a tree is, and hyperplane `hp` of its controller. */
+EMPC_HOT const unsigned char* split_at(const ctrl_view* v, uint32_t ref) {
+  return v->splits + 4u * EMPC_TREE_WORDS * (size_t)ref;
+}
+EMPC_HOT const unsigned char* hp_at(const ctrl_view* v, uint32_t hp, const uint32_t p,
+                                    const int f32) {
+  return v->hp + (f32 ? 4u : 8u) * (size_t)(p + 1) * hp;
+}
+
+/* Requests what a descent of this controller reads first: the box, the root's record and its
+ * hyperplane. The feedback's controllers are known before the feedforward is computed, so their
+ * first reads can be on their way while the feedforward's trees are descended. */
+EMPC_HOT void prefetch_start(const ctrl_view* v, const uint32_t p, const int f32) {
+  EMPC_PREFETCH(v->box);
+  EMPC_PREFETCH(v->box + (f32 ? 4u : 8u) * (2u * p - 1u)); /* theta_ub's end: maybe a line on */
+  EMPC_PREFETCH(split_at(v, 0));
+  EMPC_PREFETCH(hp_at(v, v->root_hp, p, f32));
+}
+
+/* One level: which child of split `ref` (hyperplane `hp`) theta lies on, as that child's
+ * reference and hyperplane; going left means a' theta <= b. The side picks the word pair by
+ * arithmetic, not by a branch. */
+EMPC_HOT void descend(const ctrl_view* v, uint32_t* ref, uint32_t* hp, const double* theta,
+                      const uint32_t p, const int f32) {
+  const unsigned char* const rec = split_at(v, *ref);
+  const unsigned char* const h = hp_at(v, *hp, p, f32);
+  const size_t side = dot(h, theta, p, f32) > rd_at(h + (f32 ? 4u : 8u) * p, f32);
+  *ref = empc_rd_u32(rec + 8u * side);
+  *hp = empc_rd_u32(rec + 8u * side + 4u);
+}
+
+EMPC_HOT const unsigned char* law_at(const ctrl_view* v, uint32_t law, const uint32_t p,
+                                     const int f32) {
+  return v->law + (f32 ? 4u : 8u) * EMPC_NU * (size_t)(p + 1) * law;
+}
+
+/* The law a descent ended at. After a successful init every descent ends at a leaf within its
+ * depth; law 0 (which init proved exists) keeps even a broken promise inside the blob. */
+EMPC_HOT uint32_t leaf_law(uint32_t ref) {
+  return (ref & EMPC_TREE_LEAF) ? ref & ~EMPC_TREE_LEAF : 0u;
+}
+
+/* What a descent reads next at child `ref`: its split record, or a leaf's law. */
+EMPC_HOT const unsigned char* child_at(const ctrl_view* v, uint32_t ref, const uint32_t p,
+                                       const int f32) {
+  return (ref & EMPC_TREE_LEAF) ? law_at(v, ref & ~EMPC_TREE_LEAF, p, f32) : split_at(v, ref);
+}
+
+/* out = K theta + k of law `law`. */
+EMPC_HOT void eval_law(const ctrl_view* v, uint32_t law, const double* theta, double out[2],
+                       const uint32_t p, const int f32) {
+  const size_t z = f32 ? 4u : 8u;
+  const unsigned char* const k = law_at(v, law, p, f32);
+  out[0] = dot(k, theta, p, f32) + rd_at(k + z * EMPC_NU * p, f32);
+  out[1] = dot(k + z * p, theta, p, f32) + rd_at(k + z * (EMPC_NU * p + 1), f32);
+}
+
 /* Clamps theta onto the controller's box (returns 1 if it moved), descends its tree and
  * evaluates the leaf's law: out = K theta + k. Returns the levels descended in *levels. p is a
  * constant (init proved the controller has it). */
 EMPC_HOT int eval_controller(const empc_ctrl* c, uint32_t ctrl, double* theta, double out[2],
                              uint32_t* levels, const uint32_t p, const int f32) {
-  const unsigned char* const s = c->blob + c->scalars_offset;
-  const unsigned char* const wd = c->blob + c->words_offset;
-  const unsigned char* const rec =
-      wd + 4u * ((size_t)c->ctrl_words + (size_t)ctrl * EMPC_CTRL_WORDS);
-  const uint32_t node_first = empc_rd_u32(rec + 4u * EMPC_C_NODE_FIRST);
-  const uint32_t hp_first = empc_rd_u32(rec + 4u * EMPC_C_HP_FIRST);
-  const uint32_t depth = empc_rd_u32(rec + 4u * EMPC_C_DEPTH);
-  const uint32_t box = empc_rd_u32(rec + 4u * EMPC_C_BOX);
-  const uint32_t law_first = empc_rd_u32(rec + 4u * EMPC_C_LAW_FIRST);
-  const unsigned char* const tree =
-      wd + 4u * ((size_t)c->tree_words + (size_t)node_first * EMPC_TREE_WORDS);
-  uint32_t lvl, node = 0, w0 = 0;
-  int clamped = 0;
-  const unsigned char* const bx = scalar_at(s, box, f32);
-  const size_t z = f32 ? 4u : 8u;
-  clamped = clamp_theta(theta, bx, p, f32);
-  /* init proved every path reaches a leaf within `depth` levels; the bound makes it explicit.
-   * The comparison picks the child by arithmetic, not by a branch. */
-  for (lvl = 0; lvl <= depth; ++lvl) {
-    const unsigned char* tn = tree + 4u * EMPC_TREE_WORDS * (size_t)node;
-    w0 = empc_rd_u32(tn);
-    if (w0 & EMPC_TREE_LEAF) break;
-    const unsigned char* hp = scalar_at(s, hp_first + w0 * (p + 1), f32);
-    node = empc_rd_u32(tn + 4) + (dot(hp, theta, p, f32) > rd_at(hp + z * p, f32));
-  }
+  const ctrl_view v = view_controller(c, ctrl, f32);
+  uint32_t lvl, ref = v.root, hp = v.root_hp;
+  const int clamped = clamp_theta(theta, v.box, p, f32);
+  /* init proved every path reaches a leaf within `depth` levels; the bound makes it explicit */
+  for (lvl = 0; lvl < v.depth && !(ref & EMPC_TREE_LEAF); ++lvl)
+    descend(&v, &ref, &hp, theta, p, f32);
   *levels = lvl;
-  {
-    const unsigned char* law =
-        scalar_at(s, law_first + (w0 & ~EMPC_TREE_LEAF) * EMPC_NU * (p + 1), f32);
-    out[0] = dot(law, theta, p, f32) + rd_at(law + z * EMPC_NU * p, f32);
-    out[1] = dot(law + z * p, theta, p, f32) + rd_at(law + z * (EMPC_NU * p + 1), f32);
-  }
+  eval_law(&v, leaf_law(ref), theta, out, p, f32);
   return clamped;
 }
 
@@ -204,68 +266,41 @@ EMPC_HOT int eval_controller(const empc_ctrl* c, uint32_t ctrl, double* theta, d
  * dependent loads; interleaved level by level the processor overlaps them, where one after the
  * other each waited for its own loads (and a mispredicted leaf exit) before the next began.
  * Returns 1 if some theta was clamped; levels[n] as eval_controller. */
-EMPC_HOT int eval_corners(const empc_ctrl* c, const uint32_t ctrl[4], double theta[4][EMPC_P_MAX],
-                          double out[4][2], uint32_t levels[4], const uint32_t p, const int f32) {
-  const unsigned char* const s = c->blob + c->scalars_offset;
-  const unsigned char* const wd = c->blob + c->words_offset;
-  const size_t z = f32 ? 4u : 8u;
-  const unsigned char* tree[4];
-  uint32_t hp_first[4], law_first[4], node[4], w0[4], done[4], n, lvl, deepest = 0;
+EMPC_HOT int eval_corners(const ctrl_view v[4], double theta[4][EMPC_P_MAX], double out[4][2],
+                          uint32_t levels[4], const uint32_t p, const int f32) {
+  uint32_t ref[4], hp[4], n, lvl, deepest = 0;
   int clamped = 0;
   for (n = 0; n < 4; ++n) {
-    const unsigned char* rec =
-        wd + 4u * ((size_t)c->ctrl_words + (size_t)ctrl[n] * EMPC_CTRL_WORDS);
-    const uint32_t depth = empc_rd_u32(rec + 4u * EMPC_C_DEPTH);
-    const unsigned char* bx = scalar_at(s, empc_rd_u32(rec + 4u * EMPC_C_BOX), f32);
-    tree[n] = wd + 4u * ((size_t)c->tree_words +
-                         (size_t)empc_rd_u32(rec + 4u * EMPC_C_NODE_FIRST) * EMPC_TREE_WORDS);
-    hp_first[n] = empc_rd_u32(rec + 4u * EMPC_C_HP_FIRST);
-    law_first[n] = empc_rd_u32(rec + 4u * EMPC_C_LAW_FIRST);
-    if (depth > deepest) deepest = depth;
-    node[n] = 0;
-    w0[n] = 0;
-    done[n] = 0;
-    clamped |= clamp_theta(theta[n], bx, p, f32);
+    ref[n] = v[n].root;
+    hp[n] = v[n].root_hp;
+    levels[n] = 0;
+    if (v[n].depth > deepest) deepest = v[n].depth;
+    clamped |= clamp_theta(theta[n], v[n].box, p, f32);
   }
   /* init proved every path of a tree reaches a leaf within its depth, so within `deepest`
    * levels every corner is at a leaf; the bound makes it explicit. */
-  for (lvl = 0; lvl <= deepest; ++lvl) {
+  for (lvl = 0; lvl < deepest; ++lvl) {
     uint32_t walking = 0;
     for (n = 0; n < 4; ++n) {
-      const unsigned char* tn;
-      if (done[n]) continue;
-      tn = tree[n] + 4u * EMPC_TREE_WORDS * (size_t)node[n];
-      w0[n] = empc_rd_u32(tn);
-      if (w0[n] & EMPC_TREE_LEAF) {
-        done[n] = 1;
-        levels[n] = lvl;
-        continue;
-      }
+      if (ref[n] & EMPC_TREE_LEAF) continue;
       {
-        const unsigned char* hp = scalar_at(s, hp_first[n] + w0[n] * (p + 1), f32);
-        const uint32_t left = empc_rd_u32(tn + 4);
-        /* Look one level ahead while this dot product runs: both children's words (init proved
-         * left + 1 is inside the tree) and, for an internal child, its hyperplane, so the next
-         * level finds them in the cache instead of waiting for two dependent misses. (Without
-         * this the step runs ~1 600 fewer instructions at the worst step and ~10 ns faster at the
-         * median, but its cold tail grows: p99.9 of the best-of-passes by ~20 %.) */
-        const unsigned char* ch = tree[n] + 4u * EMPC_TREE_WORDS * (size_t)left;
-        const uint32_t c0 = empc_rd_u32(ch), c1 = empc_rd_u32(ch + 4u * EMPC_TREE_WORDS);
-        EMPC_PREFETCH(scalar_at(s, hp_first[n] + ((c0 & EMPC_TREE_LEAF) ? 0u : c0) * (p + 1), f32));
-        EMPC_PREFETCH(scalar_at(s, hp_first[n] + ((c1 & EMPC_TREE_LEAF) ? 0u : c1) * (p + 1), f32));
-        node[n] = left + (dot(hp, theta[n], p, f32) > rd_at(hp + z * p, f32));
+        /* Fetch the next level while this one's dot product runs: the split's record names
+         * both children and their hyperplanes, so what the next level reads (a child split's
+         * record and hyperplane, or a leaf's law) can be requested now, one memory access ahead
+         * of the descent. A leaf child's hyperplane word is 0: the root's, in the cache anyway. */
+        const unsigned char* const rec = split_at(&v[n], ref[n]);
+        EMPC_PREFETCH(child_at(&v[n], empc_rd_u32(rec), p, f32));
+        EMPC_PREFETCH(child_at(&v[n], empc_rd_u32(rec + 8u), p, f32));
+        EMPC_PREFETCH(hp_at(&v[n], empc_rd_u32(rec + 4u), p, f32));
+        EMPC_PREFETCH(hp_at(&v[n], empc_rd_u32(rec + 12u), p, f32));
       }
+      descend(&v[n], &ref[n], &hp[n], theta[n], p, f32);
+      ++levels[n];
       walking = 1;
     }
     if (!walking) break;
   }
-  for (n = 0; n < 4; ++n) {
-    const unsigned char* law =
-        scalar_at(s, law_first[n] + (w0[n] & ~EMPC_TREE_LEAF) * EMPC_NU * (p + 1), f32);
-    if (!done[n]) levels[n] = lvl; /* unreachable after a successful init */
-    out[n][0] = dot(law, theta[n], p, f32) + rd_at(law + z * EMPC_NU * p, f32);
-    out[n][1] = dot(law + z * p, theta[n], p, f32) + rd_at(law + z * (EMPC_NU * p + 1), f32);
-  }
+  for (n = 0; n < 4; ++n) eval_law(&v[n], leaf_law(ref[n]), theta[n], out[n], p, f32);
   return clamped;
 }
 
@@ -348,6 +383,7 @@ static int inputs_finite(const empc_inputs* in) {
 EMPC_HOT empc_status step_typed(empc_ctrl* c, const empc_inputs* in, empc_outputs* out,
                                 const int f32) {
   corner k[4];
+  ctrl_view fb[4];
   double x[2], r[2], u_ff[2] = {0.0, 0.0}, du0[2] = {0.0, 0.0}, ubar[2], u[2];
   /* The bilinearly interpolated node fields x_ss[2], u_ss[2], A[4], B[4] (their blob order). */
   double lpv[12] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
@@ -407,23 +443,33 @@ EMPC_HOT empc_status step_typed(empc_ctrl* c, const empc_inputs* in, empc_output
     }
   }
 
+  /* The feedback's controllers, and their first reads requested (see prefetch_start). */
+  for (n = 0; n < 4; ++n) {
+    fb[n] = view_controller(
+        c, empc_word(c, c->node_words + k[n].node * EMPC_NODE_WORDS + EMPC_NW_FB + variant[n]),
+        f32);
+    prefetch_start(&fb[n], EMPC_P_FB, f32);
+  }
+
   /* Feedforward. */
   if (in->mode == EMPC_MODE_LUT_FF) {
     u_ff[0] = u_ss[0];
     u_ff[1] = u_ss[1];
   } else if (in->mode == EMPC_MODE_MPC_FF) {
-    uint32_t ctrl[4], lv[4];
+    ctrl_view ff[4];
+    uint32_t lv[4];
     double theta[4][EMPC_P_MAX], ut[4][2];
     for (n = 0; n < 4; ++n) {
       const uint32_t node = k[n].node;
-      ctrl[n] = empc_word(c, c->node_words + node * EMPC_NODE_WORDS + EMPC_NW_FF + variant[n]);
+      ff[n] = view_controller(
+          c, empc_word(c, c->node_words + node * EMPC_NODE_WORDS + EMPC_NW_FF + variant[n]), f32);
       for (m = 0; m < 2; ++m) {
         const double xs = node_field(c, node, EMPC_NS_X_SS + m, f32);
         theta[n][m] = c->x_ff[m] - xs;
         theta[n][2 + m] = r[m] - xs;
       }
     }
-    if (eval_corners(c, ctrl, theta, ut, lv, EMPC_P_FF, f32)) flags |= EMPC_F_THETA_FF_CLAMPED;
+    if (eval_corners(ff, theta, ut, lv, EMPC_P_FF, f32)) flags |= EMPC_F_THETA_FF_CLAMPED;
     for (n = 0; n < 4; ++n) {
       levels += lv[n];
       macs += (lv[n] + EMPC_NU) * EMPC_P_FF;
@@ -441,10 +487,9 @@ EMPC_HOT empc_status step_typed(empc_ctrl* c, const empc_inputs* in, empc_output
 
   /* Feedback: theta_fb = [dx, e, x_prev, ubar_prev], the same for every corner. */
   {
-    uint32_t ctrl[4], lv[4];
+    uint32_t lv[4];
     double theta[4][EMPC_P_MAX], d[4][2];
     for (n = 0; n < 4; ++n) {
-      ctrl[n] = empc_word(c, c->node_words + k[n].node * EMPC_NODE_WORDS + EMPC_NW_FB + variant[n]);
       for (m = 0; m < 2; ++m) {
         theta[n][m] = x[m] - c->x_prev[m];
         theta[n][2 + m] = x[m] - r[m];
@@ -452,7 +497,7 @@ EMPC_HOT empc_status step_typed(empc_ctrl* c, const empc_inputs* in, empc_output
         theta[n][6 + m] = ubar[m];
       }
     }
-    if (eval_corners(c, ctrl, theta, d, lv, EMPC_P_FB, f32)) flags |= EMPC_F_THETA_FB_CLAMPED;
+    if (eval_corners(fb, theta, d, lv, EMPC_P_FB, f32)) flags |= EMPC_F_THETA_FB_CLAMPED;
     for (n = 0; n < 4; ++n) {
       levels += lv[n];
       macs += (lv[n] + EMPC_NU) * EMPC_P_FB;

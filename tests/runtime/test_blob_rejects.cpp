@@ -154,27 +154,37 @@ TEST(BlobRejects, ForgedIndicesAndTrees) {
   const std::uint32_t ff0 = get(good, word_at(good, node_words + EMPC_NW_FF));
   EXPECT_EQ(forged(word_at(good, node_words + EMPC_NW_FB + 1), ff0), EMPC_E_INDEX);
   EXPECT_EQ(forged(word_at(good, node_words + EMPC_NW_FLAGS), 6), EMPC_E_VALUE);
-  // controller 0 (depth 2: nodes 0..6, node 0 internal with children 1 and 2)
+  // controller 0 (depth 2: splits 0..2, the root's children splits 1 and 2, theirs leaves)
+  ASSERT_EQ(get(good, ctrl_field(good, 0, EMPC_C_ROOT)), 0u);
+  ASSERT_EQ(get(good, ctrl_field(good, 0, EMPC_C_N_SPLITS)), 3u);
   const std::size_t tree0 =
       word_at(good, get(good, EMPC_H_TREE_WORDS) +
-                        get(good, ctrl_field(good, 0, EMPC_C_NODE_FIRST)) * EMPC_TREE_WORDS);
-  ASSERT_EQ(get(good, tree0 + 4), 1u);
-  EXPECT_EQ(forged(tree0 + 4, 0), EMPC_E_TREE);  // root is its own child: a cycle
-  EXPECT_EQ(forged(tree0 + 4, 3), EMPC_E_TREE);  // not breadth-first
-  EXPECT_EQ(forged(tree0, get(good, ctrl_field(good, 0, EMPC_C_N_HP))), EMPC_E_INDEX);
-  EXPECT_EQ(forged(tree0, EMPC_TREE_LEAF | 0), EMPC_E_TREE);  // a leaf with a child word
-  const std::size_t leaf = tree0 + 3 * EMPC_TREE_WORDS * 4;   // node 3, on the last level
-  ASSERT_TRUE(get(good, leaf) & EMPC_TREE_LEAF);
-  EXPECT_EQ(forged(leaf, EMPC_TREE_LEAF | get(good, ctrl_field(good, 0, EMPC_C_N_LAWS))),
-            EMPC_E_INDEX);
-  EXPECT_EQ(forged(leaf, 0), EMPC_E_TREE);  // a leaf turned internal: children beyond the tree
-  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_N_NODES), 5), EMPC_E_TREE);
-  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_N_NODES), 0), EMPC_E_TREE);
+                        get(good, ctrl_field(good, 0, EMPC_C_SPLIT_FIRST)) * EMPC_TREE_WORDS);
+  const std::size_t split1 = tree0 + EMPC_TREE_WORDS * 4;
+  ASSERT_EQ(get(good, tree0), 1u);      // root, left child: split 1
+  ASSERT_EQ(get(good, tree0 + 8), 2u);  // root, right child: split 2
+  ASSERT_TRUE(get(good, split1) & EMPC_TREE_LEAF);
+  const std::uint32_t n_hp = get(good, ctrl_field(good, 0, EMPC_C_N_HP));
+  const std::uint32_t n_laws = get(good, ctrl_field(good, 0, EMPC_C_N_LAWS));
+  EXPECT_EQ(forged(tree0, 0), EMPC_E_TREE);          // the root is its own child: a cycle
+  EXPECT_EQ(forged(tree0 + 8, 1), EMPC_E_TREE);      // split 1 named twice: not a tree
+  EXPECT_EQ(forged(tree0 + 8, 3), EMPC_E_TREE);      // split 2 skipped: not breadth-first
+  EXPECT_EQ(forged(split1, 3), EMPC_E_TREE);         // a leaf turned split: beyond the stored ones
+  EXPECT_EQ(forged(tree0 + 4, n_hp), EMPC_E_INDEX);  // the left child's hyperplane
+  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_ROOT_HP), n_hp), EMPC_E_INDEX);
+  EXPECT_EQ(forged(split1 + 4, 1), EMPC_E_TREE);  // a leaf with a hyperplane word
+  EXPECT_EQ(forged(split1, EMPC_TREE_LEAF | n_laws), EMPC_E_INDEX);
+  EXPECT_EQ(forged(tree0 + 8, EMPC_TREE_LEAF | 0), EMPC_E_TREE);  // split 2 stored, never named
+  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_ROOT), 1), EMPC_E_TREE);
+  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_ROOT), EMPC_TREE_LEAF | 0), EMPC_E_TREE);
+  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_N_SPLITS), 2), EMPC_E_TREE);  // split 2 not stored
+  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_N_SPLITS), 4), EMPC_E_TREE);  // one never named
+  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_N_SPLITS), 0), EMPC_E_TREE);
   EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_DEPTH), 1), EMPC_E_TREE);
   EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_P), 5), EMPC_E_HEADER);
   EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_LAW_FIRST), get(good, EMPC_H_N_SCALARS)),
             EMPC_E_RANGE);
-  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_NODE_FIRST), get(good, EMPC_H_N_TREE_NODES)),
+  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_SPLIT_FIRST), get(good, EMPC_H_N_TREE_NODES)),
             EMPC_E_RANGE);
 }
 
@@ -285,10 +295,11 @@ TEST(BlobWriter, DeduplicatesAndReportsSizes) {
   EXPECT_EQ(st.controllers_shared, 1);
   EXPECT_GT(st.hyperplanes_deduped, 0);
   EXPECT_EQ(st.tree_nodes, 11 * 127);
+  EXPECT_EQ(st.splits, 11 * 63);
   EXPECT_EQ(st.hyperplanes + st.hyperplanes_deduped, 11 * 63);
   EXPECT_LE(st.laws, 11 * spec.laws);
   EXPECT_EQ(st.max_depth, 6);
-  EXPECT_EQ(st.node_bytes, 8u);
+  EXPECT_EQ(st.split_bytes, 16u);
   EXPECT_EQ(st.law_fb_bytes, 72u);
   EXPECT_EQ(st.hyperplane_fb_bytes, 36u);
   EXPECT_EQ(init(b), EMPC_OK);

@@ -141,6 +141,8 @@ void run_compile(const CompileArgs& a) {
                                  {"blob_controllers", stats.controllers},
                                  {"blob_controllers_shared", stats.controllers_shared},
                                  {"blob_tree_nodes", stats.tree_nodes},
+                                 {"blob_splits", stats.splits},
+                                 {"blob_hyperplanes", stats.hyperplanes},
                                  {"blob_laws", stats.laws},
                                  {"seconds", res.seconds},
                                  {"per_controller", controllers}};

@@ -17,8 +17,9 @@
  *   magic "EMPC", version, total_size, crc32 of bytes [16, total_size) (the rest of the header
  *   and all the data, so counts and offsets are covered too), header_size, scalar_type, the
  *   dimensions nx, nu, p_fb, p_ff, the grid size n_speed x n_fuel, the number of controllers and
- *   of tree nodes, the sizes and byte offsets of the two sections, the index of each table
- *   inside its section, the deepest tree, and reserved words that must be zero.
+ *   of split records (tree nodes with a hyperplane), the sizes and byte offsets of the two
+ * sections, the index of each table inside its section, the deepest tree, and reserved words that
+ * must be zero.
  *
  * Scalar tables (indices into the scalar section):
  *   speed axis [n_speed] rpm, fuel axis [n_fuel] mg/cycle, both strictly increasing;
@@ -32,20 +33,28 @@
  *   node words [n_nodes][EMPC_NODE_WORDS]: flags (bit 0: feasible), fb controller of variant 0
  *     and 1, ff controller of variant 0 and 1 (a point with one variant names it twice);
  *   controller records [n_ctrl][EMPC_CTRL_WORDS] (EMPC_C_* fields);
- *   tree nodes [n_tree_nodes][EMPC_TREE_WORDS], each controller's nodes contiguous.
+ *   split records [n_tree_nodes][EMPC_TREE_WORDS], each controller's contiguous.
  *
- * Trees are stored breadth-first and full: the k-th internal node of a tree (counting internal
- * nodes in storage order from 0) has its children at local indices 2k+1 (left) and 2k+2 (right).
- * So a child's index is always greater than its parent's, the top levels share cache lines, and
- * a reader can prove in one pass, without memory, that the nodes form one tree and find its
- * depth. A tree node is two words:
- *   internal: word 0 = hyperplane index (< the controller's n_hp), word 1 = left child index;
- *   leaf:     word 0 = EMPC_TREE_LEAF | law index (< n_laws), word 1 = 0.
+ * Trees are stored breadth-first, one record per split (internal node); leaves are not stored
+ * as nodes but named in their parent. A split record is four words, one pair per child:
+ *   word 0, 1: the left child (a' theta <= b): its reference and its hyperplane index;
+ *   word 2, 3: the right child, likewise.
+ * A reference is either EMPC_TREE_LEAF | law index (< n_laws; its hyperplane word is then 0) or
+ * the local index of the child's split record (its hyperplane word < n_hp). The controller
+ * record names the root the same way (EMPC_C_ROOT, EMPC_C_ROOT_HP).
+ * Why the child's hyperplane lives in its parent: a descent that has read a split's record knows
+ * both where its children's records are and which hyperplanes they test, so it can fetch both at
+ * once. Had each split named its own hyperplane, the hyperplane's address would only be known
+ * once the split's record had arrived: two dependent memory accesses per level instead of one.
+ * Breadth-first means: the split references, read in storage order, are 1, 2, 3, ... (each split
+ * after the root is named exactly once, by a split stored before it). So a child's index is
+ * always greater than its parent's, the top levels share cache lines, and a reader proves in one
+ * pass, without memory, that the records form one tree and finds its depth.
  * Hyperplanes are deduplicated per controller and numbered in order of first use breadth-first,
  * so the hyperplanes of the top levels are contiguous too. */
 
 #define EMPC_BLOB_MAGIC 0x43504D45u /* the bytes 'E' 'M' 'P' 'C' read as a little-endian uint32 */
-#define EMPC_BLOB_VERSION 1u
+#define EMPC_BLOB_VERSION 2u
 #define EMPC_BLOB_HEADER_SIZE 128u
 
 #define EMPC_SCALAR_FLOAT64 1u
@@ -73,7 +82,7 @@
 #define EMPC_H_N_SPEED 40u
 #define EMPC_H_N_FUEL 44u
 #define EMPC_H_N_CTRL 48u
-#define EMPC_H_N_TREE_NODES 52u
+#define EMPC_H_N_TREE_NODES 52u /* split records, all controllers */
 #define EMPC_H_N_SCALARS 56u
 #define EMPC_H_N_WORDS 60u
 #define EMPC_H_SCALARS_OFFSET 64u /* bytes from the blob start */
@@ -105,19 +114,21 @@
 #define EMPC_NODE_FEASIBLE 1u
 
 /* Controller record. */
-#define EMPC_CTRL_WORDS 9
-#define EMPC_C_P 0          /* parameter dimension: EMPC_P_FB or EMPC_P_FF */
-#define EMPC_C_N_NODES 1    /* tree nodes (odd: a full binary tree) */
-#define EMPC_C_NODE_FIRST 2 /* index of its first node in the tree table */
-#define EMPC_C_N_HP 3       /* hyperplanes */
-#define EMPC_C_HP_FIRST 4   /* scalar index of the first hyperplane, p + 1 scalars each */
+#define EMPC_CTRL_WORDS 11
+#define EMPC_C_P 0           /* parameter dimension: EMPC_P_FB or EMPC_P_FF */
+#define EMPC_C_N_SPLITS 1    /* split records (internal nodes); 0 for a tree that is one leaf */
+#define EMPC_C_SPLIT_FIRST 2 /* index of its first split record in the split table */
+#define EMPC_C_N_HP 3        /* hyperplanes */
+#define EMPC_C_HP_FIRST 4    /* scalar index of the first hyperplane, p + 1 scalars each */
 #define EMPC_C_N_LAWS 5
 #define EMPC_C_LAW_FIRST 6 /* scalar index of the first law, nu * (p + 1) scalars each */
 #define EMPC_C_BOX 7       /* scalar index of theta_lb[p] followed by theta_ub[p] */
 #define EMPC_C_DEPTH 8     /* levels of hyperplanes from the root to its deepest leaf */
+#define EMPC_C_ROOT 9      /* the root's reference: split 0, or EMPC_TREE_LEAF | law */
+#define EMPC_C_ROOT_HP 10  /* the root's hyperplane index (0 for a leaf) */
 
-/* Tree node. */
-#define EMPC_TREE_WORDS 2
+/* Split record: a (reference, hyperplane) pair per child, left then right. */
+#define EMPC_TREE_WORDS 4
 #define EMPC_TREE_LEAF 0x80000000u
 
 /* Bounds the reader enforces (so every loop has a fixed worst case). */

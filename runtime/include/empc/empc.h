@@ -102,6 +102,7 @@ empc_status empc_step(empc_ctrl* c, const empc_inputs* in, empc_outputs* out);
 
 /* Facts about an initialised controller, for tools and benchmarks. */
 typedef struct empc_info {
+  /* n_tree_nodes counts the trees' splits (nodes with a hyperplane), as the blob stores them */
   uint32_t scalar_type, n_speed, n_fuel, n_ctrl, n_tree_nodes, max_depth, total_size;
   double speed_min, speed_max, fuel_min, fuel_max; /* the grid's extent */
 } empc_info;
