@@ -65,19 +65,30 @@ class ControllerEncoder {
     }
     check_graph(c);
     std::map<std::vector<double>, std::uint32_t> hp_index, law_index;
-    // A child's reference and hyperplane, as its parent (or the controller record) names it.
-    // Splits are numbered in the order they are named, which is the order they are queued, so
-    // the k-th split taken from the queue is stored k-th: breadth-first.
+    // A child's reference and hyperplane, as its parent (or the controller record) names it:
+    // byte offsets of its split record, its law or its hyperplane from the controller's first
+    // one (the runtime adds them to a pointer). Splits are numbered in the order they are named,
+    // which is the order they are queued, so the k-th split taken from the queue is stored k-th:
+    // breadth-first.
+    const std::uint64_t z = scalar_ == BlobScalar::Float32 ? 4 : 8;
+    const std::uint64_t hp_bytes = (p + 1) * z, law_bytes = EMPC_NU * (p + 1) * z;
+    const auto offset = [&](std::uint64_t index, std::uint64_t bytes, const char* what) {
+      if (index * bytes >= EMPC_TREE_LEAF) {
+        fail("tree", std::string("fewer ") + what + " (their byte offsets must stay below 2^31)");
+      }
+      return static_cast<std::uint32_t>(index * bytes);
+    };
     struct Item {
       int src;
       std::uint32_t depth;
     };
     std::deque<Item> queue;
-    std::uint32_t named = 0;
+    std::uint64_t named = 0;
     const auto name = [&](int src, std::uint32_t depth, std::uint32_t* ref, std::uint32_t* hp) {
       const TreeNode& n = c.nodes[static_cast<std::size_t>(src)];
       if (n.left < 0 && n.right < 0) {
-        *ref = EMPC_TREE_LEAF | intern(law_index, law_values(c.laws[n.law], p), e.laws);
+        const std::uint32_t law = intern(law_index, law_values(c.laws[n.law], p), e.laws);
+        *ref = EMPC_TREE_LEAF | offset(law, law_bytes, "laws");
         *hp = 0;
         return;
       }
@@ -87,9 +98,9 @@ class ControllerEncoder {
       for (int m = 0; m < p; ++m) h.push_back(value(n.a[m], at + " a"));
       h.push_back(value(n.b, at + " b"));
       const std::size_t before = hp_index.size();
-      *hp = intern(hp_index, std::move(h), e.hp);
+      *hp = offset(intern(hp_index, std::move(h), e.hp), hp_bytes, "hyperplanes");
       if (hp_index.size() == before) ++e.hp_reused;
-      *ref = named++;
+      *ref = offset(named++, 4 * EMPC_TREE_WORDS, "splits");
       queue.push_back({src, depth});
     };
     name(0, 0, &e.root, &e.root_hp);

@@ -188,13 +188,16 @@ EMPC_HOT ctrl_view view_controller(const empc_ctrl* c, uint32_t ctrl, const int 
   return v;
 }
 
-/* Where split record `ref` of a tree is, and hyperplane `hp` of its controller. */
+/* Where the split record, hyperplane or law at a byte offset of a tree is (blob_format.h: the
+ * offsets are stored so that finding a record is one addition). */
 EMPC_HOT const unsigned char* split_at(const ctrl_view* v, uint32_t ref) {
-  return v->splits + 4u * EMPC_TREE_WORDS * (size_t)ref;
+  return v->splits + ref;
 }
-EMPC_HOT const unsigned char* hp_at(const ctrl_view* v, uint32_t hp, const uint32_t p,
-                                    const int f32) {
-  return v->hp + (f32 ? 4u : 8u) * (size_t)(p + 1) * hp;
+EMPC_HOT const unsigned char* hp_at(const ctrl_view* v, uint32_t hp) {
+  return v->hp + hp;
+}
+EMPC_HOT const unsigned char* law_at(const ctrl_view* v, uint32_t law) {
+  return v->law + law;
 }
 
 /* Requests what a descent of this controller reads first: the box, the root's record and its
@@ -204,7 +207,7 @@ EMPC_HOT void prefetch_start(const ctrl_view* v, const uint32_t p, const int f32
   EMPC_PREFETCH(v->box);
   EMPC_PREFETCH(v->box + (f32 ? 4u : 8u) * (2u * p - 1u)); /* theta_ub's end: maybe a line on */
   EMPC_PREFETCH(split_at(v, 0));
-  EMPC_PREFETCH(hp_at(v, v->root_hp, p, f32));
+  EMPC_PREFETCH(hp_at(v, v->root_hp));
 }
 
 /* One level: which child of split `ref` (hyperplane `hp`) theta lies on, as that child's
@@ -213,34 +216,29 @@ EMPC_HOT void prefetch_start(const ctrl_view* v, const uint32_t p, const int f32
 EMPC_HOT void descend(const ctrl_view* v, uint32_t* ref, uint32_t* hp, const double* theta,
                       const uint32_t p, const int f32) {
   const unsigned char* const rec = split_at(v, *ref);
-  const unsigned char* const h = hp_at(v, *hp, p, f32);
+  const unsigned char* const h = hp_at(v, *hp);
   const size_t side = dot(h, theta, p, f32) > rd_at(h + (f32 ? 4u : 8u) * p, f32);
   *ref = empc_rd_u32(rec + 8u * side);
   *hp = empc_rd_u32(rec + 8u * side + 4u);
 }
 
-EMPC_HOT const unsigned char* law_at(const ctrl_view* v, uint32_t law, const uint32_t p,
-                                     const int f32) {
-  return v->law + (f32 ? 4u : 8u) * EMPC_NU * (size_t)(p + 1) * law;
-}
-
-/* The law a descent ended at. After a successful init every descent ends at a leaf within its
- * depth; law 0 (which init proved exists) keeps even a broken promise inside the blob. */
+/* The law (its offset) a descent ended at. After a successful init every descent ends at a leaf
+ * within its depth; law 0 (which init proved exists) keeps even a broken promise inside the
+ * blob. */
 EMPC_HOT uint32_t leaf_law(uint32_t ref) {
   return (ref & EMPC_TREE_LEAF) ? ref & ~EMPC_TREE_LEAF : 0u;
 }
 
 /* What a descent reads next at child `ref`: its split record, or a leaf's law. */
-EMPC_HOT const unsigned char* child_at(const ctrl_view* v, uint32_t ref, const uint32_t p,
-                                       const int f32) {
-  return (ref & EMPC_TREE_LEAF) ? law_at(v, ref & ~EMPC_TREE_LEAF, p, f32) : split_at(v, ref);
+EMPC_HOT const unsigned char* child_at(const ctrl_view* v, uint32_t ref) {
+  return (ref & EMPC_TREE_LEAF) ? law_at(v, ref & ~EMPC_TREE_LEAF) : split_at(v, ref);
 }
 
-/* out = K theta + k of law `law`. */
+/* out = K theta + k of the law at offset `law`. */
 EMPC_HOT void eval_law(const ctrl_view* v, uint32_t law, const double* theta, double out[2],
                        const uint32_t p, const int f32) {
   const size_t z = f32 ? 4u : 8u;
-  const unsigned char* const k = law_at(v, law, p, f32);
+  const unsigned char* const k = law_at(v, law);
   out[0] = dot(k, theta, p, f32) + rd_at(k + z * EMPC_NU * p, f32);
   out[1] = dot(k + z * p, theta, p, f32) + rd_at(k + z * (EMPC_NU * p + 1), f32);
 }
@@ -289,10 +287,10 @@ EMPC_HOT int eval_corners(const ctrl_view v[4], double theta[4][EMPC_P_MAX], dou
          * record and hyperplane, or a leaf's law) can be requested now, one memory access ahead
          * of the descent. A leaf child's hyperplane word is 0: the root's, in the cache anyway. */
         const unsigned char* const rec = split_at(&v[n], ref[n]);
-        EMPC_PREFETCH(child_at(&v[n], empc_rd_u32(rec), p, f32));
-        EMPC_PREFETCH(child_at(&v[n], empc_rd_u32(rec + 8u), p, f32));
-        EMPC_PREFETCH(hp_at(&v[n], empc_rd_u32(rec + 4u), p, f32));
-        EMPC_PREFETCH(hp_at(&v[n], empc_rd_u32(rec + 12u), p, f32));
+        EMPC_PREFETCH(child_at(&v[n], empc_rd_u32(rec)));
+        EMPC_PREFETCH(child_at(&v[n], empc_rd_u32(rec + 8u)));
+        EMPC_PREFETCH(hp_at(&v[n], empc_rd_u32(rec + 4u)));
+        EMPC_PREFETCH(hp_at(&v[n], empc_rd_u32(rec + 12u)));
       }
       descend(&v[n], &ref[n], &hp[n], theta[n], p, f32);
       ++levels[n];

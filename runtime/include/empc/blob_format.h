@@ -37,17 +37,22 @@
  *
  * Trees are stored breadth-first, one record per split (internal node); leaves are not stored
  * as nodes but named in their parent. A split record is four words, one pair per child:
- *   word 0, 1: the left child (a' theta <= b): its reference and its hyperplane index;
+ *   word 0, 1: the left child (a' theta <= b): its reference and its hyperplane;
  *   word 2, 3: the right child, likewise.
- * A reference is either EMPC_TREE_LEAF | law index (< n_laws; its hyperplane word is then 0) or
- * the local index of the child's split record (its hyperplane word < n_hp). The controller
- * record names the root the same way (EMPC_C_ROOT, EMPC_C_ROOT_HP).
+ * All three are byte offsets from the controller's first record of their kind, so a reader adds
+ * them to a pointer instead of multiplying an index by a record size: a reference is either
+ * EMPC_TREE_LEAF | the offset of a law (a multiple of nu (p + 1) scalars, below n_laws of them;
+ * its hyperplane word is then 0) or the offset of the child's split record (a multiple of
+ * 4 * EMPC_TREE_WORDS bytes); a hyperplane word is the offset of a hyperplane (a multiple of
+ * p + 1 scalars, below n_hp of them). The controller record names the root the same way
+ * (EMPC_C_ROOT, EMPC_C_ROOT_HP).
  * Why the child's hyperplane lives in its parent: a descent that has read a split's record knows
  * both where its children's records are and which hyperplanes they test, so it can fetch both at
  * once. Had each split named its own hyperplane, the hyperplane's address would only be known
  * once the split's record had arrived: two dependent memory accesses per level instead of one.
- * Breadth-first means: the split references, read in storage order, are 1, 2, 3, ... (each split
- * after the root is named exactly once, by a split stored before it). So a child's index is
+ * Breadth-first means: the split references, read in storage order with the root's first, name
+ * splits 0, 1, 2, ... (each split after the root is named exactly once, by a split stored before
+ * it). So a child's index is
  * always greater than its parent's, the top levels share cache lines, and a reader proves in one
  * pass, without memory, that the records form one tree and finds its depth.
  * Hyperplanes are deduplicated per controller and numbered in order of first use breadth-first,
@@ -124,10 +129,10 @@
 #define EMPC_C_LAW_FIRST 6 /* scalar index of the first law, nu * (p + 1) scalars each */
 #define EMPC_C_BOX 7       /* scalar index of theta_lb[p] followed by theta_ub[p] */
 #define EMPC_C_DEPTH 8     /* levels of hyperplanes from the root to its deepest leaf */
-#define EMPC_C_ROOT 9      /* the root's reference: split 0, or EMPC_TREE_LEAF | law */
-#define EMPC_C_ROOT_HP 10  /* the root's hyperplane index (0 for a leaf) */
+#define EMPC_C_ROOT 9      /* the root's reference: split 0 (offset 0), or EMPC_TREE_LEAF | law */
+#define EMPC_C_ROOT_HP 10  /* the root's hyperplane offset (0 for a leaf) */
 
-/* Split record: a (reference, hyperplane) pair per child, left then right. */
+/* Split record: a (reference, hyperplane offset) pair per child, left then right. */
 #define EMPC_TREE_WORDS 4
 #define EMPC_TREE_LEAF 0x80000000u
 
