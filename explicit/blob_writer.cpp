@@ -25,7 +25,7 @@ const char* blob_scalar_name(BlobScalar s) {
 
 namespace {
 
-// One controller in blob form, with indices local to it.
+// One controller in blob form; its tree words are byte offsets local to it (blob_format.h).
 struct Encoded {
   std::uint32_t p = 0, depth = 0, root = 0, root_hp = 0;
   std::vector<double> box, hp, laws;  // rounded to the blob's scalar type
