@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "empc/blob_format.h"
 #include "explicit/synthetic_table.hpp"
 #include "runtime_fixture.hpp"
 
@@ -107,6 +108,22 @@ TEST(RuntimeMatchesTable, Float64OnALargerGrid) {
   spec.seed = 5;
   const expl::ControllerTable t = expl::synthetic_table(spec);
   EXPECT_LT(max_difference(t, t, BlobScalar::Float64, 3000, 12), 1e-12);
+}
+
+// Every tree one leaf: the blob has no split records at all (each root names its law), which
+// init must accept and the step must run without descending.
+TEST(RuntimeMatchesTable, TreesThatAreOneLeaf) {
+  expl::SyntheticTableSpec spec;
+  spec.n_speed = 2;
+  spec.n_fuel = 3;
+  spec.depth = 0;
+  spec.two_variants = true;
+  const expl::ControllerTable t = expl::synthetic_table(spec);
+  const std::vector<std::uint8_t> blob = expl::write_blob(t, BlobScalar::Float64);
+  std::uint32_t splits = 0;
+  for (int i = 3; i >= 0; --i) splits = splits << 8 | blob[EMPC_H_N_TREE_NODES + i];
+  ASSERT_EQ(splits, 0u);
+  EXPECT_LT(max_difference(t, t, BlobScalar::Float64, 1000, 14), 1e-12);
 }
 
 TEST(RuntimeMatchesTable, Float32IsTheRoundedTableExactly) {
