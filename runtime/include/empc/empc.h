@@ -27,7 +27,8 @@ typedef enum empc_status {
   EMPC_E_TREE = 9,      /* a tree is not a full breadth-first tree or is too deep */
   EMPC_E_VALUE = 10,    /* a non-finite number, axes not increasing, u_min > u_max, lb > ub */
   EMPC_E_NOT_INIT = 11, /* empc_step on a controller that empc_init did not accept */
-  EMPC_E_MODE = 12      /* an unknown mode */
+  EMPC_E_MODE = 12,     /* an unknown mode */
+  EMPC_E_LAW = 13       /* empc_step_with: the caller's corner law reported a failure */
 } empc_status;
 
 typedef enum empc_mode {
@@ -120,8 +121,8 @@ empc_status empc_steady_state(const empc_ctrl* c, double speed, double fuel, dou
 empc_status empc_eval_node(const empc_ctrl* c, uint32_t node, uint32_t kind, uint32_t variant,
                            const double* theta, double move[2], int* clamped);
 
-/* The step state, for tools that redo a step elsewhere (the online QP comparisons of
- * `empc bench runtime`, the tests): whether a previous step exists and its mode (-1 after a
+/* The step state, for tests and tools that check a step against another computation (the
+ * online QP comparisons of the tests): whether a previous step exists and its mode (-1 after a
  * reset), the previous measurement, command and feedforward, and the FF model state. */
 typedef struct empc_state {
   int have_prev, last_mode;
@@ -130,6 +131,36 @@ typedef struct empc_state {
 empc_status empc_get_state(const empc_ctrl* c, empc_state* state);
 
 const char* empc_status_name(empc_status s);
+
+/* Off the ECU: the step with the corners' first moves supplied from outside.
+ *
+ * empc_step_with runs empc_step's rules on the blob's grid, node data and boxes (cell and
+ * weights, variants, theta formed and clamped, the blend, ubar, the limits, the hold, the FF
+ * model, the state) but asks the caller's law for the corner controllers' first moves instead
+ * of locating theta in the blob's trees. A tool puts an online QP (or a reference evaluation) in
+ * the corners' place and then differs from the explicit controller there and nowhere else.
+ * empc_step does not go through it: on the ECU the step has no indirection. */
+
+/* One corner controller of the step's grid cell, as the law is asked about it. */
+typedef struct empc_corner {
+  uint32_t node;       /* grid node: speed index * n_fuel + fuel index */
+  uint32_t variant;    /* the tuning variant the step chose (0 or 1) */
+  double weight;       /* bilinear weight in [0, 1], the four sum to 1; a law whose answers
+                          cost may skip a corner of weight 0 (its move is multiplied by 0) */
+  const double* theta; /* the corner's theta, clamped onto its controller's box (p entries) */
+} empc_corner;
+
+/* The first moves of the cell's four corner controllers of `kind` (0: FB, du_0 with p = 8;
+ * 1: FF, ut_0 with p = 4): move[n] for corner[n]. levels[n] is what the law counts as tree
+ * levels (0 when it has none; out->levels and out->macs count them as a descent's). Both arrive
+ * zeroed. Returns 0, anything else fails the step. */
+typedef int (*empc_corner_law)(void* ctx, uint32_t kind, const empc_corner corner[4],
+                               double move[4][2], uint32_t levels[4]);
+
+/* empc_step with `law` (given `ctx`) in the place of the blob's point location. When the law
+ * fails, returns EMPC_E_LAW with `out` and the state untouched; otherwise as empc_step. */
+empc_status empc_step_with(empc_ctrl* c, const empc_inputs* in, empc_outputs* out,
+                           empc_corner_law law, void* ctx);
 
 #ifdef __cplusplus
 }
