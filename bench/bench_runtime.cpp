@@ -9,6 +9,7 @@
 //     online_blocked/<mode>  (b) the blob's own blocked QP at the nearest node, warm-started,
 //     online_paper/<mode>    (a) the paper's online MPC: 50 free moves, the interpolated model
 //                            condensed every step, the project's dense QP,
+//                            both inside the runtime's own step (empc_step_with),
 //   and at the end the ratios (a) / explicit and (b) / explicit measured in this one run.
 #include <benchmark/benchmark.h>
 #include <unistd.h>
@@ -192,7 +193,7 @@ int main(int argc, char** argv) {
         for (const empc_inputs& in : rec.seq.steps) {
           RuntimeStep s;
           s.in = in;
-          empc_get_state(&c, &s.before);
+          s.before = c;
           rec.steps.push_back(s);
           empc_step(&c, &in, &out);
         }

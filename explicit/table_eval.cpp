@@ -1,12 +1,13 @@
 #include "explicit/table_eval.hpp"
 
 #include <algorithm>
-#include <array>
-#include <cmath>
+#include <exception>
+#include <stdexcept>
 #include <string>
 
 #include "common/error.hpp"
-#include "empc/empc.h"
+#include "empc/blob_format.h"
+#include "explicit/blob_writer.hpp"
 
 namespace empc::expl {
 
@@ -53,146 +54,112 @@ Eigen::Vector2d evaluate_explicit(const ExplicitController& c, Eigen::VectorXd t
   return law.K * inside + law.k;
 }
 
-TableController::TableController(const ControllerTable& table, CornerLaws* laws)
-    : t_(table), laws_(laws) {
-  reset();
-}
-
-Eigen::Vector2d TableController::corner_move(bool fb, std::size_t node, std::size_t slot,
-                                             const ExplicitController& c,
-                                             const Eigen::VectorXd& theta, double w, bool* clamped,
-                                             int* levels) {
-  if (!laws_) return evaluate_explicit(c, theta, clamped, levels);
-  const Eigen::VectorXd inside = clamp_onto_box(c, theta, clamped);
-  if (!(w > 0)) return Eigen::Vector2d::Zero();
-  return fb ? laws_->fb(node, slot, inside) : laws_->ff(node, slot, inside);
-}
-
-void TableController::reset() {
-  have_prev_ = false;
-  last_mode_ = -1;
-  x_prev_.setZero();
-  u_ff_prev_.setZero();
-  x_ff_.setZero();
-  u_prev_ = t_.nodes.at(0).u_ss;
-}
-
-void TableController::reset_to(const Eigen::Vector2d& u) {
-  reset();
-  if (u.allFinite()) u_prev_ = u;
+void TableLaws::moves(MpcKind kind, const Corners& corners, CornerMoves& move,
+                      CornerLevels& levels) {
+  for (std::size_t n = 0; n < corners.size(); ++n) {
+    const GridNodeTables& g = t_.nodes.at(corners[n].node);
+    const std::vector<ExplicitController>& set = kind == MpcKind::Fb ? g.fb : g.ff;
+    // a node with one variant serves both slots, as the blob stores it twice
+    const ExplicitController& c = set.at(std::min(corners[n].variant, set.size() - 1));
+    int descended = 0;
+    move[n] = evaluate_explicit(c, corners[n].theta_vector(), nullptr, &descended);
+    levels[n] = static_cast<std::uint32_t>(descended);
+  }
 }
 
 namespace {
 
-// Cell index and position inside it along one axis; true if v lay outside the axis.
-bool cell_of(const std::vector<double>& axis, double v, std::size_t* i, double* t) {
-  const double lo = axis.front(), hi = axis.back();
-  const bool outside = v < lo || v > hi;
-  v = std::clamp(v, lo, hi);
-  const auto above = std::upper_bound(axis.begin(), axis.end(), v);
-  *i = std::min<std::size_t>(static_cast<std::size_t>(above - axis.begin()) - 1, axis.size() - 2);
-  *t = std::clamp((v - axis[*i]) / (axis[*i + 1] - axis[*i]), 0.0, 1.0);
-  return outside;
+// The C side of step_with_laws: the runtime's corners handed to the C++ law, and whatever it
+// throws kept to be rethrown once the runtime has returned (it must not cross C frames).
+struct LawCall {
+  CornerLaws* laws;
+  std::exception_ptr error;
+};
+
+int call_laws(void* ctx, std::uint32_t kind, const empc_corner corner[4], double move[4][2],
+              std::uint32_t levels[4]) {
+  LawCall& call = *static_cast<LawCall*>(ctx);
+  try {
+    const int p = kind == 0 ? EMPC_P_FB : EMPC_P_FF;
+    Corners q;
+    CornerMoves m;
+    CornerLevels lv{};
+    for (std::size_t n = 0; n < q.size(); ++n) {
+      q[n] = CornerQuery{corner[n].node, corner[n].variant, corner[n].weight, corner[n].theta, p};
+      m[n].setZero();
+    }
+    call.laws->moves(kind == 0 ? MpcKind::Fb : MpcKind::Ff, q, m, lv);
+    for (std::size_t n = 0; n < q.size(); ++n) {
+      move[n][0] = m[n][0];
+      move[n][1] = m[n][1];
+      levels[n] = lv[n];
+    }
+    return 0;
+  } catch (...) {
+    call.error = std::current_exception();
+    return 1;
+  }
+}
+
+// `t` with a one-leaf tree and a zero law for every controller that has no tree: the blob needs
+// a tree, and under an outside law the step never reads it. *complete: no stand-in was needed.
+ControllerTable with_stand_ins(ControllerTable t, bool* complete) {
+  *complete = true;
+  for (GridNodeTables& g : t.nodes) {
+    for (std::vector<ExplicitController>* set : {&g.fb, &g.ff}) {
+      for (ExplicitController& c : *set) {
+        if (!c.nodes.empty()) continue;
+        *complete = false;
+        c.nodes.assign(1, TreeNode{});
+        c.nodes[0].law = 0;
+        c.laws.assign(1, ExplicitLaw{Eigen::MatrixXd::Zero(2, c.p()), Eigen::Vector2d::Zero()});
+      }
+    }
+  }
+  return t;
 }
 
 }  // namespace
 
+empc_status step_with_laws(empc_ctrl& c, const empc_inputs& in, empc_outputs& out,
+                           CornerLaws& laws) {
+  LawCall call{&laws, nullptr};
+  const empc_status s = empc_step_with(&c, &in, &out, call_laws, &call);
+  if (call.error) std::rethrow_exception(call.error);
+  return s;
+}
+
+TableController::TableController(const ControllerTable& table, CornerLaws* laws)
+    : own_(table), laws_(laws ? laws : &own_) {
+  bool complete = false;
+  blob_ = write_blob(with_stand_ins(table, &complete), BlobScalar::Float64);
+  if (!complete && !laws)
+    throw std::invalid_argument("TableController: a table without trees needs corner laws");
+  const empc_status s = empc_init(&c_, blob_.data(), blob_.size());
+  if (s != EMPC_OK)  // write_blob checks everything empc_init does
+    throw std::logic_error(std::string("TableController: empc_init: ") + empc_status_name(s));
+}
+
+void TableController::reset() {
+  empc_reset(&c_);
+}
+
+void TableController::reset_to(const Eigen::Vector2d& u) {
+  empc_reset_to(&c_, u[0], u[1]);
+}
+
 TableStepOutput TableController::step(const TableStepInput& in) {
+  const empc_inputs i{
+      in.x[0], in.x[1], in.speed_rpm, in.fuel_mg, in.r[0], in.r[1], static_cast<int>(in.mode)};
+  empc_outputs o;
+  const empc_status s = step_with_laws(c_, i, o, *laws_);
+  if (s != EMPC_OK) throw std::logic_error(std::string("empc_step_with: ") + empc_status_name(s));
   TableStepOutput out;
-  const int mode = static_cast<int>(in.mode);
-  if (!in.x.allFinite() || !in.r.allFinite() || !std::isfinite(in.speed_rpm) ||
-      !std::isfinite(in.fuel_mg)) {
-    out.u = u_prev_;
-    out.u_ff = u_ff_prev_;
-    out.du0.setZero();
-    out.flags = EMPC_F_BAD_INPUT;
-    return out;
-  }
-  if (!have_prev_) {
-    out.flags |= EMPC_F_FIRST_STEP;
-    x_prev_ = in.x;
-  }
-  if (in.mode == FeedforwardMode::Mpc && (!have_prev_ || last_mode_ != mode)) x_ff_ = in.x;
-
-  std::size_t i, j;
-  double ts, tf;
-  bool outside = cell_of(t_.speed_rpm, in.speed_rpm, &i, &ts);
-  outside = cell_of(t_.fuel_mg, in.fuel_mg, &j, &tf) || outside;
-  if (outside) out.flags |= EMPC_F_RHO_CLAMPED;
-  const std::size_t nf = t_.fuel_mg.size();
-  const std::array<std::size_t, 4> node = {i * nf + j, (i + 1) * nf + j, i * nf + j + 1,
-                                           (i + 1) * nf + j + 1};
-  const std::array<double, 4> w = {(1 - ts) * (1 - tf), ts * (1 - tf), (1 - ts) * tf, ts * tf};
-
-  Eigen::Vector2d x_ss = Eigen::Vector2d::Zero(), u_ss = Eigen::Vector2d::Zero();
-  Eigen::Matrix2d A = Eigen::Matrix2d::Zero(), B = Eigen::Matrix2d::Zero();
-  std::array<std::size_t, 4> variant{};
-  for (int c = 0; c < 4; ++c) {
-    const GridNodeTables& g = t_.nodes[node[c]];
-    variant[c] = in.x[1] >= g.x_egr_split ? 1 : 0;
-    if (w[c] > 0) {
-      if (variant[c]) out.flags |= EMPC_F_VARIANT1;
-      if (!g.feasible) out.flags |= EMPC_F_INFEASIBLE_NODE;
-    }
-    x_ss += w[c] * g.x_ss;
-    u_ss += w[c] * g.u_ss;
-    A += w[c] * g.A;
-    B += w[c] * g.B;
-  }
-
-  out.u_ff.setZero();
-  if (in.mode == FeedforwardMode::Lut) {
-    out.u_ff = u_ss;
-  } else if (in.mode == FeedforwardMode::Mpc) {
-    for (int c = 0; c < 4; ++c) {
-      const GridNodeTables& g = t_.nodes[node[c]];
-      const std::size_t slot = std::min(variant[c], g.ff.size() - 1);
-      Eigen::VectorXd theta(4);
-      theta << x_ff_ - g.x_ss, in.r - g.x_ss;
-      bool clamped = false;
-      out.u_ff += w[c] * (g.u_ss + corner_move(false, node[c], slot, g.ff[slot], theta, w[c],
-                                               &clamped, &out.levels));
-      if (clamped) out.flags |= EMPC_F_THETA_FF_CLAMPED;
-    }
-  }
-  const Eigen::Vector2d u_ff_prev = (!have_prev_ || last_mode_ != mode) ? out.u_ff : u_ff_prev_;
-  const Eigen::Vector2d ubar = u_prev_ + out.u_ff - u_ff_prev;
-
-  Eigen::VectorXd theta(8);
-  theta << in.x - x_prev_, in.x - in.r, x_prev_, ubar;
-  out.du0.setZero();
-  for (int c = 0; c < 4; ++c) {
-    const GridNodeTables& g = t_.nodes[node[c]];
-    const std::size_t slot = std::min(variant[c], g.fb.size() - 1);
-    bool clamped = false;
-    out.du0 +=
-        w[c] * corner_move(true, node[c], slot, g.fb[slot], theta, w[c], &clamped, &out.levels);
-    if (clamped) out.flags |= EMPC_F_THETA_FB_CLAMPED;
-  }
-  const Eigen::Vector2d raw = ubar + out.du0;
-  out.u = raw.cwiseMax(t_.u_min).cwiseMin(t_.u_max);
-  if ((out.u.array() != raw.array()).any()) out.flags |= EMPC_F_U_CLAMPED;
-  if (!out.u.allFinite() || !out.u_ff.allFinite() || !ubar.allFinite()) {
-    // an overflow inside the step: hold, as the runtime does
-    out.u = u_prev_;
-    out.u_ff = u_ff_prev_;
-    out.du0.setZero();
-    out.flags |= EMPC_F_NUMERIC;
-    return out;
-  }
-
-  if (in.mode == FeedforwardMode::Mpc) {
-    x_ff_ = x_ss + A * (x_ff_ - x_ss) + B * (out.u_ff - u_ss);
-    if (!x_ff_.allFinite()) {
-      x_ff_ = in.x;
-      out.flags |= EMPC_F_NUMERIC;
-    }
-  }
-  x_prev_ = in.x;
-  u_prev_ = out.u;
-  u_ff_prev_ = out.u_ff;
-  have_prev_ = true;
-  last_mode_ = mode;
+  out.u = Eigen::Vector2d(o.u_egr, o.u_vgt);
+  out.u_ff = Eigen::Vector2d(o.u_ff[0], o.u_ff[1]);
+  out.du0 = Eigen::Vector2d(o.du0[0], o.du0[1]);
+  out.flags = o.flags;
+  out.levels = static_cast<int>(o.levels);
   return out;
 }
 

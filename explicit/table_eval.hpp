@@ -1,12 +1,19 @@
 #pragma once
-// The controller table evaluated in C++, step by step, with the runtime's semantics
-// (docs/blob.md): the reference the C runtime is tested against, and the explicit controller the
-// simulation can run without a blob. Works on the ControllerTable itself (its trees as built,
-// not the blob's breadth-first copies).
+// The runtime's step (runtime/src/step_rules.h, through empc_step_with) with the corner
+// controllers' first moves supplied from C++: the one step, with only the corners' law in other
+// hands. By default a ControllerTable's own trees (evaluate_explicit), the reference the blob's
+// encoding is tested against (breadth-first trees, deduplicated records, float32 rounding); the
+// closed-loop simulation plugs in the online QP on the same boxes (tools/sim/online_laws.hpp)
+// and the runtime benchmark its online baselines, so explicit and online differ only in where a
+// corner's law comes from.
 #include <Eigen/Dense>
+#include <array>
 #include <cstdint>
+#include <vector>
 
+#include "empc/empc.h"
 #include "explicit/controller_table.hpp"
+#include "explicit/mpc_mpqp.hpp"
 
 namespace empc::expl {
 
@@ -30,40 +37,66 @@ struct TableStepOutput {
 Eigen::Vector2d evaluate_explicit(const ExplicitController& c, Eigen::VectorXd theta,
                                   bool* clamped = nullptr, int* levels = nullptr);
 
-// Where the corner controllers' first moves come from. By default the table's own trees
-// (evaluate_explicit); the closed-loop simulation plugs in the online QP on the same boxes, so
-// that online and explicit share this one implementation of the step (clamping, variants, blend,
-// combination, FF model). A plugged-in law is asked only for corners of weight > 0 and gets theta
-// already clamped onto the controller's box.
+// One corner controller of the step's grid cell, as the runtime asks a law about it
+// (empc_corner).
+struct CornerQuery {
+  std::size_t node = 0;           // grid node, row-major
+  std::size_t variant = 0;        // the tuning slot the step chose (0 or 1)
+  double weight = 0;              // bilinear weight; the four sum to 1
+  const double* theta = nullptr;  // p entries, clamped onto the controller's box
+  int p = 0;
+  Eigen::Map<const Eigen::VectorXd> theta_vector() const { return {theta, p}; }
+};
+using Corners = std::array<CornerQuery, 4>;
+using CornerMoves = std::array<Eigen::Vector2d, 4>;
+using CornerLevels = std::array<std::uint32_t, 4>;
+
+// Where the corner controllers' first moves come from.
 class CornerLaws {
  public:
   virtual ~CornerLaws() = default;
-  // du_0 of node `node`'s FB controller in slot `variant` (0 or 1), ut_0 of its FF controller.
-  virtual Eigen::Vector2d fb(std::size_t node, std::size_t variant,
-                             const Eigen::VectorXd& theta) = 0;
-  virtual Eigen::Vector2d ff(std::size_t node, std::size_t variant,
-                             const Eigen::VectorXd& theta) = 0;
+  // The first moves of the cell's four corner controllers of `kind` (du_0 for FB, ut_0 for FF),
+  // and the tree levels each took (they arrive 0; a law without a tree leaves them so). A law
+  // may throw: the step then fails with the state untouched and step_with_laws rethrows.
+  virtual void moves(MpcKind kind, const Corners& corners, CornerMoves& move,
+                     CornerLevels& levels) = 0;
 };
 
+// A table's own trees as the corners' law (evaluate_explicit, levels counted).
+class TableLaws : public CornerLaws {
+ public:
+  explicit TableLaws(const ControllerTable& table) : t_(table) {}
+  void moves(MpcKind kind, const Corners& corners, CornerMoves& move,
+             CornerLevels& levels) override;
+
+ private:
+  const ControllerTable& t_;
+};
+
+// empc_step_with on `c` with `laws` in the corners' place: the runtime's status, or what a law
+// threw, rethrown (with `c` untouched).
+empc_status step_with_laws(empc_ctrl& c, const empc_inputs& in, empc_outputs& out,
+                           CornerLaws& laws);
+
+// The runtime's step on a ControllerTable: the table as a float64 blob (its grid, node data and
+// boxes exactly), stepped by empc_step_with with the corners' laws from `laws` (not owned, must
+// outlive this) or, without, the table's own trees. A table without trees (an online skeleton,
+// tools/sim/online_grid.hpp) needs `laws`: the blob then holds one-leaf stand-ins the step never
+// reads.
 class TableController {
  public:
-  // `laws` (optional, not owned, must outlive this) replaces the tables' trees.
   explicit TableController(const ControllerTable& table, CornerLaws* laws = nullptr);
+  TableController(const TableController&) = delete;  // the runtime points into blob_
+  TableController& operator=(const TableController&) = delete;
   void reset();
   void reset_to(const Eigen::Vector2d& u);
   TableStepOutput step(const TableStepInput& in);
 
  private:
-  // Clamped first move of a corner: by the tree, or by laws_ (w > 0 only).
-  Eigen::Vector2d corner_move(bool fb, std::size_t node, std::size_t slot,
-                              const ExplicitController& c, const Eigen::VectorXd& theta, double w,
-                              bool* clamped, int* levels);
-
-  const ControllerTable& t_;
-  CornerLaws* laws_ = nullptr;
-  bool have_prev_ = false;
-  int last_mode_ = -1;
-  Eigen::Vector2d x_prev_, u_prev_, u_ff_prev_, x_ff_;
+  std::vector<std::uint8_t> blob_;
+  empc_ctrl c_{};
+  TableLaws own_;
+  CornerLaws* laws_;
 };
 
 }  // namespace empc::expl

@@ -1,6 +1,6 @@
 #pragma once
-// Helpers shared by the runtime tests: run the C runtime and the C++ table evaluation side by
-// side on the same inputs.
+// Helpers shared by the runtime tests: run empc_step on a blob and the same step with the
+// table's own trees as the corners' law (TableController) side by side on the same inputs.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,6 +1,7 @@
-// The C runtime, reading a blob, computes what the C++ evaluation of the same ControllerTable
-// computes: the blob (breadth-first trees, deduplicated records, float32 rounding) loses nothing
-// but the rounding.
+// empc_step, locating theta in the blob's trees, computes what the same step computes with the
+// ControllerTable's own trees as the corners' law (TableController: empc_step_with with
+// evaluate_explicit): the blob (breadth-first trees, deduplicated records, float32 rounding) loses
+// nothing but the rounding.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <stdexcept>
 
 #include "explicit/synthetic_table.hpp"
 #include "runtime_fixture.hpp"
@@ -113,6 +114,29 @@ TEST(StepWith, AFailingLawLeavesTheOutputsAndTheStateAlone) {
   const empc_inputs in = to_c(walk.next());
   empc_outputs out;
   EXPECT_EQ(empc_step_with(&c, &in, &out, nullptr, &law), EMPC_E_NULL);
+}
+
+// The C++ side: what a law throws reaches the caller, and the controller is as it was.
+class ThrowingLaws : public expl::CornerLaws {
+ public:
+  void moves(expl::MpcKind, const expl::Corners&, expl::CornerMoves&,
+             expl::CornerLevels&) override {
+    throw std::runtime_error("no law here");
+  }
+};
+
+TEST(StepWith, AThrownLawIsRethrownWithTheStateUntouched) {
+  const expl::ControllerTable t = table();
+  const std::vector<std::uint8_t> blob = expl::write_blob(t, expl::BlobScalar::Float64);
+  empc_ctrl c = init_or_fail(blob);
+  empc_reset_to(&c, 12.0, 34.0);
+  const empc_ctrl before = c;
+  ThrowingLaws laws;
+  InputWalk walk(t, 33);
+  const empc_inputs in = to_c(walk.next());
+  empc_outputs out;
+  EXPECT_THROW(expl::step_with_laws(c, in, out, laws), std::runtime_error);
+  EXPECT_EQ(std::memcmp(&c, &before, sizeof c), 0);
 }
 
 }  // namespace

@@ -188,4 +188,9 @@ bool LeanBlockedMpc::ff_move(const Eigen::Vector2d& x_ff, const Eigen::Vector2d&
   return solve(move);
 }
 
+bool LeanBlockedMpc::move_at(const double* theta, Eigen::Vector2d& move) {
+  theta_ = Eigen::Map<const Eigen::VectorXd>(theta, theta_.size());
+  return solve(move);
+}
+
 }  // namespace empc::cli::benchrt

@@ -30,6 +30,8 @@ class LeanBlockedMpc {
   bool fb_move(const Eigen::Vector2d& x, const Eigen::Vector2d& x_prev, const Eigen::Vector2d& r,
                const Eigen::Vector2d& ubar_prev, Eigen::Vector2d& move);
   bool ff_move(const Eigen::Vector2d& x_ff, const Eigen::Vector2d& r, Eigen::Vector2d& move);
+  // The first move at theta as the runtime's step formed it (p entries: 8 FB, 4 FF).
+  bool move_at(const double* theta, Eigen::Vector2d& move);
   void reset_warm_start() { warm_.clear(); }
 
   const expl::PointModel& model() const { return model_; }

@@ -2,9 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 
 #include "explicit/mpc_mpqp.hpp"
-#include "grids/bilinear.hpp"
+#include "explicit/table_eval.hpp"
 #include "grids/lpv.hpp"
 #include "mpqp/qp_dense.hpp"
 
@@ -16,51 +17,113 @@ double ns_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
 }
 
-Eigen::Vector2d vec(const double* v) {
-  return Eigen::Vector2d(v[0], v[1]);
+// The corner nearest rho: the largest bilinear weight (the first of equals).
+std::size_t nearest(const expl::Corners& q) {
+  std::size_t best = 0;
+  for (std::size_t n = 1; n < q.size(); ++n)
+    if (q[n].weight > q[best].weight) best = n;
+  return best;
 }
+
+// What a law's QPs did in one step.
+struct LawOutcome {
+  bool ok = true;  // every QP solved
+  double solve_ns = 0;
+  Eigen::Vector2d du0 = Eigen::Vector2d::Zero(), ut0 = Eigen::Vector2d::Zero();
+  void record(expl::MpcKind kind, const Eigen::Vector2d& move) {
+    (kind == expl::MpcKind::Fb ? du0 : ut0) = move;
+  }
+};
+
+// (a): the paper's MPC at rho. The model is the grid interpolated at rho (as the runtime blends
+// its corners); weights, limits and Theta ranges are the nearest node's tuning slot's.
+class PaperLaw : public expl::CornerLaws {
+ public:
+  PaperLaw(OnlineSteps& steps, const empc_inputs& in) : s_(steps), in_(in) {}
+  void moves(expl::MpcKind kind, const expl::Corners& q, expl::CornerMoves& move,
+             expl::CornerLevels&) override {
+    const expl::PointModel& m = model(q[nearest(q)]);
+    Eigen::VectorXd theta = q[nearest(q)].theta_vector();
+    if (kind == expl::MpcKind::Ff) {  // theta_ff at rho's x_ss: the corners' weighted mean
+      theta.setZero();
+      for (const expl::CornerQuery& c : q) theta += c.weight * c.theta_vector();
+    }
+    const expl::MpcDesign paper = expl::MpcDesign::unblocked(50);
+    const expl::CondensedMpc mpc =
+        kind == expl::MpcKind::Fb ? expl::build_fb_mpqp(m, paper) : expl::build_ff_mpqp(m, paper);
+    const mpqp::DenseQp qp(mpc.problem.H, mpc.problem.A);
+    std::vector<int>& warm = s_.paper_warm(kind);
+    const auto t0 = std::chrono::steady_clock::now();
+    const mpqp::QpResult r = qp.solve(mpc.problem.f + mpc.problem.F * theta,
+                                      mpc.problem.b + mpc.problem.B * theta, warm);
+    outcome.solve_ns += ns_since(t0);
+    Eigen::Vector2d first = Eigen::Vector2d::Zero();
+    if (r.status == mpqp::QpStatus::Optimal) {
+      warm = r.active;
+      first = r.z.head<2>();
+    } else {
+      warm.clear();
+      outcome.ok = false;
+    }
+    outcome.record(kind, first);
+    move.fill(first);
+  }
+  LawOutcome outcome;
+
+ private:
+  const expl::PointModel& model(const expl::CornerQuery& near) {
+    if (model_) return *model_;
+    const auto& slots = s_.online().models.at(near.node);
+    model_ = slots[std::min(near.variant, slots.size() - 1)];
+    const grids::LpvPoint at = grids::interpolate(s_.grid(), in_.speed, in_.fuel);
+    model_->A = at.A;
+    model_->B = at.B;
+    model_->x_ss = at.x_ss;
+    model_->u_ss = at.u_ss;
+    if (at.C.rows() == model_->C.rows() && at.d.size() == model_->d.size()) {
+      model_->C = at.C;
+      model_->d = at.d;
+    }
+    return *model_;
+  }
+
+  OnlineSteps& s_;
+  const empc_inputs& in_;
+  std::optional<expl::PointModel> model_;
+};
+
+// (b): the nearest corner's own blocked QP, in the variant the step chose.
+class BlockedLaw : public expl::CornerLaws {
+ public:
+  explicit BlockedLaw(OnlineSteps& steps) : s_(steps) {}
+  void moves(expl::MpcKind kind, const expl::Corners& q, expl::CornerMoves& move,
+             expl::CornerLevels&) override {
+    const expl::CornerQuery& near = q[nearest(q)];
+    LeanBlockedMpc& mpc = s_.blocked(near.node, near.variant, kind);
+    Eigen::Vector2d first = Eigen::Vector2d::Zero();
+    outcome.ok = mpc.move_at(near.theta, first) && outcome.ok;
+    outcome.solve_ns += mpc.last_solve_ns();
+    outcome.record(kind, first);
+    move.fill(first);
+  }
+  LawOutcome outcome;
+
+ private:
+  OnlineSteps& s_;
+};
 
 }  // namespace
-
-// The runtime's rules (runtime/src/step.c): the first step has dx = 0; a changed mode (or the
-// first step) takes the new feedforward as its own previous value; entering FF MPC mode starts
-// the FF model at the measurement.
-Eigen::Vector2d step_x_prev(const RuntimeStep& s) {
-  return s.before.have_prev ? vec(s.before.x_prev) : Eigen::Vector2d(s.in.p_im, s.in.x_egr);
-}
-
-Eigen::Vector2d step_ubar(const RuntimeStep& s, const Eigen::Vector2d& u_ff) {
-  const bool fresh = !s.before.have_prev || s.before.last_mode != s.in.mode;
-  return vec(s.before.u_prev) + u_ff - (fresh ? u_ff : vec(s.before.u_ff_prev));
-}
-
-Eigen::Vector2d step_x_ff(const RuntimeStep& s) {
-  const bool fresh = !s.before.have_prev || s.before.last_mode != EMPC_MODE_MPC_FF;
-  return fresh ? Eigen::Vector2d(s.in.p_im, s.in.x_egr) : vec(s.before.x_ff);
-}
 
 OnlineSteps::OnlineSteps(const grids::Grid& grid, const expl::FormulationOptions& formulation)
     : grid_(grid), online_(sim::build_online_grid(grid, formulation)) {
   blocked_.resize(online_.models.size() * 4);
 }
 
-std::pair<int, int> OnlineSteps::node_slot(const empc_inputs& in) const {
-  const grids::BilinearCell c =
-      grids::bilinear_cell(grid_.n_e_rpm, grid_.fuel_mg, in.speed, in.fuel);
-  const int corner = static_cast<int>(std::max_element(c.w.begin(), c.w.end()) - c.w.begin());
-  const int i = c.i + (corner & 1), j = c.j + (corner >> 1);
-  const int node = i * static_cast<int>(grid_.fuel_mg.size()) + j;
-  const expl::GridNodeTables& t = online_.skeleton.nodes[static_cast<std::size_t>(node)];
-  const int slots = static_cast<int>(online_.models[static_cast<std::size_t>(node)].size());
-  const int slot = (in.x_egr >= t.x_egr_split && slots > 1) ? 1 : 0;
-  return {node, slot};
-}
-
-LeanBlockedMpc& OnlineSteps::blocked(int node, int slot, expl::MpcKind kind) {
-  auto& p = blocked_[static_cast<std::size_t>((node * 2 + slot) * 2 + static_cast<int>(kind))];
-  if (!p)
-    p = std::make_unique<LeanBlockedMpc>(
-        kind, online_.models[static_cast<std::size_t>(node)][static_cast<std::size_t>(slot)]);
+LeanBlockedMpc& OnlineSteps::blocked(std::size_t node, std::size_t slot, expl::MpcKind kind) {
+  const std::vector<expl::PointModel>& models = online_.models.at(node);
+  slot = std::min(slot, models.size() - 1);  // a node with one variant serves both slots
+  auto& p = blocked_[(node * 2 + slot) * 2 + (kind == expl::MpcKind::Fb ? 0 : 1)];
+  if (!p) p = std::make_unique<LeanBlockedMpc>(kind, models[slot]);
   return *p;
 }
 
@@ -80,93 +143,36 @@ std::pair<long, long> OnlineSteps::blocked_routes() const {
 
 OnlineResult OnlineSteps::paper_step(const RuntimeStep& s) {
   OnlineResult r;
-  const auto [node, slot] = node_slot(s.in);
-  // The model at rho: the grid interpolated as the runtime blends its corners; weights, limits
-  // and Theta ranges from the nearest node's tuning slot.
-  const grids::LpvPoint at = grids::interpolate(grid_, s.in.speed, s.in.fuel);
-  expl::PointModel m =
-      online_.models[static_cast<std::size_t>(node)][static_cast<std::size_t>(slot)];
-  m.A = at.A;
-  m.B = at.B;
-  m.x_ss = at.x_ss;
-  m.u_ss = at.u_ss;
-  if (at.C.rows() == m.C.rows() && at.d.size() == m.d.size()) {
-    m.C = at.C;
-    m.d = at.d;
-  }
-  const Eigen::Vector2d x(s.in.p_im, s.in.x_egr), rr(s.in.r_p_im, s.in.r_x_egr);
-  const expl::MpcDesign paper = expl::MpcDesign::unblocked(50);
+  PaperLaw law(*this, s.in);
+  empc_ctrl c = s.before;
+  empc_outputs out;
   try {
-    Eigen::Vector2d u_ff = Eigen::Vector2d::Zero();
-    bool ok = true;
-    if (s.in.mode == EMPC_MODE_LUT_FF) u_ff = m.u_ss;
-    if (s.in.mode == EMPC_MODE_MPC_FF) {
-      const expl::CondensedMpc ff = expl::build_ff_mpqp(m, paper);
-      const mpqp::DenseQp qp(ff.problem.H, ff.problem.A);
-      const Eigen::VectorXd th = expl::ff_theta(m, step_x_ff(s), rr);
-      const auto t0 = std::chrono::steady_clock::now();
-      const mpqp::QpResult q =
-          qp.solve(ff.problem.f + ff.problem.F * th, ff.problem.b + ff.problem.B * th, warm_ff_);
-      r.solve_ns += ns_since(t0);
-      ok = ok && q.status == mpqp::QpStatus::Optimal;
-      if (ok) {
-        warm_ff_ = q.active;
-        r.ut0 = q.z.head<2>();
-      } else {
-        warm_ff_.clear();
-      }
-      u_ff = m.u_ss + r.ut0;
-    }
-    const expl::CondensedMpc fb = expl::build_fb_mpqp(m, paper);
-    const mpqp::DenseQp qp(fb.problem.H, fb.problem.A);
-    const Eigen::VectorXd th = expl::fb_theta(x, step_x_prev(s), rr, step_ubar(s, u_ff));
-    const auto t0 = std::chrono::steady_clock::now();
-    const mpqp::QpResult q =
-        qp.solve(fb.problem.f + fb.problem.F * th, fb.problem.b + fb.problem.B * th, warm_fb_);
-    r.solve_ns += ns_since(t0);
-    const bool fb_ok = q.status == mpqp::QpStatus::Optimal;
-    if (fb_ok) {
-      warm_fb_ = q.active;
-      r.du0 = q.z.head<2>();
-    } else {
-      warm_fb_.clear();
-    }
-    r.ok = ok && fb_ok;
+    r.ok = expl::step_with_laws(c, s.in, out, law) == EMPC_OK && law.outcome.ok;
   } catch (const std::exception& e) {
     if (build_failures_ == 0) first_failure_ = e.what();
     ++build_failures_;  // an interpolated model the formulation rejects (counted, reported)
     r.ok = false;
   }
+  r.solve_ns = law.outcome.solve_ns;
+  r.du0 = law.outcome.du0;
+  r.ut0 = law.outcome.ut0;
   return r;
 }
 
+// A node's QPs are condensed and factorized the first time the node is met (the blocked
+// scheme's offline work): the callers run an untimed pass over the same steps first.
 OnlineResult OnlineSteps::blocked_step(const RuntimeStep& s) {
   OnlineResult r;
-  {
-    // Condensing and factorizing are the blocked scheme's offline work: done before the clock
-    // (the first time a node's QPs are needed).
-    const auto [node, slot] = node_slot(s.in);
-    blocked(node, slot, expl::MpcKind::Fb);
-    if (s.in.mode == EMPC_MODE_MPC_FF) blocked(node, slot, expl::MpcKind::Ff);
-  }
+  BlockedLaw law(*this);
+  empc_ctrl c = s.before;
+  empc_outputs out;
   const auto t0 = std::chrono::steady_clock::now();
-  const auto [node, slot] = node_slot(s.in);
-  const Eigen::Vector2d x(s.in.p_im, s.in.x_egr), rr(s.in.r_p_im, s.in.r_x_egr);
-  LeanBlockedMpc& fb = blocked(node, slot, expl::MpcKind::Fb);
-  Eigen::Vector2d u_ff = Eigen::Vector2d::Zero();
-  bool ok = true;
-  if (s.in.mode == EMPC_MODE_LUT_FF) u_ff = fb.model().u_ss;
-  if (s.in.mode == EMPC_MODE_MPC_FF) {
-    LeanBlockedMpc& ff = blocked(node, slot, expl::MpcKind::Ff);
-    ok = ff.ff_move(step_x_ff(s), rr, r.ut0);
-    r.solve_ns += ff.last_solve_ns();
-    u_ff = ff.model().u_ss + r.ut0;
-  }
-  const Eigen::Vector2d x_prev = step_x_prev(s), ubar = step_ubar(s, u_ff);
-  const bool fb_ok = fb.fb_move(x, x_prev, rr, ubar, r.du0);
-  r.solve_ns += fb.last_solve_ns();
-  r.ok = ok && fb_ok;
+  const empc_status status = expl::step_with_laws(c, s.in, out, law);
   r.step_ns = ns_since(t0);
+  r.ok = status == EMPC_OK && law.outcome.ok;
+  r.solve_ns = law.outcome.solve_ns;
+  r.du0 = law.outcome.du0;
+  r.ut0 = law.outcome.ut0;
   return r;
 }
 

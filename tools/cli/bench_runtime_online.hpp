@@ -1,15 +1,18 @@
 #pragma once
-// The online counterparts of one runtime step, for the ratios of `empc bench runtime` (issue 7):
+// The online counterparts of one runtime step, for the ratios of `empc bench runtime` (issue 7).
+// Each is the runtime's own step (empc_step_with from the controller as it was before that step:
+// the same cell, variants, theta, clamping, blend and combination) with the corners' first moves
+// from an online QP in place of the blob's point location:
 //   (a) the paper's online MPC: the LPV model interpolated at the step's rho, condensed with
 //       N = 50 free moves and solved by the project's dense QP (mpqp::DenseQp), all of it inside
 //       the step, as an ECU without the explicit build would have to do it;
-//   (b) the explicit build's own blocked QP (the blob's design) at the grid node nearest rho,
-//       condensed once offline and warm-started from that QP's previous solve, solved without
-//       heap allocation (LeanBlockedMpc, bench_runtime_lean_qp.hpp) as a lean online controller
-//       would.
-// FB QP in every mode, and in FF MPC mode the FF QP too. Each is given the runtime's own step:
-// its inputs and its state before the step (empc_get_state), from which theta is formed as the
-// runtime forms it, so every online step answers the same question the timed explicit step did.
+//   (b) the explicit build's own blocked QP (the blob's design) at the corner nearest rho (the
+//       largest bilinear weight) in the variant the step chose, condensed once offline and
+//       warm-started from that QP's previous solve, solved without heap allocation
+//       (LeanBlockedMpc, bench_runtime_lean_qp.hpp) as a lean online controller would.
+// One QP per kind and step, whose move stands for every corner's: FB in every mode, and in FF MPC
+// mode FF too. (a) solves at the nearest corner's theta_fb and at the corners' weighted mean
+// theta_ff (theta_ff at rho's interpolated x_ss); (b) at the nearest corner's.
 #include <Eigen/Dense>
 #include <memory>
 #include <string>
@@ -25,17 +28,17 @@
 
 namespace empc::cli::benchrt {
 
-// One runtime step: its inputs and the runtime's state before it.
+// One runtime step: its inputs and the controller before it (empc_ctrl is the caller's, copyable).
 struct RuntimeStep {
   empc_inputs in;
-  empc_state before;
+  empc_ctrl before;
 };
 
 struct OnlineResult {
   bool ok = false;  // every QP of the step solved
   Eigen::Vector2d du0 = Eigen::Vector2d::Zero(), ut0 = Eigen::Vector2d::Zero();
   double solve_ns = 0;  // the QP solves alone (without interpolation, condensing, forming g, b)
-  double step_ns = 0;   // (b): the whole step from the inputs to the moves (node, theta, g, b, QPs)
+  double step_ns = 0;   // (b): the whole step, the runtime's and the QPs' (theta, g, b, solves)
 };
 
 class OnlineSteps {
@@ -50,12 +53,15 @@ class OnlineSteps {
   long build_failures() const { return build_failures_; }
   const std::string& first_build_failure() const { return first_failure_; }
 
- private:
-  // The grid node nearest rho (the bilinear corner with the largest weight) and its tuning slot
-  // for the measured x_egr (the runtime's variant rule).
-  std::pair<int, int> node_slot(const empc_inputs& in) const;
-  LeanBlockedMpc& blocked(int node, int slot, expl::MpcKind kind);
+  // The QP of (b) at (node, slot, kind), built on first use; and (a)'s grid, models, warm starts.
+  LeanBlockedMpc& blocked(std::size_t node, std::size_t slot, expl::MpcKind kind);
+  const grids::Grid& grid() const { return grid_; }
+  const sim::OnlineGrid& online() const { return online_; }
+  std::vector<int>& paper_warm(expl::MpcKind kind) {
+    return kind == expl::MpcKind::Fb ? warm_fb_ : warm_ff_;
+  }
 
+ private:
   const grids::Grid& grid_;
   sim::OnlineGrid online_;
   std::vector<std::unique_ptr<LeanBlockedMpc>> blocked_;  // by (node, slot, kind), built on use
@@ -63,10 +69,5 @@ class OnlineSteps {
   long build_failures_ = 0;
   std::string first_failure_;
 };
-
-// theta as the runtime forms it for this step (docs/conventions.md).
-Eigen::Vector2d step_ubar(const RuntimeStep& s, const Eigen::Vector2d& u_ff);
-Eigen::Vector2d step_x_prev(const RuntimeStep& s);
-Eigen::Vector2d step_x_ff(const RuntimeStep& s);
 
 }  // namespace empc::cli::benchrt

@@ -106,7 +106,7 @@ Replay time_replay(const std::vector<std::uint8_t>& blob, const InputSequence& s
   start_replay(c, seq);
   for (std::size_t k = 0; k < n; ++k) {
     r.steps[k].in = seq.steps[k];
-    empc_get_state(&c, &r.steps[k].before);
+    r.steps[k].before = c;
     empc_step(&c, &seq.steps[k], &r.out[k]);
   }
   empc_outputs out;

@@ -1,9 +1,10 @@
 #pragma once
 // The controller side of the closed loop: one interface, three implementations.
 //   explicit          the C runtime (empc_init / empc_step) on a controller blob;
-//   online            the same step (explicit/table_eval.hpp) with every corner's law solved as a
-//                     QP with the explicit build's design (move blocking): equal to explicit up
-//                     to the solver's accuracy and the blob's scalar type;
+//   online            the runtime's same step (empc_step_with, explicit/table_eval.hpp) with
+//                     every corner's law solved as a QP with the explicit build's design (move
+//                     blocking): equal to explicit up to the solver's accuracy and the blob's
+//                     scalar type;
 //   online-unblocked  as online with the paper's design, N = 50 free moves.
 // Units are the model's (docs/conventions.md): p_im in bar, x_egr a fraction, u in percent.
 #include <Eigen/Dense>

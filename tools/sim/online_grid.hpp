@@ -3,8 +3,8 @@
 // ControllerTable without trees (node data, tuning-variant slots and split, the compiled parameter
 // boxes Theta) plus the PointModel of every (node, slot), from which the online QPs are built.
 // Running TableController on this skeleton with OnlineCornerLaws (online_laws.hpp) is the
-// explicit runtime's step with each corner's law replaced by its QP: the same clamping, variant
-// choice, blend and combination, so explicit and online differ only by the laws.
+// runtime's own step (empc_step_with) with each corner's law replaced by its QP: the same
+// clamping, variant choice, blend and combination, so explicit and online differ only by the laws.
 //
 // Slots (the blob's variant 0 and 1, docs/blob.md), node data and limits are the compiler's
 // (explicit/compile_grid.hpp: variant_order, node_tables), so the skeleton equals the compiled

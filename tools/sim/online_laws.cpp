@@ -29,14 +29,11 @@ Eigen::Vector2d OnlineCornerLaws::solve(expl::MpcKind kind, std::size_t node, st
   return s.move;
 }
 
-Eigen::Vector2d OnlineCornerLaws::fb(std::size_t node, std::size_t slot,
-                                     const Eigen::VectorXd& theta) {
-  return solve(expl::MpcKind::Fb, node, slot, theta);
-}
-
-Eigen::Vector2d OnlineCornerLaws::ff(std::size_t node, std::size_t slot,
-                                     const Eigen::VectorXd& theta) {
-  return solve(expl::MpcKind::Ff, node, slot, theta);
+void OnlineCornerLaws::moves(expl::MpcKind kind, const expl::Corners& corners,
+                             expl::CornerMoves& move, expl::CornerLevels&) {
+  for (std::size_t n = 0; n < corners.size(); ++n)
+    if (corners[n].weight > 0)
+      move[n] = solve(kind, corners[n].node, corners[n].variant, corners[n].theta_vector());
 }
 
 long OnlineCornerLaws::take_failures() {
