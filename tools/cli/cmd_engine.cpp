@@ -316,10 +316,9 @@ void register_cycle(CLI::App* engine_cmd) {
     check_range("--idle", co->idle, p.ranges.n_e_min, p.ranges.n_e_max);
     const engine::DriveCycle c = engine::make_whtc(p, co->cycle_file, co->idle);
     write_file_atomic(co->out, engine::drive_cycle_csv(c));
-    double fuel_mg_s = 0, work_pos = 0, t_max = 0;
+    double work_pos = 0, t_max = 0;
     long motoring = 0;
     for (std::size_t k = 0; k < c.size(); ++k) {
-      fuel_mg_s += c.u_delta_mg[k] * c.dt_s;
       if (c.torque_Nm[k] > 0) work_pos += c.torque_Nm[k] * c.n_e_rpm[k] * M_PI / 30 * c.dt_s;
       t_max = std::max(t_max, c.torque_Nm[k]);
       motoring += c.motoring[k];

@@ -55,9 +55,11 @@ void controlled_loop(Controlled& stepper, const EngineModel& model, const ModelI
 
 // GCC flags odeint's copy of a default-constructed RK stepper inside the controller's
 // constructor as maybe-uninitialized (the copied members are scratch buffers, written before any
-// read); the warning is silenced for this one function only.
+// read); the warning is silenced for this one function only (clang has no such warning).
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 void Integrator::integrate(const EngineModel& model, const ModelInputs& u, State& x, double t0,
                            double t1) {
   if (!(t1 > t0)) return;
@@ -79,6 +81,8 @@ void Integrator::integrate(const EngineModel& model, const ModelInputs& u, State
     }
   }
 }
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
+#endif
 
 }  // namespace empc::engine
