@@ -63,6 +63,15 @@ Eigen::Matrix2d read_weight(const JsonReader& r, const std::string& key, bool de
 
 }  // namespace
 
+TuningWeights read_tuning_weights(const JsonReader& r) {
+  TuningWeights w;
+  w.Q_e = read_weight(r, "Q_e", false);
+  w.R = read_weight(r, "R", true);
+  w.Q_ff = read_weight(r, "Q_ff", false);
+  w.R_ff = read_weight(r, "R_ff", true);
+  return w;
+}
+
 TuningConfig read_tuning_config(const JsonReader& reader) {
   TuningConfig c;
   c.boundary_band = reader.number_in("boundary_band", 0.0, 0.5);
@@ -76,10 +85,7 @@ TuningConfig read_tuning_config(const JsonReader& reader) {
     std::tie(t.n_e_lo, t.n_e_hi) = read_range(r, "n_e_rpm");
     std::tie(t.fuel_lo, t.fuel_hi) = read_range(r, "fuel_mg");
     std::tie(t.x_egr_lo, t.x_egr_hi) = read_range(r, "x_egr");
-    t.weights.Q_e = read_weight(r, "Q_e", false);
-    t.weights.R = read_weight(r, "R", true);
-    t.weights.Q_ff = read_weight(r, "Q_ff", false);
-    t.weights.R_ff = read_weight(r, "R_ff", true);
+    t.weights = read_tuning_weights(r);
     c.regions.push_back(std::move(t));
   }
   // The regions must tile their span: sample cell centres of a fine lattice.

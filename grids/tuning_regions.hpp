@@ -48,6 +48,10 @@ struct TuningVariant {
 // sample of the box). Throws InputError naming the key.
 TuningConfig read_tuning_config(const JsonReader& reader);
 
+// The four weights of one region object: Q_e and Q_ff symmetric positive semidefinite, R and R_ff
+// symmetric positive definite. InputError naming the key otherwise.
+TuningWeights read_tuning_weights(const JsonReader& reader);
+
 // The region containing (n_e, fuel, x_egr); points outside the regions' span are clamped onto it.
 int region_of(const TuningConfig& config, double n_e_rpm, double fuel_mg, double x_egr);
 

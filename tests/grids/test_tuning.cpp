@@ -8,6 +8,7 @@
 #include "common/json_read.hpp"
 #include "grids/grid_config.hpp"
 #include "grids/tuning_regions.hpp"
+#include "grids/weights_file.hpp"
 
 namespace g = empc::grids;
 
@@ -116,4 +117,44 @@ TEST(GridConfig, EgrDrivingPressureBoundIsValidated) {
   msg = rejected(doc);
   EXPECT_NE(msg.find("dp_egr_min_bar"), std::string::npos) << msg;
   std::filesystem::remove(path);
+}
+
+TEST(WeightsFile, RoundTripsAndRejectsAnotherGridsRegionsOrABadWeight) {
+  g::GridConfig c = g::load_grid_config(kDefault);
+  std::vector<g::TuningRegion> regions = c.tuning.regions;
+  regions[3].weights.R << 7, 1, 1, 9;
+  regions[5].weights.Q_ff(1, 1) = 123;
+  const auto dir = std::filesystem::temp_directory_path() / "empc_test_weights";
+  std::filesystem::create_directories(dir);
+  g::save_weights(regions, {{"by", "test"}}, dir / "w.json");
+  const std::vector<g::TuningWeights> w = g::load_weights(dir / "w.json", c.tuning.regions);
+  ASSERT_EQ(w.size(), regions.size());
+  EXPECT_EQ(w[3].R, regions[3].weights.R);
+  EXPECT_EQ(w[5].Q_ff, regions[5].weights.Q_ff);
+  EXPECT_EQ(w[0].Q_e, regions[0].weights.Q_e);
+
+  auto expect_error = [&](nlohmann::json doc, const std::string& key) {
+    const auto p = dir / "bad.json";
+    std::ofstream(p) << doc.dump();
+    try {
+      g::load_weights(p, c.tuning.regions);
+      ADD_FAILURE() << "accepted a file with a bad " << key;
+    } catch (const empc::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  };
+  const nlohmann::json good = empc::JsonReader::from_file(dir / "w.json").doc();
+  nlohmann::json d = good;
+  d["format"] = "empc-grid";
+  expect_error(d, "format");
+  d = good;
+  d["regions"][2]["name"] = "elsewhere";
+  expect_error(d, "name");
+  d = good;
+  d["regions"].erase(6);
+  expect_error(d, "regions");
+  d = good;
+  d["regions"][1]["R"] = {{1, 0}, {0, -1}};  // not definite
+  expect_error(d, "R");
 }

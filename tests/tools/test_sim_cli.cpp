@@ -1,8 +1,10 @@
 // `empc simulate` and `empc study` through the binary, and the study library's figures.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -14,8 +16,11 @@
 #include "tools/engine/engine_parameters.hpp"
 #include "tools/sim/engine_overrides.hpp"
 #include "tools/sim/metrics.hpp"
+#include "tools/sim/random_drive.hpp"
 #include "tools/sim/study.hpp"
+#include "tools/sim/training.hpp"
 #include "tools/sim/tuning.hpp"
+#include "tools/sim/verdict.hpp"
 
 namespace fs = std::filesystem;
 namespace s = empc::sim;
@@ -152,33 +157,111 @@ TEST(SimEngine, ParameterScalesApplyAndUnknownNamesAreRejected) {
 TEST(SimTuning, SearchNeverEndsWorseAndLeavesUnvisitedRegionsAlone) {
   const empc::grids::Grid& grid = s::test::real_grid();
   s::TuningOptions o;
-  o.scenario = "mismatch";  // 1500 rpm, 60 and 110 mg: the high-speed, low-fuel regions
-  o.max_evals = 6;
+  o.training = {"mismatch"};  // 1500 rpm, 60 and 110 mg: the high-speed, low-fuel regions
+  o.phases = {s::TuningPhase::Fb};
+  o.shared_evals = 4;
+  o.region_evals = 2;
   o.quiet = true;
-  const s::TuningResult r = s::tune_regions(
+  const s::TuningResult r = s::tune_weights(
       grid, empc::engine::load_engine_parameters(empc::engine::default_engine_parameter_path()), o);
-  ASSERT_EQ(r.regions.size(), grid.regions.size());
-  EXPECT_NEAR(r.cost_default, 2 + o.travel_weight, 1e-12);  // J of the defaults, by definition
-  EXPECT_LE(r.cost_tuned, r.cost_default + 1e-9);
+  ASSERT_EQ(r.before.size(), 1u);
+  ASSERT_EQ(r.after.size(), 1u);
+  EXPECT_FALSE(r.before[0].cost.failed);
+  // the cost is the documented sum of scaled terms, and the search keeps only improvements
+  const s::CostTerms c = s::cost_terms(r.before[0].m);
+  EXPECT_NEAR(c.p, r.before[0].m.e_p_im_bar / s::kCostScaleP_bar, 1e-12);
+  EXPECT_LE(r.after[0].cost.total(), r.before[0].cost.total() + 1e-9);
+  ASSERT_FALSE(r.steps.empty());
+  EXPECT_EQ(r.steps[0].region, -1);  // the shared stage first
+  for (const s::TuningStep& t : r.steps) {
+    EXPECT_LE(t.cost_after, t.cost_before + 1e-12);
+    EXPECT_LE(t.evals, t.region < 0 ? o.shared_evals : o.region_evals);
+  }
   int visited = 0;
-  for (const s::RegionTuning& t : r.regions) {
-    if (!t.visited) {
-      EXPECT_EQ(t.evals, 0);
-      EXPECT_EQ(r.tuned.regions[static_cast<std::size_t>(t.region)].weights.Q_e,
-                grid.regions[static_cast<std::size_t>(t.region)].weights.Q_e);
-    } else {
+  for (std::size_t i = 0; i < grid.regions.size(); ++i) {
+    if (r.visited[i]) {
       ++visited;
-      EXPECT_LE(t.cost_after, t.cost_before + 1e-12);
+      continue;
     }
+    // only the shared move touches a region the training set never visits
+    const auto expected =
+        r.steps[0].kept ? s::moved(grid.regions[i].weights, s::TuningPhase::Fb, r.steps[0].move)
+                        : grid.regions[i].weights;
+    EXPECT_TRUE(r.weights_after[i].R.isApprox(expected.R, 1e-12));
+    EXPECT_TRUE(r.weights_after[i].Q_e.isApprox(expected.Q_e, 1e-12));
   }
   EXPECT_GE(visited, 1);
   EXPECT_LT(visited, 7);
-  // the tuned config round-trips through the config reader
+  // the tuned config round-trips through the config reader, FB and FF weights alike
   const fs::path dir = temp_dir("tuning");
   s::write_tuned_config(fs::path(EMPC_SOURCE_DIR) / "data/config/grid.json", r, dir / "c.json");
-  const auto c = empc::grids::load_grid_config(dir / "c.json");
-  for (std::size_t i = 0; i < c.tuning.regions.size(); ++i)
-    EXPECT_TRUE(c.tuning.regions[i].weights.Q_e.isApprox(r.tuned.regions[i].weights.Q_e, 1e-12));
+  const auto cfg = empc::grids::load_grid_config(dir / "c.json");
+  for (std::size_t i = 0; i < cfg.tuning.regions.size(); ++i) {
+    EXPECT_TRUE(cfg.tuning.regions[i].weights.Q_e.isApprox(r.tuned.regions[i].weights.Q_e, 1e-12));
+    EXPECT_TRUE(cfg.tuning.regions[i].weights.R.isApprox(r.tuned.regions[i].weights.R, 1e-12));
+    EXPECT_TRUE(
+        cfg.tuning.regions[i].weights.R_ff.isApprox(r.tuned.regions[i].weights.R_ff, 1e-12));
+  }
+}
+
+TEST(SimTuning, MovesScaleRatiosAndKeepWeightsDefinite) {
+  empc::grids::TuningWeights w;
+  w.Q_e << 100, 10, 10, 2500;
+  w.R << 4, 1, 1, 4;
+  const auto m = s::moved(w, s::TuningPhase::Fb, {1, -1, 2});
+  EXPECT_DOUBLE_EQ(m.Q_e(0, 0), 100);     // p_im's weight is the reference
+  EXPECT_NEAR(m.Q_e(1, 1), 25000, 1e-9);  // x_egr x10
+  EXPECT_NEAR(m.Q_e(0, 1), 10 * std::sqrt(10.0), 1e-9);
+  EXPECT_NEAR(m.R(0, 0), 0.4, 1e-12);
+  EXPECT_NEAR(m.R(1, 1), 400, 1e-9);
+  EXPECT_TRUE(m.R.isApprox(m.R.transpose()));
+  EXPECT_GT(m.R.llt().matrixL().determinant(), 0);
+  EXPECT_EQ(m.Q_ff, w.Q_ff);  // the FB phase leaves the FF weights
+  const auto f = s::moved(w, s::TuningPhase::Ff, {0, 1, 1});
+  EXPECT_EQ(f.R, w.R);
+  EXPECT_NEAR(f.R_ff(0, 0), 10, 1e-12);
+}
+
+TEST(SimTuning, TrainingSetRefusesTheTestCycleAndRepeats) {
+  const empc::grids::Grid& grid = s::test::real_grid();
+  const auto p =
+      empc::engine::load_engine_parameters(empc::engine::default_engine_parameter_path());
+  EXPECT_THROW(s::training_set({"steps", "whtc"}, grid, p, 1), empc::InputError);
+  EXPECT_THROW(s::training_set({"steps", "steps"}, grid, p, 1), empc::InputError);
+  EXPECT_THROW(s::training_set({"nope"}, grid, p, 1), empc::InputError);
+  EXPECT_EQ(s::training_set(s::default_training_names(), grid, p, 1).size(), 4u);
+}
+
+TEST(SimScenario, RandomDriveIsSeededAndStaysOnTheFeasibleMap) {
+  const empc::grids::Grid& grid = s::test::real_grid();
+  const s::Scenario a = s::random_drive(grid, 7, 120, 0.02),
+                    b = s::random_drive(grid, 7, 120, 0.02),
+                    c = s::random_drive(grid, 8, 120, 0.02);
+  ASSERT_EQ(a.size(), 6000u);
+  EXPECT_EQ(a.n_e_rpm, b.n_e_rpm);
+  EXPECT_EQ(a.fuel_mg, b.fuel_mg);
+  EXPECT_NE(a.fuel_mg, c.fuel_mg);
+  double lo = 1e9, hi = 0, f_hi = 0, cut = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    lo = std::min(lo, a.n_e_rpm[k]);
+    hi = std::max(hi, a.n_e_rpm[k]);
+    f_hi = std::max(f_hi, a.fuel_mg[k]);
+    if (a.fuel_mg[k] == 0) cut += a.dt_s;
+    EXPECT_GE(a.n_e_rpm[k], grid.n_e_rpm.front() - 1e-9);
+    EXPECT_LE(a.n_e_rpm[k], grid.n_e_rpm.back() + 1e-9);
+    EXPECT_LE(
+        a.fuel_mg[k],
+        *std::max_element(grid.full_load_fuel_mg.begin(), grid.full_load_fuel_mg.end()) + 1e-9);
+  }
+  // it covers the map, not one corner of it
+  EXPECT_GT(hi - lo, 0.5 * (grid.n_e_rpm.back() - grid.n_e_rpm.front()));
+  EXPECT_GT(f_hi, 0.5 * grid.fuel_mg.back());
+  EXPECT_LT(cut, 0.3 * a.duration_s());
+  EXPECT_THROW(s::make_scenario("random",
+                                empc::engine::load_engine_parameters(
+                                    empc::engine::default_engine_parameter_path()),
+                                {}, 0.02),
+               empc::InputError);  // no grid
 }
 
 TEST(SimStudy, CompareRunsBothImplementationsAndReportsTheirDifference) {
@@ -288,4 +371,58 @@ TEST(CompileStudy, TableHasEveryDesignWithBothClosedLoopCosts) {
   const std::string md = empc::read_file(dir / "study.md");
   EXPECT_NE(md.find("blocks 1,2 / steps 1,10"), std::string::npos) << md;
   fs::remove_all(dir);
+}
+
+namespace {
+
+nlohmann::json study_of(double ep, double ex, double dp_lut, double dx_lut, double dp_mpc,
+                        double dx_mpc, double travel, double smoke) {
+  auto scheme = [&](const char* name, double dp, double dx) {
+    return nlohmann::json{{"scheme", name},
+                          {"e_p_im_bar", ep * (1 + dp / 100)},
+                          {"e_x_egr", ex * (1 + dx / 100)},
+                          {"d_e_p_im_pct", dp},
+                          {"d_e_x_egr_pct", dx},
+                          {"travel_egr_pct", travel},
+                          {"travel_vgt_pct", travel},
+                          {"smoke_s", smoke}};
+  };
+  return {
+      {"schemes",
+       {scheme("fb", 0, 0), scheme("lut-ff", dp_lut, dx_lut), scheme("mpc-ff", dp_mpc, dx_mpc)}}};
+}
+
+}  // namespace
+
+TEST(SimVerdict, GoalsAreCheckedAgainstTheReferenceAndThePapersGains) {
+  const s::VerdictInput ref{"ref", study_of(0.10, 0.05, -5, -5, -6, -6, 1000, 10), "ref.json"};
+  // meets every goal: FB as good as the reference, the paper's gains, travel 1.2 x, 20 s smoke
+  const s::Verdict good = s::make_verdict(
+      {{"good", study_of(0.105, 0.052, -11, -20, -17, -30, 1200, 20), "good.json"}}, ref);
+  EXPECT_TRUE(good.all_met()) << good.table;
+  // each goal can fail on its own
+  const s::Verdict bad =
+      s::make_verdict({{"fb", study_of(0.12, 0.05, -11, -20, -17, -30, 1200, 20), "a"},
+                       {"gain", study_of(0.10, 0.05, -11, -18, -17, -30, 1200, 20), "b"},
+                       {"travel", study_of(0.10, 0.05, -11, -20, -17, -30, 1600, 20), "c"},
+                       {"smoke", study_of(0.10, 0.05, -11, -20, -17, -30, 1200, 31), "d"}},
+                      ref);
+  EXPECT_FALSE(bad.all_met());
+  std::map<std::string, int> failed;
+  for (const s::GoalCheck& c : bad.checks)
+    if (!c.met) ++failed[c.label];
+  EXPECT_EQ(failed["fb"], 1);
+  EXPECT_EQ(failed["gain"], 1);
+  EXPECT_EQ(failed["travel"], 3);  // all three schemes
+  EXPECT_EQ(failed["smoke"], 3);
+  // a study without a scheme is an error naming its file
+  nlohmann::json broken = study_of(0.1, 0.05, 0, 0, 0, 0, 1, 1);
+  broken["schemes"].erase(2);
+  try {
+    s::make_verdict({{"x", broken, "broken.json"}}, ref);
+    FAIL();
+  } catch (const empc::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("broken.json"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("mpc-ff"), std::string::npos);
+  }
 }

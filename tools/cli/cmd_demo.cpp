@@ -1,6 +1,7 @@
 // `empc demo -o DIR`: the whole pipeline on the shipped engine and defaults (or the user's files):
 // grid (cached by its inputs), compile (cached per controller), verify, the WHTC study with the
-// explicit controllers, and an index.md linking the tables and plots. Each stage is the same
+// explicit controllers (float64 and float32), the unblocked online reference and the goals, and
+// an index.md linking the tables and plots. Each stage is the same
 // command a user would run by hand, invoked in-process, so the demo cannot drift from the tools.
 #include <chrono>
 #include <cstdio>
@@ -22,8 +23,9 @@ namespace fs = std::filesystem;
 
 struct DemoArgs {
   std::string dir = "out", engine, config, cycle;
+  std::string reference_weights;  // empty: the shipped one
   long verify_samples = 10000;
-  bool json = false;
+  bool json = false, no_reference = false;
   CompileSettings settings;
 };
 
@@ -81,86 +83,114 @@ nlohmann::json read_json(const fs::path& path) {
   return nlohmann::json::parse(read_file(path));
 }
 
-void run_demo(const DemoArgs& a) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const Output out(a.json);
-  compile_options(a.settings);  // fail on bad settings before any work
-  const fs::path dir = a.dir;
-  fs::create_directories(dir);
-  const std::string engine = source_file(a.engine, "data/engine/wahlstrom_eriksson_2011.json");
-  const std::string config = source_file(a.config, "data/config/grid.json");
-  const std::string cycle = source_file(a.cycle, "data/cycles/whtc.csv");
-  const std::string grid = (dir / "grid.json").string();
-  const std::string blob = (dir / "controllers.blob").string();
-  const std::string blob32 = (dir / "controllers_f32.blob").string();
-  const std::string cache = (dir / "empc-cache").string();
+// The demo's files, all under the output folder except the inputs.
+struct DemoPaths {
+  fs::path dir;
+  std::string engine, config, cycle, reference_weights, grid, blob, blob32, cache;
+};
 
-  // 1. The grid, rebuilt only when the engine, the config or empc changed.
+DemoPaths demo_paths(const DemoArgs& a) {
+  DemoPaths p;
+  p.dir = a.dir;
+  p.engine = source_file(a.engine, "data/engine/wahlstrom_eriksson_2011.json");
+  p.config = source_file(a.config, "data/config/grid.json");
+  p.cycle = source_file(a.cycle, "data/cycles/whtc.csv");
+  p.reference_weights =
+      a.no_reference
+          ? ""
+          : source_file(a.reference_weights, "data/config/reference_weights_unblocked.json");
+  p.grid = (p.dir / "grid.json").string();
+  p.blob = (p.dir / "controllers.blob").string();
+  p.blob32 = (p.dir / "controllers_f32.blob").string();
+  p.cache = (p.dir / "empc-cache").string();
+  return p;
+}
+
+// 1. The grid, rebuilt only when the engine, the config or empc changed. True if cached.
+bool grid_stage(const DemoPaths& p) {
   const std::string key =
-      inputs_key({EMPC_VERSION, EMPC_GRID_CODE_HASH, read_file(engine), read_file(config)});
-  const fs::path key_file = dir / "grid.json.inputs";
-  bool grid_cached = fs::exists(grid) && fs::exists(key_file) && read_file(key_file) == key;
-  if (grid_cached) {
-    std::fprintf(stderr, "demo: [1/4] grid: cached (%s, same engine and config)\n", grid.c_str());
+      inputs_key({EMPC_VERSION, EMPC_GRID_CODE_HASH, read_file(p.engine), read_file(p.config)});
+  const fs::path key_file = p.dir / "grid.json.inputs";
+  const bool cached = fs::exists(p.grid) && fs::exists(key_file) && read_file(key_file) == key;
+  if (cached) {
+    std::fprintf(stderr, "demo: [1/5] grid: cached (%s, same engine and config)\n", p.grid.c_str());
   } else {
-    stage("[1/4] grid: calibration and LPV identification at 99 points",
-          {"grid", "build", "-o", grid, "--engine", engine, "--config", config});
+    stage("[1/5] grid: calibration and LPV identification at 99 points",
+          {"grid", "build", "-o", p.grid, "--engine", p.engine, "--config", p.config});
     write_file_atomic(key_file, key);
   }
-  stage("grid plots", {"grid", "plot", grid, "-o", (dir / "grid").string()});
+  stage("grid plots", {"grid", "plot", p.grid, "-o", (p.dir / "grid").string()});
+  return cached;
+}
 
-  // 2. Compile (per-controller cache), float64 for verification and float32 for the ECU.
-  std::vector<std::string> c64 = {"compile", grid,       "-o",
-                                  blob,      "--cache",  cache,
-                                  "--quiet", "--report", (dir / "compile_report.json").string()};
-  const std::vector<std::string> sa = settings_args(a.settings);
+// 2. Compile (per-controller cache), float64 for verification and float32 for the ECU.
+void compile_stage(const DemoPaths& p, const CompileSettings& settings) {
+  std::vector<std::string> c64 = {"compile", p.grid,     "-o",
+                                  p.blob,    "--cache",  p.cache,
+                                  "--quiet", "--report", (p.dir / "compile_report.json").string()};
+  const std::vector<std::string> sa = settings_args(settings);
   c64.insert(c64.end(), sa.begin(), sa.end());
-  stage("[2/4] compile: FB and FF mpQPs of every point", c64);
+  stage("[2/5] compile: FB and FF mpQPs of every point", c64);
   std::vector<std::string> c32 = {"compile",
-                                  grid,
+                                  p.grid,
                                   "-o",
-                                  blob32,
+                                  p.blob32,
                                   "--cache",
-                                  cache,
+                                  p.cache,
                                   "--quiet",
                                   "--scalar",
                                   "float32",
                                   "--c-export",
-                                  (dir / "controllers_f32").string(),
+                                  (p.dir / "controllers_f32").string(),
                                   "--hex",
-                                  (dir / "controllers_f32.hex").string()};
+                                  (p.dir / "controllers_f32.hex").string()};
   c32.insert(c32.end(), sa.begin(), sa.end());
   stage("compile: float32 blob, C arrays and Intel HEX (from the cache)", c32);
+}
 
-  // 3. Verify against the online QP.
-  const fs::path verify_file = dir / "verify_report.json";
+// 3. Verify against the online QP; a failure is reported in the index, not fatal.
+bool verify_stage(const DemoPaths& p, long samples) {
+  const fs::path verify_file = p.dir / "verify_report.json";
   fs::remove(verify_file);
-  const bool verified =
-      stage("[3/4] verify: explicit first moves against the online QP",
-            {"verify", grid, blob, "--float32", blob32, "--samples",
-             std::to_string(a.verify_samples), "--quiet", "--report", verify_file.string()},
-            true) == 0;
+  const bool ok = stage("[3/5] verify: explicit first moves against the online QP",
+                        {"verify", p.grid, p.blob, "--float32", p.blob32, "--samples",
+                         std::to_string(samples), "--quiet", "--report", verify_file.string()},
+                        true) == 0;
   if (!fs::exists(verify_file))
     throw Exit(kExitFailure, "demo: the verification did not run (see the error above)");
+  return ok;
+}
 
-  // 4. The WHTC study with the explicit controllers.
-  stage("[4/4] study: the three schemes on the WHTC with the explicit controllers",
-        {"study", "--scenario", "whtc", "--grid", grid, "--blob", blob, "--engine", engine,
-         "--cycle", cycle, "--compare", "-o", (dir / "study").string()});
+// 4. The WHTC study with the explicit controllers (float64 with the online comparison, float32);
+// 5. the unblocked online MPC with its own tuned weights, and the goals.
+void study_stages(const DemoPaths& p) {
+  const std::vector<std::string> common = {"--scenario", "whtc",    "--grid", p.grid,   "--engine",
+                                           p.engine,     "--cycle", p.cycle,  "--quiet"};
+  auto study = [&](const char* what, std::vector<std::string> args) {
+    std::vector<std::string> a = {"study"};
+    a.insert(a.end(), common.begin(), common.end());
+    a.insert(a.end(), args.begin(), args.end());
+    stage(what, a);
+  };
+  study("[4/5] study: the three schemes on the WHTC with the explicit controllers (float64)",
+        {"--blob", p.blob, "--compare", "-o", (p.dir / "study").string()});
+  study("study: the same with the float32 blob",
+        {"--blob", p.blob32, "--no-plot", "-o", (p.dir / "study_f32").string()});
+  if (p.reference_weights.empty()) return;
+  study("[5/5] reference: the unblocked online MPC (N = 50 free moves, its own tuned weights)",
+        {"--impl", "online-unblocked", "--weights", p.reference_weights, "-o",
+         (p.dir / "reference").string()});
+  stage("verdict: the control-quality goals",
+        {"verdict", "--candidate", "explicit float64=" + (p.dir / "study/study_whtc.json").string(),
+         "--candidate", "explicit float32=" + (p.dir / "study_f32/study_whtc.json").string(),
+         "--reference", (p.dir / "reference/study_whtc.json").string(), "-o",
+         (p.dir / "verdict.md").string()});
+}
 
-  const nlohmann::json compile = read_json(dir / "compile_report.json");
-  const nlohmann::json verify = read_json(dir / "verify_report.json");
-  const nlohmann::json compile32 = read_json(manifest_path(blob32));
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-
-  std::ostringstream md;
-  md << "# empc demo\n\n"
-     << "The whole pipeline on `" << engine << "` with grid config `" << config << "` and cycle `"
-     << cycle << "`, in " << std::fixed << std::setprecision(0) << seconds << " s.\n\n"
-     << "## Grid\n\n[grid.json](grid.json) (99 points; `empc grid show grid.json` prints the fit "
-        "table). Heat maps: [grid/](grid/).\n\n"
-     << "## Controllers\n\n"
+void index_tables(std::ostringstream& md, const nlohmann::json& compile,
+                  const nlohmann::json& compile32, const nlohmann::json& verify, bool verified,
+                  long samples) {
+  md << "## Controllers\n\n"
      << "| | value |\n|---|---|\n"
      << "| controllers (FB + FF, with tuning variants) | " << compile["controllers"] << " |\n"
      << "| critical regions | " << compile["regions"] << " (largest " << compile["max_regions"]
@@ -176,15 +206,23 @@ void run_demo(const DemoArgs& a) {
      << "| compile report | [compile_report.json](compile_report.json) |\n\n"
      << "## Verification against the online QP\n\n"
      << "| | value |\n|---|---|\n"
-     << "| sampled parameters | " << verify["samples"] << " (" << a.verify_samples
-     << " per controller) |\n"
+     << "| sampled parameters | " << verify["samples"] << " (" << samples << " per controller) |\n"
      << "| region centres | " << verify["centres"] << " |\n"
      << "| max error (float64) | " << verify["max_error"] << " |\n"
      << "| uncovered | " << verify["uncovered"] << " |\n"
      << "| max error (float32) | " << verify["float32_max_error"] << " |\n"
      << "| result | " << (verified ? "PASS" : "**FAIL**: see the report") << " |\n"
-     << "| report | [verify_report.json](verify_report.json) |\n\n"
-     << "## WHTC study (explicit controllers)\n\n";
+     << "| report | [verify_report.json](verify_report.json) |\n\n";
+}
+
+void index_studies(std::ostringstream& md, const fs::path& dir) {
+  const fs::path verdict = dir / "verdict.md";
+  if (fs::exists(verdict))
+    md << "## Control quality against the unblocked online MPC (WHTC)\n\n"
+       << "Tables: [study/](study/) (explicit float64), [study_f32/](study_f32/), "
+          "[reference/](reference/) (online, 50 free moves). Weights: docs/tuning.md.\n\n"
+       << read_file(verdict) << "\n";
+  md << "## WHTC study (explicit controllers)\n\n";
   const fs::path table = dir / "study" / "study_whtc.md";
   if (fs::exists(table)) md << read_file(table) << "\n";
   md << "Files and plots: [study/](study/).\n";
@@ -192,10 +230,37 @@ void run_demo(const DemoArgs& a) {
     if (e.path().extension() == ".png")
       md << "\n![" << e.path().stem().string() << "](study/" << e.path().filename().string()
          << ")\n";
-  write_file_atomic(dir / "index.md", md.str());
+}
+
+void run_demo(const DemoArgs& a) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Output out(a.json);
+  compile_options(a.settings);  // fail on bad settings before any work
+  const DemoPaths p = demo_paths(a);
+  fs::create_directories(p.dir);
+  const bool grid_cached = grid_stage(p);
+  compile_stage(p, a.settings);
+  const bool verified = verify_stage(p, a.verify_samples);
+  study_stages(p);
+
+  const nlohmann::json compile = read_json(p.dir / "compile_report.json");
+  const nlohmann::json verify = read_json(p.dir / "verify_report.json");
+  const nlohmann::json compile32 = read_json(manifest_path(p.blob32));
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::ostringstream md;
+  md << "# empc demo\n\n"
+     << "The whole pipeline on `" << p.engine << "` with grid config `" << p.config
+     << "` and cycle `" << p.cycle << "`, in " << std::fixed << std::setprecision(0) << seconds
+     << " s.\n\n"
+     << "## Grid\n\n[grid.json](grid.json) (99 points; `empc grid show grid.json` prints the fit "
+        "table). Heat maps: [grid/](grid/).\n\n";
+  index_tables(md, compile, compile32, verify, verified, a.verify_samples);
+  index_studies(md, p.dir);
+  write_file_atomic(p.dir / "index.md", md.str());
   out.text() << "demo: done in " << std::setprecision(0) << seconds << " s; open "
-             << (dir / "index.md").string() << "\n";
-  out.emit({{"dir", dir.string()},
+             << (p.dir / "index.md").string() << "\n";
+  out.emit({{"dir", p.dir.string()},
             {"seconds", seconds},
             {"grid_cached", grid_cached},
             {"compile",
@@ -209,13 +274,14 @@ void run_demo(const DemoArgs& a) {
               {"max_error", verify["max_error"]},
               {"uncovered", verify["uncovered"]},
               {"float32_max_error", verify["float32_max_error"]}}},
-            {"index", (dir / "index.md").string()}});
+            {"index", (p.dir / "index.md").string()}});
 }
 
 }  // namespace
 
 void register_demo(CLI::App& app) {
-  CLI::App* d = app.add_subcommand("demo", "The whole pipeline: grid, compile, verify, WHTC study");
+  CLI::App* d = app.add_subcommand(
+      "demo", "The whole pipeline: grid, compile, verify, WHTC studies, reference and verdict");
   auto a = std::make_shared<DemoArgs>();
   d->add_option("-o,--output", a->dir, "output folder (caches live there too)")
       ->capture_default_str();
@@ -225,6 +291,12 @@ void register_demo(CLI::App& app) {
       ->check(CLI::ExistingFile);
   d->add_option("--cycle", a->cycle, "drive cycle CSV (default: the shipped WHTC)")
       ->check(CLI::ExistingFile);
+  d->add_option("--reference-weights", a->reference_weights,
+                "weights of the unblocked online MPC the explicit controllers are judged against "
+                "(default: the shipped ones, tuned by empc study --tune --impl online-unblocked)")
+      ->check(CLI::ExistingFile);
+  d->add_flag("--no-reference", a->no_reference,
+              "skip the unblocked online reference and the verdict (saves most of the study time)");
   d->add_option("--verify-samples", a->verify_samples, "sampled parameters per controller")
       ->capture_default_str();
   add_compile_settings(*d, a->settings);

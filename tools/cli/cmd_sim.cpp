@@ -1,13 +1,16 @@
 // `empc simulate` and `empc study`: the engine model in closed loop with the controllers
 // (tools/sim), one run with its CSV and plot, or the paper's comparison of the three schemes.
+#include <algorithm>
 #include <filesystem>
 #include <memory>
 #include <ostream>
 
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
+#include "common/json_read.hpp"
 #include "common/progress.hpp"
 #include "grids/grid.hpp"
+#include "grids/weights_file.hpp"
 #include "tools/cli/app.hpp"
 #include "tools/cli/compile_options.hpp"
 #include "tools/engine/engine_plant.hpp"
@@ -16,6 +19,7 @@
 #include "tools/sim/sim_plots.hpp"
 #include "tools/sim/study.hpp"
 #include "tools/sim/tuning.hpp"
+#include "tools/sim/verdict.hpp"
 
 namespace empc::cli {
 
@@ -25,8 +29,9 @@ namespace fs = std::filesystem;
 
 struct SimOptions {
   std::string scheme = "fb", impl = "online", scenario = "steps";
-  std::string grid, blob, engine, cycle, out_dir;
+  std::string grid, blob, engine, cycle, out_dir, weights;
   double noise_p_im = 0, noise_x_egr = 0;
+  unsigned long seed = 1;
   bool json = false, quiet = false, no_plot = false;
 };
 
@@ -34,11 +39,14 @@ void run_simulate(const SimOptions& o) {
   const Output out(o.json);
   const sim::Scheme scheme = sim::parse_scheme(o.scheme, "--scheme");
   const sim::Impl impl = sim::parse_impl(o.impl, "--impl");
-  const grids::Grid grid = grids::load_grid(o.grid);
+  const grids::Grid grid = o.weights.empty()
+                               ? grids::load_grid(o.grid)
+                               : grids::with_weights(grids::load_grid(o.grid), o.weights);
   const fs::path engine_file =
       o.engine.empty() ? engine::default_engine_parameter_path() : fs::path(o.engine);
   const engine::EngineParameters params = engine::load_engine_parameters(engine_file);
-  const sim::Scenario scenario = sim::make_scenario(o.scenario, params, o.cycle, grid.dt_s);
+  const sim::Scenario scenario = sim::make_scenario(
+      o.scenario, params, o.cycle, grid.dt_s, "--scenario", sim::ScenarioContext{&grid, o.seed});
 
   std::unique_ptr<sim::OnlineGrid> online;
   std::unique_ptr<sim::LoopController> ctrl;
@@ -96,26 +104,51 @@ struct StudyCliOptions {
   std::string impl = "explicit";
   bool json = false, no_plot = false;
   bool tune = false;
-  int tune_evals = 40;
-  std::string write_config, config, write_grid;
+  std::string train = "steps,mismatch,idle,random", phases = "fb,ff";
+  int tune_evals = 40, tune_region_evals = 12;
+  double tune_range = 3;
+  std::string write_config, config, write_grid, write_weights;
 };
 
-// --tune: the (Q_e, R) search per region on the scenario, against the grid's weights.
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> v;
+  std::size_t a = 0;
+  while (a <= s.size()) {
+    const std::size_t b = std::min(s.find(',', a), s.size());
+    if (b > a) v.push_back(s.substr(a, b - a));
+    a = b + 1;
+  }
+  return v;
+}
+
+// --tune: the FB and FF weights of every visited region, on the training set
+// (tools/sim/tuning.hpp).
 void run_tuning_cli(const StudyCliOptions& o) {
   const Output out(o.json);
-  const grids::Grid grid = grids::load_grid(o.study.grid);
+  const grids::Grid grid =
+      o.study.weights.empty()
+          ? grids::load_grid(o.study.grid)
+          : grids::with_weights(grids::load_grid(o.study.grid), o.study.weights);
   const fs::path engine_file =
       o.study.engine.empty() ? engine::default_engine_parameter_path() : o.study.engine;
   sim::TuningOptions t;
-  t.scenario = o.study.scenario;
-  t.max_evals = o.tune_evals;
+  t.training = split_list(o.train);
+  t.seed = o.study.seed;
+  t.phases = sim::parse_phases(o.phases, "--tune-phases");
+  t.impl = sim::parse_impl(o.impl == "explicit" ? "online" : o.impl, "--impl");
+  if (!o.study.blob.empty()) t.formulation = blob_formulation(o.study.blob.string());
+  t.shared_evals = o.tune_evals;
+  t.region_evals = o.tune_region_evals;
+  t.log10_range = o.tune_range;
+  t.threads = o.study.threads;
   t.quiet = o.study.quiet;
   const sim::TuningResult r =
-      sim::tune_regions(grid, engine::load_engine_parameters(engine_file), t);
+      sim::tune_weights(grid, engine::load_engine_parameters(engine_file), t);
   const fs::path dir = o.study.out_dir;
-  write_file_atomic(dir / ("tuning_" + t.scenario + ".md"), r.markdown());
-  write_file_atomic(dir / ("tuning_" + t.scenario + ".json"), r.to_json().dump(2) + "\n");
+  const std::string stem = std::string("tuning_") + sim::impl_name(t.impl);
+  write_file_atomic(dir / (stem + ".md"), r.markdown());
   nlohmann::json j = r.to_json();
+  write_file_atomic(dir / (stem + ".json"), j.dump(2) + "\n");
   if (!o.write_config.empty()) {
     const fs::path in = o.config.empty()
                             ? fs::path(EMPC_SOURCE_DIR) / "data" / "config" / "grid.json"
@@ -127,6 +160,16 @@ void run_tuning_cli(const StudyCliOptions& o) {
     grids::save_grid(r.tuned, o.write_grid);
     j["grid_written"] = o.write_grid;
   }
+  if (!o.write_weights.empty()) {
+    grids::save_weights(r.tuned.regions,
+                        {{"tuned_by", "empc study --tune"},
+                         {"impl", r.impl},
+                         {"training", o.train},
+                         {"seed", o.study.seed},
+                         {"grid", o.study.grid.string()}},
+                        o.write_weights);
+    j["weights_written"] = o.write_weights;
+  }
   out.text() << r.markdown() << "(written to " << dir.string() << ")\n";
   out.emit(j);
 }
@@ -134,8 +177,6 @@ void run_tuning_cli(const StudyCliOptions& o) {
 void run_study_cli(StudyCliOptions o) {
   const Output out(o.json);
   if (o.tune) {
-    if (o.study.scenario == "whtc" && o.tune_evals > 10)
-      out.text() << "note: tuning on the whole WHTC takes a closed-loop WHTC run per evaluation\n";
     run_tuning_cli(o);
     return;
   }
@@ -152,7 +193,53 @@ void run_study_cli(StudyCliOptions o) {
   out.emit(r.to_json());
 }
 
+struct VerdictCliOptions {
+  std::vector<std::string> candidates;  // LABEL=FILE
+  std::string reference, out;
+  bool json = false, strict = false;
+};
+
+sim::VerdictInput verdict_input(const std::string& label, const std::string& file) {
+  return {label, JsonReader::from_file(file).doc(), file};
+}
+
+void run_verdict(const VerdictCliOptions& o) {
+  const Output out(o.json);
+  std::vector<sim::VerdictInput> c;
+  for (const std::string& s : o.candidates) {
+    const std::size_t eq = s.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == s.size())
+      throw Exit(kExitUsage, "empc verdict: --candidate: expected LABEL=FILE, got '" + s + "'");
+    c.push_back(verdict_input(s.substr(0, eq), s.substr(eq + 1)));
+  }
+  const sim::Verdict v =
+      sim::make_verdict(c, verdict_input("online unblocked (reference)", o.reference));
+  const std::string md = "# Control-quality verdict\n\n" + v.table;
+  if (!o.out.empty()) write_file_atomic(o.out, md);
+  out.text() << md;
+  out.emit(v.to_json());
+  if (o.strict && !v.all_met()) throw Exit(kExitFailure, "empc verdict: goals not met");
+}
+
 }  // namespace
+
+void register_verdict(CLI::App& app) {
+  auto o = std::make_shared<VerdictCliOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "verdict",
+      "The control-quality goals: explicit studies against the unblocked online MPC's study");
+  sub->add_option("--candidate", o->candidates,
+                  "LABEL=FILE: a study JSON (empc study ... -o DIR writes DIR/study_whtc.json)")
+      ->required();
+  sub->add_option("--reference", o->reference,
+                  "The unblocked online MPC's study JSON (same scenario, weights tuned by the "
+                  "same method)")
+      ->required();
+  sub->add_option("-o,--out", o->out, "Write the Markdown table to this file");
+  sub->add_flag("--strict", o->strict, "Exit 1 unless every goal is met");
+  sub->add_flag("--json", o->json, "Print one JSON object on stdout");
+  sub->callback([o] { run_verdict(*o); });
+}
 
 void register_simulate(CLI::App& app) {
   auto o = std::make_shared<SimOptions>();
@@ -165,7 +252,8 @@ void register_simulate(CLI::App& app) {
                   "explicit (the C runtime on --blob), online (the QPs each step, same design), "
                   "online-unblocked (the paper's N = 50 free moves)")
       ->check(CLI::IsMember({"explicit", "online", "online-unblocked"}));
-  sub->add_option("--scenario", o->scenario, "steps, mismatch, whtc or idle")
+  sub->add_option("--scenario", o->scenario,
+                  "steps, mismatch, whtc, idle or random (seeded, --seed)")
       ->check(CLI::IsMember(sim::scenario_names()));
   sub->add_option("--grid", o->grid, "Grid file (from empc grid build)")->required();
   sub->add_option("--blob", o->blob,
@@ -174,6 +262,9 @@ void register_simulate(CLI::App& app) {
   sub->add_option("--engine", o->engine, "Engine parameter file (default: the shipped one)");
   sub->add_option("--cycle", o->cycle, "Normalised WHTC CSV (default: the shipped one)");
   sub->add_option("-o,--out", o->out_dir, "Output folder")->required();
+  sub->add_option("--seed", o->seed, "Seed of the random scenario");
+  sub->add_option("--weights", o->weights,
+                  "Weights file (empc study --tune --write-weights) for the online controllers");
   sub->add_option("--noise-p-im", o->noise_p_im,
                   "Measurement noise on p_im, standard deviation [bar]")
       ->check(CLI::Range(0.0, 1.0));
@@ -189,7 +280,8 @@ void register_study(CLI::App& app) {
   auto o = std::make_shared<StudyCliOptions>();
   CLI::App* sub = app.add_subcommand(
       "study", "The paper's comparison of the three schemes on a scenario (Table 1 form, plots)");
-  sub->add_option("--scenario", o->study.scenario, "steps, mismatch, whtc or idle")
+  sub->add_option("--scenario", o->study.scenario,
+                  "steps, mismatch, whtc, idle or random (seeded, --seed)")
       ->check(CLI::IsMember(sim::scenario_names()));
   sub->add_option("--grid", o->study.grid, "Grid file (from empc grid build)")->required();
   sub->add_option("--blob", o->study.blob,
@@ -208,11 +300,30 @@ void register_study(CLI::App& app) {
   sub->add_option("--perturbation", o->study.perturbation, "Relative perturbation (0.1 = +-10 %)")
       ->check(CLI::Range(0.0, 0.9));
   sub->add_option("--threads", o->study.threads, "Worker threads (0: all cores)");
+  sub->add_option("--seed", o->study.seed, "Seed of the random scenario");
+  sub->add_option("--weights", o->study.weights,
+                  "Weights file (from --tune --write-weights) for the online controllers, and "
+                  "the start of --tune; default: the grid's");
+  sub->add_option("--write-weights", o->write_weights,
+                  "With --tune: write the tuned weights to this weights file");
   sub->add_flag("--tune", o->tune,
-                "Instead of the study: search each tuning region's FB weights (Q_e, R) on the "
-                "scenario (online controllers, NLopt Subplex) and compare with the grid's");
-  sub->add_option("--tune-evals", o->tune_evals, "Closed-loop runs per region for --tune")
-      ->check(CLI::Range(5, 1000));
+                "Instead of the study: tune the FB (Q_e, R) and FF (Q_ff, R_ff) weights of every "
+                "region the training set visits, with the engine in the loop (online controllers "
+                "of --impl, default online with the design of --blob or the shipped one; NLopt "
+                "Subplex; docs/tuning.md)");
+  sub->add_option("--train", o->train,
+                  "With --tune: the training scenarios, comma-separated (never whtc)");
+  sub->add_option("--tune-phases", o->phases, "With --tune: fb, ff or fb,ff")
+      ->check(CLI::IsMember({"fb", "ff", "fb,ff"}));
+  sub->add_option("--tune-evals", o->tune_evals,
+                  "With --tune: training-set runs of the shared stage, per phase")
+      ->check(CLI::Range(1, 10000));
+  sub->add_option("--tune-region-evals", o->tune_region_evals,
+                  "With --tune: training-set runs per visited region and phase (0: shared only)")
+      ->check(CLI::Range(0, 10000));
+  sub->add_option("--tune-range", o->tune_range,
+                  "With --tune: each weight multiplier within 10^(+-range) of the start")
+      ->check(CLI::Range(0.1, 6.0));
   sub->add_option("--write-config", o->write_config,
                   "With --tune: write the grid config with the tuned weights to this file");
   sub->add_option("--write-grid", o->write_grid,

@@ -5,6 +5,7 @@
 
 #include "common/error.hpp"
 #include "tools/engine/whtc.hpp"
+#include "tools/sim/random_drive.hpp"
 
 namespace empc::sim {
 
@@ -39,13 +40,13 @@ void step_to(std::vector<std::pair<double, double>>& k, double t, double v) {
 }  // namespace
 
 const std::vector<std::string>& scenario_names() {
-  static const std::vector<std::string> names = {"steps", "mismatch", "whtc", "idle"};
+  static const std::vector<std::string> names = {"steps", "mismatch", "whtc", "idle", "random"};
   return names;
 }
 
 Scenario make_scenario(const std::string& name, const engine::EngineParameters& params,
-                       const std::filesystem::path& cycle_csv, double dt,
-                       const std::string& where) {
+                       const std::filesystem::path& cycle_csv, double dt, const std::string& where,
+                       const ScenarioContext& context) {
   Scenario s;
   s.name = name;
   s.dt_s = dt;
@@ -76,6 +77,9 @@ Scenario make_scenario(const std::string& name, const engine::EngineParameters& 
     }
     s.n_e_rpm = profile(speed, 42, dt);
     s.fuel_mg = profile(fuel, 42, dt);
+  } else if (name == "random") {
+    if (context.grid == nullptr) throw InputError(where + ": 'random' needs the grid");
+    s = random_drive(*context.grid, context.seed, context.random_seconds, dt);
   } else if (name == "whtc") {
     const engine::DriveCycle c = engine::make_whtc(params, cycle_csv, 600, dt);
     s.n_e_rpm = c.n_e_rpm;

@@ -7,12 +7,15 @@
 //             so the LUT feedforward u_ss(rho) no longer fits them (30 s)
 //   whtc      the full 1800 s WHTC (tools/engine/whtc.hpp)
 //   idle      fast speed ramps 600 <-> 900 rpm and fuel steps 15 <-> 60 mg near idle (40 s)
+//   random    a seeded random transient drive over the whole map (tools/sim/random_drive.hpp,
+//             120 s); needs the grid
 //   node      held at one operating point with set-point offsets (tests, explicit vs online)
 #include <Eigen/Dense>
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "grids/grid.hpp"
 #include "tools/engine/engine_parameters.hpp"
 
 namespace empc::sim {
@@ -33,11 +36,20 @@ struct Scenario {
 // The names accepted by make_scenario.
 const std::vector<std::string>& scenario_names();
 
+// What the map-wide scenarios need besides the engine: the grid (its feasible points and full-load
+// curve) and a seed.
+struct ScenarioContext {
+  const grids::Grid* grid = nullptr;
+  unsigned long seed = 1;
+  double random_seconds = 120;
+};
+
 // `params`: the engine (for the WHTC's de-normalisation); `cycle_csv` empty: the shipped WHTC.
-// InputError naming `where` for an unknown name.
+// InputError naming `where` for an unknown name, or for `random` without a grid.
 Scenario make_scenario(const std::string& name, const engine::EngineParameters& params,
                        const std::filesystem::path& cycle_csv, double dt_s,
-                       const std::string& where = "--scenario");
+                       const std::string& where = "--scenario",
+                       const ScenarioContext& context = {});
 
 // Held at (n_e, fuel) for `seconds`, with set-point offsets `offsets` (bar, fraction) switched
 // in at equal intervals (the first interval has none).

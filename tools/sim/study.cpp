@@ -12,6 +12,7 @@
 #include "common/parallel.hpp"
 #include "common/progress.hpp"
 #include "grids/grid_config.hpp"
+#include "grids/weights_file.hpp"
 #include "tools/engine/engine_plant.hpp"
 #include "tools/sim/sim_plots.hpp"
 
@@ -277,11 +278,14 @@ std::string StudyResult::markdown() const {
 
 StudyResult run_study(const StudyOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
-  const grids::Grid grid = grids::load_grid(o.grid);
+  const grids::Grid grid = o.weights.empty()
+                               ? grids::load_grid(o.grid)
+                               : grids::with_weights(grids::load_grid(o.grid), o.weights);
   fs::path engine_file = o.engine;
   if (engine_file.empty()) engine_file = engine::default_engine_parameter_path();
   const engine::EngineParameters nominal = engine::load_engine_parameters(engine_file);
-  const Scenario scenario = make_scenario(o.scenario, nominal, o.cycle, grid.dt_s);
+  const Scenario scenario = make_scenario(o.scenario, nominal, o.cycle, grid.dt_s, "--scenario",
+                                          ScenarioContext{&grid, o.seed});
   const EngineLimits limits = o.limits ? *o.limits : grid_limits(grid);
 
   const bool need_blob = o.impl == Impl::Explicit || o.compare;

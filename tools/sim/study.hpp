@@ -20,10 +20,13 @@ namespace empc::sim {
 
 struct StudyOptions {
   std::filesystem::path grid, blob;  // blob: needed by the explicit impl and by compare
+  std::filesystem::path weights;     // a weights file (grids/weights_file.hpp) for the online
+                                     // controllers; empty: the grid's
   std::filesystem::path engine;      // empty: the shipped parameter file
   std::filesystem::path cycle;       // empty: the shipped WHTC
   std::filesystem::path out_dir;
   std::string scenario = "whtc";
+  unsigned long seed = 1;  // of the random scenario
   Impl impl = Impl::Explicit;
   // The online controllers' formulation: that of the blob they are compared with (the CLI reads
   // it from the blob's manifest); defaults: the shipped design.

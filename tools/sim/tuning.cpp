@@ -1,212 +1,243 @@
 #include "tools/sim/tuning.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <nlopt.hpp>
 #include <set>
-#include <sstream>
 
-#include "common/atomic_file.hpp"
 #include "common/error.hpp"
-#include "common/json_read.hpp"
+#include "common/parallel.hpp"
 #include "common/progress.hpp"
 #include "grids/bilinear.hpp"
 #include "tools/engine/engine_plant.hpp"
 #include "tools/sim/closed_loop.hpp"
-#include "tools/sim/metrics.hpp"
-#include "tools/sim/scenario.hpp"
+#include "tools/sim/study.hpp"
+#include "tools/sim/training.hpp"
 
 namespace empc::sim {
 
 namespace {
 
-struct Evaluation {
-  double e_p = 0, e_x = 0, travel = 0;
-  bool failed = false;
-};
+// Subplex's first steps: a third of a decade, so the first simplex already spans what matters.
+constexpr double kInitialStep = 0.3;
+// Stop refining a multiplier below 2 % (0.01 decade): the closed loop cannot tell finer steps
+// apart from the scenario's own granularity.
+constexpr double kMoveTolerance = 0.01;
+// A move is kept only if it lowers the training-set cost by at least this fraction: a gain
+// smaller than that is within what one more scenario or seed would change, and a move that buys
+// it (often to the edge of the range, in a region the training set barely visits) would make
+// the weights depend on the training set's accidents, not on the engine.
+constexpr double kKeepGain = 0.005;
 
-Evaluation evaluate(const grids::Grid& grid, const engine::EngineParameters& params,
-                    const Scenario& sc, Scheme scheme) {
-  Evaluation e;
-  try {
-    const OnlineGrid g = build_online_grid(grid);
-    auto ctrl = make_online_controller(g, Impl::Online);
-    engine::EnginePlant plant(params);
-    const Trace t = run_closed_loop(grid, plant, *ctrl, scheme, sc);
-    const RunMetrics m = run_metrics(t, EngineLimits{}, sc.dt_s);
-    e.e_p = m.e_p_im_bar;
-    e.e_x = m.e_x_egr;
-    e.travel = m.travel_egr_pct + m.travel_vgt_pct;
-    e.failed = m.qp_failed > 0 || !std::isfinite(e.e_p + e.e_x + e.travel);
-  } catch (const InputError&) {
-    e.failed = true;  // weights the formulation rejects (no stabilizing DARE, ...)
-  }
-  return e;
+Scheme phase_scheme(TuningPhase p) {
+  return p == TuningPhase::Fb ? Scheme::Fb : Scheme::MpcFf;
 }
 
-// Regions with a node that has weight > 0 somewhere along the scenario.
-std::set<int> visited_regions(const grids::Grid& grid, const Scenario& sc) {
-  std::set<int> regions;
-  for (std::size_t k = 0; k < sc.size(); ++k) {
-    const grids::BilinearCell c =
-        grids::bilinear_cell(grid.n_e_rpm, grid.fuel_mg, sc.n_e_rpm[k], sc.fuel_mg[k]);
-    const int corners[4][2] = {{c.i, c.j}, {c.i + 1, c.j}, {c.i, c.j + 1}, {c.i + 1, c.j + 1}};
-    for (int n = 0; n < 4; ++n)
-      if (c.w[static_cast<std::size_t>(n)] > 0)
-        for (const grids::TuningVariant& v : grid.at(corners[n][0], corners[n][1]).tuning)
-          regions.insert(v.region);
+// The training set in closed loop with the online controllers on `grid`.
+class TrainingRunner {
+ public:
+  TrainingRunner(const grids::Grid& grid, const engine::EngineParameters& params,
+                 const TuningOptions& o)
+      : params_(params),
+        set_(training_set(o.training.empty() ? default_training_names() : o.training, grid, params,
+                          o.seed)),
+        limits_(grid_limits(grid)),
+        options_(o) {}
+
+  // Every scenario's figures; a failed run (formulation rejects the weights, the engine throws)
+  // gets CostTerms::failed.
+  std::vector<ScenarioFigures> run(const grids::Grid& grid, Scheme scheme) const {
+    std::vector<ScenarioFigures> f(set_.size());
+    for (std::size_t i = 0; i < set_.size(); ++i) {
+      f[i].scenario = set_[i].name;
+      f[i].scheme = scheme_name(scheme);
+      f[i].cost.failed = true;
+    }
+    std::unique_ptr<OnlineGrid> online;
+    try {
+      online = std::make_unique<OnlineGrid>(build_online_grid(grid, options_.formulation));
+    } catch (const InputError&) {
+      return f;  // e.g. no stabilising DARE solution for these weights
+    }
+    parallel_for(
+        set_.size(),
+        [&](std::size_t i) {
+          try {
+            engine::EnginePlant plant(params_);
+            auto ctrl = make_online_controller(*online, options_.impl);
+            const Trace t = run_closed_loop(grid, plant, *ctrl, scheme, set_[i]);
+            f[i].m = run_metrics(t, limits_, set_[i].dt_s, online->skeleton.u_max[1]);
+            f[i].cost = cost_terms(f[i].m);
+          } catch (const InputError&) {
+            f[i].cost.failed = true;
+          }
+        },
+        options_.threads);
+    return f;
   }
+
+  static double cost(const std::vector<ScenarioFigures>& f) {
+    double j = 0;
+    for (const ScenarioFigures& s : f) j += s.cost.total();
+    return j / static_cast<double>(f.size());
+  }
+
+  const std::vector<Scenario>& set() const { return set_; }
+
+ private:
+  const engine::EngineParameters& params_;
+  std::vector<Scenario> set_;
+  EngineLimits limits_;
+  TuningOptions options_;
+};
+
+// Regions with a grid node of weight > 0 somewhere along one of the scenarios.
+std::set<int> visited_regions(const grids::Grid& grid, const std::vector<Scenario>& set) {
+  std::set<int> regions;
+  for (const Scenario& sc : set)
+    for (std::size_t k = 0; k < sc.size(); ++k) {
+      const grids::BilinearCell c =
+          grids::bilinear_cell(grid.n_e_rpm, grid.fuel_mg, sc.n_e_rpm[k], sc.fuel_mg[k]);
+      const int corners[4][2] = {{c.i, c.j}, {c.i + 1, c.j}, {c.i, c.j + 1}, {c.i + 1, c.j + 1}};
+      for (int n = 0; n < 4; ++n)
+        if (c.w[static_cast<std::size_t>(n)] > 0)
+          for (const grids::TuningVariant& v : grid.at(corners[n][0], corners[n][1]).tuning)
+            regions.insert(v.region);
+    }
   return regions;
 }
 
-grids::TuningWeights scaled(const grids::TuningWeights& w, const std::vector<double>& x) {
-  grids::TuningWeights s = w;
-  // D Q D with D = diag(sqrt(10^x)): keeps Q symmetric and definite
-  const Eigen::Vector2d dq(std::pow(10.0, x[0] / 2), std::pow(10.0, x[1] / 2));
-  const Eigen::Vector2d dr(std::pow(10.0, x[2] / 2), std::pow(10.0, x[3] / 2));
-  s.Q_e = dq.asDiagonal() * w.Q_e * dq.asDiagonal();
-  s.R = dr.asDiagonal() * w.R * dr.asDiagonal();
-  return s;
+// One Subplex search of a move applied to `regions` of `grid` (from their weights there); `grid`
+// takes the best move if it beats `cost`, which is then updated.
+TuningStep search_move(const TrainingRunner& runner, grids::Grid& grid, double& cost,
+                       TuningPhase phase, const std::vector<int>& regions, int evals, double range,
+                       Progress& progress) {
+  TuningStep step;
+  step.phase = phase;
+  step.region = regions.size() == 1 ? regions[0] : -1;
+  step.name =
+      step.region >= 0 ? grid.regions[static_cast<std::size_t>(step.region)].name : "all regions";
+  step.cost_before = step.cost_after = cost;
+  const grids::Grid start = grid;
+  grids::Grid trial = grid;
+  auto apply = [&](const WeightMove& x) {
+    for (int r : regions) {
+      const auto i = static_cast<std::size_t>(r);
+      trial.regions[i].weights = moved(start.regions[i].weights, phase, x);
+    }
+  };
+  auto objective = [&](const std::vector<double>& x) {
+    apply({x[0], x[1], x[2]});
+    ++step.evals;
+    const double j = TrainingRunner::cost(runner.run(trial, phase_scheme(phase)));
+    char note[64];
+    std::snprintf(note, sizeof note, "%s %s J %.3f", phase_name(phase), step.name.c_str(), j);
+    progress.tick(note);
+    return j;
+  };
+  using Obj = decltype(objective);
+  nlopt::opt opt(nlopt::LN_SBPLX, 3);
+  opt.set_lower_bounds(std::vector<double>(3, -range));
+  opt.set_upper_bounds(std::vector<double>(3, range));
+  opt.set_maxeval(evals);
+  opt.set_xtol_abs(kMoveTolerance);
+  opt.set_initial_step(std::vector<double>(3, kInitialStep));
+  opt.set_min_objective([](const std::vector<double>& x, std::vector<double>&,
+                           void* data) { return (*static_cast<Obj*>(data))(x); },
+                        &objective);
+  std::vector<double> x(3, 0.0);
+  double best = cost;
+  try {
+    opt.optimize(x, best);
+  } catch (const nlopt::roundoff_limited&) {
+    // x holds the best point so far
+  }
+  if (best < cost * (1 - kKeepGain)) {
+    step.move = {x[0], x[1], x[2]};
+    apply(step.move);
+    grid = trial;
+    cost = best;
+    step.kept = true;
+  }
+  step.cost_after = cost;
+  return step;
 }
 
-std::string matrix_text(const Eigen::Matrix2d& m) {
-  char b[128];
-  std::snprintf(b, sizeof b, "[[%.4g, %.4g], [%.4g, %.4g]]", m(0, 0), m(0, 1), m(1, 0), m(1, 1));
-  return b;
-}
-
-nlohmann::json matrix_json(const Eigen::Matrix2d& m) {
-  return nlohmann::json::array({{m(0, 0), m(0, 1)}, {m(1, 0), m(1, 1)}});
+std::vector<ScenarioFigures> figures_of(const TrainingRunner& runner, const grids::Grid& grid,
+                                        const std::vector<TuningPhase>& phases) {
+  std::vector<ScenarioFigures> all;
+  for (TuningPhase p : phases)
+    for (ScenarioFigures& f : runner.run(grid, phase_scheme(p))) all.push_back(std::move(f));
+  return all;
 }
 
 }  // namespace
 
-TuningResult tune_regions(const grids::Grid& grid, const engine::EngineParameters& params,
+const char* phase_name(TuningPhase p) {
+  return p == TuningPhase::Fb ? "fb" : "ff";
+}
+
+std::vector<TuningPhase> parse_phases(const std::string& list, const std::string& where) {
+  if (list == "fb") return {TuningPhase::Fb};
+  if (list == "ff") return {TuningPhase::Ff};
+  if (list == "fb,ff") return {TuningPhase::Fb, TuningPhase::Ff};
+  throw InputError(where + ": expected fb, ff or fb,ff, got '" + list + "'");
+}
+
+Eigen::Matrix2d scale_weight(const Eigen::Matrix2d& w, double a, double b) {
+  const Eigen::Vector2d d(std::pow(10.0, a / 2), std::pow(10.0, b / 2));
+  return d.asDiagonal() * w * d.asDiagonal();
+}
+
+grids::TuningWeights moved(const grids::TuningWeights& w, TuningPhase phase, const WeightMove& x) {
+  grids::TuningWeights s = w;
+  if (phase == TuningPhase::Fb) {
+    s.Q_e = scale_weight(w.Q_e, 0, x[0]);
+    s.R = scale_weight(w.R, x[1], x[2]);
+  } else {
+    s.Q_ff = scale_weight(w.Q_ff, 0, x[0]);
+    s.R_ff = scale_weight(w.R_ff, x[1], x[2]);
+  }
+  return s;
+}
+
+TuningResult tune_weights(const grids::Grid& grid, const engine::EngineParameters& params,
                           const TuningOptions& o) {
-  const Scenario sc = make_scenario(o.scenario, params, {}, grid.dt_s);
+  if (o.impl == Impl::Explicit)
+    throw InputError("--impl: the tuning runs the online controllers (online, online-unblocked)");
+  const auto t0 = std::chrono::steady_clock::now();
+  const TrainingRunner runner(grid, params, o);
+  const std::set<int> visited = visited_regions(grid, runner.set());
   TuningResult r;
+  r.impl = impl_name(o.impl);
   r.tuned = grid;
-  const Evaluation e0 = evaluate(grid, params, sc, o.scheme);
-  if (e0.failed || !(e0.e_p > 0 && e0.e_x > 0 && e0.travel > 0))
-    throw InputError("tuning: the hand-set weights' run on '" + o.scenario +
-                     "' failed or has no error to reduce");
-  auto cost = [&](const Evaluation& e) {
-    if (e.failed) return 1e6;
-    return e.e_p / e0.e_p + e.e_x / e0.e_x + o.travel_weight * e.travel / e0.travel;
-  };
-  r.cost_default = cost(e0);
-  r.e_p_im_default = e0.e_p;
-  r.e_x_egr_default = e0.e_x;
-  const std::set<int> visited = visited_regions(grid, sc);
-  Progress progress("tuning on " + o.scenario, static_cast<long>(visited.size()) * o.max_evals,
-                    "runs", o.quiet);
-  double current = r.cost_default;
-  for (std::size_t reg = 0; reg < grid.regions.size(); ++reg) {
-    RegionTuning t;
-    t.region = static_cast<int>(reg);
-    t.name = grid.regions[reg].name;
-    t.before = t.after = r.tuned.regions[reg].weights;
-    t.visited = visited.count(t.region) > 0;
-    t.cost_before = t.cost_after = current;
-    if (t.visited) {
-      grids::Grid trial = r.tuned;
-      auto objective = [&](const std::vector<double>& x) {
-        trial.regions[reg].weights = scaled(t.before, x);
-        ++t.evals;
-        const double j = cost(evaluate(trial, params, sc, o.scheme));
-        progress.tick();
-        return j;
-      };
-      nlopt::opt opt(nlopt::LN_SBPLX, 4);
-      opt.set_lower_bounds(std::vector<double>(4, -o.log10_range));
-      opt.set_upper_bounds(std::vector<double>(4, o.log10_range));
-      opt.set_maxeval(o.max_evals);
-      opt.set_xtol_abs(0.02);
-      opt.set_initial_step(std::vector<double>(4, 0.5));
-      using Obj = decltype(objective);
-      opt.set_min_objective([](const std::vector<double>& x, std::vector<double>&,
-                               void* data) { return (*static_cast<Obj*>(data))(x); },
-                            &objective);
-      std::vector<double> x(4, 0.0);
-      double best = current;
-      try {
-        opt.optimize(x, best);
-      } catch (const nlopt::roundoff_limited&) {
-        // the best point so far is in x
-      }
-      if (best < current) {
-        t.after = scaled(t.before, x);
-        r.tuned.regions[reg].weights = t.after;
-        current = best;
-      }
-      t.cost_after = current;
-    }
-    r.regions.push_back(t);
+  for (std::size_t i = 0; i < grid.regions.size(); ++i) {
+    r.weights_before.push_back(grid.regions[i].weights);
+    r.visited.push_back(visited.count(static_cast<int>(i)) > 0);
+  }
+  const long per_phase =
+      o.shared_evals + static_cast<long>(visited.size()) * std::max(0, o.region_evals);
+  Progress progress("tuning (" + r.impl + ")", static_cast<long>(o.phases.size()) * per_phase,
+                    "training-set runs", o.quiet);
+  r.before = figures_of(runner, grid, o.phases);
+  for (TuningPhase phase : o.phases) {
+    double cost = TrainingRunner::cost(runner.run(r.tuned, phase_scheme(phase)));
+    std::vector<int> all(grid.regions.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+    r.steps.push_back(
+        search_move(runner, r.tuned, cost, phase, all, o.shared_evals, o.log10_range, progress));
+    if (o.region_evals > 0)
+      for (int reg : visited)
+        r.steps.push_back(search_move(runner, r.tuned, cost, phase, {reg}, o.region_evals,
+                                      o.log10_range, progress));
   }
   progress.finish();
-  const Evaluation e1 = evaluate(r.tuned, params, sc, o.scheme);
-  r.cost_tuned = cost(e1);
-  r.e_p_im_tuned = e1.e_p;
-  r.e_x_egr_tuned = e1.e_x;
+  r.after = figures_of(runner, r.tuned, o.phases);
+  for (const grids::TuningRegion& reg : r.tuned.regions) r.weights_after.push_back(reg.weights);
+  for (const TuningStep& s : r.steps) r.runs += s.evals;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
-}
-
-nlohmann::json TuningResult::to_json() const {
-  nlohmann::json regs = nlohmann::json::array();
-  for (const RegionTuning& t : regions)
-    regs.push_back({{"region", t.region},
-                    {"name", t.name},
-                    {"visited", t.visited},
-                    {"evals", t.evals},
-                    {"cost_before", t.cost_before},
-                    {"cost_after", t.cost_after},
-                    {"Q_e_before", matrix_json(t.before.Q_e)},
-                    {"R_before", matrix_json(t.before.R)},
-                    {"Q_e_after", matrix_json(t.after.Q_e)},
-                    {"R_after", matrix_json(t.after.R)}});
-  return {{"regions", regs},
-          {"cost_default", cost_default},
-          {"cost_tuned", cost_tuned},
-          {"e_p_im_bar_default", e_p_im_default},
-          {"e_x_egr_default", e_x_egr_default},
-          {"e_p_im_bar_tuned", e_p_im_tuned},
-          {"e_x_egr_tuned", e_x_egr_tuned}};
-}
-
-std::string TuningResult::markdown() const {
-  std::ostringstream o;
-  o << "## Tuning of (Q_e, R) per region\n\n| region | visited | runs | J before | J after | "
-       "Q_e | R |\n|---|---|---|---|---|---|---|\n";
-  for (const RegionTuning& t : regions) {
-    o << "| " << t.name << " | " << (t.visited ? "yes" : "no") << " | " << t.evals << " | "
-      << t.cost_before << " | " << t.cost_after << " | "
-      << (t.visited ? matrix_text(t.before.Q_e) + " -> " + matrix_text(t.after.Q_e) : "-") << " | "
-      << (t.visited ? matrix_text(t.before.R) + " -> " + matrix_text(t.after.R) : "-") << " |\n";
-  }
-  o << "\nWhole scenario: J " << cost_default << " (hand-set) -> " << cost_tuned
-    << " (tuned); mean |e_p_im| " << e_p_im_default << " -> " << e_p_im_tuned
-    << " bar, mean |e_x_egr| " << e_x_egr_default << " -> " << e_x_egr_tuned << "\n";
-  return o.str();
-}
-
-void write_tuned_config(const std::filesystem::path& in, const TuningResult& r,
-                        const std::filesystem::path& out) {
-  JsonReader reader = JsonReader::from_file(in);
-  nlohmann::json doc = reader.doc();
-  if (!doc.contains("tuning") || !doc["tuning"].contains("regions") ||
-      !doc["tuning"]["regions"].is_array() ||
-      doc["tuning"]["regions"].size() != r.tuned.regions.size())
-    throw InputError(in.string() + ": key 'tuning.regions': expected the " +
-                     std::to_string(r.tuned.regions.size()) + " regions of the tuned grid");
-  for (std::size_t i = 0; i < r.tuned.regions.size(); ++i) {
-    nlohmann::json& reg = doc["tuning"]["regions"][i];
-    if (reg.value("name", std::string()) != r.tuned.regions[i].name)
-      throw InputError(in.string() + ": key 'tuning.regions[" + std::to_string(i) +
-                       "].name': expected '" + r.tuned.regions[i].name + "'");
-    reg["Q_e"] = matrix_json(r.tuned.regions[i].weights.Q_e);
-    reg["R"] = matrix_json(r.tuned.regions[i].weights.R);
-  }
-  write_file_atomic(out, doc.dump(2) + "\n");
 }
 
 }  // namespace empc::sim
