@@ -42,6 +42,7 @@ int run(int argc, char** argv) {
   register_verify(app);
   register_simulate(app);
   register_study(app);
+  register_limit_cycles(app);
   register_demo(app);
   register_bench(app);
 

@@ -46,6 +46,7 @@ void register_compile(CLI::App& app);
 void register_verify(CLI::App& app);
 void register_simulate(CLI::App& app);
 void register_study(CLI::App& app);
+void register_limit_cycles(CLI::App& app);
 void register_demo(CLI::App& app);
 void register_bench(CLI::App& app);
 

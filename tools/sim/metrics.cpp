@@ -5,10 +5,12 @@
 #include <stdexcept>
 
 #include "empc/empc.h"
+#include "tools/sim/oscillation.hpp"
 
 namespace empc::sim {
 
-RunMetrics run_metrics(const Trace& t, const EngineLimits& lim, double dt, double vgt_max) {
+RunMetrics run_metrics(const Trace& t, const EngineLimits& lim, double dt, double vgt_max,
+                       const Eigen::Vector2d& u_range) {
   RunMetrics m;
   if (t.rows.empty()) return m;
   m.lambda_min_seen = INFINITY;
@@ -42,6 +44,12 @@ RunMetrics run_metrics(const Trace& t, const EngineLimits& lim, double dt, doubl
   m.e_p_im_bar_fuelled = fuelled ? m.e_p_im_bar_fuelled / static_cast<double>(fuelled) : NAN;
   m.e_x_egr_fuelled = fuelled ? m.e_x_egr_fuelled / static_cast<double>(fuelled) : NAN;
   m.seconds = n * dt;
+  m.travel_egr_pct_per_s = m.travel_egr_pct / m.seconds;
+  m.travel_vgt_pct_per_s = m.travel_vgt_pct / m.seconds;
+  const Oscillation osc = measure_oscillation(t, dt, u_range);
+  m.osc_egr_pct = osc.egr_pct;
+  m.osc_vgt_pct = osc.vgt_pct;
+  m.osc_judged_s = osc.judged_s;
   if (!std::isfinite(m.lambda_min_seen)) m.lambda_min_seen = NAN;
   return m;
 }
@@ -63,7 +71,12 @@ nlohmann::json metrics_json(const RunMetrics& m) {
           {"theta_clamped_samples", m.theta_clamped},
           {"u_clamped_samples", m.u_clamped},
           {"qp_failed_samples", m.qp_failed},
-          {"seconds", m.seconds}};
+          {"seconds", m.seconds},
+          {"travel_egr_pct_per_s", m.travel_egr_pct_per_s},
+          {"travel_vgt_pct_per_s", m.travel_vgt_pct_per_s},
+          {"osc_egr_pct", num(m.osc_egr_pct)},
+          {"osc_vgt_pct", num(m.osc_vgt_pct)},
+          {"osc_judged_s", m.osc_judged_s}};
 }
 
 double TraceDifference::max_any() const {

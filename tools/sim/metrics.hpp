@@ -25,13 +25,21 @@ struct RunMetrics {
   double lambda_min_seen = 0;                            // lowest lambda_O on fuelled samples
   double vgt_excursion_pct = 0;                          // largest |u_vgt - u_vgt,ss(rho)|
   double vgt_open_s = 0;  // seconds with the VGT within 0.5 % of fully open (u_max)
-  double travel_egr_pct = 0, travel_vgt_pct = 0;         // sum of |u_k - u_(k-1)|
+  double travel_egr_pct = 0, travel_vgt_pct = 0;              // sum of |u_k - u_(k-1)|
+  double travel_egr_pct_per_s = 0, travel_vgt_pct_per_s = 0;  // the same per second
+  // Oscillation left after settling (tools/sim/oscillation.hpp): the largest amplitude about the
+  // 1 s moving average where rho and r were still for 3 s, percent of the actuator's travel
+  // range; NaN when the run never held still that long. osc_judged_s: the time judged.
+  double osc_egr_pct = NAN, osc_vgt_pct = NAN, osc_judged_s = 0;
   long theta_clamped = 0, u_clamped = 0, qp_failed = 0;  // samples with the flag
   double seconds = 0;
 };
 
+// `u_range_pct`: the actuators' travel ranges u_max - u_min (for the oscillation figure; the
+// shipped config's by default, actuator_range(grid) gives a grid's).
 RunMetrics run_metrics(const Trace& trace, const EngineLimits& limits, double dt_s,
-                       double vgt_max_pct = 100);
+                       double vgt_max_pct = 100,
+                       const Eigen::Vector2d& u_range_pct = Eigen::Vector2d(100, 80));
 nlohmann::json metrics_json(const RunMetrics& m);
 
 // Largest absolute differences between two traces of the same scenario (sample by sample).

@@ -13,6 +13,7 @@
 #include "common/progress.hpp"
 #include "grids/grid_config.hpp"
 #include "tools/engine/engine_plant.hpp"
+#include "tools/sim/oscillation.hpp"
 #include "tools/sim/sim_plots.hpp"
 
 namespace empc::sim {
@@ -103,8 +104,9 @@ std::string signed_pct(double v) {
 void table_markdown(std::ostringstream& o, const std::vector<SchemeRow>& rows) {
   o << "| scheme | e_p_im [bar] | vs FB | e_x_egr [-] | vs FB | smoke lambda<min [s] | "
        "p_im>max [s] | p_em>max [s] | min lambda | VGT excursion [%] | VGT open [s] | "
-       "travel EGR [%] | travel VGT [%] | theta clamped | QP failed |\n";
-  o << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+       "travel EGR [%] | travel VGT [%] | travel EGR [%/s] | travel VGT [%/s] | "
+       "osc. EGR settled [%] | osc. VGT settled [%] | theta clamped | QP failed |\n";
+  o << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const SchemeRow& r : rows) {
     const bool ref = r.scheme == "fb";
     o << "| " << r.title << " | " << fmt("%.4f", r.m.e_p_im_bar) << " | "
@@ -114,6 +116,8 @@ void table_markdown(std::ostringstream& o, const std::vector<SchemeRow>& rows) {
       << fmt("%.2f", r.m.p_em_over_s) << " | " << fmt("%.2f", r.m.lambda_min_seen) << " | "
       << fmt("%.1f", r.m.vgt_excursion_pct) << " | " << fmt("%.2f", r.m.vgt_open_s) << " | "
       << fmt("%.0f", r.m.travel_egr_pct) << " | " << fmt("%.0f", r.m.travel_vgt_pct) << " | "
+      << fmt("%.1f", r.m.travel_egr_pct_per_s) << " | " << fmt("%.1f", r.m.travel_vgt_pct_per_s)
+      << " | " << fmt("%.2f", r.m.osc_egr_pct) << " | " << fmt("%.2f", r.m.osc_vgt_pct) << " | "
       << r.m.theta_clamped << " | " << r.m.qp_failed << " |\n";
   }
 }
@@ -138,16 +142,18 @@ std::string rows_csv(const std::string& case_name, const std::vector<SchemeRow>&
     out +=
         "case,scheme,e_p_im_bar,d_e_p_im_pct,e_x_egr,d_e_x_egr_pct,smoke_s,p_im_over_s,"
         "p_em_over_s,lambda_min_seen,vgt_excursion_pct,vgt_open_s,travel_egr_pct,"
-        "travel_vgt_pct,theta_clamped_samples,qp_failed_samples\n";
+        "travel_vgt_pct,theta_clamped_samples,qp_failed_samples,travel_egr_pct_per_s,"
+        "travel_vgt_pct_per_s,osc_egr_pct,osc_vgt_pct\n";
   char b[512];
   for (const SchemeRow& r : rows) {
     std::snprintf(b, sizeof b,
                   "\"%s\",%s,%.6f,%.3f,%.6f,%.3f,%.3f,%.3f,%.3f,%.4f,%.3f,%.3f,%.2f,"
-                  "%.2f,%ld,%ld\n",
+                  "%.2f,%ld,%ld,%.3f,%.3f,%.4f,%.4f\n",
                   case_name.c_str(), r.scheme.c_str(), r.m.e_p_im_bar, r.d_e_p_im_pct, r.m.e_x_egr,
                   r.d_e_x_egr_pct, r.m.smoke_s, r.m.p_im_over_s, r.m.p_em_over_s,
                   r.m.lambda_min_seen, r.m.vgt_excursion_pct, r.m.vgt_open_s, r.m.travel_egr_pct,
-                  r.m.travel_vgt_pct, r.m.theta_clamped, r.m.qp_failed);
+                  r.m.travel_vgt_pct, r.m.theta_clamped, r.m.qp_failed, r.m.travel_egr_pct_per_s,
+                  r.m.travel_vgt_pct_per_s, r.m.osc_egr_pct, r.m.osc_vgt_pct);
     out += b;
   }
   return out;
@@ -347,8 +353,8 @@ StudyResult run_study(const StudyOptions& o) {
         }
         j.trace = run_closed_loop(grid, plant, *ctrl, j.scheme, j.at_node ? held : scenario, lo);
         j.trace.impl = impl_name(j.impl);
-        j.metrics =
-            run_metrics(j.trace, limits, scenario.dt_s, online ? online->skeleton.u_max[1] : 100.0);
+        j.metrics = run_metrics(j.trace, limits, scenario.dt_s,
+                                online ? online->skeleton.u_max[1] : 100.0, actuator_range(grid));
         if (j.case_index > 0) j.trace.rows = {};  // only the metrics of robustness runs are kept
       },
       o.threads);
