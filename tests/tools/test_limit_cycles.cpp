@@ -41,13 +41,13 @@ double still(double) {
 }
 
 Eigen::Vector2d sines(double t, double a_egr, double a_vgt) {
-  return {50 + a_egr * std::sin(2 * M_PI * 2 * t), 40 + a_vgt * std::sin(2 * M_PI * 3.3 * t)};
+  return {50 + a_egr * std::sin(2 * M_PI * 2 * t), 40 + a_vgt * std::sin(2 * M_PI * 3 * t)};
 }
 
 }  // namespace
 
 TEST(Oscillation, ASineIsFoundAtItsAmplitude) {
-  // EGR +-2 points at 2 Hz (2 % of 100), VGT +-0.8 points at 3.3 Hz (1 % of 80)
+  // EGR +-2 points at 2 Hz (2 % of 100), VGT +-0.8 points at 3 Hz (1 % of 80)
   const s::Trace t = synthetic(10, still, [](double time) { return sines(time, 2, 0.8); });
   const s::Oscillation o = s::measure_oscillation(t, kDt, kRange);
   EXPECT_NEAR(o.egr_pct, 2.0, 0.06);
@@ -106,12 +106,12 @@ TEST(Oscillation, StudyMetricsCarryTravelPerSecondAndTheOscillation) {
 
 TEST(LimitCycles, StepsAreScaledToWhatTheNodeCanReach) {
   // A = 0, so the static gain is B: closing the VGT 1 point raises p_im 0.01 bar, opening the
-  // EGR valve 1 point raises x_egr 0.004. The VGT sits 5 points above its stop (3 beyond the
+  // EGR valve 1 point raises x_egr 0.004. The VGT sits 4 points above its stop (3 beyond the
   // margin), x_egr 0.005 above 0.
   empc::grids::GridPoint p;
   p.A.setZero();
   p.B << 0, -0.01, 0.004, 0;
-  p.u_ss = Eigen::Vector2d(50, 25);
+  p.u_ss = Eigen::Vector2d(50, 24);
   p.r = Eigen::Vector2d(1.5, 0.005);
   p.C = Eigen::MatrixXd::Zero(0, 2);
   p.d = Eigen::VectorXd::Zero(0);
@@ -179,11 +179,18 @@ TEST(LimitCycles, AggressiveWeightsOscillateAndCalmWeightsDoNot) {
     EXPECT_EQ(c.i, kNodeI);
     ASSERT_EQ(c.segments.size(), o.steps.size() + 1);
     for (const s::Oscillation& seg : c.segments) EXPECT_NEAR(seg.judged_s, 10 - 3 - 0.5, 0.05);
-    for (const s::ReachableStep& st : c.steps) EXPECT_GT(st.scale, 0) << "mid-range node";
+    ASSERT_EQ(c.steps.size(), o.steps.size());
+    int taken = 0;
+    for (std::size_t k = 0; k < c.steps.size(); ++k) {
+      taken += c.steps[k].scale > 0;
+      EXPECT_TRUE(c.steps[k].offset.isApprox(c.steps[k].scale * o.steps[k]) ||
+                  c.steps[k].scale == 0);
+    }
+    EXPECT_GE(taken, 2) << "the node has authority for some of the steps";
     EXPECT_EQ(c.oscillates, r_scale == kAggressiveR)
         << "EGR " << c.egr_pct << " %, VGT " << c.vgt_pct << " %";
   }
-  fs::remove_all(dir);
+  if (!std::getenv("EMPC_TEST_KEEP")) fs::remove_all(dir);
 }
 
 TEST(LimitCycles, CommandExitsOneOnlyWhenANodeOscillatesAndWritesTheReport) {

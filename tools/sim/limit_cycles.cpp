@@ -17,9 +17,10 @@ namespace empc::sim {
 
 namespace {
 
-// Room left between a steady actuator position and its stop: the transient after the step
-// overshoots the steady move, and the LPV gain is only the engine's to first order.
-constexpr double kActuatorMarginPct = 2.0;
+// Room left between a steady actuator position and its stop, for the LPV gain's error (it is
+// the engine's to first order) and for the transient; the calibration puts the VGT within 2
+// points of its stop at most nodes, so a wider margin would leave out most of its steps.
+constexpr double kActuatorMarginPct = 1.0;
 // Below this fraction of the step asked for, the step is left out (it would test nothing).
 constexpr double kMinStepScale = 0.1;
 // |det| of the static gain below this (bar per % times fraction per %): no step is reachable.

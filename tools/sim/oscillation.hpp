@@ -7,7 +7,10 @@
 // of u over `window_s` (which takes out the slow settling, so a drift is not an oscillation).
 // The amplitude of a still stretch is half the peak-to-peak of its residuals; the figure is the
 // largest over the stretches, in percent of the actuator's travel range (u_max - u_min). A sine
-// u = c + a sin(2 pi f t) with f >= 1 / window_s gives about a (the average is then nearly c).
+// u = c + a sin(2 pi f t) gives a to within a |sin(pi f T) / (pi f T)| (T the window: what of the
+// sine the average keeps): 2 % at 2 or 3 Hz, at most 22 % above 1.4 Hz; slower swings fade
+// into the average, so this is a detector of limit cycles (the engine's are at about 2 Hz), not
+// of slow drift.
 #include <Eigen/Dense>
 #include <cmath>
 
