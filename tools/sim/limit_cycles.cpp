@@ -51,6 +51,9 @@ NodeCheck run_node(const grids::Grid& grid, const grids::GridPoint& p,
   const auto ctrl = make_explicit_controller(blob, source);
   c.trace = run_closed_loop(grid, plant, *ctrl, Scheme::Fb, sc);
   c.trace.impl = impl_name(Impl::Explicit);
+  c.trace.scenario = "node (" + std::to_string(p.i) + "," + std::to_string(p.j) + ") " +
+                     std::to_string(std::lround(p.n_e_rpm)) + " rpm " +
+                     std::to_string(std::lround(p.fuel_mg)) + " mg,";
 
   const Eigen::Vector2d range = actuator_range(grid);
   const std::size_t n = c.trace.rows.size();
