@@ -190,7 +190,7 @@ TEST(LimitCycles, AggressiveWeightsOscillateAndCalmWeightsDoNot) {
     EXPECT_EQ(c.oscillates, r_scale == kAggressiveR)
         << "EGR " << c.egr_pct << " %, VGT " << c.vgt_pct << " %";
   }
-  if (!std::getenv("EMPC_TEST_KEEP")) fs::remove_all(dir);
+  fs::remove_all(dir);
 }
 
 TEST(LimitCycles, CommandExitsOneOnlyWhenANodeOscillatesAndWritesTheReport) {
