@@ -43,6 +43,7 @@ int run(int argc, char** argv) {
   register_simulate(app);
   register_study(app);
   register_verdict(app);
+  register_limit_cycles(app);
   register_demo(app);
   register_bench(app);
 
