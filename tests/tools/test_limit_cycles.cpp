@@ -135,14 +135,18 @@ namespace {
 
 // The node the closed-loop checks hold: 2000 rpm, 202 mg, the VGT mid-range (test_sim_loop.cpp).
 constexpr int kNodeI = 8, kNodeJ = 8;
-// R multipliers of the shipped weights: a loop that chatters there, and one that settles.
+// R = r_scale I with Q_e = diag(100, 2500) (the hand-set weights before the tuning, independent
+// of what the shipped config holds now): a loop that chatters, and one that settles.
 constexpr double kAggressiveR = 0.1, kCalmR = 100;
 
 // A float64 blob of the unconstrained laws (sim_test_support.hpp) of the real grid with every
-// region's R scaled by `r_scale`, written to `dir`.
+// region's FB weights set as above, written to `dir`.
 fs::path unconstrained_blob(double r_scale, const fs::path& dir) {
   empc::grids::Grid grid = s::test::real_grid();
-  for (empc::grids::TuningRegion& region : grid.regions) region.weights.R *= r_scale;
+  for (empc::grids::TuningRegion& region : grid.regions) {
+    region.weights.Q_e = Eigen::Vector2d(100, 2500).asDiagonal();
+    region.weights.R = r_scale * Eigen::Matrix2d::Identity();
+  }
   const std::vector<std::uint8_t> blob = empc::expl::write_blob(
       s::test::unconstrained_table(s::build_online_grid(grid)), empc::expl::BlobScalar::Float64);
   const fs::path f = dir / ("r_x" + std::to_string(r_scale) + ".blob");
@@ -161,8 +165,8 @@ fs::path temp_dir(const std::string& name) {
 }  // namespace
 
 TEST(LimitCycles, AggressiveWeightsOscillateAndCalmWeightsDoNot) {
-  // The one-block law with a tenth of the shipped R chatters on the engine (its actuator lags
-  // are not in the LPV model, issue 16); with 100 times the shipped R it settles.
+  // The one-block law with R = 0.1 I chatters on the engine (its actuator lags are not in the
+  // LPV model, issue 16); with R = 100 I it settles.
   const fs::path dir = temp_dir("lib");
   const empc::engine::EngineParameters params =
       empc::engine::load_engine_parameters(empc::engine::default_engine_parameter_path());

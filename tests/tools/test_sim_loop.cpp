@@ -59,7 +59,9 @@ TEST(SimLoop, OnlineFbRemovesTheSteadyErrorOfASetPointStep) {
   ASSERT_TRUE(p.feasible);
   ASSERT_GT(p.r[1], 0.05) << "the test needs EGR at this point to step x_egr down";
   ASSERT_GT(p.u_ss[1], p.u_min[1] + 20) << "the test needs VGT authority at this point";
-  const s::Scenario sc = s::node_scenario(p.n_e_rpm, p.fuel_mg, 20, {{-0.05, -0.02}});
+  // 20 s before and after the step: the tuned weights (docs/tuning.md) move the VGT gently, and
+  // the integral action takes about 15 s to remove the last millibar
+  const s::Scenario sc = s::node_scenario(p.n_e_rpm, p.fuel_mg, 40, {{-0.05, -0.02}});
   auto ctrl = s::make_online_controller(online_grid_three_blocks(), s::Impl::Online);
   const s::Trace t = run(*ctrl, s::Scheme::Fb, sc);
   ASSERT_EQ(t.rows.size(), sc.size());
@@ -189,7 +191,7 @@ TEST(SimLoop, OnANodesOwnModelTheLoopIsThePointLoopOfExplicit) {
   ASSERT_LT(p.x_ss[1] + 0.01,
             g.skeleton.nodes[node].x_egr_split > 1 ? 2.0 : g.skeleton.nodes[node].x_egr_split)
       << "the node must stay in its first variant for this comparison";
-  const s::Scenario sc = s::node_scenario(p.n_e_rpm, p.fuel_mg, 30, {{-0.05, 0.0}, {-0.05, -0.01}});
+  const s::Scenario sc = s::node_scenario(p.n_e_rpm, p.fuel_mg, 60, {{-0.05, 0.0}, {-0.05, -0.01}});
   for (s::Scheme scheme : {s::Scheme::Fb, s::Scheme::LutFf}) {
     LpvNodePlant plant(m);
     auto ctrl = s::make_online_controller(g, s::Impl::Online);
@@ -218,9 +220,13 @@ TEST(SimLoop, OnANodesOwnModelTheLoopIsThePointLoopOfExplicit) {
     }
     EXPECT_LT(dx, 1e-9) << s::scheme_name(scheme);
     EXPECT_LT(du, 1e-7) << s::scheme_name(scheme);
-    // the error of the last offset (0.05 bar, 0.01) has decayed to a few percent of it
+    // the error of the last offset (0.05 bar, 0.01) decays: 20 s later it is a small part of it
+    // (the tuned weights, docs/tuning.md, buy a calm VGT with a slow p_im: 8 % of the step is
+    // left after 20 s on this node's model), and it keeps falling
     const Eigen::Vector2d e = mean_error(t, sc.size() - 25, sc.size());
-    EXPECT_LT(e[0] / 0.05 + e[1] / 0.01, 0.1)
+    const Eigen::Vector2d e_before = mean_error(t, sc.size() - 275, sc.size() - 250);
+    EXPECT_LT(e[0] / 0.05 + e[1] / 0.01, 0.2) << s::scheme_name(scheme) << " e " << e.transpose();
+    EXPECT_LT(e[0] / 0.05 + e[1] / 0.01, e_before[0] / 0.05 + e_before[1] / 0.01)
         << s::scheme_name(scheme) << " e " << e.transpose() << " u " << t.rows.back().u_egr_pct
         << " " << t.rows.back().u_vgt_pct;
   }

@@ -30,7 +30,7 @@ namespace fs = std::filesystem;
 struct SimOptions {
   std::string scheme = "fb", impl = "online", scenario = "steps";
   std::string grid, blob, engine, cycle, out_dir, weights;
-  double noise_p_im = 0, noise_x_egr = 0;
+  double noise_p_im = 0, noise_x_egr = 0, smoke_limiter = 0;
   unsigned long seed = 1;
   bool json = false, quiet = false, no_plot = false;
 };
@@ -67,6 +67,7 @@ void run_simulate(const SimOptions& o) {
   sim::LoopOptions lo;
   lo.progress = &progress;
   lo.noise_sd = Eigen::Vector2d(o.noise_p_im, o.noise_x_egr);
+  lo.smoke_limiter_lambda = o.smoke_limiter;
   sim::Trace trace = sim::run_closed_loop(grid, plant, *ctrl, scheme, scenario, lo);
   trace.impl = sim::impl_name(impl);
   progress.finish();
@@ -104,7 +105,7 @@ struct StudyCliOptions {
   std::string impl = "explicit";
   bool json = false, no_plot = false;
   bool tune = false;
-  std::string train = "steps,mismatch,idle,random", phases = "fb,ff";
+  std::string train = "steps,mismatch,idle,random,setpoints", phases = "fb,ff";
   int tune_evals = 40, tune_region_evals = 12;
   double tune_range = 3;
   std::string write_config, config, write_grid, write_weights;
@@ -253,7 +254,7 @@ void register_simulate(CLI::App& app) {
                   "online-unblocked (the paper's N = 50 free moves)")
       ->check(CLI::IsMember({"explicit", "online", "online-unblocked"}));
   sub->add_option("--scenario", o->scenario,
-                  "steps, mismatch, whtc, idle or random (seeded, --seed)")
+                  "steps, mismatch, whtc, idle, random (seeded, --seed) or setpoints")
       ->check(CLI::IsMember(sim::scenario_names()));
   sub->add_option("--grid", o->grid, "Grid file (from empc grid build)")->required();
   sub->add_option("--blob", o->blob,
@@ -263,6 +264,10 @@ void register_simulate(CLI::App& app) {
   sub->add_option("--cycle", o->cycle, "Normalised WHTC CSV (default: the shipped one)");
   sub->add_option("-o,--out", o->out_dir, "Output folder")->required();
   sub->add_option("--seed", o->seed, "Seed of the random scenario");
+  sub->add_option("--smoke-limiter", o->smoke_limiter,
+                  "Limit the fuel to what gives this lambda_O at the current air charge, as an "
+                  "ECU's smoke limiter does (0: off)")
+      ->check(CLI::Range(0.0, 3.0));
   sub->add_option("--weights", o->weights,
                   "Weights file (empc study --tune --write-weights) for the online controllers");
   sub->add_option("--noise-p-im", o->noise_p_im,
@@ -281,7 +286,7 @@ void register_study(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "study", "The paper's comparison of the three schemes on a scenario (Table 1 form, plots)");
   sub->add_option("--scenario", o->study.scenario,
-                  "steps, mismatch, whtc, idle or random (seeded, --seed)")
+                  "steps, mismatch, whtc, idle, random (seeded, --seed) or setpoints")
       ->check(CLI::IsMember(sim::scenario_names()));
   sub->add_option("--grid", o->study.grid, "Grid file (from empc grid build)")->required();
   sub->add_option("--blob", o->study.blob,
@@ -301,6 +306,13 @@ void register_study(CLI::App& app) {
       ->check(CLI::Range(0.0, 0.9));
   sub->add_option("--threads", o->study.threads, "Worker threads (0: all cores)");
   sub->add_option("--seed", o->study.seed, "Seed of the random scenario");
+  sub->add_flag("--smoke-floor", o->study.smoke_floor,
+                "Also run the scenario with no controller (EGR shut, VGT fixed): the time below "
+                "the smoke limit that turbo lag leaves to any air-path controller");
+  sub->add_option("--smoke-limiter", o->study.smoke_limiter_lambda,
+                  "Limit the fuel to what gives this lambda_O at the current air charge, as an "
+                  "ECU's smoke limiter does (0: off)")
+      ->check(CLI::Range(0.0, 3.0));
   sub->add_option("--weights", o->study.weights,
                   "Weights file (from --tune --write-weights) for the online controllers, and "
                   "the start of --tune; default: the grid's");

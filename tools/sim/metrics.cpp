@@ -9,12 +9,19 @@
 
 namespace empc::sim {
 
+namespace {
+// A sample counts as fuel-limited when the limiter withholds more than this: well above the
+// rounding of the limiter's product, well below a torque a driver would notice.
+constexpr double kFuelLimitedMg = 0.01;
+}  // namespace
+
 RunMetrics run_metrics(const Trace& t, const EngineLimits& lim, double dt, double vgt_max,
                        const Eigen::Vector2d& u_range) {
   RunMetrics m;
   if (t.rows.empty()) return m;
   m.lambda_min_seen = INFINITY;
   long fuelled = 0;
+  double demand = 0, withheld = 0;
   for (std::size_t k = 0; k < t.rows.size(); ++k) {
     const TraceRow& r = t.rows[k];
     m.e_p_im_bar += std::abs(r.p_im_Pa - r.r_p_im_Pa) * 1e-5;
@@ -30,6 +37,11 @@ RunMetrics run_metrics(const Trace& t, const EngineLimits& lim, double dt, doubl
     if (r.p_em_Pa * 1e-5 > lim.p_em_max_bar) m.p_em_over_s += dt;
     m.vgt_excursion_pct = std::max(m.vgt_excursion_pct, std::abs(r.u_vgt_pct - r.u_ss_vgt_pct));
     if (r.u_vgt_pct >= vgt_max - 0.5) m.vgt_open_s += dt;
+    if (std::isfinite(r.u_delta_demand_mg)) {
+      demand += r.u_delta_demand_mg;
+      withheld += r.u_delta_demand_mg - r.u_delta_mg;
+      if (r.u_delta_mg < r.u_delta_demand_mg - kFuelLimitedMg) m.fuel_limited_s += dt;
+    }
     if (k > 0) {
       m.travel_egr_pct += std::abs(r.u_egr_pct - t.rows[k - 1].u_egr_pct);
       m.travel_vgt_pct += std::abs(r.u_vgt_pct - t.rows[k - 1].u_vgt_pct);
@@ -44,6 +56,7 @@ RunMetrics run_metrics(const Trace& t, const EngineLimits& lim, double dt, doubl
   m.e_p_im_bar_fuelled = fuelled ? m.e_p_im_bar_fuelled / static_cast<double>(fuelled) : NAN;
   m.e_x_egr_fuelled = fuelled ? m.e_x_egr_fuelled / static_cast<double>(fuelled) : NAN;
   m.seconds = n * dt;
+  m.fuel_deficit_pct = demand > 0 ? 100 * withheld / demand : 0;
   m.travel_egr_pct_per_s = m.travel_egr_pct / m.seconds;
   m.travel_vgt_pct_per_s = m.travel_vgt_pct / m.seconds;
   const Oscillation osc = measure_oscillation(t, dt, u_range);
@@ -66,6 +79,8 @@ nlohmann::json metrics_json(const RunMetrics& m) {
           {"lambda_min_seen", num(m.lambda_min_seen)},
           {"vgt_excursion_pct", m.vgt_excursion_pct},
           {"vgt_open_s", m.vgt_open_s},
+          {"fuel_limited_s", m.fuel_limited_s},
+          {"fuel_deficit_pct", m.fuel_deficit_pct},
           {"travel_egr_pct", m.travel_egr_pct},
           {"travel_vgt_pct", m.travel_vgt_pct},
           {"theta_clamped_samples", m.theta_clamped},

@@ -32,6 +32,9 @@ struct RunMetrics {
   // range; NaN when the run never held still that long. osc_judged_s: the time judged.
   double osc_egr_pct = NAN, osc_vgt_pct = NAN, osc_judged_s = 0;
   long theta_clamped = 0, u_clamped = 0, qp_failed = 0;  // samples with the flag
+  // With the smoke limiter (LoopOptions::smoke_limiter_lambda): seconds with less fuel than
+  // demanded, and the fuel withheld in percent of the demand (the driver's lost torque).
+  double fuel_limited_s = 0, fuel_deficit_pct = 0;
   double seconds = 0;
 };
 

@@ -8,7 +8,9 @@
 //   whtc      the full 1800 s WHTC (tools/engine/whtc.hpp)
 //   idle      fast speed ramps 600 <-> 900 rpm and fuel steps 15 <-> 60 mg near idle (40 s)
 //   random    a seeded random transient drive over the whole map (tools/sim/random_drive.hpp,
-//             120 s); needs the grid
+//             60 s); needs the grid
+//   setpoints set-point steps held at four nodes spread over the map (setpoint_steps.hpp, 72 s);
+//             needs the grid
 //   node      held at one operating point with set-point offsets (tests, explicit vs online)
 #include <Eigen/Dense>
 #include <filesystem>
@@ -41,7 +43,7 @@ const std::vector<std::string>& scenario_names();
 struct ScenarioContext {
   const grids::Grid* grid = nullptr;
   unsigned long seed = 1;
-  double random_seconds = 120;
+  double random_seconds = 60;
 };
 
 // `params`: the engine (for the WHTC's de-normalisation); `cycle_csv` empty: the shipped WHTC.

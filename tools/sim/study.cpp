@@ -202,6 +202,7 @@ EngineLimits grid_limits(const grids::Grid& grid) {
 nlohmann::json StudyResult::to_json() const {
   nlohmann::json j = {{"scenario", scenario},
                       {"impl", impl},
+                      {"smoke_limiter_lambda", smoke_limiter_lambda},
                       {"schemes", rows_json(schemes)},
                       {"paper_ordering", {{"p_im", ordering_p_im}, {"x_egr", ordering_x_egr}}},
                       {"files", files},
@@ -225,6 +226,16 @@ nlohmann::json StudyResult::to_json() const {
     j["explicit_vs_online"] = c;
     j["compare_node"] = {{"n_e_rpm", node_rpm}, {"fuel_mg", node_mg}};
   }
+  if (!smoke_floor.empty()) {
+    nlohmann::json c = nlohmann::json::array();
+    for (const SmokeFloorRow& f : smoke_floor)
+      c.push_back({{"rule", f.rule},
+                   {"smoke_s", f.m.smoke_s},
+                   {"lambda_min_seen", std::isfinite(f.m.lambda_min_seen)
+                                           ? nlohmann::json(f.m.lambda_min_seen)
+                                           : nlohmann::json()}});
+    j["smoke_floor"] = c;
+  }
   if (!robustness.empty()) {
     nlohmann::json c = nlohmann::json::array();
     for (const RobustCase& r : robustness)
@@ -245,9 +256,27 @@ std::string StudyResult::markdown() const {
   for (const SchemeRow& r : schemes)
     o << r.scheme << " e_p_im " << fmt("%.4f", r.m.e_p_im_bar_fuelled) << " bar, e_x_egr "
       << fmt("%.4f", r.m.e_x_egr_fuelled) << (r.scheme == "mpc-ff" ? ".\n" : "; ");
+  if (smoke_limiter_lambda > 0) {
+    o << "\nWith the smoke limiter (fuel at most what gives lambda_O = "
+      << fmt("%.2f", smoke_limiter_lambda) << "): ";
+    for (const SchemeRow& r : schemes)
+      o << r.scheme << " fuel limited " << fmt("%.1f", r.m.fuel_limited_s) << " s, "
+        << fmt("%.2f", r.m.fuel_deficit_pct) << " % of the fuel withheld"
+        << (r.scheme == "mpc-ff" ? ".\n" : "; ");
+  }
   o << "\nPaper's ordering (FF MPC + FB < LUT FF + FB < FB only): p_im "
     << (ordering_p_im ? "holds" : "does NOT hold") << ", x_egr "
     << (ordering_x_egr ? "holds" : "does NOT hold") << ".\n";
+  if (!smoke_floor.empty()) {
+    o << "\n## The smoke floor\n\nThe scenario with no controller: the EGR valve shut (the "
+         "cylinders get only fresh air) and the VGT held by a fixed rule. The time below the "
+         "smoke limit left here is the turbocharger's lag after tip-ins, which no air-path "
+         "controller removes; only a smoke limiter on the fuel does.\n\n| rule | smoke [s] | "
+         "min lambda |\n|---|---|---|\n";
+    for (const SmokeFloorRow& f : smoke_floor)
+      o << "| " << f.rule << " | " << fmt("%.1f", f.m.smoke_s) << " | "
+        << fmt("%.2f", f.m.lambda_min_seen) << " |\n";
+  }
   if (!compare.empty()) {
     o << "\n## Explicit against online\n\nLargest differences: between the two closed-loop "
          "trajectories on the scenario; between the commands when the other implementation gets "
@@ -347,6 +376,7 @@ StudyResult run_study(const StudyOptions& o) {
         std::unique_ptr<LoopController> ctrl = controller(j.impl), shadow;
         LoopOptions lo;
         if (!j.at_node) lo.progress = &progress;
+        if (!j.at_node) lo.smoke_limiter_lambda = o.smoke_limiter_lambda;
         if (j.shadowed) {
           shadow = controller(other);
           lo.shadow = shadow.get();
@@ -367,6 +397,8 @@ StudyResult run_study(const StudyOptions& o) {
   StudyResult r;
   r.scenario = o.scenario;
   r.impl = impl_name(o.impl);
+  r.smoke_limiter_lambda = o.smoke_limiter_lambda;
+  if (o.smoke_floor) r.smoke_floor = smoke_floor(grid, nominal, scenario, limits);
   auto rows_of = [&](std::size_t c, Impl impl) {
     std::vector<RunMetrics> m;
     for (Scheme s : kSchemes)

@@ -15,6 +15,7 @@
 #include "tools/sim/engine_overrides.hpp"
 #include "tools/sim/metrics.hpp"
 #include "tools/sim/online_grid.hpp"
+#include "tools/sim/smoke_floor.hpp"
 
 namespace empc::sim {
 
@@ -26,7 +27,9 @@ struct StudyOptions {
   std::filesystem::path cycle;       // empty: the shipped WHTC
   std::filesystem::path out_dir;
   std::string scenario = "whtc";
-  unsigned long seed = 1;  // of the random scenario
+  unsigned long seed = 1;           // of the random scenario
+  double smoke_limiter_lambda = 0;  // LoopOptions::smoke_limiter_lambda (0: off)
+  bool smoke_floor = false;         // also the runs with no controller (tools/sim/smoke_floor.hpp)
   Impl impl = Impl::Explicit;
   // The online controllers' formulation: that of the blob they are compared with (the CLI reads
   // it from the blob's manifest); defaults: the shipped design.
@@ -65,10 +68,12 @@ struct CompareRow {
 
 struct StudyResult {
   std::string scenario, impl;
-  std::vector<SchemeRow> schemes;      // fb, lut-ff, mpc-ff
-  std::vector<CompareRow> compare;     // with compare
-  double node_rpm = 0, node_mg = 0;    // the node of the compare's held runs
-  std::vector<RobustCase> robustness;  // with robustness
+  double smoke_limiter_lambda = 0;
+  std::vector<SchemeRow> schemes;          // fb, lut-ff, mpc-ff
+  std::vector<CompareRow> compare;         // with compare
+  double node_rpm = 0, node_mg = 0;        // the node of the compare's held runs
+  std::vector<RobustCase> robustness;      // with robustness
+  std::vector<SmokeFloorRow> smoke_floor;  // with smoke_floor
   // The paper's ordering of the mean errors (FF MPC + FB < LUT FF + FB < FB only), per quantity.
   bool ordering_p_im = false, ordering_x_egr = false;
   std::vector<std::string> files;  // written, relative to out_dir
