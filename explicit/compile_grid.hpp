@@ -13,18 +13,25 @@
 #include <vector>
 
 #include "explicit/controller_table.hpp"
+#include "explicit/left_out.hpp"
 #include "explicit/mpc_mpqp.hpp"
 #include "explicit/point_from_grid.hpp"
 #include "explicit/reduce.hpp"
 #include "explicit/tree.hpp"
 #include "grids/grid.hpp"
+#include "mpqp/solver.hpp"
 
 namespace empc::expl {
 
 struct CompileOptions {
   FormulationOptions formulation;
-  double time_limit_s = 0;   // per mpQP; 0 = none. An incomplete partition is reported.
-  double min_radius = 1e-7;  // smallest kept region (Chebyshev radius, unit-box coordinates)
+  double time_limit_s = 0;  // per mpQP; 0 = none. An incomplete partition is reported.
+  // Regions with a Chebyshev radius below this (unit-box coordinates: theta scaled to [-1, 1]
+  // per parameter, the units verify reports) are left out of the tree, and each is reported
+  // with the error the tree makes inside it (left_out.hpp). The solver always finds every region
+  // down to its own min_radius (SolverOptions, 1e-12): a region it did not find could not be
+  // reported.
+  double min_radius = 0;
   ReduceOptions reduce;
   TreeOptions tree;
   std::filesystem::path cache_dir;  // empty: no cache
@@ -46,6 +53,7 @@ struct ControllerReport {
   double solve_seconds = 0, tree_seconds = 0;
   bool cached = false;  // taken from the cache (or from an identical job of this run)
   std::string key;      // the cache key
+  std::vector<LeftOutRegion> left_out;  // regions thinner than min_radius, not in the tree
 };
 
 struct CompileResult {
@@ -56,6 +64,17 @@ struct CompileResult {
 };
 
 CompileResult compile_grid(const grids::Grid& grid, const CompileOptions& options);
+
+// One controller's compile step: the mpQP solved (single-threaded), the regions thinner than
+// options.min_radius left out, the rest reduced to the first move (nu = 2) and located by a tree;
+// each left-out region with the error the tree makes inside it.
+struct CompiledController {
+  mpqp::Partition partition;  // every region the solver found, the left-out ones included
+  mpqp::SolverStats stats;
+  TreeBuild tree;
+  std::vector<LeftOutRegion> left_out;
+};
+CompiledController compile_controller(const mpqp::Problem& problem, const CompileOptions& options);
 
 // The variants a point's table holds, in the runtime's order (ascending x_egr ranges), and the
 // split between them (docs/blob.md: variant 1 applies when measured x_egr >= split; > 1 when

@@ -16,6 +16,9 @@
 #include "common/parallel.hpp"
 #include "common/progress.hpp"
 #include "explicit/detail/dense_lp.hpp"
+#include "explicit/tree_cells.hpp"
+#include "explicit/tree_eval.hpp"
+#include "explicit/tree_slivers.hpp"
 #include "mpqp/exact_lp.hpp"
 
 namespace empc::expl {
@@ -172,14 +175,23 @@ void Builder::normalize_regions() {
       // differ by rounding (up to ~1e-6 on real partitions): planes within side_tol of each
       // other over the box (|da|_1 + |db|) are one candidate, so the neighbour's own facet list
       // settles its side exactly instead of an LP that sees a sliver crossing.
+      // The nearest such plane, and never one this region already has: a sliver's two long
+      // facets lie within side_tol of each other (radius 1e-8 in the unit box), and as one
+      // plane the sliver could not be told apart from either neighbour.
       const double key_b = side * b;
       int id = -1;
+      double nearest = opt_.side_tol;
       for (auto it = plane_by_b.lower_bound(key_b - opt_.side_tol);
-           it != plane_by_b.end() && it->first <= key_b + opt_.side_tol && id < 0; ++it) {
+           it != plane_by_b.end() && it->first <= key_b + opt_.side_tol; ++it) {
         const double* q = plane_a(it->second);
         double dist = std::abs(plane_b_[it->second] - key_b);
-        for (int j = 0; j < p_ && dist <= opt_.side_tol; ++j) dist += std::abs(q[j] - side * a[j]);
-        if (dist <= opt_.side_tol) id = it->second;
+        for (int j = 0; j < p_ && dist <= nearest; ++j) dist += std::abs(q[j] - side * a[j]);
+        const bool own = std::any_of(facets.begin(), facets.end(),
+                                     [&](const auto& f) { return f.first == it->second; });
+        if (dist <= nearest && !own) {
+          id = it->second;
+          nearest = dist;
+        }
       }
       if (id < 0) {
         id = static_cast<int>(plane_b_.size());
@@ -592,7 +604,25 @@ TreeBuild build_tree(const ReducedPartition& reduced, const TreeOptions& options
 
 TreeBuild compile_explicit(const mpqp::Partition& partition, int nu, const ReduceOptions& reduce,
                            const TreeOptions& tree) {
-  return build_tree(reduce_partition(partition, nu, reduce), tree);
+  const ReducedPartition reduced = reduce_partition(partition, nu, reduce);
+  TreeBuild out = build_tree(reduced, tree);
+  if (reduce.merge || !(tree.sliver_radius > 0)) return out;
+  std::vector<LocatedRegion> slivers;
+  for (std::size_t i = 0; i < reduced.regions.size(); ++i)
+    if (unit_box_radius(partition.regions[i], partition.theta_lb, partition.theta_ub) <
+        tree.sliver_radius)
+      slivers.push_back(reduced.regions[i]);
+  const SliverPatch patch = patch_slivers(out.controller, slivers, tree.sliver_tol);
+  if (patch.nodes_added == 0) return out;
+  TreeStats& st = out.stats;
+  st.slivers = patch.slivers;
+  st.sliver_nodes = patch.nodes_added;
+  st.nodes = static_cast<int>(out.controller.nodes.size());
+  st.leaves += patch.nodes_added / 2;
+  st.depth = tree_depth(out.controller);
+  st.bytes_float64 = controller_bytes(out.controller, 8);
+  st.bytes_float32 = controller_bytes(out.controller, 4);
+  return out;
 }
 
 std::size_t controller_bytes(const ExplicitController& controller, int scalar_bytes) {

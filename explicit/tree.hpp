@@ -40,6 +40,12 @@ struct TreeOptions {
   // 16 000 nodes, 2 unresolved, no wrong law in 20 000 samples; 1e-6 10 500 nodes but merges
   // distinct planes (6 of 20 000 samples get a wrong law, off by up to 19 %).
   double side_tol = 1e-7;
+  // Regions with a unit-box Chebyshev radius below this are slivers: where the tree's laws are
+  // wrong inside one by more than sliver_tol (verify's error measure), the leaves are patched to
+  // locate it exactly (tree_slivers.hpp; compile_explicit only, and not when merging). Thinner
+  // than side_tol, a sliver's facets lie within the tolerance of its neighbours'.
+  double sliver_radius = 1e-7;
+  double sliver_tol = 1e-9;   // a tenth of verify's tolerance
   double cut_weight = 0.3;    // 0: TJB's pure balance; larger: fewer cut regions, deeper trees
   int exact_candidates = 16;  // most candidates per node scored exactly (tree.cpp: n/2, >= 4)
   int approx_sample = 256;    // regions per node used by the cheap ranking
@@ -63,6 +69,8 @@ struct TreeStats {
   bool truncated = false;     // stopped at TreeOptions::max_nodes: nodes is a lower bound
   long lp_calls = 0;
   long exact_lp_calls = 0;  // side tests the floating-point LP could not answer, decided exactly
+  int slivers = 0;          // slivers located by patches (tree_slivers.hpp)
+  int sliver_nodes = 0;     // nodes the patches added (counted in nodes)
   double build_seconds = 0;
   std::size_t bytes_float64 = 0, bytes_float32 = 0;  // controller_bytes() of the result
 };
@@ -74,7 +82,7 @@ struct TreeBuild {
 
 TreeBuild build_tree(const ReducedPartition& reduced, const TreeOptions& options = {});
 
-// Reduction and tree in one call (the compiler's per-controller step).
+// Reduction and tree in one call (the compiler's per-controller step), slivers patched in.
 TreeBuild compile_explicit(const mpqp::Partition& partition, int nu,
                            const ReduceOptions& reduce = {}, const TreeOptions& tree = {});
 

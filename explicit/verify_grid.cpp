@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <mutex>
 #include <random>
@@ -40,11 +41,17 @@ double move_error(const double* u, const Eigen::Vector2d& ref) {
   return std::max(std::abs(u[0] - ref(0)), std::abs(u[1] - ref(1))) / scale;
 }
 
+nlohmann::json left_out_list(const std::vector<LeftOutRegion>& regions) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const LeftOutRegion& r : regions) out.push_back(left_out_json(r));
+  return out;
+}
+
 }  // namespace
 
 nlohmann::json VerifyReport::to_json() const {
   nlohmann::json per = nlohmann::json::array();
-  for (const ControllerCheck& c : per_controller)
+  for (const ControllerCheck& c : per_controller) {
     per.push_back(
         {{"point", c.point},
          {"variant", c.variant},
@@ -65,6 +72,9 @@ nlohmann::json VerifyReport::to_json() const {
                                         {"explicit", {c.worst_explicit(0), c.worst_explicit(1)}},
                                         {"qp", {c.worst_qp(0), c.worst_qp(1)}},
                                         {"steep", c.worst_steep}}}});
+    if (independent) per.back()["independent"] = independent_json(c.independent);
+    per.back()["left_out"] = left_out_list(c.left_out);
+  }
   return {{"points", points},
           {"controllers", controllers},
           {"samples", samples},
@@ -78,6 +88,14 @@ nlohmann::json VerifyReport::to_json() const {
           {"float32_max_error",
            float32_max_error < 0 ? nlohmann::json(nullptr) : nlohmann::json(float32_max_error)},
           {"seconds", seconds},
+          {"independent", independent},
+          {"independent_centres", independent_centres},
+          {"independent_wrong", independent_wrong},
+          {"independent_skipped", independent_skipped},
+          {"independent_max_error", independent_max_error},
+          {"independent_seconds", independent_seconds},
+          {"left_out_regions", left_out_regions},
+          {"left_out_max_error", left_out_max_error},
           {"per_controller", per}};
 }
 
@@ -111,6 +129,7 @@ VerifyReport verify_blob(const grids::Grid& grid, const std::vector<std::uint8_t
   Progress progress("verify", static_cast<long>(items.size()), "controllers", o.quiet);
   std::mutex error_mutex;
   std::string first_error;
+  std::vector<double> independent_seconds(items.size(), 0.0);
   parallel_for(
       items.size(),
       [&](std::size_t t) {
@@ -193,6 +212,24 @@ VerifyReport verify_blob(const grids::Grid& grid, const std::vector<std::uint8_t
           for (std::size_t k = 0; k + static_cast<std::size_t>(p) <= centres.size();
                k += static_cast<std::size_t>(p))
             check_at(Eigen::Map<const Eigen::VectorXd>(centres.data() + k, p), &c.centres);
+          const std::tuple<int, int, int> id{it.point, it.variant, it.kind == MpcKind::Fb ? 0 : 1};
+          if (const auto lo = o.left_out.find(id); lo != o.left_out.end()) c.left_out = lo->second;
+          if (o.independent) {
+            const auto t0 = std::chrono::steady_clock::now();
+            c.independent = check_independent(
+                q,
+                [&](const Eigen::VectorXd& theta) {
+                  double u[2];
+                  if (empc_eval_node(&rt.ctrl, static_cast<std::uint32_t>(it.point), kind,
+                                     static_cast<std::uint32_t>(it.slot), theta.data(), u,
+                                     nullptr) != EMPC_OK)
+                    throw InputError("the runtime could not evaluate the controller");
+                  return Eigen::Vector2d(u[0], u[1]);
+                },
+                o.tol, o.independent_max_candidates);
+            independent_seconds[t] =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          }
         } catch (const std::exception& e) {
           std::lock_guard<std::mutex> lock(error_mutex);
           if (first_error.empty())
@@ -213,7 +250,16 @@ VerifyReport verify_blob(const grids::Grid& grid, const std::vector<std::uint8_t
     rep.controllers_without_centres += c.centres == 0;
     rep.max_error = std::max(rep.max_error, c.max_error);
     if (rt32) rep.float32_max_error = std::max(rep.float32_max_error, c.float32_max_error);
+    rep.independent_centres += c.independent.centres;
+    rep.independent_wrong += c.independent.wrong;
+    rep.independent_skipped += c.independent.skipped;
+    rep.independent_max_error = std::max(rep.independent_max_error, c.independent.max_error);
+    rep.left_out_regions += static_cast<long>(c.left_out.size());
+    for (const LeftOutRegion& r : c.left_out)
+      rep.left_out_max_error = std::max(rep.left_out_max_error, r.max_error);
   }
+  rep.independent = o.independent;
+  for (double s : independent_seconds) rep.independent_seconds += s;
   rep.seconds = progress.elapsed_seconds();
   progress.finish(std::to_string(rep.samples) + " samples, max error " +
                   std::to_string(rep.max_error));

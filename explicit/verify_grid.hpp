@@ -4,7 +4,12 @@
 // empc_eval_node) is compared with the online QP's first move of the same mpQP, which is rebuilt
 // from the grid with the compile's design:
 //   - at `samples` parameters drawn uniformly from the controller's box Theta, and
-//   - at the Chebyshev centre of every critical region, when the compile cache holds them.
+//   - at the Chebyshev centre of every critical region, when the compile cache holds them, and
+//   - at points that do not come from the compiled partition: the Chebyshev centre of every
+//     region of an independent enumeration of the active sets, against CGAL's exact QP
+//     (verify_independent.hpp; on by default, bounded by independent_max_candidates).
+// The regions the compile left out of the tree (their errors, from its manifest) are reported
+// with the rest and fail the check when their error exceeds `tol`.
 // The error of a move is |u_explicit - u_qp|_inf / max(1, |u_qp|_inf) (model units: percent for
 // the inputs). A sample whose error exceeds `tol` is counted as uncovered: the tree always
 // reaches a leaf, so a hole in the partition (or a wrongly located region) shows as a wrong move.
@@ -22,6 +27,7 @@
 #include <vector>
 
 #include "explicit/compile_grid.hpp"
+#include "explicit/verify_independent.hpp"
 
 namespace empc::expl {
 
@@ -31,7 +37,11 @@ struct VerifyOptions {
   // manifest: the centres are looked up under them, so a blob stays verifiable by a later build
   // (whose own key, carrying its code hash, differs). Missing entries: the key of this build.
   std::map<std::tuple<int, int, int>, std::string> centre_keys;
-  long samples = 100000;  // per controller
+  // The regions each controller's compile left out of its tree, from the manifest (same key).
+  std::map<std::tuple<int, int, int>, std::vector<LeftOutRegion>> left_out;
+  bool independent = true;                   // the check at the enumeration's centres
+  long independent_max_candidates = 100000;  // per controller; larger problems are skipped
+  long samples = 100000;                     // per controller
   double tol = 1e-8;
   double resolution = 1e-6;  // see above: the tree locates to side_tol 1e-7 of the unit box
   std::uint64_t seed = 1;
@@ -50,6 +60,8 @@ struct ControllerCheck {
   Eigen::VectorXd worst_theta;
   Eigen::Vector2d worst_explicit = Eigen::Vector2d::Zero(), worst_qp = Eigen::Vector2d::Zero();
   bool worst_steep = false;
+  IndependentCheck independent;         // empty when the check is off
+  std::vector<LeftOutRegion> left_out;  // from the compile's manifest
 };
 
 struct VerifyReport {
@@ -59,8 +71,18 @@ struct VerifyReport {
   double max_error = 0, max_error_not_steep = 0;
   double float32_max_error = -1;  // < 0: no float32 blob given
   double seconds = 0;
+  // The independent check (totals over the controllers; see verify_independent.hpp).
+  bool independent = false;  // it ran
+  long independent_centres = 0, independent_wrong = 0, independent_skipped = 0;
+  double independent_max_error = 0;
+  double independent_seconds = 0;  // CPU seconds summed over the controllers
+  long left_out_regions = 0;
+  double left_out_max_error = 0;
   std::vector<ControllerCheck> per_controller;
-  bool ok(double tol) const { return uncovered == 0 && max_error <= tol; }
+  bool ok(double tol) const {
+    return uncovered == 0 && max_error <= tol && independent_wrong == 0 &&
+           independent_max_error <= tol && left_out_max_error <= tol;
+  }
   nlohmann::json to_json() const;
 };
 

@@ -9,6 +9,7 @@
 #include "mpqp/critical_region.hpp"
 #include "mpqp/duplicate_rows.hpp"
 #include "mpqp/exact_lp.hpp"
+#include "mpqp/lp.hpp"
 
 namespace empc::mpqp {
 
@@ -112,15 +113,9 @@ bool region_rows(const Problem& P, const std::vector<int>& S, Eigen::MatrixXd& A
   return true;
 }
 
-}  // namespace
-
-BruteForceResult enumerate_regions(const Problem& P0, double min_radius, int max_size,
-                                   long max_candidates) {
-  const ScaledProblem SP = scale_to_unit_box(P0);
-  const Problem& P = SP.P;
-  const int m = P.m(), p = P.p();
-  const int kmax = std::min(m, max_size < 0 ? P.n() : max_size);
-  // All subsets of size <= kmax, in lexicographic order of their index lists.
+// All subsets of size <= kmax of the m rows, in lexicographic order of their index lists.
+std::vector<std::vector<int>> candidate_sets(const Problem& P0, int m, int kmax,
+                                             long max_candidates) {
   std::vector<std::vector<int>> cands{{}};
   for (std::size_t at = 0; at < cands.size(); ++at) {
     const std::vector<int> base = cands[at];
@@ -135,14 +130,36 @@ BruteForceResult enumerate_regions(const Problem& P0, double min_radius, int max
                          " candidate active sets (too large a problem)");
     }
   }
+  return cands;
+}
+
+// A set with a duplicate of an earlier row names the region of the set with that row instead.
+bool names_first_rows(const std::vector<int>& set, const std::vector<int>& first) {
+  for (int i : set)
+    if (first[i] != i) return false;
+  return true;
+}
+
+// The Chebyshev LP rows of region_rows (columns s, r) back to the region's own unit rows.
+Ball region_ball(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, int p) {
+  return chebyshev_ball(A.leftCols(p), b, Eigen::VectorXd::Zero(p), 10.0);
+}
+
+}  // namespace
+
+BruteForceResult enumerate_regions(const Problem& P0, double min_radius, int max_size,
+                                   long max_candidates) {
+  const ScaledProblem SP = scale_to_unit_box(P0);
+  const Problem& P = SP.P;
+  const int m = P.m(), p = P.p();
+  const int kmax = std::min(m, max_size < 0 ? P.n() : max_size);
+  const std::vector<std::vector<int>> cands = candidate_sets(P0, m, kmax, max_candidates);
   BruteForceResult out;
   out.candidates = static_cast<long>(cands.size());
-  // A set with a duplicate of an earlier row names the region of the set with that row instead.
   const std::vector<int> first = first_of_duplicates(P);
   std::vector<char> keep(cands.size(), 0), singular(cands.size(), 0);
   parallel_for(cands.size(), [&](std::size_t c) {
-    for (int i : cands[c])
-      if (first[i] != i) return;
+    if (!names_first_rows(cands[c], first)) return;
     Eigen::MatrixXd A;
     Eigen::VectorXd b;
     if (!region_rows(P, cands[c], A, b)) {
@@ -159,6 +176,58 @@ BruteForceResult enumerate_regions(const Problem& P0, double min_radius, int max
   for (std::size_t c = 0; c < cands.size(); ++c) {
     if (keep[c]) out.active_sets.push_back(cands[c]);
     out.licq_failures += singular[c];
+  }
+  return out;
+}
+
+BruteForceBalls enumerate_region_balls(const Problem& P0, double min_radius, int max_size,
+                                       long max_candidates, unsigned threads) {
+  // How far the float Chebyshev radius must be from min_radius to be trusted without CGAL.
+  constexpr double kFloatMargin = 1e-9;
+  const ScaledProblem SP = scale_to_unit_box(P0);
+  const Problem& P = SP.P;
+  const int m = P.m(), p = P.p();
+  const int kmax = std::min(m, max_size < 0 ? P.n() : max_size);
+  const std::vector<std::vector<int>> cands = candidate_sets(P0, m, kmax, max_candidates);
+  BruteForceBalls out;
+  out.candidates = static_cast<long>(cands.size());
+  const std::vector<int> first = first_of_duplicates(P);
+  std::vector<char> keep(cands.size(), 0), singular(cands.size(), 0), exact(cands.size(), 0);
+  std::vector<Ball> balls(cands.size());
+  parallel_for(
+      cands.size(),
+      [&](std::size_t c) {
+        if (!names_first_rows(cands[c], first)) return;
+        Eigen::MatrixXd A;
+        Eigen::VectorXd b;
+        if (!region_rows(P, cands[c], A, b)) {
+          singular[c] = 1;
+          return;
+        }
+        if (A.rows() == 0) return;
+        balls[c] = region_ball(A, b, p);
+        if (balls[c].radius > min_radius + kFloatMargin) {
+          keep[c] = 1;
+          return;
+        }
+        if (balls[c].radius < min_radius - kFloatMargin) return;
+        exact[c] = 1;
+        std::vector<int> rows(static_cast<std::size_t>(A.rows()));
+        for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = static_cast<int>(i);
+        Eigen::VectorXd cvec = Eigen::VectorXd::Zero(p + 1);
+        cvec(p) = 1.0;
+        keep[c] = exact_max_compare(A, b, rows, cvec, min_radius) == ExactLpAnswer::Above;
+      },
+      threads);
+  for (std::size_t c = 0; c < cands.size(); ++c) {
+    out.licq_failures += singular[c];
+    out.exact_lps += exact[c];
+    if (!keep[c]) continue;
+    BruteForceBall r;
+    r.active = cands[c];
+    r.centre = SP.center + SP.halfwidth.cwiseProduct(balls[c].center);
+    r.radius = std::max(0.0, balls[c].radius);
+    out.regions.push_back(std::move(r));
   }
   return out;
 }

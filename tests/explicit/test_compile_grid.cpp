@@ -165,3 +165,64 @@ TEST(CompileGrid, BadPointIsNamed) {
     EXPECT_NE(std::string(e.what()).find("(1, 0)"), std::string::npos) << e.what();
   }
 }
+
+// A compile that leaves regions out of its trees (a large --min-radius): each is reported with
+// the error the tree makes inside it, and verify's independent enumeration, whose points do not
+// come from the compiled partition, finds the blob wrong there. The default compile keeps every
+// region and passes the same check.
+TEST(CompileGrid, VerifyFindsTheRegionsATreeLeavesOut) {
+  const g::Grid grid = small_grid();
+  CompileOptions o = small_design();
+  o.min_radius = 0.09;  // unit-box radius: the small regions of these partitions go
+  const CompileResult res = compile_grid(grid, o);
+  VerifyOptions v;
+  v.compile = o;
+  v.samples = 200;
+  v.quiet = true;
+  long left_out = 0;
+  double worst = 0;
+  for (const ControllerReport& r : res.controllers) {
+    for (const LeftOutRegion& region : r.left_out) {
+      EXPECT_LT(region.radius, o.min_radius) << r.name;
+      EXPECT_GT(region.radius, 0.0) << r.name;
+      EXPECT_GE(region.leaves, 1) << r.name;
+      worst = std::max(worst, region.max_error);
+    }
+    left_out += static_cast<long>(r.left_out.size());
+    v.left_out[{r.point, r.variant, r.kind == MpcKind::Fb ? 0 : 1}] = r.left_out;
+  }
+  ASSERT_GT(left_out, 0);
+  EXPECT_GT(worst, 1e-6);
+  const auto blob = write_blob(res.table, BlobScalar::Float64);
+  const VerifyReport rep = verify_blob(grid, blob, nullptr, v);
+  EXPECT_TRUE(rep.independent);
+  EXPECT_GT(rep.independent_centres, 8);
+  EXPECT_GT(rep.independent_wrong, 0);
+  EXPECT_GT(rep.independent_max_error, 1e-6);
+  EXPECT_EQ(rep.left_out_regions, left_out);
+  EXPECT_DOUBLE_EQ(rep.left_out_max_error, worst);
+  EXPECT_FALSE(rep.ok(v.tol));
+  const nlohmann::json j = rep.to_json();
+  EXPECT_GT(j.at("independent_wrong").get<long>(), 0);
+  bool listed = false;
+  for (const auto& c : j.at("per_controller"))
+    for (const auto& miss : c.at("independent").at("misses")) {
+      listed = true;
+      EXPECT_GT(miss.at("error").get<double>(), v.tol);
+      EXPECT_GT(miss.at("radius").get<double>(), 0.0);
+    }
+  EXPECT_TRUE(listed);
+
+  CompileOptions keep = small_design();  // the default: every region in the tree
+  const CompileResult all = compile_grid(grid, keep);
+  for (const ControllerReport& r : all.controllers) EXPECT_TRUE(r.left_out.empty()) << r.name;
+  VerifyOptions v2 = v;
+  v2.compile = keep;
+  v2.left_out.clear();
+  const VerifyReport clean =
+      verify_blob(grid, write_blob(all.table, BlobScalar::Float64), nullptr, v2);
+  EXPECT_EQ(clean.independent_wrong, 0);
+  EXPECT_LE(clean.independent_max_error, 1e-8);
+  EXPECT_EQ(clean.independent_centres, rep.independent_centres);
+  EXPECT_TRUE(clean.ok(v2.tol));
+}

@@ -25,6 +25,8 @@ namespace fs = std::filesystem;
 using expl::ControllerReport;
 
 nlohmann::json controller_json(const ControllerReport& r) {
+  nlohmann::json left_out = nlohmann::json::array();
+  for (const expl::LeftOutRegion& region : r.left_out) left_out.push_back(left_out_json(region));
   return {{"point", r.point},
           {"variant", r.variant},
           {"kind", expl::to_string(r.kind)},
@@ -44,7 +46,8 @@ nlohmann::json controller_json(const ControllerReport& r) {
           {"solve_seconds", r.solve_seconds},
           {"tree_seconds", r.tree_seconds},
           {"cached", r.cached},
-          {"key", r.key}};
+          {"key", r.key},
+          {"left_out", left_out}};
 }
 
 void print_controllers(std::ostream& out, const expl::CompileResult& res) {
@@ -64,6 +67,8 @@ struct Totals {
   long regions = 0, laws = 0, nodes = 0, incomplete = 0, unresolved = 0;
   int max_depth = 0;
   long max_regions = 0;
+  long left_out = 0;
+  double left_out_max_error = 0;
 };
 
 Totals totals(const expl::CompileResult& res) {
@@ -76,6 +81,9 @@ Totals totals(const expl::CompileResult& res) {
     t.unresolved += r.unresolved_leaves;
     t.max_depth = std::max(t.max_depth, r.depth);
     t.max_regions = std::max(t.max_regions, r.regions);
+    t.left_out += static_cast<long>(r.left_out.size());
+    for (const expl::LeftOutRegion& region : r.left_out)
+      t.left_out_max_error = std::max(t.left_out_max_error, region.max_error);
   }
   return t;
 }
@@ -138,6 +146,8 @@ void run_compile(const CompileArgs& a) {
                                  {"max_depth", t.max_depth},
                                  {"incomplete", t.incomplete},
                                  {"unresolved_leaves", t.unresolved},
+                                 {"left_out_regions", t.left_out},
+                                 {"left_out_max_error", t.left_out_max_error},
                                  {"blob_controllers", stats.controllers},
                                  {"blob_controllers_shared", stats.controllers_shared},
                                  {"blob_tree_nodes", stats.tree_nodes},
@@ -159,6 +169,10 @@ void run_compile(const CompileArgs& a) {
              << "blob " << a.output << ": " << stats.bytes << " bytes ("
              << expl::blob_scalar_name(scalar) << "), " << stats.controllers
              << " distinct controllers, compiled in " << res.seconds << " s\n";
+  if (t.left_out)
+    out.text() << t.left_out << " regions thinner than --min-radius " << a.settings.min_radius
+               << " (unit box) left out of the trees; the largest error inside them is "
+               << t.left_out_max_error << "\n";
   if (t.incomplete)
     out.text() << "warning: " << t.incomplete
                << " partitions are incomplete (time limit); `empc verify` will show the holes\n";

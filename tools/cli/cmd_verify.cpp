@@ -21,6 +21,8 @@ namespace fs = std::filesystem;
 struct VerifyArgs {
   std::string grid, blob, blob32, cache, report;
   long samples = 100000;
+  long independent_max_candidates = expl::VerifyOptions().independent_max_candidates;
+  bool no_independent = false;
   double tol = 1e-8;
   std::uint64_t seed = 1;
   unsigned threads = 0;
@@ -30,6 +32,46 @@ struct VerifyArgs {
 std::vector<std::uint8_t> read_bytes(const std::string& path) {
   const std::string s = read_file(path);
   return std::vector<std::uint8_t>(s.begin(), s.end());
+}
+
+// The regions each controller's compile left out of its tree (manifests of older compiles have
+// none listed).
+void read_left_out(const nlohmann::json& m, const std::string& manifest, expl::VerifyOptions& o) {
+  if (!m.contains("per_controller") || !m["per_controller"].is_array()) return;
+  for (const nlohmann::json& c : m["per_controller"]) {
+    if (!c.is_object() || !c.contains("left_out")) continue;
+    const std::string where = manifest + ": per_controller " + c.value("name", std::string());
+    if (!c["left_out"].is_array())
+      throw InputError(where + ": key 'left_out': expected a list of regions");
+    std::vector<expl::LeftOutRegion> regions;
+    for (const nlohmann::json& r : c["left_out"])
+      regions.push_back(expl::left_out_from_json(r, where + " left_out"));
+    o.left_out[{c.at("point").get<int>(), c.at("variant").get<int>(),
+                c.at("kind").get<std::string>() == "FB" ? 0 : 1}] = std::move(regions);
+  }
+}
+
+void print_report(const Output& out, const expl::VerifyReport& r, const expl::VerifyOptions& o,
+                  double tol) {
+  out.text() << std::defaultfloat << std::setprecision(3) << "verified " << r.controllers
+             << " controllers at " << r.points << " points: " << r.samples
+             << " sampled parameters and " << r.centres << " region centres against the online QP\n"
+             << "  max error " << r.max_error << " (tolerance " << tol << "), " << r.uncovered
+             << " uncovered, " << r.infeasible << " infeasible samples";
+  if (r.float32_max_error >= 0) out.text() << ", float32 max error " << r.float32_max_error;
+  out.text() << "\n";
+  if (r.independent)
+    out.text() << "  independent enumeration: " << r.independent_centres
+               << " region centres against the exact QP, " << r.independent_wrong
+               << " wrong, max error " << r.independent_max_error << " (" << r.independent_skipped
+               << " controllers skipped: more than " << o.independent_max_candidates
+               << " candidate sets)\n";
+  out.text() << "  left out of the trees (thinner than --min-radius): " << r.left_out_regions
+             << " regions, max error inside them " << r.left_out_max_error << "\n";
+  if (r.controllers_without_centres)
+    out.text() << "  note: " << r.controllers_without_centres
+               << " controllers had no region centres in the cache ("
+               << o.compile.cache_dir.string() << "); only the samples checked them\n";
 }
 
 void run_verify(const VerifyArgs& a) {
@@ -47,7 +89,10 @@ void run_verify(const VerifyArgs& a) {
           c.contains("variant") && c.contains("kind") && c["kind"].is_string())
         o.centre_keys[{c["point"].get<int>(), c["variant"].get<int>(),
                        c["kind"].get<std::string>() == "FB" ? 0 : 1}] = c["key"];
+  read_left_out(m, manifest, o);
   o.samples = a.samples;
+  o.independent = !a.no_independent;
+  o.independent_max_candidates = a.independent_max_candidates;
   o.tol = a.tol;
   o.seed = a.seed;
   o.threads = a.threads;
@@ -58,17 +103,7 @@ void run_verify(const VerifyArgs& a) {
   const expl::VerifyReport r =
       expl::verify_blob(grid, blob, a.blob32.empty() ? nullptr : &blob32, o);
   const bool ok = r.ok(a.tol);
-  out.text() << std::defaultfloat << std::setprecision(3) << "verified " << r.controllers
-             << " controllers at " << r.points << " points: " << r.samples
-             << " sampled parameters and " << r.centres << " region centres against the online QP\n"
-             << "  max error " << r.max_error << " (tolerance " << a.tol << "), " << r.uncovered
-             << " uncovered, " << r.infeasible << " infeasible samples";
-  if (r.float32_max_error >= 0) out.text() << ", float32 max error " << r.float32_max_error;
-  out.text() << "\n";
-  if (r.controllers_without_centres)
-    out.text() << "  note: " << r.controllers_without_centres
-               << " controllers had no region centres in the cache ("
-               << o.compile.cache_dir.string() << "); only the samples checked them\n";
+  print_report(out, r, o, a.tol);
   out.text() << (ok ? "PASS" : "FAIL") << " in " << r.seconds << " s\n";
   nlohmann::json j = r.to_json();
   j["ok"] = ok;
@@ -91,6 +126,12 @@ void register_verify(CLI::App& app) {
       ->check(CLI::ExistingFile);
   v->add_option("--samples", a->samples, "sampled parameters per controller")
       ->capture_default_str();
+  v->add_option("--independent-max-candidates", a->independent_max_candidates,
+                "largest number of candidate active sets the independent enumeration tries per "
+                "controller (larger problems are skipped and counted)")
+      ->capture_default_str();
+  v->add_flag("--no-independent", a->no_independent,
+              "skip the check at the centres of an independent enumeration of the regions");
   v->add_option("--tol", a->tol, "largest allowed error of a first move")->capture_default_str();
   v->add_option("--seed", a->seed, "sampling seed")->capture_default_str();
   v->add_option("--cache", a->cache, "compile cache with the region centres (default: manifest's)");

@@ -26,7 +26,9 @@ void add_compile_settings(CLI::App& c, CompileSettings& s) {
   c.add_option("--time-limit", s.time_limit_s, "seconds per mpQP before it is cut short (0: none)")
       ->capture_default_str();
   c.add_option("--min-radius", s.min_radius,
-               "regions thinner than this (Chebyshev radius, unit box) are left out of the tree")
+               "regions thinner than this (Chebyshev radius in the unit box, theta scaled to "
+               "[-1, 1]; the units verify reports) are left out of the tree and reported with "
+               "the tree's error inside them")
       ->capture_default_str();
   c.add_option("--threads", s.threads, "worker threads (default: all cores)");
   c.add_flag("--merge", s.merge, "merge same-law neighbouring regions into convex unions");

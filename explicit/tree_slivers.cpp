@@ -1,0 +1,146 @@
+#include "explicit/tree_slivers.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "explicit/detail/dense_lp.hpp"
+#include "explicit/tree_cells.hpp"
+#include "mpqp/lp.hpp"
+
+namespace empc::expl {
+namespace {
+
+// A row of the sliver is kept in a leaf's chain unless it holds on all of cell ∩ (the other
+// rows) by more than this (unit-box units): a row that nearly touches is kept, since dropping a
+// row the sliver needs would hand its law to points outside it, where it is steep (a slope of
+// 1e7 turns 1e-10 outside into an error of 1e-3).
+constexpr double kRowMargin = 1e-12;
+// A leaf is patched when its cell holds a ball of this fraction of the sliver's radius.
+constexpr double kCore = 0.5;
+
+// Rows that are faces of the box: theta is clamped onto the box before the tree, so they never
+// cut anything.
+bool is_box_face(const HalfSpace& hs) {
+  Eigen::Index j = 0;
+  return std::abs(hs.a.cwiseAbs().maxCoeff(&j) - 1.0) <= kRowMargin && hs.b >= 1.0 - kRowMargin;
+}
+
+enum class Cut { Empty, Rows };
+
+// The sliver's rows that cut the leaf's cell (indices into rows); Empty when the LP finds
+// cell ∩ sliver empty after all.
+Cut cutting_rows(const std::vector<HalfSpace>& rows, const MetLeaf& leaf, int p,
+                 std::vector<int>& out) {
+  const std::vector<double> lo(static_cast<std::size_t>(p), -1.0), hi(lo.size(), 1.0);
+  detail::DenseLp lp;
+  out.clear();
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    if (is_box_face(rows[r])) continue;
+    lp.reset(p, lo.data(), hi.data());
+    for (const HalfSpace& hs : leaf.path) lp.add_row(hs.a.data(), hs.b);
+    for (std::size_t q = 0; q < rows.size(); ++q)
+      if (q != r) lp.add_row(rows[q].a.data(), rows[q].b);
+    const detail::LpResult res = lp.maximize(rows[r].a.data());
+    if (res.status == detail::LpStatus::infeasible) return Cut::Empty;
+    if (res.status != detail::LpStatus::optimal || res.value > rows[r].b - kRowMargin)
+      out.push_back(static_cast<int>(r));
+  }
+  return Cut::Rows;
+}
+
+// Chebyshev ball of the rows (and the paths' half-spaces) inside the unit box.
+mpqp::Ball ball(const std::vector<HalfSpace>& rows, const std::vector<HalfSpace>& path, int p) {
+  const Eigen::Index m = static_cast<Eigen::Index>(rows.size() + path.size());
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(m + 2 * p, p);
+  Eigen::VectorXd b(A.rows());
+  Eigen::Index r = 0;
+  for (const auto* set : {&rows, &path})
+    for (const HalfSpace& hs : *set) {
+      A.row(r) = hs.a.transpose();
+      b(r++) = hs.b;
+    }
+  for (int q = 0; q < p; ++q) {
+    A(m + 2 * q, q) = 1.0;
+    A(m + 2 * q + 1, q) = -1.0;
+    b(m + 2 * q) = b(m + 2 * q + 1) = 1.0;
+  }
+  return mpqp::chebyshev_ball(A, b, Eigen::VectorXd::Zero(p), 10.0);
+}
+
+// Whether the leaf's law is wrong in the core of the sliver's piece in its cell: at the centre
+// of sliver ∩ cell, when that piece holds a ball of at least kCore times the sliver's radius.
+// Cells that meet the sliver only along their boundary (within the tree's side_tol, the sliver
+// being thinner) hold thinner pieces; patching those too multiplied the nodes by 5 to 200.
+bool wrong_in_core(const ExplicitController& c, const UnitBox& box, const MetLeaf& leaf,
+                   const std::vector<HalfSpace>& rows, double sliver_radius, const ExplicitLaw& law,
+                   double tol) {
+  const mpqp::Ball piece = ball(rows, leaf.path, c.p());
+  if (!(piece.radius >= kCore * sliver_radius)) return false;
+  const Eigen::VectorXd theta = box.theta(piece.center);
+  const ExplicitLaw& leaf_law = c.laws[static_cast<std::size_t>(c.nodes[leaf.node].law)];
+  const Eigen::VectorXd u = law.K * theta + law.k;
+  const double e = (leaf_law.K * theta + leaf_law.k - u).cwiseAbs().maxCoeff() /
+                   std::max(1.0, u.cwiseAbs().maxCoeff());
+  return e > tol;
+}
+
+int add_leaf(ExplicitController& c, int law) {
+  TreeNode leaf;
+  leaf.a = Eigen::VectorXd::Zero(c.p());
+  leaf.law = law;
+  c.nodes.push_back(leaf);
+  return static_cast<int>(c.nodes.size()) - 1;
+}
+
+// Leaf `node` becomes: row 1 ? (row 2 ? ... sliver law : leaf law) : leaf law.
+void chain(ExplicitController& c, const UnitBox& box, int node, const std::vector<HalfSpace>& rows,
+           const std::vector<int>& cut, int sliver_law, SliverPatch& stats) {
+  const int outside_law = c.nodes[static_cast<std::size_t>(node)].law;
+  int at = node;
+  for (std::size_t i = 0; i < cut.size(); ++i) {
+    const HalfSpace& hs = rows[static_cast<std::size_t>(cut[i])];
+    const Eigen::VectorXd a = hs.a.cwiseQuotient(box.h);  // back to theta
+    const double b = hs.b + a.dot(box.c);
+    const int inside = i + 1 < cut.size() ? add_leaf(c, -1) : add_leaf(c, sliver_law);
+    const int outside = add_leaf(c, outside_law);
+    TreeNode& n = c.nodes[static_cast<std::size_t>(at)];
+    n.a = a;
+    n.b = b;
+    n.law = -1;
+    n.left = inside;
+    n.right = outside;
+    stats.nodes_added += 2;
+    at = inside;
+  }
+}
+
+}  // namespace
+
+SliverPatch patch_slivers(ExplicitController& c, const std::vector<LocatedRegion>& slivers,
+                          double tol) {
+  SliverPatch stats;
+  const UnitBox box(c);
+  std::vector<int> cut;
+  for (const LocatedRegion& s : slivers) {
+    const std::vector<HalfSpace> rows = box.rows(s.A, s.b);
+    const ExplicitLaw& law = c.laws[static_cast<std::size_t>(s.law)];
+    const double radius = ball(rows, {}, c.p()).radius;
+    bool patched = false;
+    for (const MetLeaf& leaf : leaves_meeting(c, rows)) {
+      if (c.nodes[static_cast<std::size_t>(leaf.node)].law == s.law ||
+          !wrong_in_core(c, box, leaf, rows, radius, law, tol))
+        continue;
+      if (cutting_rows(rows, leaf, c.p(), cut) == Cut::Empty) continue;
+      patched = true;
+      ++stats.leaves_patched;
+      if (cut.empty())  // the cell lies inside the sliver
+        c.nodes[static_cast<std::size_t>(leaf.node)].law = s.law;
+      else
+        chain(c, box, leaf.node, rows, cut, s.law, stats);
+    }
+    stats.slivers += patched;
+  }
+  return stats;
+}
+
+}  // namespace empc::expl

@@ -1,0 +1,106 @@
+// Thin regions through the compile step of one controller (compile_controller): the solver's
+// slivers are located by the tree, and a region left out (a --min-radius above its radius) is
+// reported with the error the tree makes inside it. The problem is a real FB mpQP of the shipped
+// grid's design (tests/mpqp/data, `empc compile --export-mpqp`) with slivers of unit-box radius
+// below 1e-7: the compile once handed its min_radius (1e-7) to the solver, which then never found
+// them, and the blob was wrong inside them while verify, checking only the solver's own centres
+// and uniform samples, passed.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "explicit/compile_grid.hpp"
+#include "explicit/tree_eval.hpp"
+#include "mpqp/brute_force.hpp"
+#include "mpqp/exact_qp.hpp"
+
+using namespace empc::expl;
+namespace mp = empc::mpqp;
+
+namespace {
+
+mp::Problem data_problem(const std::string& name) {
+  return mp::load_problem(std::filesystem::path(EMPC_SOURCE_DIR) / "tests/mpqp/data" / name);
+}
+
+// The tree's first move against the exact QP's at theta (verify's relative error).
+double tree_error(const ExplicitController& c, const mp::Problem& q, const Eigen::VectorXd& theta) {
+  const mp::ExactQpResult r = mp::solve_qp_exact(q.H, q.f + q.F * theta, q.A, q.b + q.B * theta);
+  EXPECT_EQ(r.status, mp::QpStatus::Optimal);
+  const Eigen::Vector2d ref = r.z.head<2>();
+  return (evaluate(c, theta) - ref).cwiseAbs().maxCoeff() /
+         std::max(1.0, ref.cwiseAbs().maxCoeff());
+}
+
+CompileOptions one_thread() {
+  CompileOptions o;
+  o.threads = 1;
+  o.quiet = true;
+  return o;
+}
+
+}  // namespace
+
+TEST(LeftOut, EveryRegionOfTheEnumerationIsRightInTheCompiledTree) {
+  const mp::Problem q = data_problem("fb_0_2.json");
+  const CompiledController cc = compile_controller(q, one_thread());
+  EXPECT_TRUE(cc.left_out.empty());
+  const mp::BruteForceBalls balls = mp::enumerate_region_balls(q, 1e-12, -1, 2000000, 1);
+  ASSERT_FALSE(balls.regions.empty());
+  int thin = 0;
+  for (const mp::BruteForceBall& r : balls.regions) {
+    thin += r.radius < 1e-7;
+    EXPECT_LE(tree_error(cc.tree.controller, q, r.centre), 1e-8)
+        << "region of radius " << r.radius << " (unit box)";
+  }
+  EXPECT_GE(thin, 1) << "the problem must have a sliver below the old min_radius";
+}
+
+TEST(LeftOut, ARegionLeftOutIsReportedWithTheTreesErrorInsideIt) {
+  const mp::Problem q = data_problem("fb_0_2.json");
+  CompileOptions o = one_thread();
+  o.min_radius = 1e-7;  // the old default: the slivers go
+  const CompiledController cc = compile_controller(q, o);
+  ASSERT_FALSE(cc.left_out.empty());
+  double worst = 0;
+  for (const LeftOutRegion& r : cc.left_out) {
+    EXPECT_LT(r.radius, o.min_radius);
+    EXPECT_GT(r.radius, 0.0);
+    EXPECT_GE(r.leaves, 1);
+    ASSERT_EQ(r.worst_theta.size(), q.p());
+    // The LP's maximum bounds what the tree does at the region's own centre.
+    EXPECT_GE(r.max_error + 1e-9, tree_error(cc.tree.controller, q, r.centre));
+    worst = std::max(worst, r.max_error);
+  }
+  EXPECT_GT(worst, 1e-8) << "the tree is wrong inside what it leaves out";
+  EXPECT_EQ(cc.left_out.size() + static_cast<std::size_t>(cc.tree.stats.regions),
+            cc.partition.regions.size());
+}
+
+// Diagnosis helper: `EMPC_LEFT_OUT_PROBLEM=p.json EMPC_LEFT_OUT_MIN_RADIUS=1e-7 test_explicit
+// --gtest_also_run_disabled_tests --gtest_filter='*DISABLED_ProblemFile*'` prints the regions of
+// the solver's partition with their unit-box radii, the tree's figures and what is left out.
+TEST(LeftOut, DISABLED_ProblemFile) {
+  const char* path = std::getenv("EMPC_LEFT_OUT_PROBLEM");
+  if (!path) GTEST_SKIP() << "EMPC_LEFT_OUT_PROBLEM not set";
+  const mp::Problem q = mp::load_problem(path);
+  CompileOptions o = one_thread();
+  if (const char* r = std::getenv("EMPC_LEFT_OUT_MIN_RADIUS")) o.min_radius = std::atof(r);
+  const CompiledController cc = compile_controller(q, o);
+  for (const mp::Region& r : cc.partition.regions) {
+    const double unit = unit_box_radius(r, q.theta_lb, q.theta_ub);
+    if (unit < 1e-5) {
+      std::printf("region");
+      for (int a : r.active) std::printf(" %d", a);
+      std::printf(": radius %.3g (theta), %.3g (unit box), error at centre %.3g\n", r.radius, unit,
+                  tree_error(cc.tree.controller, q, r.center));
+    }
+  }
+  std::printf("%zu regions, %d laws, %d nodes, %d unresolved leaves\n", cc.partition.regions.size(),
+              cc.tree.stats.unique_laws, cc.tree.stats.nodes, cc.tree.stats.unresolved_leaves);
+  for (const LeftOutRegion& r : cc.left_out)
+    std::printf("left out: radius %.3g, %d leaves, max error %.3g\n", r.radius, r.leaves,
+                r.max_error);
+}
