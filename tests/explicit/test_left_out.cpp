@@ -1,10 +1,10 @@
 // Thin regions through the compile step of one controller (compile_controller): the solver's
 // slivers are located by the tree, and a region left out (a --min-radius above its radius) is
-// reported with the error the tree makes inside it. The problem is a real FB mpQP of the shipped
-// grid's design (tests/mpqp/data, `empc compile --export-mpqp`) with slivers of unit-box radius
-// below 1e-7: the compile once handed its min_radius (1e-7) to the solver, which then never found
-// them, and the blob was wrong inside them while verify, checking only the solver's own centres
-// and uniform samples, passed.
+// reported with the error the tree makes inside it. The problems are real FB mpQPs of the shipped
+// design (tests/mpqp/data, `empc compile --export-mpqp`) with slivers of unit-box radius below
+// 1e-7: the compile once handed its min_radius (1e-7) to the solver, which then never found them,
+// and the blob was wrong inside them while verify, checking only the solver's own centres and
+// uniform samples, passed. Checked at the centres of an independent enumeration, against CGAL.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -43,38 +43,81 @@ CompileOptions one_thread() {
 
 }  // namespace
 
-TEST(LeftOut, EveryRegionOfTheEnumerationIsRightInTheCompiledTree) {
-  const mp::Problem q = data_problem("fb_0_2.json");
-  const CompiledController cc = compile_controller(q, one_thread());
-  EXPECT_TRUE(cc.left_out.empty());
+// The largest error of the tree at the centres of every region of the independent enumeration
+// (brute force, not the solver), and how many of them are thinner than the old min_radius.
+double worst_at_enumerated_centres(const mp::Problem& q, const ExplicitController& c, int* thin) {
   const mp::BruteForceBalls balls = mp::enumerate_region_balls(q, 1e-12, -1, 2000000, 1);
-  ASSERT_FALSE(balls.regions.empty());
-  int thin = 0;
+  EXPECT_FALSE(balls.regions.empty());
+  double worst = 0;
+  *thin = 0;
   for (const mp::BruteForceBall& r : balls.regions) {
-    thin += r.radius < 1e-7;
-    EXPECT_LE(tree_error(cc.tree.controller, q, r.centre), 1e-8)
-        << "region of radius " << r.radius << " (unit box)";
+    *thin += r.radius < 1e-7;
+    worst = std::max(worst, tree_error(c, q, r.centre));
   }
-  EXPECT_GE(thin, 1) << "the problem must have a sliver below the old min_radius";
+  return worst;
+}
+
+// Issue 19's problem, (0, 0) 500 rpm 10 mg FB: regions {1 5 7} and {3 5 7} of unit-box radius
+// 5.0e-8 and 2.5e-8. The old compile's blob was wrong there by 4.3 % and 2.1 % (its solver ran
+// with min_radius 1e-7); (0, 3) 500 rpm 82 mg likewise (1.1 %).
+TEST(LeftOut, TheIssuesSliversAreRightInTheCompiledTree) {
+  for (const char* name : {"fb_0_0_issue19.json", "fb_0_3_issue19.json", "fb_0_2.json"}) {
+    const mp::Problem q = data_problem(name);
+    const CompiledController cc = compile_controller(q, one_thread());
+    EXPECT_TRUE(cc.left_out.empty()) << name;
+    int thin = 0;
+    EXPECT_LE(worst_at_enumerated_centres(q, cc.tree.controller, &thin), 1e-8) << name;
+    EXPECT_GE(thin, 2) << name << ": the problem must have slivers below the old min_radius";
+    EXPECT_EQ(cc.tree.stats.unresolved_leaves, 0) << name;
+  }
+}
+
+// The tree alone (no patches): a sliver's two long facets lie within side_tol of each other and
+// once merged into one plane, so the sliver took a neighbour's law (1.1 % off at (0, 3)). Each
+// facet now joins the nearest plane that is not already one of its own region's.
+TEST(LeftOut, TheTreeKeepsASliversFacetsApart) {
+  const mp::Problem q = data_problem("fb_0_3_issue19.json");
+  CompileOptions o = one_thread();
+  o.tree.sliver_radius = 0;  // no patches
+  const CompiledController cc = compile_controller(q, o);
+  EXPECT_EQ(cc.tree.stats.slivers, 0);
+  int thin = 0;
+  EXPECT_LE(worst_at_enumerated_centres(q, cc.tree.controller, &thin), 1e-8);
+}
+
+// Where the tree still gets a sliver wrong (fb_6_9: three adjacent slivers, 1e-4..1e-3 off at
+// their centres without patches), the leaves holding its core are patched.
+TEST(LeftOut, PatchesLocateTheSliversTheTreeGetsWrong) {
+  const mp::Problem q = data_problem("fb_6_9.json");
+  CompileOptions o = one_thread();
+  o.tree.sliver_radius = 0;
+  int thin = 0;
+  EXPECT_GT(worst_at_enumerated_centres(q, compile_controller(q, o).tree.controller, &thin), 1e-5);
+  const CompiledController cc = compile_controller(q, one_thread());
+  EXPECT_GT(cc.tree.stats.slivers, 0);
+  EXPECT_GT(cc.tree.stats.sliver_nodes, 0);
+  EXPECT_LE(worst_at_enumerated_centres(q, cc.tree.controller, &thin), 1e-8);
 }
 
 TEST(LeftOut, ARegionLeftOutIsReportedWithTheTreesErrorInsideIt) {
-  const mp::Problem q = data_problem("fb_0_2.json");
+  const mp::Problem q = data_problem("fb_0_0_issue19.json");
   CompileOptions o = one_thread();
   o.min_radius = 1e-7;  // the old default: the slivers go
   const CompiledController cc = compile_controller(q, o);
-  ASSERT_FALSE(cc.left_out.empty());
+  ASSERT_EQ(cc.left_out.size(), 2u);
   double worst = 0;
   for (const LeftOutRegion& r : cc.left_out) {
     EXPECT_LT(r.radius, o.min_radius);
-    EXPECT_GT(r.radius, 0.0);
+    EXPECT_GT(r.radius, 1e-8);
     EXPECT_GE(r.leaves, 1);
     ASSERT_EQ(r.worst_theta.size(), q.p());
-    // The LP's maximum bounds what the tree does at the region's own centre.
-    EXPECT_GE(r.max_error + 1e-9, tree_error(cc.tree.controller, q, r.centre));
+    // The LP's maximum bounds what the tree does at the region's own centre, which is wrong.
+    const double at_centre = tree_error(cc.tree.controller, q, r.centre);
+    EXPECT_GT(at_centre, 1e-3);
+    EXPECT_GE(r.max_error + 1e-9, at_centre);
     worst = std::max(worst, r.max_error);
   }
-  EXPECT_GT(worst, 1e-8) << "the tree is wrong inside what it leaves out";
+  EXPECT_GT(worst, 1e-2);
   EXPECT_EQ(cc.left_out.size() + static_cast<std::size_t>(cc.tree.stats.regions),
             cc.partition.regions.size());
 }
