@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <string>
 
 #include "degenerate_problems.hpp"
@@ -73,4 +74,27 @@ TEST(SolverBruteForce, DuplicatedAndRedundantRows) {
   P.b(2) = 10;
   expect_same_regions(P);
   EXPECT_EQ(solver_sets(P).size(), 9u);  // free, 4 single rows, 4 corners
+}
+
+// The balls verify checks at: the same sets as the exact enumeration (the float LPs only skip
+// the clear cases), each centre inside its box, and on issue 19's (0, 0) FB problem exactly the
+// solver's regions, the two slivers of unit-box radius 5e-8 and 2.5e-8 among them.
+TEST(SolverBruteForce, BallsNameTheSameRegionsAndLieInsideTheBox) {
+  const Problem P =
+      load_problem(std::filesystem::path(EMPC_SOURCE_DIR) / "tests/mpqp/data/fb_0_0_issue19.json");
+  const BruteForceBalls balls = enumerate_region_balls(P, 1e-12, -1, 2000000, 1);
+  const BruteForceResult exact = enumerate_regions(P);
+  ASSERT_EQ(balls.regions.size(), exact.active_sets.size());
+  int thin = 0;
+  for (std::size_t i = 0; i < balls.regions.size(); ++i) {
+    EXPECT_EQ(balls.regions[i].active, exact.active_sets[i]);
+    EXPECT_GT(balls.regions[i].radius, 0.0);
+    thin += balls.regions[i].radius < 1e-7;
+    EXPECT_TRUE((balls.regions[i].centre.array() >= P.theta_lb.array()).all());
+    EXPECT_TRUE((balls.regions[i].centre.array() <= P.theta_ub.array()).all());
+  }
+  EXPECT_EQ(thin, 2);
+  auto expected = exact.active_sets;
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(solver_sets(P), expected);
 }
