@@ -41,6 +41,19 @@ double move_error(const double* u, const Eigen::Vector2d& ref) {
   return std::max(std::abs(u[0] - ref(0)), std::abs(u[1] - ref(1))) / scale;
 }
 
+// The check at the centres of the independent enumeration, the blob evaluated by the runtime.
+IndependentCheck independent_check(const Runtime& rt, int point, std::uint32_t kind, int slot,
+                                   const mpqp::Problem& q, const VerifyOptions& o) {
+  const FirstMove blob = [&](const Eigen::VectorXd& theta) {
+    double u[2];
+    if (empc_eval_node(&rt.ctrl, static_cast<std::uint32_t>(point), kind,
+                       static_cast<std::uint32_t>(slot), theta.data(), u, nullptr) != EMPC_OK)
+      throw InputError("the runtime could not evaluate the controller");
+    return Eigen::Vector2d(u[0], u[1]);
+  };
+  return check_independent(q, blob, o.tol, o.independent_max_candidates);
+}
+
 nlohmann::json left_out_list(const std::vector<LeftOutRegion>& regions) {
   nlohmann::json out = nlohmann::json::array();
   for (const LeftOutRegion& r : regions) out.push_back(left_out_json(r));
@@ -216,17 +229,7 @@ VerifyReport verify_blob(const grids::Grid& grid, const std::vector<std::uint8_t
           if (const auto lo = o.left_out.find(id); lo != o.left_out.end()) c.left_out = lo->second;
           if (o.independent) {
             const auto t0 = std::chrono::steady_clock::now();
-            c.independent = check_independent(
-                q,
-                [&](const Eigen::VectorXd& theta) {
-                  double u[2];
-                  if (empc_eval_node(&rt.ctrl, static_cast<std::uint32_t>(it.point), kind,
-                                     static_cast<std::uint32_t>(it.slot), theta.data(), u,
-                                     nullptr) != EMPC_OK)
-                    throw InputError("the runtime could not evaluate the controller");
-                  return Eigen::Vector2d(u[0], u[1]);
-                },
-                o.tol, o.independent_max_candidates);
+            c.independent = independent_check(rt, it.point, kind, it.slot, q, o);
             independent_seconds[t] =
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
           }
