@@ -173,7 +173,12 @@ void study_stages(const DemoPaths& p) {
     stage(what, a);
   };
   study("[4/5] study: the three schemes on the WHTC with the explicit controllers (float64)",
-        {"--blob", p.blob, "--compare", "-o", (p.dir / "study").string()});
+        {"--blob", p.blob, "--compare", "--smoke-floor", "-o", (p.dir / "study").string()});
+  // a node that still oscillates is a finding for the index, not a reason to stop
+  stage("limit cycles: every feasible node held with set-point steps (explicit FB)",
+        {"limit-cycles", "--grid", p.grid, "--blob", p.blob, "--engine", p.engine, "--quiet", "-o",
+         (p.dir / "limit_cycles").string()},
+        true);
   study("study: the same with the float32 blob",
         {"--blob", p.blob32, "--no-plot", "-o", (p.dir / "study_f32").string()});
   if (p.reference_weights.empty()) return;
@@ -222,6 +227,9 @@ void index_studies(std::ostringstream& md, const fs::path& dir) {
        << "Tables: [study/](study/) (explicit float64), [study_f32/](study_f32/), "
           "[reference/](reference/) (online, 50 free moves). Weights: docs/tuning.md.\n\n"
        << read_file(verdict) << "\n";
+  const fs::path cycles = dir / "limit_cycles" / "limit_cycles.md";
+  if (fs::exists(cycles))
+    md << "## Limit cycles\n\n[limit_cycles/](limit_cycles/)\n\n" << read_file(cycles) << "\n";
   md << "## WHTC study (explicit controllers)\n\n";
   const fs::path table = dir / "study" / "study_whtc.md";
   if (fs::exists(table)) md << read_file(table) << "\n";
