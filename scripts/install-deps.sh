@@ -14,6 +14,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev  # tests and benchmarks
   gnuplot-nox                         # PNG plots
   clang libclang-rt-14-dev clang-format  # libFuzzer, sanitizer runtimes, format check
+  ninja-build                         # the build tool of scripts/build.sh and sanitize.sh
   valgrind                            # instruction counts of the runtime
 )
 
