@@ -18,6 +18,14 @@ CC=clang CXX=clang++ cmake -S . -B "$dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=D
   -DEMPC_SANITIZE=ON -DEMPC_BENCHMARKS=OFF -DCGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE=TRUE >/dev/null
 cmake --build "$dir" -j"$(nproc)"
 
+# The tests that drive the real grid take it from the Release binary when there is one (.ci/run
+# builds it first): the unoptimised sanitizer binary needs minutes for it (tests/tools/sim_test_support.hpp).
+release_empc=${EMPC_RELEASE_BINARY:-build/tools/empc}
+if [ -x "$release_empc" ]; then
+  "$release_empc" grid build --quiet -o "$dir/real_grid.json"
+  export EMPC_TEST_GRID="$PWD/$dir/real_grid.json"
+fi
+
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # Left to the Release stage (scripts/test.sh): the numeric kernels' larger problems (dense and
@@ -27,4 +35,4 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # and their memory behaviour is the same code the tests kept here run on smaller inputs. Every test
 # that reads a file, rejects an input, writes or reads a blob, or runs the runtime stays in.
 heavy='^(QpDense|QpWarm|QpMpc|QpExact|CheckIndex|CheckContinuity|Solver|SolverBruteForce|DependentRows|RegionLocator|ShippedGrid/RealProblem|BoxIndex|TreeBuild|TreeReduce|TreeReal|TreeMerge|TreeLp|TreeFigures|CompileGrid|CompileStudy|SimStudy|SimLoop|SimTuning|LeanBlockedMpc|DenseQpWorkspace|Calibration|Identification|GridBuild|GainPrior|StaticGain|EnginePlant|EngineSteadyState|FullLoad|Excitation|Dare|MoveBlocking|FbFormulation|FfFormulation)\.'
-ctest --test-dir "$dir" --output-on-failure -j"$(nproc)" --timeout 300 -E "$heavy"
+ctest --test-dir "$dir" --output-on-failure -j"$(nproc)" -E "$heavy"

@@ -11,4 +11,5 @@ add_test(NAME runtime_no_heap
          COMMAND empc_runtime_no_heap ${PROJECT_SOURCE_DIR}/fuzz/corpus/valid_f64_depth3.blob)
 add_test(NAME runtime_symbols
          COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:empc_runtime>
+                 -DSANITIZE=${EMPC_SANITIZE}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_symbols.cmake)

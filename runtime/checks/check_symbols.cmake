@@ -1,5 +1,5 @@
 # Proves from the library itself what the runtime links against and holds: run as
-#   cmake -DNM=<nm> -DLIB=<libempc_runtime.a> -P check_symbols.cmake
+#   cmake -DNM=<nm> -DLIB=<libempc_runtime.a> [-DSANITIZE=ON] -P check_symbols.cmake
 # It fails if the library needs any external symbol beyond memcpy, memset, fabs and sqrt (so no
 # malloc, no stdio, no libm beyond those two) or defines writable data (no global mutable state).
 # Symbols the sanitizers and the compiler's stack protector add are allowed.
@@ -21,6 +21,11 @@ foreach(line IN LISTS lines)
     set(type "${CMAKE_MATCH_3}")
     set(name "${CMAKE_MATCH_4}")
     if(name MATCHES "^(__asan|___asan|__ubsan|__sanitizer|__odr_asan|\\.L|_GLOBAL_OFFSET_TABLE_$|__stack_chk_fail$)")
+      continue()
+    endif()
+    # clang's AddressSanitizer describes a file's globals in an anonymous writable array that its
+    # module constructor passes to __asan_register_globals (GCC's is a local .L label, see above).
+    if(SANITIZE AND name MATCHES "^__unnamed_[0-9]+$")
       continue()
     endif()
     if(type STREQUAL "U" AND NOT name MATCHES "^(memcpy|memset|fabs|sqrt)$"

@@ -8,8 +8,10 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
+#include <stdexcept>
 #include <string>
 
 #include "explicit/online_mpc.hpp"
@@ -37,9 +39,17 @@ inline CommandResult run_empc(const std::string& args, bool with_stderr = false)
 // The real grid, built once for every test process of this build: the file name carries the
 // modification times of the empc binary and of the shipped inputs, so a rebuild or an edited
 // config builds it again. `grid build` writes atomically, so parallel tests never see half a file.
+// $EMPC_TEST_GRID names a grid file made beforehand instead: scripts/sanitize.sh passes the one the
+// Release binary builds in seconds, which the unoptimised sanitizer binary needs minutes for (the
+// grid build's own code is tested under the sanitizers on small grids, tests/grids/).
 inline const std::filesystem::path& real_grid_file() {
   static const std::filesystem::path path = [] {
     namespace fs = std::filesystem;
+    if (const char* given = std::getenv("EMPC_TEST_GRID"); given && *given) {
+      if (!fs::exists(given))
+        throw std::runtime_error(std::string("EMPC_TEST_GRID: no file ") + given);
+      return fs::path(given);
+    }
     const auto stamp = [](const fs::path& f) {
       return std::to_string(fs::last_write_time(f).time_since_epoch().count());
     };
