@@ -34,5 +34,8 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # Unoptimised they take minutes each (QpDense.LargerProblemsMatchExact 222 s, CheckIndex 100-180 s),
 # and their memory behaviour is the same code the tests kept here run on smaller inputs. Every test
 # that reads a file, rejects an input, writes or reads a blob, or runs the runtime stays in.
-heavy='^(QpDense|QpWarm|QpMpc|QpExact|CheckIndex|CheckContinuity|Solver|SolverBruteForce|DependentRows|RegionLocator|ShippedGrid/RealProblem|BoxIndex|TreeBuild|TreeReduce|TreeReal|TreeMerge|TreeLp|TreeFigures|CompileGrid|CompileStudy|SimStudy|SimLoop|SimTuning|LeanBlockedMpc|DenseQpWorkspace|Calibration|Identification|GridBuild|GainPrior|StaticGain|EnginePlant|EngineSteadyState|FullLoad|Excitation|Dare|MoveBlocking|FbFormulation|FfFormulation)\.'
+# CompileGrid.BadPointIsNamed and GridBuild.FileRoundTripKeepsEveryValue (input check, grid file)
+# stay; the cache test (CompileGrid.CacheGives...) solves its small grid three times, 100 s of CPU here.
+heavy='^(QpDense|QpWarm|QpMpc|QpExact|CheckIndex|CheckContinuity|Solver|SolverBruteForce|DependentRows|RegionLocator|ShippedGrid/RealProblem|BoxIndex|TreeBuild|TreeReduce|TreeReal|TreeMerge|TreeLp|TreeFigures|CompileStudy|SimStudy|SimLoop|SimTuning|LeanBlockedMpc|DenseQpWorkspace|Calibration|Identification|GainPrior|StaticGain|EnginePlant|EngineSteadyState|FullLoad|Excitation|Dare|MoveBlocking|FbFormulation|FfFormulation)\.'
+heavy+='|^CompileGrid\.(BlobEquals|CacheGives|VerifyCatches)|^GridBuild\.(Identif|Infeasible)'
 ctest --test-dir "$dir" --output-on-failure -j"$(nproc)" -E "$heavy"
