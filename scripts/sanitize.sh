@@ -37,5 +37,7 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # CompileGrid.BadPointIsNamed and GridBuild.FileRoundTripKeepsEveryValue (input check, grid file)
 # stay; the cache test (CompileGrid.CacheGives...) solves its small grid three times, 100 s of CPU here.
 heavy='^(QpDense|QpWarm|QpMpc|QpExact|CheckIndex|CheckContinuity|Solver|SolverBruteForce|DependentRows|RegionLocator|ShippedGrid/RealProblem|BoxIndex|TreeBuild|TreeReduce|TreeReal|TreeMerge|TreeLp|TreeFigures|CompileStudy|SimStudy|SimLoop|SimTuning|LeanBlockedMpc|DenseQpWorkspace|Calibration|Identification|GainPrior|StaticGain|EnginePlant|EngineSteadyState|FullLoad|Excitation|Dare|MoveBlocking|FbFormulation|FfFormulation)\.'
-heavy+='|^CompileGrid\.(BlobEquals|CacheGives|VerifyCatches)|^GridBuild\.(Identif|Infeasible)'
+heavy+='|^CompileGrid\.(BlobEquals|CacheGives|VerifyCatches|VerifyFinds)|^GridBuild\.(Identif|Infeasible)'
+# The sliver tests (LeftOut) build trees with exact LPs on three real problems: numeric kernels too.
+heavy+='|^LeftOut\.'
 ctest --test-dir "$dir" --output-on-failure -j"$(nproc)" -E "$heavy"

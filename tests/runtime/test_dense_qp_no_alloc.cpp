@@ -235,10 +235,11 @@ TEST(LeanBlockedMpc, RealNodeMovesEqualOnlineMpcWithoutAllocating) {
   EXPECT_EQ(allocations, 0);
   EXPECT_GT(constrained, 20) << "the signals should reach the FB QP's limits";
   // Both routes ran: most warm starts are optimal as they stand, and the steps that cross into
-  // another active set went to the dense QP.
+  // another active set went to the dense QP (how many depends on the shipped weights: 3 of the
+  // FF's with the tuned ones, more with the hand-set ones).
   for (const cli::benchrt::LeanBlockedMpc* q : {&fb, &ff}) {
     EXPECT_GT(q->warm_accepted(), q->dense_solves());
-    EXPECT_GT(q->dense_solves(), 5);
+    EXPECT_GE(q->dense_solves(), 2) << (q == &fb ? "fb" : "ff");
   }
 }
 
