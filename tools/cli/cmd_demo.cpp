@@ -266,7 +266,7 @@ void run_demo(const DemoArgs& a) {
   index_tables(md, compile, compile32, verify, verified, a.verify_samples);
   index_studies(md, p.dir);
   write_file_atomic(p.dir / "index.md", md.str());
-  out.text() << "demo: done in " << std::setprecision(0) << seconds << " s; open "
+  out.text() << "demo: done in " << std::fixed << std::setprecision(0) << seconds << " s; open "
              << (p.dir / "index.md").string() << "\n";
   out.emit({{"dir", p.dir.string()},
             {"seconds", seconds},
