@@ -44,7 +44,7 @@ struct TreeOptions {
   // wrong inside one by more than sliver_tol (verify's error measure), the leaves are patched to
   // locate it exactly (tree_slivers.hpp; compile_explicit only, and not when merging). Thinner
   // than side_tol, a sliver's facets lie within the tolerance of its neighbours'.
-  double sliver_radius = 1e-7;
+  double sliver_radius = 1e-6;
   double sliver_tol = 1e-9;   // a tenth of verify's tolerance
   double cut_weight = 0.3;    // 0: TJB's pure balance; larger: fewer cut regions, deeper trees
   int exact_candidates = 16;  // most candidates per node scored exactly (tree.cpp: n/2, >= 4)

@@ -67,21 +67,73 @@ mpqp::Ball ball(const std::vector<HalfSpace>& rows, const std::vector<HalfSpace>
   return mpqp::chebyshev_ball(A, b, Eigen::VectorXd::Zero(p), 10.0);
 }
 
-// Whether the leaf's law is wrong in the core of the sliver's piece in its cell: at the centre
-// of sliver ∩ cell, when that piece holds a ball of at least kCore times the sliver's radius.
-// Cells that meet the sliver only along their boundary (within the tree's side_tol, the sliver
-// being thinner) hold thinner pieces; patching those too multiplied the nodes by 5 to 200.
+// The deepest point of the sliver that lies in the leaf's cell: maximizes r over (s, r) with the
+// r-ball around s inside the sliver (and the box) and s itself in the cell. A cell that holds
+// such a point at depth r holds part of the sliver's core, however thin its own piece: a sliver
+// is long, its Chebyshev centres form a spine that crosses many cells, and a ball inside
+// sliver ∩ cell (the piece's own radius) misses the cells the spine crosses near their walls.
+struct CorePoint {
+  bool found = false;
+  double depth = 0;
+  Eigen::VectorXd s;
+};
+// `start`: a point of sliver ∩ cell (the piece's Chebyshev centre), where the LP starts at r = -1.
+CorePoint core_point(const std::vector<HalfSpace>& rows, const std::vector<HalfSpace>& path,
+                     const Eigen::VectorXd& start) {
+  const Eigen::Index p = start.size();
+  const Eigen::Index m = static_cast<Eigen::Index>(rows.size() + path.size()) + 2 * p + 1;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(m, p + 1);
+  Eigen::VectorXd b(m);
+  Eigen::Index r = 0;
+  for (const HalfSpace& hs : rows) {
+    A.row(r).head(p) = hs.a.transpose();
+    A(r, p) = hs.a.norm();
+    b(r++) = hs.b;
+  }
+  for (Eigen::Index q = 0; q < p; ++q)
+    for (double sign : {-1.0, 1.0}) {
+      A(r, q) = sign;
+      A(r, p) = 1.0;
+      b(r++) = 1.0;
+    }
+  for (const HalfSpace& hs : path) {
+    A.row(r).head(p) = hs.a.transpose();
+    b(r++) = hs.b;
+  }
+  A(r, p) = 1.0;  // the LP is bounded
+  b(r) = 10.0;
+  Eigen::VectorXd x0(p + 1), c = Eigen::VectorXd::Zero(p + 1);
+  x0 << start, -1.0;
+  c(p) = -1.0;
+  const mpqp::LpResult res = mpqp::solve_lp(c, A, b, x0);
+  CorePoint out;
+  if (res.status != mpqp::LpStatus::Optimal) return out;
+  out.found = true;
+  out.depth = res.x(p);
+  out.s = res.x.head(p);
+  return out;
+}
+
+// Whether the leaf's law is wrong in the core of the sliver within its cell: at the sliver's
+// deepest point in the cell, when that point lies at least kCore times the sliver's radius inside
+// it. Cells that meet the sliver only along its boundary (within the tree's side_tol, the sliver
+// being thinner) hold no such point; patching those too multiplied the nodes by 5 to 200.
 bool wrong_in_core(const ExplicitController& c, const UnitBox& box, const MetLeaf& leaf,
                    const std::vector<HalfSpace>& rows, double sliver_radius, const ExplicitLaw& law,
                    double tol) {
-  const mpqp::Ball piece = ball(rows, leaf.path, c.p());
-  if (!(piece.radius >= kCore * sliver_radius)) return false;
-  const Eigen::VectorXd theta = box.theta(piece.center);
   const ExplicitLaw& leaf_law = c.laws[static_cast<std::size_t>(c.nodes[leaf.node].law)];
-  const Eigen::VectorXd u = law.K * theta + law.k;
-  const double e = (leaf_law.K * theta + leaf_law.k - u).cwiseAbs().maxCoeff() /
-                   std::max(1.0, u.cwiseAbs().maxCoeff());
-  return e > tol;
+  auto wrong_at = [&](const Eigen::VectorXd& s) {
+    const Eigen::VectorXd theta = box.theta(s);
+    const Eigen::VectorXd u = law.K * theta + law.k;
+    const double e = (leaf_law.K * theta + leaf_law.k - u).cwiseAbs().maxCoeff() /
+                     std::max(1.0, u.cwiseAbs().maxCoeff());
+    return e > tol;
+  };
+  const mpqp::Ball piece = ball(rows, leaf.path, c.p());
+  if (piece.radius >= kCore * sliver_radius && wrong_at(piece.center)) return true;
+  if (!(piece.radius >= 0)) return false;
+  const CorePoint core = core_point(rows, leaf.path, piece.center);
+  return core.found && core.depth >= kCore * sliver_radius && wrong_at(core.s);
 }
 
 int add_leaf(ExplicitController& c, int law) {

@@ -147,3 +147,37 @@ TEST(LeftOut, DISABLED_ProblemFile) {
     std::printf("left out: radius %.3g, %d leaves, max error %.3g\n", r.radius, r.leaves,
                 r.max_error);
 }
+
+// Diagnosis helper: `EMPC_LEFT_OUT_PROBLEM=p.json test_explicit --gtest_also_run_disabled_tests
+// --gtest_filter='*DISABLED_Misses*'` prints the enumerated regions where the compiled tree is off.
+TEST(LeftOut, DISABLED_Misses) {
+  const char* path = std::getenv("EMPC_LEFT_OUT_PROBLEM");
+  if (!path) GTEST_SKIP() << "EMPC_LEFT_OUT_PROBLEM not set";
+  const mp::Problem q = mp::load_problem(path);
+  for (double sr : {0.0, 1e-6}) {
+    CompileOptions o = one_thread();
+    o.tree.sliver_radius = sr;
+    const CompiledController cc = compile_controller(q, o);
+    std::printf("sliver_radius %g: %zu regions, %d nodes, %d slivers patched, %d nodes added\n", sr,
+                cc.partition.regions.size(), cc.tree.stats.nodes, cc.tree.stats.slivers,
+                cc.tree.stats.sliver_nodes);
+    for (const mp::Region& r : cc.partition.regions) {
+      const double unit = unit_box_radius(r, q.theta_lb, q.theta_ub);
+      if (unit < 1e-6) {
+        std::printf("  solver region");
+        for (int a : r.active) std::printf(" %d", a);
+        std::printf(": unit radius %.3g, error at centre %.3g\n", unit,
+                    tree_error(cc.tree.controller, q, r.center));
+      }
+    }
+    const mp::BruteForceBalls balls = mp::enumerate_region_balls(q, 1e-12, -1, 2000000, 1);
+    for (const mp::BruteForceBall& r : balls.regions) {
+      const double e = tree_error(cc.tree.controller, q, r.centre);
+      if (e > 1e-9) {
+        std::printf("  MISS");
+        for (int a : r.active) std::printf(" %d", a);
+        std::printf(": radius %.3g error %.3g\n", r.radius, e);
+      }
+    }
+  }
+}
