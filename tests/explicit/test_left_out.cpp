@@ -99,6 +99,29 @@ TEST(LeftOut, PatchesLocateTheSliversTheTreeGetsWrong) {
   EXPECT_LE(worst_at_enumerated_centres(q, cc.tree.controller, &thin), 1e-8);
 }
 
+// The tuned weights' grid (R up to 4000, Q_x up to 5e4): verify found the blob wrong at
+// independent centres of (2, 5) [1 6 7] (by 26: a sliver of radius 7e-9 whose spine crosses
+// cells near their walls, where the piece of the sliver in a cell held no ball of half its
+// radius, so those cells were not patched), of (6, 9) [3 7 8], [6 7 8] (4e-4, likewise), and at
+// the solver's own centre of (1, 6) [1 6 8] (8e-4, radius 2.7e-7: above the old sliver_radius of
+// 1e-7, yet thin enough for the tree's merged planes to hand it a neighbour's law). A leaf is now
+// patched when its cell holds a point of the sliver's core, and regions below 1e-6 are slivers.
+TEST(LeftOut, TheTunedGridsSliversAreRightInTheCompiledTree) {
+  for (const char* name : {"fb_2_5_tuned.json", "fb_6_9_tuned.json", "fb_1_6_tuned.json"}) {
+    const mp::Problem q = data_problem(name);
+    const CompiledController cc = compile_controller(q, one_thread());
+    EXPECT_TRUE(cc.left_out.empty()) << name;
+    int thin = 0;
+    EXPECT_LE(worst_at_enumerated_centres(q, cc.tree.controller, &thin), 1e-8) << name;
+    double at_solver_centres = 0;
+    for (const mp::Region& r : cc.partition.regions)
+      at_solver_centres = std::max(at_solver_centres, tree_error(cc.tree.controller, q, r.center));
+    EXPECT_LE(at_solver_centres, 1e-8) << name;
+    EXPECT_GT(cc.tree.stats.slivers, 0) << name;
+    EXPECT_EQ(cc.tree.stats.unresolved_leaves, 0) << name;
+  }
+}
+
 TEST(LeftOut, ARegionLeftOutIsReportedWithTheTreesErrorInsideIt) {
   const mp::Problem q = data_problem("fb_0_0_issue19.json");
   CompileOptions o = one_thread();
@@ -149,7 +172,9 @@ TEST(LeftOut, DISABLED_ProblemFile) {
 }
 
 // Diagnosis helper: `EMPC_LEFT_OUT_PROBLEM=p.json test_explicit --gtest_also_run_disabled_tests
-// --gtest_filter='*DISABLED_Misses*'` prints the enumerated regions where the compiled tree is off.
+// --gtest_filter='*DISABLED_Misses*'` compiles without and with patches and prints the solver's
+// thin regions (the tree's error at their centres, and the solver's own law's against the exact
+// QP: a location error has the latter small) and the enumerated regions where the tree is off.
 TEST(LeftOut, DISABLED_Misses) {
   const char* path = std::getenv("EMPC_LEFT_OUT_PROBLEM");
   if (!path) GTEST_SKIP() << "EMPC_LEFT_OUT_PROBLEM not set";
@@ -166,8 +191,12 @@ TEST(LeftOut, DISABLED_Misses) {
       if (unit < 1e-6) {
         std::printf("  solver region");
         for (int a : r.active) std::printf(" %d", a);
-        std::printf(": unit radius %.3g, error at centre %.3g\n", unit,
-                    tree_error(cc.tree.controller, q, r.center));
+        const mp::ExactQpResult x =
+            mp::solve_qp_exact(q.H, q.f + q.F * r.center, q.A, q.b + q.B * r.center);
+        const Eigen::Vector2d law = (r.K * r.center + r.k).head<2>();
+        std::printf(": unit radius %.3g, error at centre %.3g, the solver's law off by %.3g\n",
+                    unit, tree_error(cc.tree.controller, q, r.center),
+                    (law - x.z.head<2>()).cwiseAbs().maxCoeff());
       }
     }
     const mp::BruteForceBalls balls = mp::enumerate_region_balls(q, 1e-12, -1, 2000000, 1);
