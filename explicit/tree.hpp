@@ -43,7 +43,9 @@ struct TreeOptions {
   // Regions with a unit-box Chebyshev radius below this are slivers: where the tree's laws are
   // wrong inside one by more than sliver_tol (verify's error measure), the leaves are patched to
   // locate it exactly (tree_slivers.hpp; compile_explicit only, and not when merging). Thinner
-  // than side_tol, a sliver's facets lie within the tolerance of its neighbours'.
+  // than side_tol, a sliver's facets lie within the tolerance of its neighbours'; a few times
+  // thicker, the tree's merged planes can still hand it a neighbour's law (a region of radius
+  // 2.7e-7 at (1, 6) on the tuned grid, 8e-4 off at its centre with 1e-7 here).
   double sliver_radius = 1e-6;
   double sliver_tol = 1e-9;   // a tenth of verify's tolerance
   double cut_weight = 0.3;    // 0: TJB's pure balance; larger: fewer cut regions, deeper trees
