@@ -4,10 +4,10 @@
 // slopes of 1e6..1e7, docs/mpqp_degeneracy.md) cannot be told apart by the tree's planes, which
 // it merges within side_tol, so the tree is built without them (tree.hpp) and each is then
 // patched in: every leaf whose cell holds a core point of the sliver (tree_slivers.cpp) where
-// the leaf's law is wrong becomes a chain of the sliver's own rows that cut that cell, with the sliver's law when theta satisfies all of them and the leaf's law
-// otherwise. A point of the sliver thus gets the sliver's law, a point outside gets what the tree
-// gave it before, to the rounding of the sliver's rows. The blob format is unchanged: the chain
-// is ordinary split nodes and leaves.
+// the leaf's law is wrong becomes a chain of the sliver's own rows that cut that cell, with the
+// sliver's law when theta satisfies all of them and the leaf's law otherwise. A point of the sliver
+// thus gets the sliver's law, a point outside gets what the tree gave it before, to the rounding of
+// the sliver's rows. The blob format is unchanged: the chain is ordinary split nodes and leaves.
 #include <vector>
 
 #include "explicit/controller_table.hpp"
