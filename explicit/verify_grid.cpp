@@ -11,6 +11,7 @@
 #include "common/parallel.hpp"
 #include "common/progress.hpp"
 #include "empc/empc.h"
+#include "mpqp/exact_qp.hpp"
 #include "mpqp/qp_dense.hpp"
 
 namespace empc::expl {
@@ -34,6 +35,19 @@ void check_axes(const Runtime& rt, const grids::Grid& grid, const char* what) {
       info.fuel_min != grid.fuel_mg.front() || info.fuel_max != grid.fuel_mg.back())
     throw InputError(std::string(what) +
                      ": expected a blob compiled from this grid (its axes differ)");
+}
+
+// The exact first move at theta (the right-hand side formed exactly); false when CGAL cannot
+// answer (an unbounded box, an infeasible point).
+bool exact_move(const mpqp::Problem& q, const Eigen::VectorXd& theta, Eigen::Vector2d& out) {
+  try {
+    const mpqp::ExactQpResult r = mpqp::solve_qp_exact_at(q.H, q.f, q.F, q.A, q.b, q.B, theta);
+    if (r.status != mpqp::QpStatus::Optimal) return false;
+    out = r.z.head<2>();
+    return true;
+  } catch (const std::runtime_error&) {
+    return false;
+  }
 }
 
 double move_error(const double* u, const Eigen::Vector2d& ref) {
@@ -74,6 +88,7 @@ nlohmann::json VerifyReport::to_json() const {
          {"uncovered", c.uncovered},
          {"centres", c.centres},
          {"uncovered_steep", c.uncovered_steep},
+         {"double_qp_overruled", c.double_qp_overruled},
          {"max_error", c.max_error},
          {"max_error_not_steep", c.max_error_not_steep},
          {"float32_max_error", c.float32_max_error},
@@ -94,6 +109,7 @@ nlohmann::json VerifyReport::to_json() const {
           {"infeasible", infeasible},
           {"uncovered", uncovered},
           {"uncovered_steep", uncovered_steep},
+          {"double_qp_overruled", double_qp_overruled},
           {"max_error_not_steep", max_error_not_steep},
           {"centres", centres},
           {"controllers_without_centres", controllers_without_centres},
@@ -185,13 +201,24 @@ VerifyReport verify_blob(const grids::Grid& grid, const std::vector<std::uint8_t
             }
             warm = r.active;
             ++*counter;
-            const Eigen::Vector2d ref = r.z.head<2>();
+            Eigen::Vector2d ref = r.z.head<2>();
             double u[2];
             if (empc_eval_node(&rt.ctrl, static_cast<std::uint32_t>(it.point), kind,
                                static_cast<std::uint32_t>(it.slot), theta.data(), u,
                                nullptr) != EMPC_OK)
               throw InputError("the runtime could not evaluate the controller");
-            const double e = move_error(u, ref);
+            double e = move_error(u, ref);
+            if (!(e <= o.tol)) {
+              // A second opinion before the sample counts against the blob: the exact QP on the
+              // exactly formed right-hand side (on an ill-conditioned active set the double QP's
+              // own rounding exceeds the tolerance).
+              Eigen::Vector2d exact;
+              if (exact_move(q, theta, exact)) {
+                ++c.double_qp_overruled;
+                ref = exact;
+                e = move_error(u, ref);
+              }
+            }
             const bool bad = !(e <= o.tol);
             const bool steep = bad && qp_moves_by(theta, ref, e);
             if (bad) ++c.uncovered;
@@ -248,6 +275,7 @@ VerifyReport verify_blob(const grids::Grid& grid, const std::vector<std::uint8_t
     rep.infeasible += c.infeasible;
     rep.uncovered += c.uncovered;
     rep.uncovered_steep += c.uncovered_steep;
+    rep.double_qp_overruled += c.double_qp_overruled;
     rep.max_error_not_steep = std::max(rep.max_error_not_steep, c.max_error_not_steep);
     rep.centres += c.centres;
     rep.controllers_without_centres += c.centres == 0;

@@ -54,6 +54,9 @@ struct ControllerCheck {
   MpcKind kind = MpcKind::Fb;
   long samples = 0, infeasible = 0, uncovered = 0, centres = 0;
   long uncovered_steep = 0;  // of the uncovered, those where the QP's move is steep (see above)
+  // Points where the double QP disagreed with the blob and the exact QP (right-hand side formed
+  // exactly, mpqp::solve_qp_exact_at) was asked instead; its answer is the one judged.
+  long double_qp_overruled = 0;
   double max_error = 0, float32_max_error = 0;
   double max_error_not_steep = 0;  // over samples and centres that are not steep
   // The worst parameter, its explicit and QP moves (empty when no parameter was checked).
@@ -67,6 +70,7 @@ struct ControllerCheck {
 struct VerifyReport {
   int points = 0, controllers = 0;
   long samples = 0, infeasible = 0, uncovered = 0, uncovered_steep = 0;
+  long double_qp_overruled = 0;
   long centres = 0, controllers_without_centres = 0;
   double max_error = 0, max_error_not_steep = 0;
   double float32_max_error = -1;  // < 0: no float32 blob given

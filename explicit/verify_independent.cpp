@@ -20,7 +20,7 @@ constexpr double kMinRadius = 1e-12;
 bool reference_move(const mpqp::Problem& q, const Eigen::VectorXd& theta, Eigen::Vector2d& out) {
   const Eigen::VectorXd g = q.f + q.F * theta, b = q.b + q.B * theta;
   try {
-    const mpqp::ExactQpResult r = mpqp::solve_qp_exact(q.H, g, q.A, b);
+    const mpqp::ExactQpResult r = mpqp::solve_qp_exact_at(q.H, q.f, q.F, q.A, q.b, q.B, theta);
     if (r.status != mpqp::QpStatus::Optimal) return false;
     out = r.z.head<2>();
     return true;

@@ -23,4 +23,12 @@ struct ExactQpResult {
 ExactQpResult solve_qp_exact(const Eigen::MatrixXd& H, const Eigen::VectorXd& g,
                              const Eigen::MatrixXd& A, const Eigen::VectorXd& b);
 
+// The parametric QP at theta, g = f + F theta and b + B theta formed exactly (not in double): on
+// an ill-conditioned active set (two near-parallel rows amplify the right-hand side's rounding by
+// 1e5 and more) the double sums alone move the solution by more than verify's 1e-8.
+ExactQpResult solve_qp_exact_at(const Eigen::MatrixXd& H, const Eigen::VectorXd& f,
+                                const Eigen::MatrixXd& F, const Eigen::MatrixXd& A,
+                                const Eigen::VectorXd& b, const Eigen::MatrixXd& B,
+                                const Eigen::VectorXd& theta);
+
 }  // namespace empc::mpqp

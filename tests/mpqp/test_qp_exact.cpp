@@ -1,6 +1,8 @@
 // The CGAL wrapper itself on problems with a known answer, so that it can serve as the reference.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "mpqp/exact_qp.hpp"
 
 using namespace empc::mpqp;
@@ -37,4 +39,25 @@ TEST(QpExact, EqualityPairIsFeasible) {
                                            Eigen::VectorXd::Zero(1), A, Eigen::Vector2d(0.1, -0.1));
   ASSERT_EQ(res.status, QpStatus::Optimal);
   EXPECT_EQ(res.z[0], 0.1);
+}
+
+TEST(QpExact, ParametricRightHandSideIsFormedExactly) {
+  // A thin wedge: z2 <= 1 + eps z1 and z2 >= 1 + theta - eps z1, pushed to its tip (the cost
+  // drives z1 down): z1 = theta / (2 eps). With theta = 2^-60 the double right-hand side
+  // -1 - theta is -1, so a QP on it puts the tip at z1 = 0; formed exactly it is 2^-41.
+  const double eps = std::ldexp(1.0, -20), theta = std::ldexp(1.0, -60);
+  Eigen::MatrixXd A(2, 2), B(2, 1), F = Eigen::MatrixXd::Zero(2, 1);
+  A << -eps, 1, -eps, -1;
+  B << 0, -1;
+  const Eigen::Vector2d b(1, -1), f(10, 0);
+  const Eigen::VectorXd th = Eigen::VectorXd::Constant(1, theta);
+  const ExactQpResult rounded = solve_qp_exact(Eigen::Matrix2d::Identity(), f, A, b + B * th);
+  const ExactQpResult exact = solve_qp_exact_at(Eigen::Matrix2d::Identity(), f, F, A, b, B, th);
+  ASSERT_EQ(rounded.status, QpStatus::Optimal);
+  ASSERT_EQ(exact.status, QpStatus::Optimal);
+  EXPECT_EQ(rounded.z[0], 0.0);
+  EXPECT_NEAR(exact.z[0], std::ldexp(1.0, -41), 1e-6 * std::ldexp(1.0, -41));
+  EXPECT_THROW(
+      solve_qp_exact_at(Eigen::Matrix2d::Identity(), f, F, A, b, B, Eigen::VectorXd::Zero(2)),
+      std::invalid_argument);
 }
