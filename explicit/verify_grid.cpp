@@ -5,13 +5,13 @@
 #include <chrono>
 #include <cmath>
 #include <mutex>
+#include <optional>
 #include <random>
 
 #include "common/error.hpp"
 #include "common/parallel.hpp"
 #include "common/progress.hpp"
 #include "empc/empc.h"
-#include "mpqp/exact_qp.hpp"
 #include "mpqp/qp_dense.hpp"
 
 namespace empc::expl {
@@ -37,14 +37,13 @@ void check_axes(const Runtime& rt, const grids::Grid& grid, const char* what) {
                      ": expected a blob compiled from this grid (its axes differ)");
 }
 
-// The exact first move at theta (the right-hand side formed exactly); false when CGAL cannot
-// answer (an unbounded box, an infeasible point).
+// The exact first move at theta (explicit/verify_independent.hpp); false where there is none or
+// CGAL cannot answer.
 bool exact_move(const mpqp::Problem& q, const Eigen::VectorXd& theta, Eigen::Vector2d& out) {
   try {
-    const mpqp::ExactQpResult r = mpqp::solve_qp_exact_at(q.H, q.f, q.F, q.A, q.b, q.B, theta);
-    if (r.status != mpqp::QpStatus::Optimal) return false;
-    out = r.z.head<2>();
-    return true;
+    const std::optional<Eigen::Vector2d> m = exact_first_move(q, theta);
+    if (m) out = *m;
+    return m.has_value();
   } catch (const std::runtime_error&) {
     return false;
   }

@@ -18,14 +18,13 @@ constexpr double kMinRadius = 1e-12;
 
 // The exact first move at theta; the dense QP when CGAL cannot answer (an unbounded box).
 bool reference_move(const mpqp::Problem& q, const Eigen::VectorXd& theta, Eigen::Vector2d& out) {
-  const Eigen::VectorXd g = q.f + q.F * theta, b = q.b + q.B * theta;
   try {
-    const mpqp::ExactQpResult r = mpqp::solve_qp_exact_at(q.H, q.f, q.F, q.A, q.b, q.B, theta);
-    if (r.status != mpqp::QpStatus::Optimal) return false;
-    out = r.z.head<2>();
+    const std::optional<Eigen::Vector2d> m = exact_first_move(q, theta);
+    if (!m) return false;
+    out = *m;
     return true;
   } catch (const std::runtime_error&) {
-    const mpqp::QpResult r = mpqp::DenseQp(q.H, q.A).solve(g, b);
+    const mpqp::QpResult r = mpqp::DenseQp(q.H, q.A).solve(q.f + q.F * theta, q.b + q.B * theta);
     if (r.status != mpqp::QpStatus::Optimal) return false;
     out = r.z.head<2>();
     return true;
@@ -33,6 +32,13 @@ bool reference_move(const mpqp::Problem& q, const Eigen::VectorXd& theta, Eigen:
 }
 
 }  // namespace
+
+std::optional<Eigen::Vector2d> exact_first_move(const mpqp::Problem& q,
+                                                const Eigen::VectorXd& theta) {
+  const mpqp::ExactQpResult r = mpqp::solve_qp_exact_at(q.H, q.f, q.F, q.A, q.b, q.B, theta);
+  if (r.status != mpqp::QpStatus::Optimal) return std::nullopt;
+  return Eigen::Vector2d(r.z.head<2>());
+}
 
 IndependentCheck check_independent(const mpqp::Problem& q, const FirstMove& blob, double tol,
                                    long max_candidates) {

@@ -12,6 +12,7 @@
 #include <Eigen/Dense>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <vector>
 
 #include "mpqp/problem.hpp"
@@ -36,6 +37,12 @@ struct IndependentCheck {
   double min_radius = -1;  // smallest unit-box radius among the regions found (< 0: none)
   std::vector<IndependentMiss> misses;  // the wrong ones
 };
+
+// The exact first move at theta, the right-hand side formed exactly (mpqp::solve_qp_exact_at):
+// empty when the QP is infeasible there; std::runtime_error when CGAL cannot answer (a solution on
+// its box).
+std::optional<Eigen::Vector2d> exact_first_move(const mpqp::Problem& problem,
+                                                const Eigen::VectorXd& theta);
 
 // The first move of the blob at theta.
 using FirstMove = std::function<Eigen::Vector2d(const Eigen::VectorXd& theta)>;
