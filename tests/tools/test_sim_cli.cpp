@@ -426,3 +426,12 @@ TEST(SimVerdict, GoalsAreCheckedAgainstTheReferenceAndThePapersGains) {
     EXPECT_NE(std::string(e.what()).find("mpc-ff"), std::string::npos);
   }
 }
+
+TEST(SimTuning, BlocksOptionIsValidatedLikeTheCompilers) {
+  const fs::path dir = temp_dir("tune_blocks");
+  const std::string grid = "'" + s::test::real_grid_file().string() + "'";
+  const auto r = s::test::run_empc(
+      "study --tune --grid " + grid + " --blocks 0 --quiet -o '" + dir.string() + "'", true);
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("--blocks"), std::string::npos) << r.out;
+}

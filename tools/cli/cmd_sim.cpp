@@ -109,7 +109,17 @@ struct StudyCliOptions {
   int tune_evals = 40, tune_region_evals = 12;
   double tune_range = 3;
   std::string write_config, config, write_grid, write_weights;
+  std::vector<int> blocks;  // the online design's move blocks when there is no blob
 };
+
+// The online controllers' formulation: the blob's design, else --blocks, else the shipped one.
+expl::FormulationOptions online_formulation(const StudyCliOptions& o) {
+  if (!o.study.blob.empty()) return blob_formulation(o.study.blob.string());
+  if (o.blocks.empty()) return {};
+  CompileSettings s;
+  s.blocks = o.blocks;
+  return compile_options(s).formulation;
+}
 
 std::vector<std::string> split_list(const std::string& s) {
   std::vector<std::string> v;
@@ -137,7 +147,7 @@ void run_tuning_cli(const StudyCliOptions& o) {
   t.seed = o.study.seed;
   t.phases = sim::parse_phases(o.phases, "--tune-phases");
   t.impl = sim::parse_impl(o.impl == "explicit" ? "online" : o.impl, "--impl");
-  if (!o.study.blob.empty()) t.formulation = blob_formulation(o.study.blob.string());
+  t.formulation = online_formulation(o);
   t.shared_evals = o.tune_evals;
   t.region_evals = o.tune_region_evals;
   t.log10_range = o.tune_range;
@@ -187,7 +197,7 @@ void run_study_cli(StudyCliOptions o) {
     throw Exit(kExitUsage,
                "empc study: the explicit controllers (--impl explicit or --compare) "
                "need --blob FILE (from empc compile)");
-  if (!o.study.blob.empty()) o.study.formulation = blob_formulation(o.study.blob.string());
+  o.study.formulation = online_formulation(o);
   const sim::StudyResult r = sim::run_study(o.study);
   out.text() << r.markdown() << "\n(" << Progress::format_duration(r.seconds) << "; written to "
              << o.study.out_dir.string() << ")\n";
@@ -306,6 +316,10 @@ void register_study(CLI::App& app) {
       ->check(CLI::Range(0.0, 0.9));
   sub->add_option("--threads", o->study.threads, "Worker threads (0: all cores)");
   sub->add_option("--seed", o->study.seed, "Seed of the random scenario");
+  sub->add_option("--blocks", o->blocks,
+                  "Without --blob: the online controllers' move blocks, e.g. 1,2 (default: the "
+                  "shipped design)")
+      ->delimiter(',');
   sub->add_flag("--smoke-floor", o->study.smoke_floor,
                 "Also run the scenario with no controller (EGR shut, VGT fixed): the time below "
                 "the smoke limit that turbo lag leaves to any air-path controller");
