@@ -12,6 +12,7 @@
 #include "grids/bilinear.hpp"
 #include "tools/engine/engine_plant.hpp"
 #include "tools/sim/closed_loop.hpp"
+#include "tools/sim/oscillation.hpp"
 #include "tools/sim/study.hpp"
 #include "tools/sim/training.hpp"
 
@@ -67,7 +68,8 @@ class TrainingRunner {
             engine::EnginePlant plant(params_);
             auto ctrl = make_online_controller(*online, options_.impl);
             const Trace t = run_closed_loop(grid, plant, *ctrl, scheme, set_[i]);
-            f[i].m = run_metrics(t, limits_, set_[i].dt_s, online->skeleton.u_max[1]);
+            f[i].m = run_metrics(t, limits_, set_[i].dt_s, online->skeleton.u_max[1],
+                                 actuator_range(grid));
             f[i].cost = cost_terms(f[i].m);
           } catch (const InputError&) {
             f[i].cost.failed = true;
@@ -128,9 +130,12 @@ TuningStep search_move(const TrainingRunner& runner, grids::Grid& grid, double& 
     }
   };
   auto objective = [&](const std::vector<double>& x) {
-    apply({x[0], x[1], x[2]});
     ++step.evals;
-    const double j = TrainingRunner::cost(runner.run(trial, phase_scheme(phase)));
+    // Subplex starts at the move 0, which is `grid` as it stands, whose cost the caller has: the
+    // closed loop is deterministic, so running it again would only repeat the number.
+    const bool start = x[0] == 0 && x[1] == 0 && x[2] == 0;
+    if (!start) apply({x[0], x[1], x[2]});
+    const double j = start ? cost : TrainingRunner::cost(runner.run(trial, phase_scheme(phase)));
     char note[64];
     std::snprintf(note, sizeof note, "%s %s J %.3f", phase_name(phase), step.name.c_str(), j);
     progress.tick(note);
@@ -221,8 +226,13 @@ TuningResult tune_weights(const grids::Grid& grid, const engine::EngineParameter
   Progress progress("tuning (" + r.impl + ")", static_cast<long>(o.phases.size()) * per_phase,
                     "training-set runs", o.quiet);
   r.before = figures_of(runner, grid, o.phases);
-  for (TuningPhase phase : o.phases) {
-    double cost = TrainingRunner::cost(runner.run(r.tuned, phase_scheme(phase)));
+  for (std::size_t ph = 0; ph < o.phases.size(); ++ph) {
+    const TuningPhase phase = o.phases[ph];
+    // The first phase starts from the grid whose figures r.before already has.
+    double cost =
+        ph == 0 ? TrainingRunner::cost(
+                      {r.before.begin(), r.before.begin() + static_cast<long>(runner.set().size())})
+                : TrainingRunner::cost(runner.run(r.tuned, phase_scheme(phase)));
     std::vector<int> all(grid.regions.size());
     for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
     r.steps.push_back(

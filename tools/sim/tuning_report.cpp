@@ -88,7 +88,7 @@ nlohmann::json TuningResult::to_json() const {
 
 std::string TuningResult::markdown() const {
   std::ostringstream o;
-  o << "## Weight tuning on the training set (" << impl << ", " << runs << " runs, "
+  o << "## Weight tuning on the training set (" << impl << ", " << runs << " evaluations, "
     << static_cast<long>(seconds) << " s)\n\n";
   figures_table(o, before, after);
   o << "\n| phase | region | evals | J before | J after | kept | log10 multipliers (x_egr, "
