@@ -1,6 +1,8 @@
 #include "explicit/compile_grid.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -290,10 +292,17 @@ std::string controller_key(const mpqp::Problem& q, const CompileOptions& o) {
   return h.hex();
 }
 
-CompileResult compile_grid(const grids::Grid& grid, const CompileOptions& o) {
-  Progress setup("compile: formulating", static_cast<long>(grid.points.size()), "points", o.quiet);
+namespace {
+
+// The compile before any solve: the table's skeleton (every node's tables, no controllers), one
+// report per controller with its point fields, and the distinct mpQPs (jobs) in their order,
+// which also numbers them for the shards.
+struct Plan {
   CompileResult out;
-  ControllerTable& table = out.table;
+  std::vector<Job> jobs;
+};
+
+void start_table(const grids::Grid& grid, ControllerTable& table) {
   table.speed_rpm = grid.n_e_rpm;
   table.fuel_mg = grid.fuel_mg;
   table.dt_s = grid.dt_s;
@@ -306,9 +315,14 @@ CompileResult compile_grid(const grids::Grid& grid, const CompileOptions& o) {
                        "(the runtime clamps with one pair)");
     table.nodes.push_back(node_tables(p));
   }
+}
 
-  // Formulate every controller and group identical mpQPs into one job.
-  std::vector<Job> jobs;
+// Formulates every controller and groups identical mpQPs into one job.
+Plan plan_compile(const grids::Grid& grid, const CompileOptions& o) {
+  Progress setup("compile: formulating", static_cast<long>(grid.points.size()), "points", o.quiet);
+  Plan plan;
+  start_table(grid, plan.out.table);
+  std::vector<Job>& jobs = plan.jobs;
   std::map<std::string, int> job_of_key;
   for (int kind = 0; kind < 2; ++kind) {  // FB first: the larger problems start first
     const MpcKind k = kind == 0 ? MpcKind::Fb : MpcKind::Ff;
@@ -332,25 +346,32 @@ CompileResult compile_grid(const grids::Grid& grid, const CompileOptions& o) {
           jobs.push_back(std::move(job));
         }
         jobs[static_cast<std::size_t>(it->second)].slots.push_back(
-            static_cast<int>(out.controllers.size()));
-        out.controllers.push_back(std::move(r));
+            static_cast<int>(plan.out.controllers.size()));
+        plan.out.controllers.push_back(std::move(r));
       }
       if (kind == 0) setup.tick();
     }
   }
   setup.finish(std::to_string(jobs.size()) + " distinct mpQPs for " +
-               std::to_string(out.controllers.size()) + " controllers");
-  out.jobs = static_cast<int>(jobs.size());
+               std::to_string(plan.out.controllers.size()) + " controllers");
+  plan.out.jobs = static_cast<int>(jobs.size());
+  return plan;
+}
 
-  if (!o.cache_dir.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(o.cache_dir, ec);
-    if (ec)
-      throw InputError(o.cache_dir.string() + ": cannot create the cache directory (" +
-                       ec.message() + ")");
-  }
+void create_cache_dir(const std::filesystem::path& dir) {
+  if (dir.empty()) return;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec)
+    throw InputError(dir.string() + ": cannot create the cache directory (" + ec.message() + ")");
+}
+
+// Takes the jobs `share` names from the cache or solves them (in parallel, storing each in the
+// cache); returns how many were solved.
+int run_jobs(std::vector<Job>& jobs, const std::vector<int>& share, const CompileOptions& o) {
+  create_cache_dir(o.cache_dir);
   std::vector<int> todo;
-  for (int i = 0; i < static_cast<int>(jobs.size()); ++i)
+  for (int i : share)
     if (load_cached(o.cache_dir, jobs[static_cast<std::size_t>(i)]))
       jobs[static_cast<std::size_t>(i)].from_cache = true;
     else
@@ -378,16 +399,20 @@ CompileResult compile_grid(const grids::Grid& grid, const CompileOptions& o) {
       o.threads);
   progress.finish(std::to_string(regions.load()) + " regions");
   if (!first_error.empty()) throw InputError("compile: " + first_error);
-  out.jobs_solved = static_cast<int>(todo.size());
+  return static_cast<int>(todo.size());
+}
 
-  // Slots in formulation order, so each node's variants land in variant_order's order.
+// Every job done: each controller gets its job's figures and law, in formulation order, so each
+// node's variants land in variant_order's order.
+void assemble(Plan& plan) {
+  CompileResult& out = plan.out;
   std::vector<int> job_of(out.controllers.size(), -1);
-  for (int j = 0; j < static_cast<int>(jobs.size()); ++j)
-    for (int slot : jobs[static_cast<std::size_t>(j)].slots)
+  for (int j = 0; j < static_cast<int>(plan.jobs.size()); ++j)
+    for (int slot : plan.jobs[static_cast<std::size_t>(j)].slots)
       job_of[static_cast<std::size_t>(slot)] = j;
-  std::vector<bool> served(jobs.size(), false);
+  std::vector<bool> served(plan.jobs.size(), false);
   for (std::size_t c = 0; c < out.controllers.size(); ++c) {
-    Job& job = jobs[static_cast<std::size_t>(job_of[c])];
+    const Job& job = plan.jobs[static_cast<std::size_t>(job_of[c])];
     ControllerReport& r = out.controllers[c];
     ControllerReport figures = job.report;
     figures.point = r.point;
@@ -398,11 +423,106 @@ CompileResult compile_grid(const grids::Grid& grid, const CompileOptions& o) {
     figures.cached = job.from_cache || served[static_cast<std::size_t>(job_of[c])];
     served[static_cast<std::size_t>(job_of[c])] = true;
     r = figures;
-    GridNodeTables& node = table.nodes[static_cast<std::size_t>(r.point)];
+    GridNodeTables& node = out.table.nodes[static_cast<std::size_t>(r.point)];
     (r.kind == MpcKind::Fb ? node.fb : node.ff).push_back(job.controller);
   }
-  out.seconds = setup.elapsed_seconds();
+}
+
+// Copies one cache entry (and its centres, when kept) from `from` into `to` unless they are the
+// same directory: the linked compile's cache then holds every entry, as a one-shot compile's does.
+void copy_entry(const std::filesystem::path& from, const std::filesystem::path& to,
+                const std::string& key) {
+  std::error_code ec;
+  if (to.empty() || std::filesystem::equivalent(from, to, ec)) return;
+  write_file_atomic(cache_path(to, key), read_file(cache_path(from, key)));
+  if (std::filesystem::exists(centres_path(from, key), ec))
+    write_file_atomic(centres_path(to, key), read_file(centres_path(from, key)));
+}
+
+std::string missing_list(const std::vector<const Job*>& missing) {
+  constexpr std::size_t kNamed = 5;  // enough to recognise the pattern, short enough to read
+  std::string names;
+  for (std::size_t i = 0; i < missing.size() && i < kNamed; ++i)
+    names += (i ? ", " : "") + missing[i]->problem.name + " (key " + missing[i]->key + ")";
+  if (missing.size() > kNamed) names += ", ...";
+  return names;
+}
+
+}  // namespace
+
+CompileResult compile_grid(const grids::Grid& grid, const CompileOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  Plan plan = plan_compile(grid, o);
+  std::vector<int> all(plan.jobs.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+  plan.out.jobs_solved = run_jobs(plan.jobs, all, o);
+  assemble(plan);
+  plan.out.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return std::move(plan.out);
+}
+
+ShardResult compile_shard(const grids::Grid& grid, const CompileOptions& o, int index, int count) {
+  if (count < 1 || index < 0 || index >= count)
+    throw InputError("shard " + std::to_string(index) + "/" + std::to_string(count) +
+                     ": expected 0 <= K < N");
+  if (o.cache_dir.empty())
+    throw InputError("shard: expected a cache directory to store the shard's entries in");
+  const auto start = std::chrono::steady_clock::now();
+  Plan plan = plan_compile(grid, o);
+  std::vector<int> share;
+  for (int j = index; j < static_cast<int>(plan.jobs.size()); j += count) share.push_back(j);
+  ShardResult out;
+  out.jobs = plan.out.jobs;
+  out.jobs_solved = run_jobs(plan.jobs, share, o);
+  for (int j : share) {
+    const Job& job = plan.jobs[static_cast<std::size_t>(j)];
+    out.entries.push_back({job.key, job.problem.name, !job.from_cache});
+    out.regions += job.report.regions;
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
+}
+
+CompileResult link_grid(const grids::Grid& grid, const CompileOptions& o,
+                        const std::map<std::string, LinkSource>& sources) {
+  const auto start = std::chrono::steady_clock::now();
+  Plan plan = plan_compile(grid, o);
+  std::vector<const Job*> missing;
+  for (const Job& job : plan.jobs)
+    if (!sources.count(job.key)) missing.push_back(&job);
+  if (!missing.empty())
+    throw InputError("link: " + std::to_string(missing.size()) + " of " +
+                     std::to_string(plan.jobs.size()) +
+                     " distinct mpQPs are in no shard: " + missing_list(missing));
+  if (sources.size() != plan.jobs.size())
+    throw InputError("link: the shards hold " + std::to_string(sources.size()) +
+                     " entries; expected the " + std::to_string(plan.jobs.size()) +
+                     " distinct mpQPs of this grid and design");
+  create_cache_dir(o.cache_dir);
+  for (Job& job : plan.jobs) {
+    const LinkSource& source = sources.at(job.key);
+    if (!load_cached(source.dir, job))
+      throw InputError(cache_path(source.dir, job.key).string() + ": expected the cache entry of " +
+                       job.problem.name + " that its shard lists");
+    copy_entry(source.dir, o.cache_dir, job.key);
+    job.from_cache = !source.solved;
+    plan.out.jobs_solved += source.solved;
+  }
+  assemble(plan);
+  plan.out.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return std::move(plan.out);
+}
+
+std::string content_hash(std::string_view bytes) {
+  Hasher h;
+  h.bytes(bytes.data(), bytes.size());
+  return h.hex();
+}
+
+std::string compiler_code_hash() {
+  return EMPC_COMPILER_CODE_HASH;
 }
 
 }  // namespace empc::expl

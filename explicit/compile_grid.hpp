@@ -9,7 +9,9 @@
 // stored under a hash of everything that determines it (the mpQP's numbers, the solver, reduction
 // and tree options, the compiler version), so an unchanged point is never solved twice.
 #include <filesystem>
+#include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "explicit/controller_table.hpp"
@@ -64,6 +66,45 @@ struct CompileResult {
 };
 
 CompileResult compile_grid(const grids::Grid& grid, const CompileOptions& options);
+
+// A compile split over machines (docs/compile.md "Sharded compile"). The distinct mpQPs are
+// numbered in compile_grid's order (FB before FF, points row-major, a point's variants in
+// variant_order); shard K of N takes those numbered K, K + N, K + 2N, ...: the same share on
+// every machine, and each shard a mix of large and small problems. A shard stores its results
+// in options.cache_dir exactly as compile_grid does (the cache entry is the partial result), and
+// link_grid assembles them into the table compile_grid would have returned.
+struct ShardEntry {
+  std::string key, name;  // the cache key and the mpQP's name
+  bool solved = false;    // solved by this shard (false: found in its cache)
+};
+struct ShardResult {
+  std::vector<ShardEntry> entries;  // the shard's distinct mpQPs, in their order
+  int jobs = 0;                     // distinct mpQPs of the whole compile
+  int jobs_solved = 0;
+  long regions = 0;
+  double seconds = 0;
+};
+// InputError unless 0 <= index < count and options.cache_dir is set.
+ShardResult compile_shard(const grids::Grid& grid, const CompileOptions& options, int index,
+                          int count);
+
+// Where link_grid finds one distinct mpQP's result: the cache directory its shard wrote, and
+// whether the shard solved it (the linked report then says solved, as a one-shot compile would).
+struct LinkSource {
+  std::filesystem::path dir;
+  bool solved = false;
+};
+// The one-shot compile's result from the shards' entries, keyed by cache key: nothing is solved.
+// Each entry is copied into options.cache_dir (when set and not the entry's own directory), so
+// that `empc verify` finds every region centre there. InputError naming the distinct mpQPs no
+// source holds, a source this grid and design do not pose, or an entry that cannot be read.
+CompileResult link_grid(const grids::Grid& grid, const CompileOptions& options,
+                        const std::map<std::string, LinkSource>& sources);
+
+// The 128-bit hash of the cache keys, over any bytes (hex): shards name their grid file by it.
+std::string content_hash(std::string_view bytes);
+// The SHA-256 of the solver's and the compiler's source this build was made from.
+std::string compiler_code_hash();
 
 // One controller's compile step: the mpQP solved (single-threaded), the regions thinner than
 // options.min_radius left out, the rest reduced to the first move (nu = 2) and located by a tree;

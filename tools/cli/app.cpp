@@ -39,6 +39,7 @@ int run(int argc, char** argv) {
   register_engine(app);
   register_grid(app);
   register_compile(app);
+  register_link(app);
   register_verify(app);
   register_simulate(app);
   register_study(app);

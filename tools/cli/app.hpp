@@ -43,6 +43,7 @@ void register_mpqp(CLI::App& app);
 void register_engine(CLI::App& app);
 void register_grid(CLI::App& app);
 void register_compile(CLI::App& app);
+void register_link(CLI::App& app);
 void register_verify(CLI::App& app);
 void register_simulate(CLI::App& app);
 void register_study(CLI::App& app);
