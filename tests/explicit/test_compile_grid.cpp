@@ -10,7 +10,7 @@
 #include "explicit/blob_writer.hpp"
 #include "explicit/compile_grid.hpp"
 #include "explicit/verify_grid.hpp"
-#include "point_fixture.hpp"
+#include "small_grid.hpp"
 
 using namespace empc::expl;
 namespace g = empc::grids;
@@ -18,61 +18,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A 2 x 2 grid around the fixture's point: the model and operating point vary per node, one
-// node is above full load (it carries node 0's values, as the grid builder does).
-g::Grid small_grid() {
-  const PointModel base = empc::test::test_point();
-  g::Grid grid;
-  grid.n_e_rpm = {1000, 1500};
-  grid.fuel_mg = {60, 120};
-  g::TuningRegion region;
-  region.name = "all";
-  region.weights.Q_e = base.fb.Qe;
-  region.weights.R = base.fb.R;
-  region.weights.Q_ff = base.ff.Q;
-  region.weights.R_ff = base.ff.R;
-  grid.regions.push_back(region);
-  for (int i = 0; i < 2; ++i)
-    for (int j = 0; j < 2; ++j) {
-      const int k = 2 * i + j;
-      g::GridPoint p;
-      p.i = i;
-      p.j = j;
-      p.n_e_rpm = grid.n_e_rpm[static_cast<size_t>(i)];
-      p.fuel_mg = grid.fuel_mg[static_cast<size_t>(j)];
-      p.feasible = k < 3;
-      const int src = p.feasible ? k : 0;
-      p.carried_from = p.feasible ? -1 : 0;
-      p.A = base.A * (1.0 - 0.02 * src);
-      p.B = base.B * (1.0 + 0.1 * src);
-      p.B_f = Eigen::Vector2d(0.004, -0.001);
-      p.x_ss = base.x_ss + Eigen::Vector2d(0.3 * src, -0.04 * src);
-      p.r = p.x_ss;
-      p.u_ss = base.u_ss + Eigen::Vector2d(5.0 * src, -4.0 * src);
-      p.u_min = base.u_min;
-      p.u_max = base.u_max;
-      p.C = base.C;
-      p.d = base.d;
-      p.tuning.push_back({0, 0.0, 1.0});
-      grid.points.push_back(p);
-    }
-  return grid;
-}
-
-CompileOptions small_design() {
-  CompileOptions o;
-  o.formulation.design.N = 10;
-  o.formulation.design.blocking.lengths = {1};  // the shipped design's shape
-  o.formulation.design.constrained_steps = {1, 10};
-  o.quiet = true;
-  return o;
-}
+using empc::test::small_design;
+using empc::test::small_grid;
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("empc_test_compile_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return empc::test::fresh_temp_dir("empc_test_compile_" + name);
 }
 
 }  // namespace
