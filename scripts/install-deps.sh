@@ -16,6 +16,7 @@ packages=(
   clang libclang-rt-14-dev clang-format  # libFuzzer, sanitizer runtimes, format check
   ninja-build                         # the build tool of scripts/build.sh and sanitize.sh
   valgrind                            # instruction counts of the runtime
+  parallel slurm-wlm munge            # sharded compiles: GNU parallel, a single-node Slurm (CI)
 )
 
 missing=()

@@ -40,4 +40,7 @@ heavy='^(QpDense|QpWarm|QpMpc|QpExact|CheckIndex|CheckContinuity|Solver|SolverBr
 heavy+='|^CompileGrid\.(BlobEquals|CacheGives|VerifyCatches|VerifyFinds)|^GridBuild\.(Identif|Infeasible)'
 # The sliver tests (LeftOut) build trees with exact LPs on three real problems: numeric kernels too.
 heavy+='|^LeftOut\.'
+# The sharded compile's end-to-end tests solve their grids two or three times (the one-shot compile
+# and the shards); link's input checks (CompileShardCli.LinkNames...) stay.
+heavy+='|^CompileShard\.|^CompileShardCli\.TwoShards'
 ctest --test-dir "$dir" --output-on-failure -j"$(nproc)" -E "$heavy"
