@@ -34,8 +34,8 @@ TEST(Cli, UnknownSubcommandOrOptionExitsWithUsageCode) {
 TEST(Cli, HelpListsEverySubcommandAndVersionPrints) {
   const CommandResult help = run_empc("--help");
   EXPECT_EQ(help.code, 0);
-  for (const char* sub : {"mpqp", "engine", "grid", "compile", "verify", "simulate", "study",
-                          "verdict", "demo", "bench"})
+  for (const char* sub : {"mpqp", "engine", "grid", "compile", "link", "verify", "simulate",
+                          "study", "verdict", "demo", "bench"})
     EXPECT_NE(help.out.find(sub), std::string::npos) << sub;
   const CommandResult version = run_empc("--version");
   EXPECT_EQ(version.code, 0);
