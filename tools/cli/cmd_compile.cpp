@@ -47,6 +47,10 @@ void export_mpqps(const grids::Grid& grid, const expl::CompileOptions& o, const 
 void run_shard(const CompileArgs& a, const grids::Grid& grid, const expl::CompileOptions& o,
                const Output& out) {
   const auto [k, n] = parse_shard(a.shard);
+  if (!a.blob.c_stem.empty() || !a.blob.hex.empty() || !a.blob.report.empty())
+    throw InputError(
+        "option --shard: a shard writes no blob; give --c-export, --hex and --report "
+        "to `empc link`");
   if (a.no_cache)
     throw InputError(
         "option --shard: expected a cache directory (--cache DIR), not --no-cache: "
@@ -72,6 +76,8 @@ void run_compile(const CompileArgs& a) {
   const grids::Grid grid = grids::load_grid(a.grid);
   expl::CompileOptions o = compile_options(a.settings);
   o.quiet = a.quiet;
+  if (!a.shard.empty() && (a.study || !a.export_dir.empty()))
+    throw InputError("option --shard: expected a compile, not --study or --export-mpqp");
   if (!a.export_dir.empty()) return export_mpqps(grid, o, a.export_dir, out);
   if (a.study) return out.emit(run_compile_study(grid, a.settings, a.study_args, out.text()));
   expl::parse_blob_scalar(a.blob.scalar, "--scalar");  // a bad name fails before the solve
