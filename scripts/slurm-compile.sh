@@ -23,7 +23,11 @@ grid=$(realpath "$1")
 shards=$2
 work=$(realpath -m "$3")
 shift 3
-flags=("$@")
+flags=("$@")  # joined with spaces into the job's command line: no flag may hold a space
+[[ "$shards" =~ ^[1-9][0-9]*$ ]] || {
+  echo "slurm-compile: SHARDS: expected a positive integer, got '$shards'" >&2
+  exit 2
+}
 empc=$(realpath "${EMPC:-build/tools/empc}")
 if [ "$(id -u)" -ne 0 ]; then
   echo "slurm-compile: needs root (it starts munged, slurmctld and slurmd)" >&2
@@ -43,6 +47,11 @@ elapsed() {
 }
 phase() { echo "=== slurm-compile: $* (at $(elapsed) s)"; }
 
+# WORKDIR is emptied first: refuse a folder of something else.
+if [ -n "$(ls -A "$work" 2>/dev/null)" ] && [ ! -f "$work/slurm/slurm.conf" ]; then
+  echo "slurm-compile: $work is not empty and not a previous run's WORKDIR; give a new folder" >&2
+  exit 2
+fi
 rm -rf "$work"
 state="$work/slurm"
 mkdir -p "$state/spool" "$state/state" "$work/one"
@@ -70,9 +79,10 @@ munged -F --force -S "$state/munge.socket" --key-file="$state/munge.key" \
 pids+=($!)
 
 cat >"$state/slurm.conf" <<EOF
-# Single-node Slurm for scripts/slurm-compile.sh: everything under $state.
+# Single-node Slurm for scripts/slurm-compile.sh: everything under $state; the daemons talk
+# over the loopback, so the host name need not resolve.
 ClusterName=empc
-SlurmctldHost=$node
+SlurmctldHost=$node(127.0.0.1)
 SlurmctldPort=$ctld_port
 SlurmdPort=$slurmd_port
 SlurmUser=root
@@ -97,7 +107,7 @@ SelectType=select/cons_tres
 SelectTypeParameters=CR_CPU
 SchedulerType=sched/backfill
 ReturnToService=2
-NodeName=$node CPUs=$cpus State=UNKNOWN
+NodeName=$node NodeAddr=127.0.0.1 CPUs=$cpus State=UNKNOWN
 PartitionName=empc Nodes=$node Default=YES MaxTime=INFINITE State=UP
 EOF
 export SLURM_CONF="$state/slurm.conf"
