@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -79,6 +80,13 @@ TEST(CompileShard, ShardsOnTwoMachinesLinkIntoTheOneShotBlob) {
   o.cache_dir = fresh_temp_dir("empc_test_shard_one");
   const CompileResult one = compile_grid(grid, o);
 
+  // The distinct mpQPs in their order: each key at its first controller (formulation order).
+  std::vector<std::string> numbered;
+  for (const ControllerReport& r : one.controllers)
+    if (std::find(numbered.begin(), numbered.end(), r.key) == numbered.end())
+      numbered.push_back(r.key);
+  ASSERT_EQ(static_cast<int>(numbered.size()), one.jobs);
+
   // Two machines, two caches: each shard solves its own share and nothing else.
   std::map<std::string, LinkSource> sources;
   int entries = 0;
@@ -88,7 +96,9 @@ TEST(CompileShard, ShardsOnTwoMachinesLinkIntoTheOneShotBlob) {
     const ShardResult shard = compile_shard(grid, m, k, 2);
     EXPECT_EQ(shard.jobs, one.jobs);
     EXPECT_EQ(shard.jobs_solved, static_cast<int>(shard.entries.size()));
-    EXPECT_EQ(shard.entries.size(), 3u);  // 6 distinct mpQPs, numbers k, k + 2, k + 4
+    ASSERT_EQ(shard.entries.size(), 3u);  // 6 distinct mpQPs, numbers k, k + 2, k + 4
+    for (std::size_t e = 0; e < 3; ++e)
+      EXPECT_EQ(shard.entries[e].key, numbered[static_cast<std::size_t>(k) + 2 * e]);
     entries += static_cast<int>(shard.entries.size());
     sources.merge(sources_of(shard, m.cache_dir));
   }
