@@ -12,6 +12,17 @@ namespace {
 
 constexpr double kFeasTol = 1e-4;
 constexpr int kConstraints = 6;
+// The margin penalty's unit: a shortfall of 10 % of travel costs margin_weight.
+constexpr double kMarginScale2 = 10.0 * 10.0;
+
+// What each entry of calibration_constraints bounds, for the notes.
+const char* const kConstraintNames[kConstraints] = {
+    "the smoke limit lambda_O >= target",
+    "the pumping loss p_em - p_im <= dp_pump_max",
+    "the turbo speed bound",
+    "the exhaust pressure bound",
+    "the EGR-rate cap",
+    "the EGR driving pressure p_em - p_im >= dp_egr_min"};
 
 // One calibration problem: evaluates the steady state once per decision point and serves the
 // objective and all constraints from that evaluation (COBYLA asks for them at the same point).
@@ -19,6 +30,9 @@ struct Problem {
   const SteadyStateModel* model = nullptr;
   double n_e = 0, fuel = 0;
   const CalibrationSettings* s = nullptr;
+  Eigen::Vector2d lo{0, 0}, hi{100, 100};   // the search box of this attempt
+  bool soft_margin = false;                 // the margins as a penalty (attempt 3)
+  const Eigen::Vector2d* anchor = nullptr;  // smoothness pulls towards it (may be null)
   int evals = 0;
   std::vector<double> last_v;
   SteadyState last;
@@ -32,7 +46,21 @@ struct Problem {
   double least_violation = std::numeric_limits<double>::infinity();
 
   Eigen::Vector2d to_u(const double* v) const {
-    return s->u_lo + (s->u_hi - s->u_lo).cwiseProduct(Eigen::Vector2d(v[0], v[1]));
+    return lo + (hi - lo).cwiseProduct(Eigen::Vector2d(v[0], v[1]));
+  }
+
+  // The smoothness and (attempt 3) margin-shortfall terms, in the objective's units.
+  double penalties(const Eigen::Vector2d& u) const {
+    const Eigen::Array2d travel = (s->u_max - s->u_min).array();
+    double f = 0;
+    if (anchor) f += s->smooth_weight * ((u - *anchor).array() / travel).square().sum();
+    if (soft_margin) {
+      const Eigen::Array2d short_lo = (s->u_min + s->margin - u).array().max(0.0);
+      const Eigen::Array2d short_hi = (u - s->u_max + s->margin).array().max(0.0);
+      f += (s->margin_weight.array() * (short_lo.square() + short_hi.square()) / kMarginScale2)
+               .sum();
+    }
+    return f;
   }
 
   void evaluate(const double* v) {
@@ -52,7 +80,7 @@ struct Problem {
       last_f = 10.0;
     } else {
       last_g = calibration_constraints(last.y, u(0), *s);
-      last_f = calibration_objective(last.y, u, *s);
+      last_f = calibration_objective(last.y, u, *s) + penalties(u);
     }
     const double viol = last.converged ? last_g.maxCoeff() : std::numeric_limits<double>::max();
     if (viol <= kFeasTol && last_f < best_f) {
@@ -103,7 +131,7 @@ void run_start(Problem& p, const Eigen::Vector2d& u0) {
   opt.set_maxeval(s.max_evals);
   opt.set_xtol_abs(1e-5);  // 1e-5 of the search box: about 1e-3 % of valve travel
   opt.set_initial_step(std::vector<double>{0.08, 0.08});
-  Eigen::Vector2d v0 = (u0 - s.u_lo).cwiseQuotient(s.u_hi - s.u_lo);
+  Eigen::Vector2d v0 = (u0 - p.lo).cwiseQuotient(p.hi - p.lo);
   v0 = v0.cwiseMax(0.0).cwiseMin(1.0);
   std::vector<double> v{v0(0), v0(1)};
   double f = 0;
@@ -148,7 +176,7 @@ void solve(Problem& p, const std::vector<Eigen::Vector2d>& starts) {
 // The best lattice point over the box (feasible first, else least violating) as a start.
 Eigen::Vector2d scan_start(Problem& p) {
   const CalibrationSettings& s = *p.s;
-  Eigen::Vector2d best = s.u_start;
+  Eigen::Vector2d best = s.u_start.cwiseMax(p.lo).cwiseMin(p.hi);
   double best_f = std::numeric_limits<double>::infinity(), best_v = best_f;
   for (int a = 0; a < s.scan; ++a)
     for (int b = 0; b < s.scan; ++b) {
@@ -169,47 +197,125 @@ Eigen::Vector2d scan_start(Problem& p) {
 
 }  // namespace
 
+Eigen::Vector2d stop_margin(const Eigen::Vector2d& u, const CalibrationSettings& s) {
+  return (u - s.u_min).cwiseMin(s.u_max - u);
+}
+
+namespace {
+
+std::string fmt_digits(double v, int digits) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*f", digits, v);
+  return b;
+}
+std::string fmt1(double v) {
+  return fmt_digits(v, 1);
+}
+std::string fmt2(double v) {
+  return fmt_digits(v, 2);
+}
+
+// One attempt of calibrate_point: a lambda target, a box and whether the margins are soft.
+struct Attempt {
+  double lambda_target;
+  Eigen::Vector2d margin;  // the box is [u_min + margin, u_max - margin]
+  bool soft;
+};
+
+Problem run_attempt(const SteadyStateModel& model, double n_e, double fuel,
+                    const CalibrationSettings& s, const Attempt& a, const Eigen::Vector2d* warm,
+                    const Eigen::Vector2d* anchor) {
+  Problem p;
+  p.model = &model;
+  p.n_e = n_e;
+  p.fuel = fuel;
+  p.s = &s;
+  p.lo = s.u_min + a.margin;
+  p.hi = s.u_max - a.margin;
+  p.soft_margin = a.soft;
+  p.anchor = anchor;
+  // Starts: the neighbour's solution, the best point of a coarse lattice, the configured guess,
+  // and EGR closed with the VGT half way (the point most likely to meet the smoke limit).
+  std::vector<Eigen::Vector2d> starts;
+  if (warm) starts.push_back(*warm);
+  if (s.scan > 0) starts.push_back(scan_start(p));
+  starts.push_back(s.u_start);
+  starts.emplace_back(p.lo(0), 0.5 * (p.lo(1) + p.hi(1)));
+  solve(p, starts);
+  return p;
+}
+
+// The constraint the least violating point of a failed attempt violates most, as a phrase.
+std::string binding_constraint(const Problem& p) {
+  if (!p.least_ss.converged) return "no steady state converged";
+  const Eigen::VectorXd g = calibration_constraints(p.least_ss.y, p.least_u(0), *p.s);
+  Eigen::Index k = 0;
+  g.maxCoeff(&k);
+  return std::string(kConstraintNames[k]) + " (violated by " + fmt1(100 * g(k)) + " %)";
+}
+
+std::string margin_note(const CalibrationResult& r, const CalibrationSettings& s,
+                        const std::string& cause) {
+  return "margin from the stops below " + fmt1(s.margin(0)) + " / " + fmt1(s.margin(1)) +
+         " %: EGR " + fmt1(r.margin(0)) + ", VGT " + fmt1(r.margin(1)) +
+         " %; with the full margin " + cause;
+}
+
+}  // namespace
+
 CalibrationResult calibrate_point(const SteadyStateModel& model, double n_e_rpm, double fuel_mg,
-                                  const CalibrationSettings& settings,
-                                  const Eigen::Vector2d* warm) {
+                                  const CalibrationSettings& settings, const Eigen::Vector2d* warm,
+                                  const Eigen::Vector2d* anchor) {
+  const CalibrationSettings& s = settings;
+  const Attempt attempts[3] = {{s.lambda_target, s.margin, false},
+                               {s.lambda_target_full_load, s.margin, false},
+                               {s.lambda_target_full_load, s.margin_min, true}};
   CalibrationResult r;
-  // First with the full lambda margin, then (near full load) with the smaller one.
-  for (int attempt = 0; attempt < 2; ++attempt) {
-    CalibrationSettings s = settings;
-    if (attempt == 1) s.lambda_target = settings.lambda_target_full_load;
-    Problem p;
-    p.model = &model;
-    p.n_e = n_e_rpm;
-    p.fuel = fuel_mg;
-    p.s = &s;
-    // Starts: the neighbour's solution, the best point of a coarse lattice, the configured
-    // guess, and EGR closed with the VGT half way (the point most likely to meet the smoke limit).
-    std::vector<Eigen::Vector2d> starts;
-    if (warm) starts.push_back(*warm);
-    if (s.scan > 0) starts.push_back(scan_start(p));
-    starts.push_back(s.u_start);
-    starts.emplace_back(s.u_lo(0), 0.5 * (s.u_lo(1) + s.u_hi(1)));
-    solve(p, starts);
+  std::string cause;       // why attempt 2 failed, for the note of attempt 3
+  std::string last_cause;  // why the last failed attempt failed
+  for (int k = 0; k < 3; ++k) {
+    CalibrationSettings sk = s;
+    sk.lambda_target = attempts[k].lambda_target;
+    const Problem p = run_attempt(model, n_e_rpm, fuel_mg, sk, attempts[k], warm, anchor);
     r.evaluations += p.evals;
-    r.feasible = p.have_feasible;
-    if (p.have_feasible) {
-      r.u = p.best_u;
-      r.steady = p.best_ss;
-      r.max_violation = calibration_constraints(p.best_ss.y, p.best_u(0), s).maxCoeff();
-      r.lambda_target = s.lambda_target;
-      r.note = attempt == 0 ? ""
-                            : "lambda margin reduced to " + std::to_string(s.lambda_target) +
-                                  " (near full load)";
-      return r;
+    if (!p.have_feasible) {
+      last_cause = binding_constraint(p);
+      if (k == 1) cause = last_cause;
+      r.u = p.least_u;
+      r.steady = p.least_ss;
+      r.max_violation = p.least_violation;
+      r.note = p.least_ss.converged
+                   ? "no steady state meets the calibration constraints: " + last_cause +
+                         " with lambda >= " + fmt2(sk.lambda_target)
+                   : "no steady state found";
+      continue;
     }
-    r.u = p.least_u;
-    r.steady = p.least_ss;
-    r.max_violation = p.least_violation;
-    r.note = p.least_ss.converged
-                 ? "no steady state meets the calibration constraints (least violation " +
-                       std::to_string(p.least_violation) +
-                       " with lambda >= " + std::to_string(s.lambda_target) + ")"
-                 : "no steady state found";
+    r.feasible = true;
+    r.u = p.best_u;
+    r.steady = p.best_ss;
+    r.max_violation = calibration_constraints(p.best_ss.y, p.best_u(0), sk).maxCoeff();
+    r.lambda_target = sk.lambda_target;
+    r.margin = stop_margin(r.u, s);
+    r.margin_forced = (r.margin.array() < s.margin.array() - 1e-6).any();
+    // Say so only where the reduced target is what lambda actually sits near.
+    if (k >= 1 && r.steady.y.lambda_O < s.lambda_target - kFeasTol)
+      r.note = "lambda margin reduced to " + fmt2(sk.lambda_target) + " (near full load)";
+    if (r.margin_forced) r.note += (r.note.empty() ? "" : "; ") + margin_note(r, s, cause);
+    return r;
+  }
+  // Nothing meets the constraints within margin_min. With margin_min > 0, ask whether none
+  // would: if so the engine cannot run there (a physical limit); if not, the config is wrong.
+  if ((s.margin_min.array() > 0).any()) {
+    const Attempt none{s.lambda_target_full_load, Eigen::Vector2d::Zero(), false};
+    CalibrationSettings sk = s;
+    sk.lambda_target = none.lambda_target;
+    const Problem p = run_attempt(model, n_e_rpm, fuel_mg, sk, none, warm, nullptr);
+    r.evaluations += p.evals;
+    if (p.have_feasible)
+      r.margin_error = "calibration.margin_min_pct [" + fmt1(s.margin_min(0)) + ", " +
+                       fmt1(s.margin_min(1)) + "] cannot be met: " + last_cause +
+                       ", while with no margin the point is feasible at u = (" + fmt1(p.best_u(0)) +
+                       ", " + fmt1(p.best_u(1)) + ") %";
   }
   return r;
 }

@@ -9,14 +9,20 @@
 //              p_em - p_im <= dp_pump_max          (pumping loss, i.e. fuel consumption)
 //              omega_t <= omega_t_max, p_em <= p_em_max, x_egr <= x_egr_max
 //              min(1, u_egr / 5 %) (dp_egr_min - (p_em - p_im)) <= 0   (EGR driving pressure)
-//              u_lo <= (u_egr, u_vgt) <= u_hi
+//              u_min + margin <= (u_egr, u_vgt) <= u_max - margin   (authority both ways)
 //
 // Much EGR lowers NOx; the smoke limit bounds it at high load, the EGR cap at low load; the
 // pumping price picks the most open VGT and the valve price the least EGR valve opening among
 // otherwise equal points (the EGR flow saturates with valve opening, so without it u_egr would
-// wander along a flat ridge). Starts: the neighbour's solution (smooth maps), the best point of a
-// coarse lattice (robust against flat regions), a configured guess and EGR closed; the best
-// feasible point of all runs wins.
+// wander along a flat ridge). A point may also pay smooth_weight ||(u - anchor) / travel||^2 for
+// leaving an anchor (the previous point's u_ss): continuation that keeps the maps smooth.
+//
+// Attempts, in order, until one is feasible: (1) lambda_target with the margins as bounds, (2)
+// lambda_target_full_load likewise, (3) lambda_target_full_load with the margins as a penalty
+// inside [u_min + margin_min, u_max - margin_min]. Attempt (3) is where the engine's physics
+// forces a set-point nearer a stop; the result's note names the constraint that did. Starts of
+// each attempt: the warm point, the best point of a coarse lattice, a configured guess and EGR
+// closed; the best feasible point of all runs wins.
 #include <Eigen/Dense>
 #include <string>
 
@@ -32,13 +38,25 @@ struct CalibrationResult {
   double max_violation = 0;  // of the normalised constraints at u (<= 0 when feasible)
   int evaluations = 0;       // steady-state solves used
   double lambda_target = 0;  // the smoke-limit target used (lambda_target or the full-load one)
-  std::string note;          // why a point is infeasible, or that the margin was reduced
+  std::string note;          // why a point is infeasible, or which margin was reduced and why
+  // Distance of u from the nearer stop per actuator (%), and whether it is below the configured
+  // margin (attempt 3 above).
+  Eigen::Vector2d margin{0, 0};
+  bool margin_forced = false;
+  // Set when no steady state meets margin_min but one meets the constraints with no margin at
+  // all: the config asks for more than the engine can give (the caller reports it as an error).
+  std::string margin_error;
 };
 
-// `warm` (may be null) is tried first. Thread-safe if `model.steady` is.
+// Distance of u from the nearer of its two stops, per actuator (%).
+Eigen::Vector2d stop_margin(const Eigen::Vector2d& u, const CalibrationSettings& s);
+
+// `warm` (may be null) is tried first; `anchor` (may be null) is the point the smoothness term
+// pulls towards. Thread-safe if `model.steady` is.
 CalibrationResult calibrate_point(const SteadyStateModel& model, double n_e_rpm, double fuel_mg,
                                   const CalibrationSettings& settings,
-                                  const Eigen::Vector2d* warm = nullptr);
+                                  const Eigen::Vector2d* warm = nullptr,
+                                  const Eigen::Vector2d* anchor = nullptr);
 
 // The calibration's objective (minimised): -x_egr + pump_weight dp[bar] + valve_weight u_egr/100.
 double calibration_objective(const PlantOutputs& y, const Eigen::Vector2d& u,

@@ -13,7 +13,7 @@
 
 namespace empc::grids {
 
-constexpr int kGridFileVersion = 1;
+constexpr int kGridFileVersion = 2;  // 2: calibration margins and notes
 
 struct GridPoint {
   int i = 0, j = 0;  // speed index, fuel index
@@ -24,6 +24,10 @@ struct GridPoint {
   bool feasible = false;
   int carried_from = -1;
   std::string note;  // why infeasible, or empty
+  // For a feasible point: what the calibration had to give up (a reduced lambda margin near
+  // full load, a set-point nearer a stop than Grid::margin_pct and the constraint that forced
+  // it), or empty.
+  std::string calibration_note;
 
   // LPV model (eq. 1) and operating point.
   Eigen::Matrix2d A = Eigen::Matrix2d::Zero(), B = Eigen::Matrix2d::Zero();
@@ -61,6 +65,8 @@ struct Grid {
   std::vector<std::string> limit_names;
   std::vector<TuningRegion> regions;
   double boundary_band = 0;
+  // The calibration's wanted distance of u_ss from the actuator stops (%, per actuator).
+  Eigen::Vector2d margin_pct{0, 0};
   std::vector<GridPoint> points;      // kPoints, row-major
   std::vector<std::string> warnings;  // from loading: unstable A and the like, naming the point
   nlohmann::json provenance;          // config, engine, build time (free-form, informational)

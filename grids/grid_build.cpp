@@ -5,6 +5,7 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "common/error.hpp"
 #include "common/parallel.hpp"
 #include "common/progress.hpp"
 #include "grids/calibration.hpp"
@@ -159,6 +160,7 @@ void carry_infeasible(std::vector<GridPoint>& points) {
     c.feasible = false;
     c.carried_from = best;
     c.note = p.note;
+    c.calibration_note.clear();  // the note is the source's; `note` says where it came from
     c.tuning = p.tuning;
     c.warnings = q.warnings;
     p = std::move(c);
@@ -208,6 +210,7 @@ Grid build_grid_impl(const GridConfig& config, const Plant& prototype,
   // Once the smoke limit cannot be met at some fuel, more fuel cannot meet it either.
   std::mutex count_mutex;
   long evaluations = 0;
+  std::vector<std::string> margin_errors(kPoints);  // per point, set by its own task only
   {
     Progress progress("grid calibrate", kPoints, "points", options.quiet);
     parallel_for(
@@ -226,11 +229,17 @@ Grid build_grid_impl(const GridConfig& config, const Plant& prototype,
             } else if (failed) {
               p.note = "above the smoke-limited full load (a lower fuel of this speed failed)";
             } else {
+              // The previous fuel's u_ss is both the warm start and the smoothness anchor.
+              const Eigen::Vector2d* prev = have_warm ? &warm : nullptr;
               const CalibrationResult c =
-                  calibrate_point(*model.item, p.n_e_rpm, p.fuel_mg, config.calibration,
-                                  have_warm ? &warm : nullptr);
+                  calibrate_point(*model.item, p.n_e_rpm, p.fuel_mg, config.calibration, prev,
+                                  config.calibration.smooth_weight > 0 ? prev : nullptr);
               evals += c.evaluations;
-              if (c.feasible) {
+              if (!c.margin_error.empty()) {
+                margin_errors[i * kFuels + static_cast<std::size_t>(j)] = c.margin_error;
+                failed = true;
+              } else if (c.feasible) {
+                p.calibration_note = c.note;
                 p.feasible = true;
                 p.u_ss = c.u;
                 p.x_ss = Eigen::Vector2d(c.steady.y.p_im_Pa / 1e5, c.steady.y.x_egr);
@@ -257,6 +266,11 @@ Grid build_grid_impl(const GridConfig& config, const Plant& prototype,
     progress.finish();
   }
   const double t_cal = seconds_since(t0);
+  for (std::size_t k = 0; k < margin_errors.size(); ++k)
+    if (!margin_errors[k].empty())
+      throw InputError(config.source + ": point (" + std::to_string(points[k].i) + ", " +
+                       std::to_string(points[k].j) + ") " + fmt(points[k].n_e_rpm, 0) + " rpm " +
+                       fmt(points[k].fuel_mg) + " mg: " + margin_errors[k]);
 
   std::vector<std::size_t> todo;
   for (std::size_t k = 0; k < points.size(); ++k)
@@ -302,6 +316,7 @@ Grid build_grid_impl(const GridConfig& config, const Plant& prototype,
   g.limit_names = {"smoke_lambda", "p_im_max"};
   g.regions = config.tuning.regions;
   g.boundary_band = config.tuning.boundary_band;
+  g.margin_pct = config.calibration.margin;
   g.points = std::move(points);
   int feasible = 0;
   for (const auto& p : g.points) feasible += p.feasible ? 1 : 0;

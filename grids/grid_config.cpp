@@ -60,14 +60,20 @@ GridConfig load_grid_config(const std::filesystem::path& path) {
   cs.valve_weight = cal.number_in("valve_weight", 0.0, 10.0);
   cs.scan = cal.integer("scan");
   if (cs.scan != 0 && (cs.scan < 2 || cs.scan > 50)) cal.fail("scan", "0 or 2..50");
-  cs.u_lo = pair(cal, "u_lo_pct");
-  cs.u_hi = pair(cal, "u_hi_pct");
-  if (!(cs.u_hi.array() > cs.u_lo.array()).all()) cal.fail("u_hi_pct", "u_hi > u_lo");
-  // The calibration may keep a margin inside the actuator limits, never go outside them.
-  if (!(cs.u_lo.array() >= c.u_min.array()).all())
-    cal.fail("u_lo_pct", "values at or above actuators.u_min_pct");
-  if (!(cs.u_hi.array() <= c.u_max.array()).all())
-    cal.fail("u_hi_pct", "values at or below actuators.u_max_pct");
+  cs.u_min = c.u_min;
+  cs.u_max = c.u_max;
+  cs.margin = pair(cal, "margin_pct");
+  cs.margin_min = pair(cal, "margin_min_pct");
+  const Eigen::Array2d travel = (c.u_max - c.u_min).array();
+  // Both margins leave room for a set-point: 2 margin < travel.
+  if (!(cs.margin.array() >= 0).all() || !(2 * cs.margin.array() < travel).all())
+    cal.fail("margin_pct", "values in [0, (u_max - u_min) / 2) of actuators");
+  if (!(cs.margin_min.array() >= 0).all() || !(cs.margin_min.array() <= cs.margin.array()).all())
+    cal.fail("margin_min_pct", "values in [0, margin_pct]");
+  cs.margin_weight = pair(cal, "margin_weight");
+  if (!(cs.margin_weight.array() >= 0).all() || !(cs.margin_weight.array() <= 1e6).all())
+    cal.fail("margin_weight", "two values in [0, 1e6]");
+  cs.smooth_weight = cal.number_in("smooth_weight", 0.0, 100.0);
   cs.u_start = pair(cal, "u_start_pct");
   cs.max_evals = cal.integer("max_evals");
   if (cs.max_evals < 10) cal.fail("max_evals", "at least 10");

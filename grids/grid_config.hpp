@@ -37,7 +37,25 @@ struct CalibrationSettings {
   double x_egr_max = 0.35;           // EGR-rate cap of the calibration
   double pump_weight = 0.05;         // objective: -x_egr + pump_weight (p_em - p_im)[bar] ...
   double valve_weight = 0.01;  // ... + valve_weight u_egr/100: the least valve for the same EGR
-  Eigen::Vector2d u_lo{0, 20}, u_hi{100, 100};  // search box for (u_egr, u_vgt) in %
+  // The actuators' stops (actuators.u_min_pct / u_max_pct, copied by the loader) and the
+  // distance the steady positions keep from each of them, in % of travel: a set-point at a stop
+  // leaves the feedback no authority in one direction (the VGT at its closed stop cannot raise
+  // boost on a tip-in). The search box is [u_min + margin, u_max - margin].
+  Eigen::Vector2d u_min{0, 20}, u_max{100, 100};
+  Eigen::Vector2d margin{10, 10};
+  // Where no steady state inside the margins meets the constraints (the smoke limit at high
+  // load, say), the margin becomes a penalty and the box widens to this least margin; the point
+  // then names the constraint that forced it. A point that cannot meet even this least margin,
+  // but could with none, is a config error (grid build stops and names point and bound).
+  Eigen::Vector2d margin_min{0, 0};
+  // Penalty on a margin shortfall s (%, each side) per actuator: margin_weight (s / 10 %)^2, in
+  // the objective's units (x_egr fraction). Large, so that only the hard constraints shrink a
+  // margin; one weight per actuator says whose authority matters more where both cannot be kept.
+  Eigen::Vector2d margin_weight{10, 10};
+  // Smooth maps by continuation: each point (fuel rising at a speed) pays smooth_weight
+  // ||(u - u_prev) / travel||^2 for moving away from the previous point's u_ss, so that flat
+  // ridges of the objective do not make u_ss jump between neighbours. 0 = none.
+  double smooth_weight = 0.5;
   Eigen::Vector2d u_start{30, 60};  // first guess (later points warm-start from a neighbour)
   int max_evals = 160;              // steady-state evaluations per start
   int scan = 7;  // a scan x scan lattice over the box picks one more start (0 = none)

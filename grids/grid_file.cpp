@@ -61,6 +61,7 @@ nlohmann::json point_json(const GridPoint& p, const Grid& g) {
           {"feasible", p.feasible},
           {"carried_from", p.carried_from >= 0 ? nlohmann::json(p.carried_from) : nullptr},
           {"note", p.note},
+          {"calibration_note", p.calibration_note},
           {"A", to_json(p.A)},
           {"B", to_json(p.B)},
           {"B_f", to_json_vector(p.B_f)},
@@ -123,6 +124,7 @@ GridPoint read_point(const JsonReader& r, const Grid& g, int index) {
   if (!p.feasible && p.carried_from < 0)
     r.fail("carried_from", "the index of the feasible point an infeasible point copies", "null");
   p.note = r.string("note");
+  p.calibration_note = r.string("calibration_note");
   p.A = r.matrix("A", 2, 2);
   p.B = r.matrix("B", 2, 2);
   p.B_f = r.vector("B_f", 2);
@@ -207,6 +209,7 @@ nlohmann::json grid_to_json(const Grid& g) {
           {"full_load_fuel_mg", g.full_load_fuel_mg},
           {"limit_names", g.limit_names},
           {"tuning", {{"boundary_band", g.boundary_band}, {"regions", regions}}},
+          {"calibration_margin_pct", to_json_vector(g.margin_pct)},
           {"points", points},
           {"provenance", g.provenance}};
 }
@@ -235,6 +238,9 @@ Grid grid_from_json(const nlohmann::json& doc, const std::string& source) {
     if (!n.is_string()) r.fail("limit_names", "a list of strings");
     g.limit_names.push_back(n.get<std::string>());
   }
+  g.margin_pct = r.vector("calibration_margin_pct", 2);
+  if (!(g.margin_pct.array() >= 0).all())
+    r.fail("calibration_margin_pct", "non-negative margins (%)");
   const TuningConfig tc = read_tuning_config(r.object("tuning"));
   g.regions = tc.regions;
   g.boundary_band = tc.boundary_band;

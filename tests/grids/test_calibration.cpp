@@ -23,7 +23,16 @@ g::CalibrationSettings settings() {
   s.valve_weight = 0.01;
   s.scan = 7;
   s.max_evals = 200;
+  s.margin = {0, 0};  // the tests below that are not about margins search the whole travel
   return s;
+}
+
+// The calibration's search box, written out: the travel less the margins.
+Eigen::Vector2d box_lo(const g::CalibrationSettings& s) {
+  return s.u_min + s.margin;
+}
+Eigen::Vector2d box_hi(const g::CalibrationSettings& s) {
+  return s.u_max - s.margin;
 }
 
 // What the calibration maximises, written out independently of grids/calibration.cpp.
@@ -41,8 +50,8 @@ double brute_force_best(const SyntheticSteady& m, double n_e, double fuel,
       g::PlantInputs in;
       in.n_e_rpm = n_e;
       in.u_delta_mg = fuel;
-      in.u_egr_pct = s.u_lo(0) + (s.u_hi(0) - s.u_lo(0)) * a / 400.0;
-      in.u_vgt_pct = s.u_lo(1) + (s.u_hi(1) - s.u_lo(1)) * b / 400.0;
+      in.u_egr_pct = box_lo(s)(0) + (box_hi(s)(0) - box_lo(s)(0)) * a / 400.0;
+      in.u_vgt_pct = box_lo(s)(1) + (box_hi(s)(1) - box_lo(s)(1)) * b / 400.0;
       const auto y = m.steady(in).y;
       if (g::calibration_constraints(y, in.u_egr_pct, s).maxCoeff() <= 0)
         best = std::max(best, objective(y, Eigen::Vector2d(in.u_egr_pct, in.u_vgt_pct), s));
@@ -154,8 +163,8 @@ TEST(Calibration, KeepsTheEgrDrivingPressureWhereEgrIsUsed) {
       g::PlantInputs in;
       in.n_e_rpm = 1500;
       in.u_delta_mg = 40;
-      in.u_egr_pct = s.u_lo(0) + (s.u_hi(0) - s.u_lo(0)) * a / 200.0;
-      in.u_vgt_pct = s.u_lo(1) + (s.u_hi(1) - s.u_lo(1)) * b / 200.0;
+      in.u_egr_pct = box_lo(s)(0) + (box_hi(s)(0) - box_lo(s)(0)) * a / 200.0;
+      in.u_vgt_pct = box_lo(s)(1) + (box_hi(s)(1) - box_lo(s)(1)) * b / 200.0;
       const auto y = m.steady(in).y;
       const double dpy = (y.p_em_Pa - y.p_im_Pa) / 1e5;
       const bool ok = y.lambda_O >= s.lambda_target && dpy <= s.dp_pump_max_bar &&
@@ -166,4 +175,69 @@ TEST(Calibration, KeepsTheEgrDrivingPressureWhereEgrIsUsed) {
     }
   EXPECT_GE(objective(r.steady.y, r.u, s), best - 2e-3);
   EXPECT_LT(objective(r.steady.y, r.u, s), objective(free.steady.y, free.u, s));
+}
+
+TEST(Calibration, KeepsTheMarginFromEveryStop) {
+  const SyntheticSteady m;
+  auto s = settings();
+  const auto free = g::calibrate_point(m, 1500, 40, s);
+  ASSERT_TRUE(free.feasible) << free.note;
+  s.margin = {20, 20};
+  // Without margins this point puts an actuator within 20 % of a stop; with them it may not.
+  ASSERT_LT(g::stop_margin(free.u, s).minCoeff(), 20.0) << free.u.transpose();
+  const auto r = g::calibrate_point(m, 1500, 40, s);
+  ASSERT_TRUE(r.feasible) << r.note;
+  EXPECT_FALSE(r.margin_forced) << r.note;
+  EXPECT_GE(r.margin.minCoeff(), 20.0 - 1e-6) << r.u.transpose();
+  EXPECT_EQ(r.margin, g::stop_margin(r.u, s));
+  // The best the margined box allows, by the lattice written out above.
+  EXPECT_GE(objective(r.steady.y, r.u, s), brute_force_best(m, 1500, 40, s) - 2e-3);
+}
+
+TEST(Calibration, NamesTheConstraintThatForcesASetPointNearAStop) {
+  const SyntheticSteady m;
+  auto s = settings();
+  // High fuel: the smoke limit needs the VGT nearly closed (boost), so a margin of 30 % cannot
+  // be kept, while the whole travel still meets every constraint.
+  const auto free = g::calibrate_point(m, 1500, 190, s);
+  ASSERT_TRUE(free.feasible) << free.note;
+  s.margin = {30, 30};
+  const auto r = g::calibrate_point(m, 1500, 190, s);
+  ASSERT_TRUE(r.feasible) << r.note;
+  ASSERT_TRUE(r.margin_forced) << r.u.transpose();
+  EXPECT_LT(r.margin.minCoeff(), 30.0 - 1e-3);
+  EXPECT_NE(r.note.find("smoke limit"), std::string::npos) << r.note;
+  EXPECT_TRUE(r.margin_error.empty());
+  EXPECT_LE(r.max_violation, 1e-4);
+}
+
+TEST(Calibration, AMinimumMarginTheEngineCannotGiveIsAnError) {
+  const SyntheticSteady m;
+  auto s = settings();
+  s.margin = {30, 30};
+  s.margin_min = {30, 30};  // nothing may be relaxed
+  const auto r = g::calibrate_point(m, 1500, 190, s);
+  EXPECT_FALSE(r.feasible);
+  EXPECT_NE(r.margin_error.find("margin_min_pct"), std::string::npos) << r.margin_error;
+  EXPECT_NE(r.margin_error.find("smoke limit"), std::string::npos) << r.margin_error;
+}
+
+TEST(Calibration, SmoothnessPullsTowardsTheAnchorOnlyAsFarAsItIsCheap) {
+  const SyntheticSteady m;
+  auto s = settings();
+  const auto free = g::calibrate_point(m, 1200, 120, s);
+  ASSERT_TRUE(free.feasible);
+  const Eigen::Vector2d anchor = free.u + Eigen::Vector2d(-20, 15);
+  s.smooth_weight = 5;
+  const auto pulled = g::calibrate_point(m, 1200, 120, s, nullptr, &anchor);
+  ASSERT_TRUE(pulled.feasible);
+  // Nearer the anchor than the free optimum, and never infeasible for it.
+  EXPECT_LT((pulled.u - anchor).norm(), (free.u - anchor).norm() - 1.0);
+  EXPECT_LE(pulled.max_violation, 1e-4);
+  // The price is small: x_egr gives up less than the smoothness term saved.
+  const Eigen::Array2d travel = (s.u_max - s.u_min).array();
+  const double saved = s.smooth_weight * (((free.u - anchor).array() / travel).square().sum() -
+                                          ((pulled.u - anchor).array() / travel).square().sum());
+  EXPECT_LE(objective(free.steady.y, free.u, s) - objective(pulled.steady.y, pulled.u, s),
+            saved + 1e-3);
 }

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -70,6 +72,58 @@ TEST(CmdGrid, ShowJsonListsEveryPointWithItsFits) {
   EXPECT_TRUE(j.at("summary").at("goal_met").get<bool>());
   EXPECT_EQ(j.at("points")[0].at("n_e_rpm").get<double>(), 500.0);
   EXPECT_EQ(j.at("points")[1].at("fuel_mg").get<double>(), 34.0);  // row-major, speed first
+}
+
+TEST(CmdGrid, ShowJsonReportsMarginsAndTheLargestNeighbourJumps) {
+  const CommandResult r = run_empc("grid show " + grid_file().string() + " --json");
+  ASSERT_EQ(r.code, 0);
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& pts = j.at("points");
+  const auto& cal = j.at("calibration");
+  const double wanted[2] = {cal.at("margin_pct")[0], cal.at("margin_pct")[1]};
+  const auto u = [&](int k, int c) {
+    return pts[static_cast<std::size_t>(k)].at("u_ss")[c].get<double>();
+  };
+  const auto x = [&](int k, int c) {
+    return pts[static_cast<std::size_t>(k)].at("x_ss")[c].get<double>();
+  };
+  const auto feasible = [&](int k) {
+    return pts[static_cast<std::size_t>(k)].at("feasible").get<bool>();
+  };
+  // The actuator limits of the shipped config, which the test grid is built with.
+  const double u_min[2] = {0, 20}, u_max[2] = {80, 100};
+  int below = 0;
+  for (int k = 0; k < 99; ++k) {
+    if (!feasible(k)) continue;
+    const auto& p = pts[static_cast<std::size_t>(k)];
+    bool short_of = false;
+    for (int c = 0; c < 2; ++c) {
+      const double m = std::min(u(k, c) - u_min[c], u_max[c] - u(k, c));
+      EXPECT_NEAR(p.at("margin_pct")[c].get<double>(), m, 1e-9);
+      short_of = short_of || m < wanted[c] - 1e-3;
+    }
+    EXPECT_EQ(p.at("below_margin").get<bool>(), short_of);
+    // A point nearer a stop than wanted says why.
+    if (short_of) {
+      ++below;
+      EXPECT_FALSE(p.at("calibration_note").get<std::string>().empty()) << k;
+    }
+  }
+  EXPECT_EQ(cal.at("points_below_margin").get<int>(), below);
+  // The largest jumps, recomputed over every pair of feasible neighbours.
+  double ju[2] = {0, 0}, jr[2] = {0, 0};
+  for (int k = 0; k < 99; ++k)
+    for (int l : {k + 1, k + 11}) {
+      if (l >= 99 || (l == k + 1 && l % 11 == 0) || !feasible(k) || !feasible(l)) continue;
+      for (int c = 0; c < 2; ++c) {
+        ju[c] = std::max(ju[c], std::abs(u(k, c) - u(l, c)));
+        jr[c] = std::max(jr[c], std::abs(x(k, c) - x(l, c)));
+      }
+    }
+  EXPECT_NEAR(cal.at("max_jump_u_ss").at("u_egr").at("size").get<double>(), ju[0], 1e-12);
+  EXPECT_NEAR(cal.at("max_jump_u_ss").at("u_vgt").at("size").get<double>(), ju[1], 1e-12);
+  EXPECT_NEAR(cal.at("max_jump_r").at("p_im").at("size").get<double>(), jr[0], 1e-12);
+  EXPECT_NEAR(cal.at("max_jump_r").at("x_egr").at("size").get<double>(), jr[1], 1e-12);
 }
 
 TEST(CmdGrid, ShowFailsCleanlyOnABrokenFile) {

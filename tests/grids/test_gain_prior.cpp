@@ -184,16 +184,16 @@ TEST(GainPrior, TheWeightTradesTheDataAgainstThePrior) {
   }
 }
 
-TEST(GridConfig, CalibrationBoxOutsideTheActuatorLimitsIsRejected) {
+TEST(GridConfig, MarginsWiderThanHalfTheTravelAreRejected) {
   std::ifstream in(EMPC_SOURCE_DIR "/data/config/grid.json");
   std::stringstream ss;
   ss << in.rdbuf();
   std::string text = ss.str();
-  const std::string key = "\"u_lo_pct\": [";
+  const std::string key = "\"margin_pct\": [";
   const auto at = text.find(key);
   ASSERT_NE(at, std::string::npos);
   const auto end = text.find(']', at);
-  text.replace(at, end - at + 1, "\"u_lo_pct\": [5, 15]");  // VGT below its 20 % limit
+  text.replace(at, end - at + 1, "\"margin_pct\": [10, 45]");  // 2 x 45 > the VGT's 80 % travel
   const auto path = std::filesystem::temp_directory_path() / "empc_test_gain_prior_bad.json";
   {
     std::ofstream out(path);
@@ -201,9 +201,9 @@ TEST(GridConfig, CalibrationBoxOutsideTheActuatorLimitsIsRejected) {
   }
   try {
     (void)g::load_grid_config(path);
-    ADD_FAILURE() << "a calibration box below the actuator limit was accepted";
+    ADD_FAILURE() << "margins wider than half the actuator travel were accepted";
   } catch (const empc::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("u_lo_pct"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("margin_pct"), std::string::npos) << e.what();
   }
   std::filesystem::remove(path);
 }

@@ -69,7 +69,7 @@ TEST(GridFile, RejectsNonFiniteEntries) {
 
 TEST(GridFile, RejectsWrongVersionAndOutOfOrderPoints) {
   auto doc = valid_grid_json();
-  doc["version"] = 2;
+  doc["version"] = 1;  // the version before the calibration margins
   EXPECT_NE(load_error(doc).find("'version'"), std::string::npos);
   doc = valid_grid_json();
   std::swap(doc["points"][3], doc["points"][4]);

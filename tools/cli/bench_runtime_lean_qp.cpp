@@ -49,6 +49,11 @@ LeanBlockedMpc::LeanBlockedMpc(expl::MpcKind kind, const expl::PointModel& model
   z_.resize(static_cast<std::size_t>(n));
   lam_.resize(static_cast<std::size_t>(n));
   S_.resize(static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
+  // One dense solve at theta = 0 sizes the dense QP's workspace now: where the warm starts stay
+  // optimal for a while, the loop's first dense solve would otherwise be the one that allocates.
+  g_ = P.f;
+  b_ = P.b;
+  (void)qp_.solve(g_, b_, warm_, ws_, res_);
 }
 
 // The KKT conditions of W = warm_ as the active set: z = z0 - H^-1 A_W' lambda with

@@ -10,6 +10,7 @@
 #include "common/error.hpp"
 #include "common/json_read.hpp"
 #include "common/parallel.hpp"
+#include "grids/calibration_summary.hpp"
 #include "grids/grid.hpp"
 #include "grids/grid_build.hpp"
 #include "grids/grid_config.hpp"
@@ -99,13 +100,17 @@ void print_summary(std::ostream& out, const Grid& g, const grids::FitSummary& s)
 }
 
 void print_table(std::ostream& out, const Grid& g) {
-  out << "  n_e   fuel  feas   p_im  x_egr   u_egr  u_vgt  lambda  rho(A)  onestep p/x     "
-         "free p/x       region\n";
+  out << "  n_e   fuel  feas   p_im  x_egr   u_egr  u_vgt  margin e/v   lambda  rho(A)  onestep "
+         "p/x     free p/x       region\n";
   for (const GridPoint& p : g.points) {
     char b[256];
-    std::snprintf(b, sizeof b, "%5.0f %6.1f  %-4s %6.3f %6.3f  %6.1f %6.1f  %6.2f  %6.4f  ",
+    const Eigen::Vector2d m = grids::point_margin(p);
+    // '*': nearer a stop than the calibration's margin (the note below says why).
+    const char* flag = p.feasible && grids::below_margin(g, p) ? "*" : " ";
+    std::snprintf(b, sizeof b,
+                  "%5.0f %6.1f  %-4s %6.3f %6.3f  %6.1f %6.1f  %5.1f %5.1f%s  %6.2f  %6.4f  ",
                   p.n_e_rpm, p.fuel_mg, p.feasible ? "yes" : "no", p.x_ss(0), p.x_ss(1), p.u_ss(0),
-                  p.u_ss(1), p.lambda_ss, p.spectral_radius);
+                  p.u_ss(1), m(0), m(1), flag, p.lambda_ss, p.spectral_radius);
     out << b << pct(p.fit_onestep_p_im) << pct(p.fit_onestep_x_egr) << "  " << pct(p.fit_free_p_im)
         << pct(p.fit_free_x_egr) << "   ";
     for (std::size_t v = 0; v < p.tuning.size(); ++v)
@@ -113,6 +118,48 @@ void print_table(std::ostream& out, const Grid& g) {
     if (!p.feasible) out << "   (from " << p.carried_from << ": " << p.note << ")";
     out << "\n";
   }
+  for (const GridPoint& p : g.points)
+    if (p.feasible && !p.calibration_note.empty())
+      out << "  note " << std::fixed << std::setprecision(0) << p.n_e_rpm << " rpm " << p.fuel_mg
+          << " mg: " << p.calibration_note << "\n";
+}
+
+std::string point_label(const Grid& g, int k) {
+  if (k < 0) return "-";
+  const GridPoint& p = g.points[static_cast<std::size_t>(k)];
+  char b[64];
+  std::snprintf(b, sizeof b, "%.0f rpm %.0f mg", p.n_e_rpm, p.fuel_mg);
+  return b;
+}
+
+void print_calibration(std::ostream& out, const Grid& g, const grids::CalibrationSummary& c) {
+  out << std::fixed << std::setprecision(1) << "actuator margins: wanted " << c.margin_pct(0)
+      << " / " << c.margin_pct(1) << " % (EGR / VGT), smallest " << c.min_margin(0) << " / "
+      << c.min_margin(1) << " %, " << c.below_margin
+      << " feasible points nearer a stop (marked *, each with its note)\n";
+  const char* u_names[2] = {"u_egr", "u_vgt"};
+  const char* r_names[2] = {"p_im", "x_egr"};
+  out << "largest neighbour jumps:";
+  for (int k = 0; k < 2; ++k)
+    out << " " << u_names[k] << " " << std::setprecision(1) << c.u_ss[k].size << " % ("
+        << point_label(g, c.u_ss[k].from) << " - " << point_label(g, c.u_ss[k].to) << ");";
+  for (int k = 0; k < 2; ++k)
+    out << " " << r_names[k] << " " << std::setprecision(3) << c.r[k].size << " ("
+        << point_label(g, c.r[k].from) << " - " << point_label(g, c.r[k].to) << ")"
+        << (k ? "\n" : ";");
+}
+
+nlohmann::json jump_json(const grids::NeighbourJump& j) {
+  const auto index = [](int k) { return k >= 0 ? nlohmann::json(k) : nlohmann::json(nullptr); };
+  return {{"size", j.size}, {"from", index(j.from)}, {"to", index(j.to)}};
+}
+
+nlohmann::json calibration_json(const grids::CalibrationSummary& c) {
+  return {{"margin_pct", {c.margin_pct(0), c.margin_pct(1)}},
+          {"min_margin_pct", {c.min_margin(0), c.min_margin(1)}},
+          {"points_below_margin", c.below_margin},
+          {"max_jump_u_ss", {{"u_egr", jump_json(c.u_ss[0])}, {"u_vgt", jump_json(c.u_ss[1])}}},
+          {"max_jump_r", {{"p_im", jump_json(c.r[0])}, {"x_egr", jump_json(c.r[1])}}}};
 }
 
 void run_build(const std::string& output, const std::string& engine_file,
@@ -138,13 +185,16 @@ void run_build(const std::string& output, const std::string& engine_file,
        << stats.calibration_s << " s, " << stats.steady_evaluations
        << " steady states; identification " << stats.identification_s << " s) on "
        << (threads ? threads : default_threads()) << " threads\n";
+  const auto cal = grids::summarize_calibration(grid);
+  print_calibration(text, grid, cal);
   print_summary(text, grid, summary);
   out.emit({{"output", output},
             {"build_seconds", stats.total_s},
             {"calibration_seconds", stats.calibration_s},
             {"identification_seconds", stats.identification_s},
             {"steady_state_evaluations", stats.steady_evaluations},
-            {"summary", summary_json(grid, summary)}});
+            {"summary", summary_json(grid, summary)},
+            {"calibration", calibration_json(cal)}});
 }
 
 void run_show(const std::string& path, const Output& out) {
@@ -156,6 +206,8 @@ void run_show(const std::string& path, const Output& out) {
   for (const auto& n : g.limit_names) text << " " << n;
   text << "\n";
   print_table(text, g);
+  const auto cal = grids::summarize_calibration(g);
+  print_calibration(text, g, cal);
   print_summary(text, g, s);
   for (const auto& w : g.warnings) text << "warning: " << w << "\n";
   for (const auto& p : g.points)
@@ -178,6 +230,9 @@ void run_show(const std::string& path, const Output& out) {
                       {"spectral_radius", p.spectral_radius},
                       {"x_ss", {p.x_ss(0), p.x_ss(1)}},
                       {"u_ss", {p.u_ss(0), p.u_ss(1)}},
+                      {"margin_pct", {grids::point_margin(p)(0), grids::point_margin(p)(1)}},
+                      {"below_margin", p.feasible && grids::below_margin(g, p)},
+                      {"calibration_note", p.calibration_note},
                       {"lambda_ss", p.lambda_ss},
                       {"C", empc::to_json(p.C)},
                       {"d", empc::to_json_vector(p.d)},
@@ -189,6 +244,7 @@ void run_show(const std::string& path, const Output& out) {
             {"limit_names", g.limit_names},
             {"points", points},
             {"summary", summary_json(g, s)},
+            {"calibration", calibration_json(cal)},
             {"warnings", g.warnings}});
 }
 
