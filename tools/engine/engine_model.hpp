@@ -81,6 +81,16 @@ class EngineModel {
   long rhs_evaluations() const { return rhs_count_; }
 
  private:
+  // The steps of evaluate(), in the order each needs the signals of the ones before it.
+  void clamped_states(const State& x, Signals& s) const;  // the states within their guards
+  void cylinder_flows(const ModelInputs& u, Signals& s) const;
+  void cylinder_out_temperature(Signals& s) const;  // the (x_r, T_1) fixed point, T_e, T_em
+  void torque(const ModelInputs& u, Signals& s) const;
+  void egr_valve(const State& x, double sqrt_TR, Signals& s) const;
+  void turbine(const State& x, double sqrt_TR, Signals& s) const;
+  void compressor(Signals& s) const;
+  void state_equations(const State& x, const ModelInputs& u, const Signals& s, State& dxdt) const;
+
   EngineParameters p_;
   ModelLimits lim_;
   // Constants derived once from the parameters.

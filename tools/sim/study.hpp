@@ -80,6 +80,7 @@ struct StudyResult {
   double seconds = 0;              // wall time
   nlohmann::json to_json() const;
   std::string markdown() const;
+  std::string csv() const;  // the scheme rows of every case (tools/sim/study_report.cpp)
 };
 
 StudyResult run_study(const StudyOptions& options);

@@ -1,0 +1,208 @@
+#!/usr/bin/env python3
+"""Lists the C/C++ functions longer than a limit (default 80 lines); exit 1 if there is any.
+
+    scripts/function-length.py [--max N] [--all] [DIR_OR_FILE ...]
+
+With no paths it scans the library folders named in issue 18: mpqp/ explicit/ runtime/ grids/
+tools/ (tests aside). A function's length counts the lines from the one holding its name to the
+one holding its closing brace, both included, as a reader sees it on screen.
+
+The scanner is a brace matcher, not a parser: it drops comments, string and character literals
+and preprocessor lines, then classifies each '{' that opens outside any function. It relies on
+the project's clang-format style (a function's signature ends with ')' and qualifiers before its
+'{'); lambdas and local classes count towards the function that holds them. --all prints every
+function with its length (to compare before and after a split).
+"""
+import argparse
+import os
+import re
+import signal
+import sys
+
+DEFAULT_DIRS = ["mpqp", "explicit", "runtime", "grids", "tools"]
+SUFFIXES = (".c", ".h", ".cpp", ".hpp", ".cc")
+SCOPE_WORDS = re.compile(r"\b(namespace|class|struct|union|enum|extern)\b")
+# What may stand between a parameter list's ')' and the body's '{'.
+AFTER_PARAMS = re.compile(r"\)\s*((const|noexcept|override|final|mutable|&|&&)\s*|->[^;{}=]*)*$")
+CTOR_INIT = re.compile(r"\)\s*(noexcept\s*)?:(?!:)")
+
+
+def strip(text):
+    """The text with comments, literals and preprocessor lines blanked; newlines kept."""
+    out = []
+    i, n = 0, len(text)
+    line_start = True
+    while i < n:
+        c = text[i]
+        if line_start and c == "#":
+            # Preprocessor line, with its continuations.
+            while i < n and not (text[i] == "\n" and text[i - 1] != "\\"):
+                out.append("\n" if text[i] == "\n" else " ")
+                i += 1
+            continue
+        if c == "\n":
+            line_start = True
+            out.append(c)
+            i += 1
+            continue
+        if not c.isspace():
+            line_start = False
+        if text.startswith("//", i):
+            while i < n and text[i] != "\n":
+                out.append(" ")
+                i += 1
+        elif text.startswith("/*", i):
+            end = text.find("*/", i + 2)
+            end = n if end < 0 else end + 2
+            out.append(re.sub(r"[^\n]", " ", text[i:end]))
+            i = end
+        elif c == "R" and text.startswith('R"', i) and (i == 0 or not text[i - 1].isalnum()):
+            m = re.match(r'R"([^(\s]*)\(', text[i:])
+            if m:
+                end = text.find(")" + m.group(1) + '"', i)
+                end = n if end < 0 else end + len(m.group(1)) + 2
+                out.append('""' + re.sub(r"[^\n]", " ", text[i + 2 : end]))
+                i = end
+            else:
+                out.append(c)
+                i += 1
+        elif c in "\"'":
+            # A digit separator (1'000) is not a character literal.
+            if c == "'" and i > 0 and text[i - 1].isalnum() and i + 1 < n and text[i + 1].isalnum():
+                out.append(" ")
+                i += 1
+                continue
+            j = i + 1
+            while j < n and text[j] != c and text[j] != "\n":
+                j += 2 if text[j] == "\\" else 1
+            out.append(c + " " * (j - i - 1) + c)
+            i = j + 1
+        else:
+            out.append(c)
+            i += 1
+    return "".join(out)
+
+
+def function_name(head):
+    """The name before the parameter list of a signature ending in ')' plus qualifiers."""
+    close = head.rfind(")")
+    depth = 0
+    for k in range(close, -1, -1):
+        if head[k] == ")":
+            depth += 1
+        elif head[k] == "(":
+            depth -= 1
+            if depth == 0:
+                m = re.search(r"((?:[\w~]+::)*(?:operator\s*[^\s(]+|operator\(\)|[\w~]+))\s*$",
+                              head[:k])
+                return m.group(1) if m else None
+    return None
+
+
+def functions(text):
+    """(name, first line, last line) of each function defined in the stripped text."""
+    found = []
+    stack = []  # per open brace: "scope" (namespace, class...), "func", or "other"
+    head_start = 0  # where the text since the last ';', '{' or '}' begins
+    ctor = None  # (name, line) while a constructor's initializer list is being read
+    line = 1
+    start_line = {}
+    for i, c in enumerate(text):
+        if c == "\n":
+            line += 1
+        if c not in "{};":
+            continue
+        in_func = any(k != "scope" for k in stack)
+        if c == ";":
+            if not in_func:
+                head_start, ctor = i + 1, None
+            continue
+        if c == "}":
+            kind = stack.pop() if stack else "other"
+            if kind == "func":
+                name, first = start_line.pop(len(stack))
+                found.append((name, first, line))
+            if not any(k != "scope" for k in stack) and not (ctor and kind == "other"):
+                head_start = i + 1
+            continue
+        # c == "{"
+        if in_func:
+            stack.append("other")
+            continue
+        head = text[head_start:i]
+        if ctor and re.search(r"[\w>]\s*$", head):
+            stack.append("other")  # a member's brace initializer
+            continue
+        name = None
+        if ctor:
+            name = ctor[0]  # the body after a constructor's initializer list
+        elif CTOR_INIT.search(head):
+            name = function_name(head[: CTOR_INIT.search(head).start() + 1])
+            if name and re.search(r"[\w>]\s*$", head):
+                ctor = (name, line_of(text, head_start, name))
+                stack.append("other")  # the first member's brace initializer
+                continue
+        elif AFTER_PARAMS.search(head) and "=" not in head.split("(")[0]:
+            name = function_name(head)
+        if name and not re.match(r"(if|for|while|switch|catch|return)$", name):
+            first = ctor[1] if ctor else line_of(text, head_start, name)
+            start_line[len(stack)] = (name, first)
+            stack.append("func")
+            ctor = None
+        elif SCOPE_WORDS.search(head):
+            stack.append("scope")
+            ctor = None
+        else:
+            stack.append("other")
+            ctor = None
+        head_start = i + 1
+    return found
+
+
+def line_of(text, head_start, name):
+    """The line of the name's last occurrence in the signature beginning at head_start."""
+    k = text.find("(", text.rfind(name.split("::")[-1], 0, text.find("{", head_start)))
+    pos = text.rfind(name.split("::")[-1], head_start, k if k >= 0 else None)
+    return text.count("\n", 0, max(pos, head_start)) + 1
+
+
+def is_test(path):
+    base = os.path.basename(path)
+    return base.startswith("test_") or "/tests/" in "/" + path or path.startswith("tests/")
+
+
+def sources(paths):
+    for p in paths:
+        if os.path.isfile(p):
+            yield p
+            continue
+        for root, _, files in os.walk(p):
+            for f in sorted(files):
+                full = os.path.join(root, f)
+                if f.endswith(SUFFIXES) and not is_test(full):
+                    yield full
+
+
+def main():
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # quiet when piped into head
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("paths", nargs="*", help="folders or files (default: %s)" % " ".join(DEFAULT_DIRS))
+    ap.add_argument("--max", type=int, default=80, help="longest allowed function, in lines")
+    ap.add_argument("--all", action="store_true", help="print every function with its length")
+    a = ap.parse_args()
+    os.chdir(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+    rows = []
+    for path in sources(a.paths or DEFAULT_DIRS):
+        with open(path, encoding="utf-8", errors="replace") as f:
+            for name, first, last in functions(strip(f.read())):
+                rows.append((last - first + 1, path, first, name))
+    long_ones = [r for r in rows if r[0] > a.max]
+    for n, path, first, name in sorted(rows if a.all else long_ones, key=lambda r: (-r[0], r[1])):
+        print("%s:%d: %s: %d lines" % (path, first, name, n))
+    if long_ones:
+        print("%d functions over %d lines" % (len(long_ones), a.max), file=sys.stderr)
+    return 1 if long_ones else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
