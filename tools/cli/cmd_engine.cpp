@@ -9,6 +9,7 @@
 #include "common/error.hpp"
 #include "common/progress.hpp"
 #include "tools/cli/app.hpp"
+#include "tools/cli/engine_options.hpp"
 #include "tools/engine/engine_plant.hpp"
 #include "tools/engine/engine_steady.hpp"
 #include "tools/engine/engine_trace.hpp"
@@ -23,34 +24,6 @@ namespace empc::cli {
 namespace {
 
 using engine::EngineParameters;
-
-struct CommonOptions {
-  std::string engine_file;
-  bool json = false;
-};
-
-void add_common(CLI::App* sub, CommonOptions& o) {
-  sub->add_option("--engine", o.engine_file,
-                  "Engine parameter file (default: the shipped data/engine/"
-                  "wahlstrom_eriksson_2011.json)");
-  sub->add_flag("--json", o.json, "Print one JSON object on stdout");
-}
-
-EngineParameters load(const CommonOptions& o) {
-  return engine::load_engine_parameters(o.engine_file.empty()
-                                            ? engine::default_engine_parameter_path()
-                                            : std::filesystem::path(o.engine_file));
-}
-
-// Out-of-range or non-finite inputs are a usage error at the command line (the plant would clamp).
-void check_range(const std::string& option, double v, double lo, double hi) {
-  if (!std::isfinite(v) || v < lo || v > hi) {
-    std::ostringstream m;
-    m << "empc engine: " << option << " " << v << " is out of range: expected a finite value in ["
-      << lo << ", " << hi << "]";
-    throw Exit(kExitUsage, m.str());
-  }
-}
 
 struct OperatingPoint {
   double ne = 1500, fuel = 110, egr = 80, vgt = 75;
@@ -91,7 +64,7 @@ void register_steady(CLI::App* engine_cmd) {
   add_operating_point(sub, *op);
   add_common(sub, *o);
   sub->callback([o, op] {
-    const EngineParameters p = load(*o);
+    const EngineParameters p = load_engine(*o);
     const grids::PlantInputs u = checked(*op, p);
     const engine::EngineSteadyState model(p);
     const engine::SteadyResult r = model.solve(u);
@@ -148,7 +121,7 @@ void register_step(CLI::App* engine_cmd) {
   sub->add_flag("--no-plot", so->no_plot, "Skip the PNG");
   add_common(sub, *o);
   sub->callback([o, so] {
-    const EngineParameters p = load(*o);
+    const EngineParameters p = load_engine(*o);
     engine::StepSpec spec;
     spec.from = checked(so->op, p);
     OperatingPoint to_op = so->op;
@@ -226,7 +199,7 @@ void register_fullload(CLI::App* engine_cmd) {
   sub->add_option("--plot", *png, "Also plot torque and power over speed to this PNG");
   add_common(sub, *o);
   sub->callback([o, idle, step, png] {
-    const EngineParameters p = load(*o);
+    const EngineParameters p = load_engine(*o);
     check_range("--idle", *idle, p.ranges.n_e_min, p.ranges.n_e_max);
     check_range("--step", *step, 1, p.ranges.n_e_max - p.ranges.n_e_min);
     engine::FullLoadOptions fo;
@@ -312,7 +285,7 @@ void register_cycle(CLI::App* engine_cmd) {
   sub->add_option("--idle", co->idle, "Idle speed n_idle [rpm]")->capture_default_str();
   add_common(sub, *o);
   sub->callback([o, co] {
-    const EngineParameters p = load(*o);
+    const EngineParameters p = load_engine(*o);
     check_range("--idle", co->idle, p.ranges.n_e_min, p.ranges.n_e_max);
     const engine::DriveCycle c = engine::make_whtc(p, co->cycle_file, co->idle);
     write_file_atomic(co->out, engine::drive_cycle_csv(c));
@@ -350,90 +323,6 @@ void register_engine(CLI::App& app) {
   register_step(engine_cmd);
   register_fullload(engine_cmd);
   register_cycle(engine_cmd);
-}
-
-void register_bench_engine(CLI::App& bench) {
-  auto o = std::make_shared<CommonOptions>();
-  auto cycle_file = std::make_shared<std::string>();
-  auto seconds = std::make_shared<double>(0);
-  auto stepper = std::make_shared<std::string>("cash_karp54");
-  auto tol = std::make_shared<double>(1e-6);
-  CLI::App* sub = bench.add_subcommand(
-      "engine", "The engine model on the open-loop 1800 s WHTC: real-time factor, RHS calls");
-  sub->add_option("--cycle", *cycle_file, "Normalised cycle CSV (default: the shipped WHTC)");
-  sub->add_option("--seconds", *seconds, "Simulate only the first S seconds (0 = all)");
-  sub->add_option("--stepper", *stepper, "Odeint stepper: cash_karp54 (default) or dopri5")
-      ->check(CLI::IsMember({"dopri5", "cash_karp54"}));
-  sub->add_option("--tol", *tol, "Absolute and relative tolerance")->capture_default_str();
-  add_common(sub, *o);
-  sub->callback([o, cycle_file, seconds, stepper, tol] {
-    const EngineParameters p = load(*o);
-    Output out(o->json);
-    out.text() << "preparing the cycle (full-load curve, torque map)...\n" << std::flush;
-    const engine::DriveCycle c = engine::make_whtc(p, *cycle_file);
-    check_range("--tol", *tol, 1e-12, 1e-2);
-    engine::PlantOptions po;
-    po.integrator.abs = po.integrator.rel = *tol;
-    po.integrator.stepper =
-        *stepper == "cash_karp54" ? engine::StepperKind::cash_karp54 : engine::StepperKind::dopri5;
-    engine::EnginePlant plant(p, po);
-    const long samples = *seconds > 0 ? std::lround(*seconds / c.dt_s) : 0;
-    const engine::OpenLoopResult r = engine::run_open_loop(plant, c, samples);
-    const std::string bad = engine::check_physical(r, p);
-    // Stiffness along the cycle: the model's eigenvalues at the steady states of every 10th
-    // second's inputs.
-    double fastest = 0, slowest = -1e300;
-    {
-      const engine::EngineSteadyState ss(p);
-      const engine::EngineModel& model = ss.model();
-      for (std::size_t k = 0; k < static_cast<std::size_t>(r.samples); k += 500) {
-        const grids::PlantInputs u{c.n_e_rpm[k], c.u_delta_mg[k], c.u_egr_pct[k], c.u_vgt_pct[k]};
-        const engine::SteadyResult sr = ss.solve(u);
-        if (!sr.converged) continue;
-        const engine::Stiffness st =
-            engine::stiffness(model, sr.x, {u.n_e_rpm, u.u_delta_mg, u.u_egr_pct, u.u_vgt_pct});
-        fastest = std::min(fastest, st.fastest.real());
-        slowest = std::max(slowest, st.slowest.real());
-      }
-    }
-    const double mean_step = r.simulated_s / static_cast<double>(r.steps);
-    const double rhs_per_s = static_cast<double>(r.rhs_evaluations) / r.simulated_s;
-    out.text() << std::setprecision(4) << "open-loop WHTC: " << r.simulated_s << " s simulated in "
-               << r.wall_s << " s wall: " << r.real_time_factor() << " x real time (" << r.cpu_s
-               << " s CPU: " << r.cpu_real_time_factor() << " x)\n"
-               << "  RHS evaluations " << r.rhs_evaluations << " (" << rhs_per_s
-               << " per simulated s, " << static_cast<double>(r.rhs_evaluations) / r.samples
-               << " per 20 ms sample), steps " << r.steps << ", rejected " << r.rejected_steps
-               << "\n  " << (r.wall_s * 1e9 / static_cast<double>(r.rhs_evaluations))
-               << " ns per RHS evaluation (including the stepper, wall clock)\n"
-               << "  stiffness along the cycle: fastest eigenvalue " << fastest << " 1/s, slowest "
-               << slowest << " 1/s; mean step " << mean_step * 1e3
-               << " ms (|lambda| h = " << -fastest * mean_step
-               << "; explicit RK 5(4) stability reaches about 3.3)\n"
-               << "  torque vs. cycle demand (open loop): rms error " << r.torque_rms_error_Nm
-               << " Nm\n"
-               << "  states " << (bad.empty() ? "finite and in range" : "OUT OF RANGE: " + bad)
-               << "\n";
-    out.emit({{"simulated_s", r.simulated_s},
-              {"wall_s", r.wall_s},
-              {"real_time_factor", r.real_time_factor()},
-              {"cpu_s", r.cpu_s},
-              {"cpu_real_time_factor", r.cpu_real_time_factor()},
-              {"rhs_evaluations", r.rhs_evaluations},
-              {"rhs_per_simulated_s", rhs_per_s},
-              {"steps", r.steps},
-              {"rejected_steps", r.rejected_steps},
-              {"samples", r.samples},
-              {"stepper", *stepper},
-              {"tolerance", *tol},
-              {"torque_rms_error_Nm", r.torque_rms_error_Nm},
-              {"fastest_eigenvalue_1_s", fastest},
-              {"slowest_eigenvalue_1_s", slowest},
-              {"mean_step_s", mean_step},
-              {"states_in_range", bad.empty()},
-              {"range_problems", bad}});
-    if (!bad.empty()) throw Exit(kExitFailure, "empc bench engine: states out of range");
-  });
 }
 
 }  // namespace empc::cli

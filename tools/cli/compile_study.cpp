@@ -73,18 +73,12 @@ double engine_relative_cost(const sim::RunMetrics& m, const sim::RunMetrics& ref
   return 0.5 * (m.e_p_im_bar / ref.e_p_im_bar + m.e_x_egr / ref.e_x_egr) - 1;
 }
 
-}  // namespace
-
-nlohmann::json run_compile_study(const grids::Grid& grid, const CompileSettings& base,
-                                 const StudyArgs& a, std::ostream& text) {
-  const int index = a.point >= 0 ? a.point : middle_point(grid);
-  if (index >= static_cast<int>(grid.points.size()))
-    throw InputError("option --study-point: expected an index below " +
-                     std::to_string(grid.points.size()));
-  const grids::GridPoint& gp = grid.points[static_cast<std::size_t>(index)];
+// The designs the study compares: each set of constrained steps (the base's and {1, 5, 25}) with
+// 1 .. max_blocks move blocks of lengths 1, 2, 4, 8, 16.
+std::vector<expl::MpcDesign> study_designs(const CompileSettings& base, int max_blocks) {
   std::vector<std::vector<int>> block_sets = {
       {1}, {1, 2}, {1, 2, 4}, {1, 2, 4, 8}, {1, 2, 4, 8, 16}};
-  block_sets.resize(static_cast<std::size_t>(std::clamp(a.max_blocks, 1, 5)));
+  block_sets.resize(static_cast<std::size_t>(std::clamp(max_blocks, 1, 5)));
   const std::vector<std::vector<int>> step_sets = {base.steps, {1, 5, 25}};
   std::vector<expl::MpcDesign> designs;
   for (const auto& steps : step_sets)
@@ -96,6 +90,100 @@ nlohmann::json run_compile_study(const grids::Grid& grid, const CompileSettings&
         if (s <= base.horizon) d.constrained_steps.push_back(s);
       designs.push_back(d);
     }
+  return designs;
+}
+
+// The engine the grid was built from (its provenance), unless the user names one; else the
+// shipped one.
+std::filesystem::path study_engine_file(const grids::Grid& grid, const std::string& named) {
+  std::filesystem::path engine_file = named;
+  if (engine_file.empty() && grid.provenance.is_object() && grid.provenance.contains("engine") &&
+      grid.provenance["engine"].is_string() &&
+      std::filesystem::is_regular_file(grid.provenance["engine"].get<std::string>()))
+    engine_file = grid.provenance["engine"].get<std::string>();
+  if (engine_file.empty()) engine_file = engine::default_engine_parameter_path();
+  return engine_file;
+}
+
+// One design compiled (its FB mpQP solved, reduced and put in a tree) and run on the engine.
+struct DesignFigures {
+  mpqp::SolverStats solve;
+  std::size_t regions = 0;
+  expl::TreeStats tree;
+  sim::RunMetrics engine;
+  double engine_cost = 0;  // engine_relative_cost against the unblocked online MPC
+};
+
+DesignFigures measure_design(const grids::Grid& grid, const engine::EngineParameters& params,
+                             const expl::PointModel& model, const expl::FormulationOptions& base_f,
+                             const expl::MpcDesign& design, const sim::RunMetrics& engine_ref,
+                             double time_limit_s, unsigned threads) {
+  DesignFigures r;
+  expl::PointModel m = model;
+  m.design = design;
+  const mpqp::Problem q = expl::build_fb_mpqp(m, m.design).problem;
+  mpqp::SolverOptions so;
+  so.time_limit = time_limit_s;
+  so.threads = threads;
+  const mpqp::Partition part = mpqp::solve_mpqp(q, so, &r.solve);
+  r.regions = part.regions.size();
+  expl::TreeOptions to;
+  to.threads = threads;
+  to.max_nodes = kStudyTreeBudget;
+  r.tree = expl::compile_explicit(part, 2, {}, to).stats;
+  expl::FormulationOptions f = base_f;
+  f.design = design;
+  r.engine = engine_run(grid, params, f, false);
+  r.engine_cost = engine_relative_cost(r.engine, engine_ref);
+  return r;
+}
+
+std::string design_line(const expl::BlockingStudyRow& row, const DesignFigures& d) {
+  char line[480];
+  const char* over = d.tree.truncated ? ">= " : "";
+  std::snprintf(line, sizeof line,
+                "| %s | %d | %d | %s%zu | %d | %s%d | %d | %s%zu | %.1f | %+.2f %% | %+.1f %% "
+                "(e_p_im %.4f, e_x_egr %.4f) |\n",
+                row.label.c_str(), row.n, row.m, d.solve.complete ? "" : ">= ", d.regions,
+                d.tree.unique_laws, over, d.tree.nodes, d.tree.depth, over, d.tree.bytes_float32,
+                d.solve.seconds, 100 * row.relative_cost, 100 * d.engine_cost, d.engine.e_p_im_bar,
+                d.engine.e_x_egr);
+  return line;
+}
+
+nlohmann::json design_json(const expl::BlockingStudyRow& row, const expl::MpcDesign& design,
+                           const DesignFigures& d) {
+  return {{"design", row.label},
+          {"blocks", design.blocking.lengths},
+          {"steps", design.constrained_steps},
+          {"n", row.n},
+          {"m", row.m},
+          {"regions", d.regions},
+          {"complete", d.solve.complete},
+          {"unique_laws", d.tree.unique_laws},
+          {"tree_nodes", d.tree.nodes},
+          {"tree_truncated", d.tree.truncated},
+          {"depth", d.tree.depth},
+          {"bytes_float32", d.tree.bytes_float32},
+          {"solve_seconds", d.solve.seconds},
+          {"tracking_cost", row.tracking_cost},
+          {"relative_cost", row.relative_cost},
+          {"engine_e_p_im_bar", d.engine.e_p_im_bar},
+          {"engine_e_x_egr", d.engine.e_x_egr},
+          {"engine_relative_cost", d.engine_cost},
+          {"failures", row.failures}};
+}
+
+}  // namespace
+
+nlohmann::json run_compile_study(const grids::Grid& grid, const CompileSettings& base,
+                                 const StudyArgs& a, std::ostream& text) {
+  const int index = a.point >= 0 ? a.point : middle_point(grid);
+  if (index >= static_cast<int>(grid.points.size()))
+    throw InputError("option --study-point: expected an index below " +
+                     std::to_string(grid.points.size()));
+  const grids::GridPoint& gp = grid.points[static_cast<std::size_t>(index)];
+  const std::vector<expl::MpcDesign> designs = study_designs(base, a.max_blocks);
   expl::CompileOptions o = compile_options(base);
   const expl::PointModel model = expl::point_model(grid, index, 0, o.formulation);
   text << "blocking study at " << model.name << ": fuel step of " << 100 * a.fuel_step
@@ -103,13 +191,7 @@ nlohmann::json run_compile_study(const grids::Grid& grid, const CompileSettings&
   const std::vector<expl::BlockingStudyRow> rows =
       expl::blocking_study(model, designs, fuel_step(gp, model, a.fuel_step), false);
 
-  // the engine the grid was built from (its provenance), unless the user names one
-  std::filesystem::path engine_file = a.engine;
-  if (engine_file.empty() && grid.provenance.is_object() && grid.provenance.contains("engine") &&
-      grid.provenance["engine"].is_string() &&
-      std::filesystem::is_regular_file(grid.provenance["engine"].get<std::string>()))
-    engine_file = grid.provenance["engine"].get<std::string>();
-  if (engine_file.empty()) engine_file = engine::default_engine_parameter_path();
+  const std::filesystem::path engine_file = study_engine_file(grid, a.engine);
   const engine::EngineParameters params = engine::load_engine_parameters(engine_file);
   text << "engine runs on " << engine_file.string() << "\n";
   const sim::RunMetrics engine_ref = engine_run(grid, params, o.formulation, true);
@@ -127,52 +209,12 @@ nlohmann::json run_compile_study(const grids::Grid& grid, const CompileSettings&
   md << line;
   nlohmann::json out = nlohmann::json::array();
   for (std::size_t k = 0; k < designs.size(); ++k) {
-    const expl::BlockingStudyRow& row = rows[k + 1];
-    expl::PointModel m = model;
-    m.design = designs[k];
-    const mpqp::Problem q = expl::build_fb_mpqp(m, m.design).problem;
-    mpqp::SolverOptions so;
-    so.time_limit = a.time_limit_s;
-    so.threads = base.threads;
-    mpqp::SolverStats st;
-    const mpqp::Partition part = mpqp::solve_mpqp(q, so, &st);
-    expl::TreeOptions to;
-    to.threads = base.threads;
-    to.max_nodes = kStudyTreeBudget;
-    const expl::TreeBuild tb = expl::compile_explicit(part, 2, {}, to);
-    expl::FormulationOptions f = o.formulation;
-    f.design = designs[k];
-    const sim::RunMetrics em = engine_run(grid, params, f, false);
-    const double engine_cost = engine_relative_cost(em, engine_ref);
-    const char* over = tb.stats.truncated ? ">= " : "";
-    std::snprintf(line, sizeof line,
-                  "| %s | %d | %d | %s%zu | %d | %s%d | %d | %s%zu | %.1f | %+.2f %% | %+.1f %% "
-                  "(e_p_im %.4f, e_x_egr %.4f) |\n",
-                  row.label.c_str(), row.n, row.m, st.complete ? "" : ">= ", part.regions.size(),
-                  tb.stats.unique_laws, over, tb.stats.nodes, tb.stats.depth, over,
-                  tb.stats.bytes_float32, st.seconds, 100 * row.relative_cost, 100 * engine_cost,
-                  em.e_p_im_bar, em.e_x_egr);
-    md << line;
-    text << line;
-    out.push_back({{"design", row.label},
-                   {"blocks", designs[k].blocking.lengths},
-                   {"steps", designs[k].constrained_steps},
-                   {"n", row.n},
-                   {"m", row.m},
-                   {"regions", part.regions.size()},
-                   {"complete", st.complete},
-                   {"unique_laws", tb.stats.unique_laws},
-                   {"tree_nodes", tb.stats.nodes},
-                   {"tree_truncated", tb.stats.truncated},
-                   {"depth", tb.stats.depth},
-                   {"bytes_float32", tb.stats.bytes_float32},
-                   {"solve_seconds", st.seconds},
-                   {"tracking_cost", row.tracking_cost},
-                   {"relative_cost", row.relative_cost},
-                   {"engine_e_p_im_bar", em.e_p_im_bar},
-                   {"engine_e_x_egr", em.e_x_egr},
-                   {"engine_relative_cost", engine_cost},
-                   {"failures", row.failures}});
+    const DesignFigures d = measure_design(grid, params, model, o.formulation, designs[k],
+                                           engine_ref, a.time_limit_s, base.threads);
+    const std::string row_line = design_line(rows[k + 1], d);
+    md << row_line;
+    text << row_line;
+    out.push_back(design_json(rows[k + 1], designs[k], d));
   }
   if (!a.output.empty()) write_file_atomic(a.output, md.str());
   return {{"point", index},

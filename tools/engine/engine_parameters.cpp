@@ -100,11 +100,14 @@ JsonReader read_document(const fs::path& path) {
 
 }  // namespace
 
-EngineParameters load_engine_parameters(const fs::path& path) {
-  const JsonReader doc = read_document(path);
-  EngineParameters p{};
-  p.source = path.string();
+namespace {
 
+// PI_egropt must lie inside (0, 1) by at least this: the EGR valve's flow divides by
+// 1 - PI_egropt (engine_model.cpp), and a ratio at 0 or 1 is no optimum.
+constexpr double kPiEgrOptMargin = 1e-6;
+
+// input_ranges: the speed, fuel and actuator ranges the model is valid on.
+void read_input_ranges(const JsonReader& doc, EngineParameters& p) {
   const JsonReader ranges = doc.object("input_ranges");
   read_range(ranges, "n_e_rpm", p.ranges.n_e_min, p.ranges.n_e_max);
   double fuel_lo = 0;
@@ -112,8 +115,10 @@ EngineParameters load_engine_parameters(const fs::path& path) {
   read_range(ranges, "u_egr_percent_open", p.ranges.u_egr_min, p.ranges.u_egr_max);
   read_range(ranges, "u_vgt_percent_open", p.ranges.u_vgt_min, p.ranges.u_vgt_max);
   if (p.ranges.n_e_min <= 0) ranges.fail("n_e_rpm", "a positive minimum speed");
+}
 
-  const JsonReader par = doc.object("parameters");
+// gas, ambient and manifolds.
+void read_gas_and_manifolds(const JsonReader& par, EngineParameters& p) {
   const JsonReader gas = par.object("gas");
   p.c_pa = positive(gas, "c_pa");
   p.c_pe = positive(gas, "c_pe");
@@ -136,7 +141,10 @@ EngineParameters load_engine_parameters(const fs::path& path) {
   p.T_im = positive(man, "T_im");
   p.p_im_init = positive(man, "p_im_Init");
   p.p_em_init = positive(man, "p_em_Init");
+}
 
+// cylinder and exhaust_pipe.
+void read_cylinder(const JsonReader& par, EngineParameters& p) {
   const JsonReader cyl = par.object("cylinder");
   p.V_d = positive(cyl, "V_d");
   p.r_c = positive(cyl, "r_c");
@@ -157,17 +165,23 @@ EngineParameters load_engine_parameters(const fs::path& path) {
   p.d_pipe = positive(pipe, "d_pipe");
   p.l_pipe = positive(pipe, "l_pipe");
   p.n_pipe = positive(pipe, "n_pipe");
+}
 
+// egr: the valve's area, flow parabola and actuator.
+void read_egr(const JsonReader& par, EngineParameters& p) {
   const JsonReader egr = par.object("egr");
   p.A_egrmax = positive(egr, "A_egrmax");
-  p.Pi_egropt = egr.number_in("PI_egropt", 1e-6, 1 - 1e-6);
+  p.Pi_egropt = egr.number_in("PI_egropt", kPiEgrOptMargin, 1 - kPiEgrOptMargin);
   p.c_egr = fixed_vector<3>(egr, "c_egr");
   if (!(p.c_egr[0] < 0)) egr.fail("c_egr", "a concave parabola (first coefficient < 0)");
   p.tau_degr = egr.number_in("tau_degr", 0, 10);
   p.tau_egr1 = positive(egr, "tau_egr1");
   p.tau_egr2 = positive(egr, "tau_egr2");
   p.K_egr = egr.number("K_egr");
+}
 
+// turbine: the VGT's area, efficiency map and actuator.
+void read_turbine(const JsonReader& par, EngineParameters& p) {
   const JsonReader tur = par.object("turbine");
   p.A_vgtmax = positive(tur, "A_vgtmax");
   p.R_t = positive(tur, "R_t");
@@ -184,7 +198,10 @@ EngineParameters load_engine_parameters(const fs::path& path) {
   p.c_vgt2 = tur.number("c_vgt2");
   p.tau_vgt = positive(tur, "tau_vgt");
   p.tau_dvgt = tur.number_in("tau_dvgt", 0, 10);
+}
 
+// compressor (flow and efficiency maps) and turbo (inertia, initial speed).
+void read_compressor_and_turbo(const JsonReader& par, EngineParameters& p) {
   const JsonReader com = par.object("compressor");
   p.R_c = positive(com, "R_c");
   p.c_psi2 = com.number("c_psi2");
@@ -201,6 +218,22 @@ EngineParameters load_engine_parameters(const fs::path& path) {
   const JsonReader turbo = par.object("turbo");
   p.J_t = positive(turbo, "J_t");
   p.omega_t_init = positive(turbo, "omega_t_Init");
+}
+
+}  // namespace
+
+// Section by section, always in this order (it decides which error a file with several reports).
+EngineParameters load_engine_parameters(const fs::path& path) {
+  const JsonReader doc = read_document(path);
+  EngineParameters p{};
+  p.source = path.string();
+  read_input_ranges(doc, p);
+  const JsonReader par = doc.object("parameters");
+  read_gas_and_manifolds(par, p);
+  read_cylinder(par, p);
+  read_egr(par, p);
+  read_turbine(par, p);
+  read_compressor_and_turbo(par, p);
   return p;
 }
 

@@ -12,6 +12,28 @@ namespace empc::engine {
 
 namespace {
 
+// The optimisation's tolerances, all on the scaled problem (inputs in [0, 1], constraints of
+// order one; SpeedProblem):
+// NLopt's constraint tolerance: a limit (lambda, turbo speed, p_em) may be exceeded by 1e-6 of
+// its scale, far below what the full-load curve resolves.
+constexpr double kConstraintTol = 1e-6;
+// NLopt stops when no input moves by more than this (1e-5 of its range: 0.001 % of the valve).
+constexpr double kInputTol = 1e-5;
+// A start's result counts as feasible within this: above kConstraintTol, since COBYLA's last
+// point may sit on its constraint tolerance.
+constexpr double kStartAcceptTol = 1e-5;
+// The polished point is reported converged when it meets the limits within this.
+constexpr double kConvergedTol = 1e-9;
+// A tiny cost per unit of EGR opening settles the tie where the valve carries no flow (p_im
+// above p_em): 0.01 Nm for the whole range.
+constexpr double kEgrTieCost = 1e-5;
+// The smoke limit counts as active within this of lambda_min; the fuel is then bisected until
+// its bracket is this narrow (a fraction of the fuel range, far below a mg).
+constexpr double kSmokeLimitActive = 1e-3;
+constexpr double kBisectionWidth = 1e-12;
+// Slack of the speed and scan loops against roundoff in their float steps.
+constexpr double kStepSlack = 1e-9;
+
 // One speed's optimisation: the steady state at candidate inputs, warm-started from the last
 // converged one (NLopt moves in small steps, so Newton needs only a few iterations).
 struct SpeedProblem {
@@ -56,16 +78,11 @@ bool feasible(const SpeedProblem& sp, const SpeedProblem::Eval& e, double tol) {
   return e.ok && c[0] <= tol && c[1] <= tol && c[2] <= tol;
 }
 
-FullLoadPoint solve_speed(const EngineSteadyState& steady, const FullLoadOptions& o, double n,
-                          const std::optional<std::array<double, 3>>& previous) {
-  const InputRanges& rg = steady.model().parameters().ranges;
-  SpeedProblem sp{steady, o, n, std::nullopt};
-
-  std::vector<std::array<double, 3>> starts;
-  if (previous) starts.push_back(*previous);
-  starts.push_back({0.6, 0.0, 0.4});
-  starts.push_back({0.5, 0.0, 0.7});
-
+// The best of NLopt's local searches (COBYLA) from each start: the feasible inputs (scaled to
+// [0, 1]) with the most torque, if any.
+std::optional<std::array<double, 3>> best_start(SpeedProblem& sp,
+                                                const std::vector<std::array<double, 3>>& starts) {
+  const InputRanges& rg = sp.steady.model().parameters().ranges;
   std::optional<std::array<double, 3>> best;
   double best_torque = -1e300;
   for (const auto& s0 : starts) {
@@ -76,9 +93,7 @@ FullLoadPoint solve_speed(const EngineSteadyState& steady, const FullLoadOptions
         [](unsigned, const double* z, double*, void* data) {
           auto* sp = static_cast<SpeedProblem*>(data);
           const auto e = sp->at(z);
-          // A tiny cost on the EGR opening settles the tie where the valve carries no flow
-          // (p_im above p_em): 0.01 Nm for the whole range.
-          return e.ok ? -e.r.s.M_e / 1000 + 1e-5 * z[1] : 10.0;
+          return e.ok ? -e.r.s.M_e / 1000 + kEgrTieCost * z[1] : 10.0;
         },
         &sp);
     opt.add_inequality_mconstraint(
@@ -86,8 +101,8 @@ FullLoadPoint solve_speed(const EngineSteadyState& steady, const FullLoadOptions
           auto* sp = static_cast<SpeedProblem*>(data);
           sp->constraints(sp->at(z), c);
         },
-        &sp, {1e-6, 1e-6, 1e-6});
-    opt.set_xtol_abs(1e-5);
+        &sp, {kConstraintTol, kConstraintTol, kConstraintTol});
+    opt.set_xtol_abs(kInputTol);
     opt.set_maxeval(300);
     opt.set_initial_step(0.05);
     std::vector<double> z(s0.begin(), s0.end());
@@ -98,24 +113,21 @@ FullLoadPoint solve_speed(const EngineSteadyState& steady, const FullLoadOptions
       continue;  // a failed start (roundoff, limits) leaves the others
     }
     const auto e = sp.at(z.data());
-    if (feasible(sp, e, 1e-5) && e.r.s.M_e > best_torque) {
+    if (feasible(sp, e, kStartAcceptTol) && e.r.s.M_e > best_torque) {
       best_torque = e.r.s.M_e;
       best = std::array<double, 3>{z[0], z[1], z[2]};
     }
   }
+  return best;
+}
 
-  FullLoadPoint pt;
-  pt.n_rpm = n;
-  if (!best) {
-    pt.evaluations = sp.evaluations;
-    return pt;
-  }
-  // Polish: with the smoke limit active, put u_delta exactly on it (lambda falls as fuel rises).
-  std::array<double, 3> z = *best;
+// Polish: with the smoke limit active, put u_delta exactly on it (lambda falls as fuel rises),
+// by bisection on the fuel; z is moved there and its steady state returned.
+SpeedProblem::Eval polish_on_smoke_limit(SpeedProblem& sp, std::array<double, 3>& z) {
   auto e = sp.at(z.data());
-  if (e.r.s.lambda_air_fresh < o.lambda_min + 1e-3) {
+  if (e.r.s.lambda_air_fresh < sp.o.lambda_min + kSmokeLimitActive) {
     double lo = z[0] * 0.9, hi = std::min(1.0, z[0] * 1.1);
-    for (int k = 0; k < 60 && hi - lo > 1e-12; ++k) {
+    for (int k = 0; k < 60 && hi - lo > kBisectionWidth; ++k) {
       std::array<double, 3> m = z;
       m[0] = 0.5 * (lo + hi);
       const auto em = sp.at(m.data());
@@ -127,7 +139,28 @@ FullLoadPoint solve_speed(const EngineSteadyState& steady, const FullLoadOptions
     z[0] = lo;
     e = sp.at(z.data());
   }
-  pt.converged = feasible(sp, e, 1e-9);
+  return e;
+}
+
+FullLoadPoint solve_speed(const EngineSteadyState& steady, const FullLoadOptions& o, double n,
+                          const std::optional<std::array<double, 3>>& previous) {
+  const InputRanges& rg = steady.model().parameters().ranges;
+  SpeedProblem sp{steady, o, n, std::nullopt};
+  std::vector<std::array<double, 3>> starts;
+  if (previous) starts.push_back(*previous);
+  starts.push_back({0.6, 0.0, 0.4});
+  starts.push_back({0.5, 0.0, 0.7});
+  const std::optional<std::array<double, 3>> best = best_start(sp, starts);
+
+  FullLoadPoint pt;
+  pt.n_rpm = n;
+  if (!best) {
+    pt.evaluations = sp.evaluations;
+    return pt;
+  }
+  std::array<double, 3> z = *best;
+  const SpeedProblem::Eval e = polish_on_smoke_limit(sp, z);
+  pt.converged = feasible(sp, e, kConvergedTol);
   pt.M_e_Nm = e.r.s.M_e;
   pt.P_kW = pt.M_e_Nm * n * std::numbers::pi / 30 / 1000;
   pt.u_delta_mg = z[0] * rg.u_delta_max;
@@ -178,7 +211,8 @@ FullLoadCurve compute_full_load(const EngineParameters& p, const FullLoadOptions
   const EngineSteadyState steady(p);
   std::vector<FullLoadPoint> pts;
   std::optional<std::array<double, 3>> previous;
-  const int n_speeds = static_cast<int>(std::floor((o.n_max - o.n_min) / o.n_step + 1e-9)) + 1;
+  const int n_speeds =
+      static_cast<int>(std::floor((o.n_max - o.n_min) / o.n_step + kStepSlack)) + 1;
   for (int i = 0; i < n_speeds; ++i) {
     const double n = std::min(o.n_max, o.n_min + i * o.n_step);
     FullLoadPoint pt = solve_speed(steady, o, n, previous);
@@ -196,7 +230,7 @@ Gtr4Speeds gtr4_speeds(const FullLoadCurve& curve, double n_idle) {
   // A 1 rpm scan of the interpolated curve.
   const double lo = curve.n_min(), hi = curve.n_max();
   std::vector<double> n, P, M;
-  for (double v = lo; v <= hi + 1e-9; v += 1) {
+  for (double v = lo; v <= hi + kStepSlack; v += 1) {
     n.push_back(v);
     M.push_back(curve.torque_at(v));
     P.push_back(curve.power_kW_at(v));
