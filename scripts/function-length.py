@@ -85,6 +85,9 @@ def strip(text):
 
 def function_name(head):
     """The name before the parameter list of a signature ending in ')' plus qualifiers."""
+    trailing = list(re.finditer(r"\)\s*(?:(?:const|noexcept|mutable)\s*)*->", head))
+    if trailing:
+        head = head[: trailing[-1].start() + 1]  # drop a trailing return type
     close = head.rfind(")")
     depth = 0
     for k in range(close, -1, -1):
@@ -183,13 +186,56 @@ def sources(paths):
                     yield full
 
 
+SELF_TEST = r"""
+namespace a {
+constexpr int kTable[] = {1, 2,
+                          3};
+struct S {
+  int f() const { return 1; }
+  S(int x) : x_{x}, y_(2) {
+    g([] { return 0; });
+  }
+  int x_, y_;
+};
+extern "C" {
+int c_fn(void) {
+  const char* s = "}{";
+  const char* r = R"x({ ")x";
+  return '{' + 1'000;
+}
+}
+template <typename T>
+auto h(T t) -> decltype(t) {
+  if (t) {
+    return t;
+  }
+  return t;
+}
+}  // namespace a
+"""
+
+
+def self_test():
+    """The scanner on a snippet with the constructs it must get right; exit 1 on a mismatch."""
+    want = [("f", 5, 5), ("S", 6, 8), ("c_fn", 12, 16), ("h", 19, 24)]
+    got = sorted(functions(strip(SELF_TEST.lstrip("\n"))), key=lambda r: r[1])
+    if got != want:
+        print("self-test failed: got %s, expected %s" % (got, want), file=sys.stderr)
+        return 1
+    print("self-test passed")
+    return 0
+
+
 def main():
     signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # quiet when piped into head
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("paths", nargs="*", help="folders or files (default: %s)" % " ".join(DEFAULT_DIRS))
     ap.add_argument("--max", type=int, default=80, help="longest allowed function, in lines")
     ap.add_argument("--all", action="store_true", help="print every function with its length")
+    ap.add_argument("--self-test", action="store_true", help="check the scanner on a snippet")
     a = ap.parse_args()
+    if a.self_test:
+        return self_test()
     os.chdir(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
     rows = []
     for path in sources(a.paths or DEFAULT_DIRS):

@@ -6,6 +6,15 @@
 
 namespace empc::cli::benchrt {
 
+namespace {
+
+// A Cholesky pivot of the working set's S below this fraction of its diagonal (plus one) means
+// S is singular to working precision (the elimination's roundoff is about 1e-16 per term): the
+// warm start is then not trusted and the dense QP solves (bench_runtime_lean_qp.hpp).
+constexpr double kCholeskyPivotTol = 1e-14;
+
+}  // namespace
+
 LeanBlockedMpc::LeanBlockedMpc(expl::MpcKind kind, const expl::PointModel& model)
     : kind_(kind),
       model_(model),
@@ -84,7 +93,7 @@ bool LeanBlockedMpc::warm_start_is_optimal() {
     const double diag = S[j * n + j];
     double d = diag;
     for (int q = 0; q < j; ++q) d -= S[j * n + q] * S[j * n + q];
-    if (!(d > 1e-14 * (1.0 + diag))) return false;
+    if (!(d > kCholeskyPivotTol * (1.0 + diag))) return false;
     S[j * n + j] = std::sqrt(d);
     for (int i = j + 1; i < k; ++i) {
       double s = S[i * n + j];

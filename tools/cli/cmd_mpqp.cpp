@@ -308,7 +308,7 @@ void register_mpqp(CLI::App& app) {
     auto prob = std::make_shared<std::string>();
     auto samples = std::make_shared<long>(100000);
     auto seed = std::make_shared<std::uint64_t>(1);
-    auto tol = std::make_shared<double>(1e-8);
+    auto tol = std::make_shared<double>(CheckOptions{}.tol);
     auto threads = std::make_shared<unsigned>(0);
     auto max_lps = std::make_shared<long>(CheckOptions{}.max_overlap_pairs);
     auto quiet = std::make_shared<bool>(false);

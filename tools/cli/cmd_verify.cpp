@@ -23,7 +23,7 @@ struct VerifyArgs {
   long samples = 100000;
   long independent_max_candidates = expl::VerifyOptions().independent_max_candidates;
   bool no_independent = false;
-  double tol = 1e-8;
+  double tol = expl::VerifyOptions().tol;
   std::uint64_t seed = 1;
   unsigned threads = 0;
   bool quiet = false, json = false;

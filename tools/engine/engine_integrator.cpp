@@ -11,6 +11,13 @@ namespace odeint = boost::numeric::odeint;
 
 namespace {
 
+// An interval is done when less than this fraction of it remains: the time reached is a sum of
+// steps, whose roundoff (about 1e-16 per step) stays far below it.
+constexpr double kSpanDone = 1e-12;
+// A rejected step below this [s] means the step-size control has collapsed (the model's fastest
+// time constants are milliseconds; bench engine prints them), and the run stops with an error.
+constexpr double kStepCollapsed_s = 1e-12;
+
 // The controlled-stepper loop shared by the explicit steppers. `h` carries the step size across
 // calls; `steps` and `rejected` count.
 template <class Controlled>
@@ -23,7 +30,7 @@ void controlled_loop(Controlled& stepper, const EngineModel& model, const ModelI
   double t = t0;
   double h = std::min(h_keep, span);
   int failures = 0;
-  while (t1 - t > 1e-12 * span) {
+  while (t1 - t > kSpanDone * span) {
     const bool last = t + h >= t1;
     if (last) h = t1 - t;
     const double h_tried = h;
@@ -42,7 +49,7 @@ void controlled_loop(Controlled& stepper, const EngineModel& model, const ModelI
     } else {
       ++rejected;
       h_keep = std::min(h_keep, h);
-      if (++failures > 200 || h < 1e-12)
+      if (++failures > 200 || h < kStepCollapsed_s)
         throw std::runtime_error("engine model: step size collapsed at t = " + std::to_string(t) +
                                  " s (h = " + std::to_string(h_tried) + " s)");
     }

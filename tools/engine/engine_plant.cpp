@@ -6,6 +6,7 @@
 
 #include "common/error.hpp"
 #include "tools/engine/engine_steady.hpp"
+#include "tools/engine/tolerances.hpp"
 
 namespace empc::engine {
 
@@ -13,7 +14,7 @@ namespace {
 
 // Breakpoints closer than this to a piece's ends are the same instant (time sums in floating
 // point drift by far less).
-constexpr double kTimeEps = 1e-9;
+constexpr double kTimeEps = kRoundoffSlack;
 
 void check_finite(double v, const char* name) {
   if (!std::isfinite(v))

@@ -18,6 +18,13 @@ using Mat = Eigen::Matrix<double, kN, kN>;
 // Newton stops at this residual; the acceptance test below (1e-9) leaves margin for it.
 constexpr double kNewtonTol = 1e-12;
 constexpr double kAcceptTol = 1e-9;
+// Forward-difference step of Newton's Jacobian, relative to each unknown (at least 1): above
+// sqrt(machine epsilon) (1.5e-8), so the residual's own noise (its fixed point stops at 1e-11,
+// engine_model.cpp) stays well below the difference it divides.
+constexpr double kJacobianStep = 1e-7;
+// Sufficient decrease of the backtracking line search (Armijo's condition on the residual's
+// norm; 1e-4 is the customary choice, Nocedal and Wright, Numerical Optimization, Sec. 3.1).
+constexpr double kSufficientDecrease = 1e-4;
 
 struct Problem {
   const EngineModel& model;
@@ -77,7 +84,7 @@ bool newton(const Problem& pr, Vec& z, int& iterations, int max_iter = 60) {
     Mat J;
     for (int j = 0; j < kN; ++j) {
       Vec zp = z;
-      const double h = 1e-7 * std::max(1.0, std::abs(z(j)));
+      const double h = kJacobianStep * std::max(1.0, std::abs(z(j)));
       zp(j) += h;
       J.col(j) = (pr.residual(zp) - r) / h;
     }
@@ -93,7 +100,7 @@ bool newton(const Problem& pr, Vec& z, int& iterations, int max_iter = 60) {
       pr.project(zn);
       const Vec rn = pr.residual(zn);
       const double nn = rn.lpNorm<Eigen::Infinity>();
-      if (std::isfinite(nn) && nn < (1 - 1e-4 * alpha) * norm) {
+      if (std::isfinite(nn) && nn < (1 - kSufficientDecrease * alpha) * norm) {
         z = zn;
         r = rn;
         norm = nn;

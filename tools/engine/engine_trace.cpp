@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "common/atomic_file.hpp"
+#include "tools/engine/tolerances.hpp"
 #include "tools/plot/plot.hpp"
 
 namespace empc::engine {
@@ -17,7 +18,7 @@ std::vector<TraceRow> run_step(grids::Plant& plant, const StepSpec& spec) {
   for (long k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) * spec.dt_s;
     // The input held over (t, t + dt): the step starts at the first sample at or after at_s.
-    const grids::PlantInputs& u = t + 1e-9 < spec.at_s ? spec.from : spec.to;
+    const grids::PlantInputs& u = t + kRoundoffSlack < spec.at_s ? spec.from : spec.to;
     const grids::PlantOutputs y = plant.step(u, spec.dt_s);
     rows.push_back({static_cast<double>(k + 1) * spec.dt_s, u, y});
   }

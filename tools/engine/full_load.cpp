@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "tools/engine/engine_steady.hpp"
+#include "tools/engine/tolerances.hpp"
 
 namespace empc::engine {
 
@@ -31,8 +32,6 @@ constexpr double kEgrTieCost = 1e-5;
 // its bracket is this narrow (a fraction of the fuel range, far below a mg).
 constexpr double kSmokeLimitActive = 1e-3;
 constexpr double kBisectionWidth = 1e-12;
-// Slack of the speed and scan loops against roundoff in their float steps.
-constexpr double kStepSlack = 1e-9;
 
 // One speed's optimisation: the steady state at candidate inputs, warm-started from the last
 // converged one (NLopt moves in small steps, so Newton needs only a few iterations).
@@ -212,7 +211,7 @@ FullLoadCurve compute_full_load(const EngineParameters& p, const FullLoadOptions
   std::vector<FullLoadPoint> pts;
   std::optional<std::array<double, 3>> previous;
   const int n_speeds =
-      static_cast<int>(std::floor((o.n_max - o.n_min) / o.n_step + kStepSlack)) + 1;
+      static_cast<int>(std::floor((o.n_max - o.n_min) / o.n_step + kRoundoffSlack)) + 1;
   for (int i = 0; i < n_speeds; ++i) {
     const double n = std::min(o.n_max, o.n_min + i * o.n_step);
     FullLoadPoint pt = solve_speed(steady, o, n, previous);
@@ -230,7 +229,7 @@ Gtr4Speeds gtr4_speeds(const FullLoadCurve& curve, double n_idle) {
   // A 1 rpm scan of the interpolated curve.
   const double lo = curve.n_min(), hi = curve.n_max();
   std::vector<double> n, P, M;
-  for (double v = lo; v <= hi + kStepSlack; v += 1) {
+  for (double v = lo; v <= hi + kRoundoffSlack; v += 1) {
     n.push_back(v);
     M.push_back(curve.torque_at(v));
     P.push_back(curve.power_kW_at(v));

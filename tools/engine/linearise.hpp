@@ -15,7 +15,9 @@ Eigen::Matrix<double, kStates, kStates> state_jacobian(const EngineModel& model,
 struct Stiffness {
   std::complex<double> fastest, slowest;
   double ratio() const {
-    return std::abs(fastest.real()) / std::max(1e-300, std::abs(slowest.real()));
+    // a zero slowest eigenvalue (an integrator) gives a huge ratio, not a division by zero
+    constexpr double kZeroGuard = 1e-300;
+    return std::abs(fastest.real()) / std::max(kZeroGuard, std::abs(slowest.real()));
   }
 };
 Stiffness stiffness(const EngineModel& model, const State& x, const ModelInputs& u);

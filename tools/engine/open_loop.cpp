@@ -6,6 +6,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "tools/engine/tolerances.hpp"
+
 namespace empc::engine {
 
 namespace {
@@ -88,9 +90,12 @@ std::string check_physical(const OpenLoopResult& r, const EngineParameters& p) {
   in("omega_t", r.states[kOmegaT], 100, 200000 * 3.14159265358979 / 30);
   // The EGR actuator overshoots (K_egr > 1), so its lag states stay in the command range but the
   // combined position may leave it briefly; the lag states themselves may not.
-  in("u_egr1", r.states[kUegr1], p.ranges.u_egr_min - 1e-9, p.ranges.u_egr_max + 1e-9);
-  in("u_egr2", r.states[kUegr2], p.ranges.u_egr_min - 1e-9, p.ranges.u_egr_max + 1e-9);
-  in("u_vgt", r.states[kUvgt], p.ranges.u_vgt_min - 1e-9, p.ranges.u_vgt_max + 1e-9);
+  in("u_egr1", r.states[kUegr1], p.ranges.u_egr_min - kRoundoffSlack,
+     p.ranges.u_egr_max + kRoundoffSlack);
+  in("u_egr2", r.states[kUegr2], p.ranges.u_egr_min - kRoundoffSlack,
+     p.ranges.u_egr_max + kRoundoffSlack);
+  in("u_vgt", r.states[kUvgt], p.ranges.u_vgt_min - kRoundoffSlack,
+     p.ranges.u_vgt_max + kRoundoffSlack);
   in("x_egr", r.x_egr, 0, 0.9);
   in("W_c", r.W_c, 1e-4, 2);
   return bad.str();

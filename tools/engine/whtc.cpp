@@ -9,6 +9,7 @@
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
 #include "tools/engine/engine_steady.hpp"
+#include "tools/engine/tolerances.hpp"
 
 namespace empc::engine {
 
@@ -81,7 +82,7 @@ NormalisedCycle load_normalised_cycle(const std::filesystem::path& csv) {
 TorqueMap::TorqueMap(const EngineParameters& p, const FullLoadCurve& curve, double fuel_step)
     : curve_(curve) {
   for (const auto& pt : curve.points()) speeds_.push_back(pt.n_rpm);
-  for (double f = 0; f < p.ranges.u_delta_max - 1e-9; f += fuel_step) fuels_.push_back(f);
+  for (double f = 0; f < p.ranges.u_delta_max - kRoundoffSlack; f += fuel_step) fuels_.push_back(f);
   fuels_.push_back(p.ranges.u_delta_max);
   M_.assign(speeds_.size() * fuels_.size(), 0);
   const EngineSteadyState steady(p);
