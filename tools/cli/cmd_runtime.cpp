@@ -148,6 +148,21 @@ LoadLatency measure_load_latency(const Output& out, std::size_t blob_size) {
   return l;
 }
 
+// After the modes: where the inputs came from, the goals, and the online steps (a) could not
+// build.
+void print_summary(const Output& out, const std::string& seq_source, const BenchGrid& g,
+                   long online_count, int windows, const nlohmann::json& goals) {
+  out.text() << "  inputs: " << seq_source << "; online (a) and (b) on "
+             << (g.online ? std::to_string(online_count) : "no") << " steps in " << windows
+             << " windows spread over them; design of (b): " << g.design_from << "\n";
+  for (const auto& goal : goals) out.text() << goal["text"].get<std::string>();
+  if (g.online && g.online->build_failures() > 0)
+    out.text() << "  online (a): " << g.online->build_failures()
+               << " steps (over the three modes) whose interpolated model the formulation "
+                  "rejected, the first: "
+               << g.online->first_build_failure() << "\n";
+}
+
 void run(const Options& o) {
   if (!o.replay.empty()) {  // the callgrind child
     const std::string bytes = read_file(o.blob_path);
@@ -202,16 +217,7 @@ void run(const Options& o) {
     modes.push_back(mode_json(f, o.passes, info.max_depth));
     if (m == EMPC_MODE_MPC_FF) goals = check_goals(f);
   }
-  out.text() << "  inputs: " << seq_source << "; online (a) and (b) on "
-             << (g.online ? std::to_string(online_count_all) : "no") << " steps in "
-             << o.online_windows << " windows spread over them; design of (b): " << g.design_from
-             << "\n";
-  for (const auto& goal : goals) out.text() << goal["text"].get<std::string>();
-  if (g.online && g.online->build_failures() > 0)
-    out.text() << "  online (a): " << g.online->build_failures()
-               << " steps (over the three modes) whose interpolated model the formulation "
-                  "rejected, the first: "
-               << g.online->first_build_failure() << "\n";
+  print_summary(out, seq_source, g, online_count_all, o.online_windows, goals);
   if (!o.plot.empty()) {
     plot::lines(o.plot, "empc bench runtime: " + blob.source, {dist, tail});
     out.text() << "  wrote " << o.plot << "\n";
