@@ -251,6 +251,21 @@ void check_axis(const std::vector<double>& axis, const char* name) {
 
 }  // namespace
 
+ControllerBlobSize controller_blob_size(const ExplicitController& controller, int p,
+                                        BlobScalar scalar) {
+  ControllerEncoder enc(scalar, "controller");
+  const Encoded e = enc.encode(controller, p);
+  const std::size_t z = scalar == BlobScalar::Float32 ? 4 : 8;
+  ControllerBlobSize out;
+  out.splits = static_cast<int>(e.tree.size() / EMPC_TREE_WORDS);
+  out.hyperplanes = static_cast<int>(e.hp.size() / (e.p + 1));
+  out.laws = static_cast<int>(e.laws.size() / (EMPC_NU * (e.p + 1)));
+  out.depth = static_cast<int>(e.depth);
+  out.bytes = (e.box.size() + e.hp.size() + e.laws.size()) * z +
+              (e.tree.size() + EMPC_CTRL_WORDS) * sizeof(std::uint32_t);
+  return out;
+}
+
 std::vector<std::uint8_t> write_blob(const ControllerTable& table, BlobScalar scalar,
                                      BlobStats* stats) {
   check_axis(table.speed_rpm, "speed_rpm");

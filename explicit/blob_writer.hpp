@@ -33,6 +33,17 @@ struct BlobStats {
   std::size_t law_fb_bytes = 0, law_ff_bytes = 0;
 };
 
+// One controller as the blob stores it (its box, deduplicated hyperplanes and laws, split
+// records and controller record; shared controllers and the grid's tables not counted).
+struct ControllerBlobSize {
+  std::size_t bytes = 0;
+  int splits = 0, hyperplanes = 0, laws = 0, depth = 0;
+};
+// `p` is the controller's parameter dimension (EMPC_P_FB or EMPC_P_FF). Throws InputError as
+// write_blob does.
+ControllerBlobSize controller_blob_size(const ExplicitController& controller, int p,
+                                        BlobScalar scalar);
+
 // Serializes `table`. Throws InputError naming the grid node, controller and tree node when an
 // index is out of range, a tree is cyclic or deeper than the runtime allows, a dimension is
 // wrong or a number is not finite (also after rounding to float32).

@@ -1,6 +1,7 @@
 #include "explicit/tree.hpp"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -65,14 +66,47 @@ LawCounter& law_counter() {
   return counter;
 }
 
-// Lower is better: the larger side plus cut_weight times the regions on both sides (each cut
+// A split's figures, counted over the regions of a cell (or of a sample of them).
+struct SideCounts {
+  int left = 0, right = 0, both = 0;  // regions reaching each side (a cut one counts in all three)
+  int laws_left = 0, laws_right = 0;  // distinct first-move laws reaching each side
+};
+
+// Lower is better, compared lexicographically; a plane leaving one side empty is useless.
+using Score = std::array<double, 4>;
+constexpr Score kUseless = {1e300, 0, 0, 0};
+
+// SplitRule::Regions: the larger side plus cut_weight times the regions on both sides (each cut
 // region is counted twice, so this penalizes duplication: on local-facet partitions a weight of
 // 1 gives trees with about half the nodes of TJB's pure balance, at similar depth); ties go to
-// the plane leaving fewer distinct laws on its larger side. A plane leaving one side empty is
-// useless.
-double score(int nl, int nr, int laws_left, int laws_right, double cut_weight) {
-  if (nl == 0 || nr == 0) return 1e300;
-  return std::max(nl, nr) + cut_weight * (nl + nr) + 1e-6 * std::max(laws_left, laws_right);
+// the plane leaving fewer distinct laws on its larger side.
+// SplitRule::Laws (ParametricDAQP's rule, Arnström and Axehill): fewest distinct laws on the
+// larger side, then fewest regions cut, then the smaller larger side, then fewest laws on the
+// smaller side. A leaf needs one law, not one region, so regions are only counted to break ties.
+Score score(const SideCounts& c, const TreeOptions& opt) {
+  if (c.left == 0 || c.right == 0) return kUseless;
+  if (opt.split_rule == SplitRule::Laws)
+    return {static_cast<double>(std::max(c.laws_left, c.laws_right)),
+            static_cast<double>(c.both), static_cast<double>(std::max(c.left, c.right)),
+            static_cast<double>(std::min(c.laws_left, c.laws_right))};
+  return {std::max(c.left, c.right) + opt.cut_weight * (c.left + c.right) +
+              1e-6 * std::max(c.laws_left, c.laws_right),
+          0, 0, 0};
+}
+
+// Adds one region on side(s) `s` to the counts.
+void count_side(SideCounts& c, LawCounter& laws, int law, Side s) {
+  if (s & kLeft) {
+    ++c.left;
+    laws.add(law, 0);
+  }
+  if (s & kRight) {
+    ++c.right;
+    laws.add(law, 1);
+  }
+  if (s == kBoth) ++c.both;
+  c.laws_left = laws.count[0];
+  c.laws_right = laws.count[1];
 }
 
 struct PathStep {
@@ -416,23 +450,13 @@ Split Builder::process(const Work& work, bool inner_parallel) {
   std::vector<int> sample;
   const int ns = std::min(n, std::max(1, opt_.approx_sample));
   for (int i = 0; i < ns; ++i) sample.push_back(regs[static_cast<std::size_t>(i) * n / ns]);
-  std::vector<std::pair<double, int>> ranked(cand.size());
+  std::vector<std::pair<Score, int>> ranked(cand.size());
   for_each(cand.size(), inner_parallel, [&](std::size_t q) {
     LawCounter& laws = law_counter();
     laws.start();
-    int nl = 0, nr = 0;
-    for (int r : sample) {
-      const Side s = estimated_side(cells_[r], cand[q]);
-      if (s & kLeft) {
-        ++nl;
-        laws.add(cells_[r].law, 0);
-      }
-      if (s & kRight) {
-        ++nr;
-        laws.add(cells_[r].law, 1);
-      }
-    }
-    ranked[q] = {score(nl, nr, laws.count[0], laws.count[1], opt_.cut_weight), cand[q]};
+    SideCounts counts;
+    for (int r : sample) count_side(counts, laws, cells_[r].law, estimated_side(cells_[r], cand[q]));
+    ranked[q] = {score(counts, opt_), cand[q]};
   });
   std::sort(ranked.begin(), ranked.end());
 
@@ -457,24 +481,14 @@ Split Builder::process(const Work& work, bool inner_parallel) {
       classify(regs[i], planes, work.path, lp, &sides[i * np]);
     });
     int best = -1;
-    double best_score = 0;
+    Score best_score = kUseless;
     for (std::size_t q = 0; q < np; ++q) {
       LawCounter& laws = law_counter();
       laws.start();
-      int nl = 0, nr = 0;
-      for (int i = 0; i < n; ++i) {
-        const Side s = sides[i * np + q];
-        if (s & kLeft) {
-          ++nl;
-          laws.add(cells_[regs[i]].law, 0);
-        }
-        if (s & kRight) {
-          ++nr;
-          laws.add(cells_[regs[i]].law, 1);
-        }
-      }
-      if (nl == 0 || nr == 0) continue;
-      const double sc = score(nl, nr, laws.count[0], laws.count[1], opt_.cut_weight);
+      SideCounts counts;
+      for (int i = 0; i < n; ++i) count_side(counts, laws, cells_[regs[i]].law, sides[i * np + q]);
+      if (counts.left == 0 || counts.right == 0) continue;
+      const Score sc = score(counts, opt_);
       if (best < 0 || sc < best_score) {
         best = static_cast<int>(q);
         best_score = sc;

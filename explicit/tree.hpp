@@ -31,7 +31,14 @@
 
 namespace empc::expl {
 
+// How a node picks its plane among the candidates (tree.cpp, score()).
+enum class SplitRule {
+  Regions,  // balance the regions on each side, penalize cut regions (TJB + cut_weight)
+  Laws,     // fewest distinct first-move laws on the larger side (ParametricDAQP)
+};
+
 struct TreeOptions {
+  SplitRule split_rule = SplitRule::Regions;
   // Box-normalized distance below which a region does not cross a plane, and below which two
   // facet planes are one. Real mpQP partitions compute a shared facet twice (once per
   // neighbour, from different active sets) with differences of 1e-9..1e-6; a tolerance below

@@ -55,6 +55,7 @@ void register_bench(CLI::App& app);
 void register_bench_mpqp(CLI::App& bench);
 void register_bench_engine(CLI::App& bench);
 void register_bench_runtime(CLI::App& bench);
+void register_bench_tree(CLI::App& bench);
 
 // For commands whose issue has not landed yet: they exist in --help and fail clearly.
 void register_pending(CLI::App& parent, const std::string& name, const std::string& description,

@@ -9,6 +9,7 @@ void register_bench(CLI::App& app) {
   register_bench_mpqp(*bench);
   register_bench_engine(*bench);
   register_bench_runtime(*bench);
+  register_bench_tree(*bench);
 }
 
 }  // namespace empc::cli
