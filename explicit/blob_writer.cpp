@@ -27,7 +27,7 @@ namespace {
 
 // One controller in blob form; its tree words are byte offsets local to it (blob_format.h).
 struct Encoded {
-  std::uint32_t p = 0, depth = 0, root = 0, root_hp = 0;
+  std::uint32_t p = 0, depth = 0, root = 0;
   std::vector<double> box, hp, laws;  // rounded to the blob's scalar type
   std::vector<std::uint32_t> tree;    // EMPC_TREE_WORDS per split
   int hp_reused = 0;
@@ -42,7 +42,6 @@ struct Encoded {
     }
     k.append(reinterpret_cast<const char*>(tree.data()), tree.size() * sizeof(std::uint32_t));
     k.append(reinterpret_cast<const char*>(&root), sizeof root);
-    k.append(reinterpret_cast<const char*>(&root_hp), sizeof root_hp);
     return k;
   }
 };
@@ -65,32 +64,25 @@ class ControllerEncoder {
     }
     check_graph(c);
     std::map<std::vector<double>, std::uint32_t> hp_index, law_index;
-    // A child's reference and hyperplane, as its parent (or the controller record) names it:
-    // byte offsets of its split record, its law or its hyperplane from the controller's first
-    // one (the runtime adds them to a pointer). Splits are numbered in the order they are named,
-    // which is the order they are queued, so the k-th split taken from the queue is stored k-th:
-    // breadth-first.
-    const std::uint64_t z = scalar_ == BlobScalar::Float32 ? 4 : 8;
-    const std::uint64_t hp_bytes = (p + 1) * z, law_bytes = EMPC_NU * (p + 1) * z;
-    const auto offset = [&](std::uint64_t index, std::uint64_t bytes, const char* what) {
-      if (index * bytes >= EMPC_TREE_LEAF) {
-        fail("tree", std::string("fewer ") + what + " (their byte offsets must stay below 2^31)");
+    // A child's code, as its parent (or the controller record) names it: its hyperplane's index
+    // or EMPC_TREE_LEAF | its law's index (blob_format.h). Splits are numbered in the order they
+    // are named, which is the order they are queued, so the k-th split taken from the queue is
+    // stored k-th: breadth-first.
+    const auto code = [&](std::uint32_t index, const char* what) {
+      if (index > EMPC_TREE_MAX_CODE) {
+        fail("tree", std::string("at most ") + std::to_string(EMPC_TREE_MAX_CODE + 1) + " " +
+                         what + " per controller");
       }
-      return static_cast<std::uint32_t>(index * bytes);
+      return index;
     };
-    struct Item {
-      int src;
-      std::uint32_t depth;
-    };
-    std::deque<Item> queue;
-    std::uint64_t named = 0;
-    const auto name = [&](int src, std::uint32_t depth, std::uint32_t* ref, std::uint32_t* hp) {
+    std::deque<int> queue;
+    std::uint32_t named = 0;
+    // The code of node `src`; a split is queued and numbered.
+    const auto name = [&](int src) -> std::uint32_t {
       const TreeNode& n = c.nodes[static_cast<std::size_t>(src)];
       if (n.left < 0 && n.right < 0) {
         const std::uint32_t law = intern(law_index, law_values(c.laws[n.law], p), e.laws);
-        *ref = EMPC_TREE_LEAF | offset(law, law_bytes, "laws");
-        *hp = 0;
-        return;
+        return EMPC_TREE_LEAF | code(law, "laws");
       }
       const std::string at = "tree node " + std::to_string(src);
       if (n.a.size() != p) fail(at, "a hyperplane of dimension " + std::to_string(p));
@@ -98,23 +90,24 @@ class ControllerEncoder {
       for (int m = 0; m < p; ++m) h.push_back(value(n.a[m], at + " a"));
       h.push_back(value(n.b, at + " b"));
       const std::size_t before = hp_index.size();
-      *hp = offset(intern(hp_index, std::move(h), e.hp), hp_bytes, "hyperplanes");
+      const std::uint32_t hp = code(intern(hp_index, std::move(h), e.hp), "hyperplanes");
       if (hp_index.size() == before) ++e.hp_reused;
-      *ref = offset(named++, 4 * EMPC_TREE_WORDS, "splits");
-      queue.push_back({src, depth});
+      ++named;
+      queue.push_back(src);
+      return hp;
     };
-    name(0, 0, &e.root, &e.root_hp);
-    while (!queue.empty()) {
-      const Item it = queue.front();
+    e.root = name(0);
+    std::vector<std::uint32_t> level_of{0};  // depth of each queued split, by its number
+    for (std::uint32_t k = 0; k < named; ++k) {
+      const int src = queue.front();
       queue.pop_front();
-      e.depth = std::max(e.depth, it.depth + 1);
-      const TreeNode& n = c.nodes[static_cast<std::size_t>(it.src)];
-      for (const int child : {n.left, n.right}) {
-        std::uint32_t ref = 0, hp = 0;
-        name(child, it.depth + 1, &ref, &hp);
-        e.tree.push_back(ref);
-        e.tree.push_back(hp);
-      }
+      e.depth = std::max(e.depth, level_of[k] + 1);
+      const TreeNode& n = c.nodes[static_cast<std::size_t>(src)];
+      const std::uint32_t first = named;
+      const std::uint32_t left = name(n.left), right = name(n.right);
+      level_of.resize(named, level_of[k] + 1);
+      e.tree.push_back(named > first ? first : 0u);
+      e.tree.push_back(left | right << 16);
     }
     return e;
   }
@@ -368,7 +361,6 @@ std::vector<std::uint8_t> write_blob(const ControllerTable& table, BlobScalar sc
     rec[EMPC_C_BOX] = box;
     rec[EMPC_C_DEPTH] = e.depth;
     rec[EMPC_C_ROOT] = e.root;
-    rec[EMPC_C_ROOT_HP] = e.root_hp;
     ctrl_words.insert(ctrl_words.end(), rec, rec + EMPC_CTRL_WORDS);
     tree_words.insert(tree_words.end(), e.tree.begin(), e.tree.end());
     st.tree_nodes += static_cast<int>(2 * n_splits + 1);  // splits and leaves

@@ -12,7 +12,8 @@ typedef struct ctrl_view {
   const unsigned char* hp;     /* its hyperplanes */
   const unsigned char* law;    /* its laws */
   const unsigned char* box;    /* theta_lb then theta_ub */
-  uint32_t root, root_hp, depth;
+  uint32_t root, depth;        /* the root's code (blob_format.h), the deepest leaf's level */
+  size_t hp_bytes, law_bytes;  /* one hyperplane, one law */
 } ctrl_view;
 
 EMPC_HOT const unsigned char* ctrl_record(const empc_ctrl* c, uint32_t ctrl) {
@@ -30,58 +31,79 @@ EMPC_HOT ctrl_view view_controller(const empc_ctrl* c, uint32_t ctrl, const int 
   v.law = scalar_at(s, empc_rd_u32(rec + 4u * EMPC_C_LAW_FIRST), f32);
   v.box = scalar_at(s, empc_rd_u32(rec + 4u * EMPC_C_BOX), f32);
   v.root = empc_rd_u32(rec + 4u * EMPC_C_ROOT);
-  v.root_hp = empc_rd_u32(rec + 4u * EMPC_C_ROOT_HP);
   v.depth = empc_rd_u32(rec + 4u * EMPC_C_DEPTH);
+  v.hp_bytes = (f32 ? 4u : 8u) * ((size_t)empc_rd_u32(rec + 4u * EMPC_C_P) + 1u);
+  v.law_bytes = EMPC_NU * v.hp_bytes;
   return v;
 }
 
-/* Where the split record, hyperplane or law at a byte offset of a tree is (blob_format.h: the
- * offsets are stored so that finding a record is one addition). */
-EMPC_HOT const unsigned char* split_at(const ctrl_view* v, uint32_t ref) {
-  return v->splits + ref;
+/* A descent's position: the split it is at (its index from the controller's first) and the
+ * code its parent named it by (blob_format.h), or a leaf's code once the descent is over. */
+typedef struct tree_pos {
+  uint32_t split, code;
+} tree_pos;
+
+/* Where split `index`, hyperplane `hp` or law `law` is. */
+EMPC_HOT const unsigned char* split_at(const ctrl_view* v, uint32_t index) {
+  return v->splits + 4u * EMPC_TREE_WORDS * (size_t)index;
 }
 EMPC_HOT const unsigned char* hp_at(const ctrl_view* v, uint32_t hp) {
-  return v->hp + hp;
+  return v->hp + v->hp_bytes * hp;
 }
 EMPC_HOT const unsigned char* law_at(const ctrl_view* v, uint32_t law) {
-  return v->law + law;
+  return v->law + v->law_bytes * law;
 }
 
 /* Requests what a descent of this controller reads first: the box, the root's record and its
- * hyperplane. The feedback's controllers are known before the feedforward is computed, so their
- * first reads can be on their way while the feedforward's trees are descended. */
+ * hyperplane (a leaf root's law). The feedback's controllers are known before the feedforward is
+ * computed, so their first reads can be on their way while the feedforward's trees are
+ * descended. */
 EMPC_HOT void prefetch_start(const ctrl_view* v, const uint32_t p, const int f32) {
   EMPC_PREFETCH(v->box);
   EMPC_PREFETCH(v->box + (f32 ? 4u : 8u) * (2u * p - 1u)); /* theta_ub's end: maybe a line on */
   EMPC_PREFETCH(split_at(v, 0));
-  EMPC_PREFETCH(hp_at(v, v->root_hp));
+  EMPC_PREFETCH((v->root & EMPC_TREE_LEAF) ? law_at(v, v->root & EMPC_TREE_MAX_CODE)
+                                           : hp_at(v, v->root));
 }
 
-/* One level: which child of split `ref` (hyperplane `hp`) theta lies on, as that child's
- * reference and hyperplane; going left means a' theta <= b. The side picks the word pair by
+/* The split children of split `at`, from its record: the child on `side` (0 left, 1 right), as
+ * its position; going left means a' theta <= b. */
+EMPC_HOT tree_pos child_pos(const unsigned char* rec, const size_t side) {
+  const uint32_t codes = empc_rd_u32(rec + 4u);
+  const uint32_t left_split = (codes & EMPC_TREE_LEAF) == 0u;
+  tree_pos c;
+  c.code = (codes >> (16u * side)) & 0xFFFFu;
+  c.split = empc_rd_u32(rec) + (uint32_t)(side & left_split);
+  return c;
+}
+
+/* One level: which child of the split at `pos` theta lies on. The side picks the child's code by
  * arithmetic, not by a branch. */
-EMPC_HOT void descend(const ctrl_view* v, uint32_t* ref, uint32_t* hp, const double* theta,
-                      const uint32_t p, const int f32) {
-  const unsigned char* const rec = split_at(v, *ref);
-  const unsigned char* const h = hp_at(v, *hp);
+EMPC_HOT void descend(const ctrl_view* v, tree_pos* pos, const double* theta, const uint32_t p,
+                      const int f32) {
+  const unsigned char* const h = hp_at(v, pos->code);
   const size_t side = dot(h, theta, p, f32) > rd_at(h + (f32 ? 4u : 8u) * p, f32);
-  *ref = empc_rd_u32(rec + 8u * side);
-  *hp = empc_rd_u32(rec + 8u * side + 4u);
+  *pos = child_pos(split_at(v, pos->split), side);
 }
 
-/* The law (its offset) a descent ended at. After a successful init every descent ends at a leaf
- * within its depth; law 0 (which init proved exists) keeps even a broken promise inside the
- * blob. */
-EMPC_HOT uint32_t leaf_law(uint32_t ref) {
-  return (ref & EMPC_TREE_LEAF) ? ref & ~EMPC_TREE_LEAF : 0u;
+/* The law a descent ended at. After a successful init every descent ends at a leaf within its
+ * depth; law 0 (which init proved exists) keeps even a broken promise inside the blob. */
+EMPC_HOT uint32_t leaf_law(uint32_t code) {
+  return (code & EMPC_TREE_LEAF) ? code & EMPC_TREE_MAX_CODE : 0u;
 }
 
-/* What a descent reads next at child `ref`: its split record, or a leaf's law. */
-EMPC_HOT const unsigned char* child_at(const ctrl_view* v, uint32_t ref) {
-  return (ref & EMPC_TREE_LEAF) ? law_at(v, ref & ~EMPC_TREE_LEAF) : split_at(v, ref);
+/* Requests what a descent reads at the child `c`: a split's record and hyperplane, or a leaf's
+ * law. */
+EMPC_HOT void prefetch_child(const ctrl_view* v, const tree_pos c) {
+  if (c.code & EMPC_TREE_LEAF) {
+    EMPC_PREFETCH(law_at(v, c.code & EMPC_TREE_MAX_CODE));
+  } else {
+    EMPC_PREFETCH(split_at(v, c.split));
+    EMPC_PREFETCH(hp_at(v, c.code));
+  }
 }
 
-/* out = K theta + k of the law at offset `law`. */
+/* out = K theta + k of law `law`. */
 EMPC_HOT void eval_law(const ctrl_view* v, uint32_t law, const double* theta, double out[2],
                        const uint32_t p, const int f32) {
   const size_t z = f32 ? 4u : 8u;
@@ -96,13 +118,16 @@ EMPC_HOT void eval_law(const ctrl_view* v, uint32_t law, const double* theta, do
 EMPC_HOT int eval_controller(const empc_ctrl* c, uint32_t ctrl, double* theta, double out[2],
                              uint32_t* levels, const uint32_t p, const int f32) {
   const ctrl_view v = view_controller(c, ctrl, f32);
-  uint32_t lvl, ref = v.root, hp = v.root_hp;
+  tree_pos pos;
+  uint32_t lvl;
   const int clamped = clamp_theta(theta, v.box, p, f32);
+  pos.split = 0;
+  pos.code = v.root;
   /* init proved every path reaches a leaf within `depth` levels; the bound makes it explicit */
-  for (lvl = 0; lvl < v.depth && !(ref & EMPC_TREE_LEAF); ++lvl)
-    descend(&v, &ref, &hp, theta, p, f32);
+  for (lvl = 0; lvl < v.depth && !(pos.code & EMPC_TREE_LEAF); ++lvl)
+    descend(&v, &pos, theta, p, f32);
   *levels = lvl;
-  eval_law(&v, leaf_law(ref), theta, out, p, f32);
+  eval_law(&v, leaf_law(pos.code), theta, out, p, f32);
   return clamped;
 }
 
@@ -113,10 +138,11 @@ EMPC_HOT int eval_controller(const empc_ctrl* c, uint32_t ctrl, double* theta, d
  * (and a mispredicted leaf exit) before the next began. */
 EMPC_HOT void blob_moves(const ctrl_view v[4], double theta[4][EMPC_P_MAX], double out[4][2],
                          uint32_t levels[4], const uint32_t p, const int f32) {
-  uint32_t ref[4], hp[4], n, lvl, deepest = 0;
+  tree_pos pos[4];
+  uint32_t n, lvl, deepest = 0;
   for (n = 0; n < 4; ++n) {
-    ref[n] = v[n].root;
-    hp[n] = v[n].root_hp;
+    pos[n].split = 0;
+    pos[n].code = v[n].root;
     levels[n] = 0;
     if (v[n].depth > deepest) deepest = v[n].depth;
   }
@@ -125,25 +151,23 @@ EMPC_HOT void blob_moves(const ctrl_view v[4], double theta[4][EMPC_P_MAX], doub
   for (lvl = 0; lvl < deepest; ++lvl) {
     uint32_t walking = 0;
     for (n = 0; n < 4; ++n) {
-      if (ref[n] & EMPC_TREE_LEAF) continue;
+      if (pos[n].code & EMPC_TREE_LEAF) continue;
       {
         /* Fetch the next level while this one's dot product runs: the split's record names
          * both children and their hyperplanes, so what the next level reads (a child split's
          * record and hyperplane, or a leaf's law) can be requested now, one memory access ahead
-         * of the descent. A leaf child's hyperplane word is 0: the root's, in the cache anyway. */
-        const unsigned char* const rec = split_at(&v[n], ref[n]);
-        EMPC_PREFETCH(child_at(&v[n], empc_rd_u32(rec)));
-        EMPC_PREFETCH(child_at(&v[n], empc_rd_u32(rec + 8u)));
-        EMPC_PREFETCH(hp_at(&v[n], empc_rd_u32(rec + 4u)));
-        EMPC_PREFETCH(hp_at(&v[n], empc_rd_u32(rec + 12u)));
+         * of the descent. */
+        const unsigned char* const rec = split_at(&v[n], pos[n].split);
+        prefetch_child(&v[n], child_pos(rec, 0));
+        prefetch_child(&v[n], child_pos(rec, 1));
       }
-      descend(&v[n], &ref[n], &hp[n], theta[n], p, f32);
+      descend(&v[n], &pos[n], theta[n], p, f32);
       ++levels[n];
       walking = 1;
     }
     if (!walking) break;
   }
-  for (n = 0; n < 4; ++n) eval_law(&v[n], leaf_law(ref[n]), theta[n], out[n], p, f32);
+  for (n = 0; n < 4; ++n) eval_law(&v[n], leaf_law(pos[n].code), theta[n], out[n], p, f32);
 }
 
 #endif /* EMPC_DESCENT_H */

@@ -97,54 +97,48 @@ static empc_status check_numbers(const empc_ctrl* c) {
   return EMPC_OK;
 }
 
-/* Whether `off` is the byte offset of one of `count` records of `bytes` bytes. */
-static int record_offset(uint32_t off, uint32_t count, uint32_t bytes) {
-  return off % bytes == 0 && off / bytes < count;
-}
-
-/* A child's (reference, hyperplane) pair: a leaf names a law and hyperplane 0; a split names
- * the next split record in breadth-first order (*next, counted up) and a hyperplane. All are
- * byte offsets (blob_format.h); z is the scalar size. */
-static empc_status check_child(uint32_t ref, uint32_t hp, uint32_t p, uint32_t z, uint32_t n_hp,
-                               uint32_t n_laws, uint32_t* next) {
-  if (ref & EMPC_TREE_LEAF) {
-    if (!record_offset(ref & ~EMPC_TREE_LEAF, n_laws, EMPC_NU * (p + 1) * z)) return EMPC_E_INDEX;
-    return hp == 0 ? EMPC_OK : EMPC_E_TREE;
-  }
-  if ((uint64_t)ref != (uint64_t)*next * (4u * EMPC_TREE_WORDS)) return EMPC_E_TREE;
-  if (!record_offset(hp, n_hp, (p + 1) * z)) return EMPC_E_INDEX;
-  ++*next;
+/* A child's code (blob_format.h): a leaf names a law below n_laws; a split names a hyperplane
+ * below n_hp and is counted in *splits. */
+static empc_status check_code(uint32_t code, uint32_t n_hp, uint32_t n_laws, uint32_t* splits) {
+  if (code & EMPC_TREE_LEAF) return (code & EMPC_TREE_MAX_CODE) < n_laws ? EMPC_OK : EMPC_E_INDEX;
+  if (code >= n_hp) return EMPC_E_INDEX;
+  ++*splits;
   return EMPC_OK;
 }
 
-/* One pass over a controller's split records, stored breadth-first: the split references, in
- * storage order (the root's first), must be 0, 1, 2, ... and each split must have been named
- * before it is reached, so every split is named exactly once, by the root's record or by a split
- * stored before it: one tree, every child after its parent. The depth follows from where each
- * level ends. Needs no memory and proves the descent in empc_step ends at a leaf within `depth`
- * levels. */
-static empc_status check_tree(const empc_ctrl* c, uint32_t rec, uint32_t p, uint32_t n_hp,
-                              uint32_t n_laws, uint32_t* depth) {
+/* One pass over a controller's split records, stored breadth-first: each split's first split
+ * child must be the next split not yet named (so the splits are numbered 0, 1, 2, ... in the
+ * order they are named, the root's first) and each split must have been named before it is
+ * reached, so every split is named exactly once, by the root's record or by a split stored before
+ * it: one tree, every child after its parent. The depth follows from where each level ends. Needs
+ * no memory and proves the descent in empc_step ends at a leaf within `depth` levels. */
+static empc_status check_tree(const empc_ctrl* c, uint32_t rec, uint32_t n_hp, uint32_t n_laws,
+                              uint32_t* depth) {
   const uint32_t n = empc_word(c, rec + EMPC_C_N_SPLITS);
   const uint32_t first = empc_word(c, rec + EMPC_C_SPLIT_FIRST);
-  uint32_t i, side, next = 0, level_end = 0, levels = 0;
-  empc_status s = check_child(empc_word(c, rec + EMPC_C_ROOT), empc_word(c, rec + EMPC_C_ROOT_HP),
-                              p, c->scalar_size, n_hp, n_laws, &next);
+  const uint32_t root = empc_word(c, rec + EMPC_C_ROOT);
+  uint32_t i, next = 0, level_end = 0, levels = 0;
+  empc_status s;
+  if (root > 0xFFFFu) return EMPC_E_TREE;
+  s = check_code(root, n_hp, n_laws, &next);
   if (s != EMPC_OK) return s;
   for (i = 0; i < n; ++i) {
     const uint32_t w = c->tree_words + (first + i) * EMPC_TREE_WORDS;
+    const uint32_t codes = empc_word(c, w + 1);
+    uint32_t kids = 0;
     if (i >= next) return EMPC_E_TREE; /* never named: not part of the tree */
     if (i == level_end) {              /* a level begins; it ends where its parents' names end */
       ++levels;
       level_end = next;
     }
-    for (side = 0; side < 2; ++side) {
-      s = check_child(empc_word(c, w + 2 * side), empc_word(c, w + 2 * side + 1), p, c->scalar_size,
-                      n_hp, n_laws, &next);
-      if (s != EMPC_OK) return s;
-    }
+    s = check_code(codes & 0xFFFFu, n_hp, n_laws, &kids);
+    if (s == EMPC_OK) s = check_code(codes >> 16, n_hp, n_laws, &kids);
+    if (s != EMPC_OK) return s;
+    /* the first split child is the next one to be named; two leaves name none (word 0 is 0) */
+    if (empc_word(c, w) != (kids > 0 ? next : 0u)) return EMPC_E_TREE;
+    next += kids;
   }
-  if (next != n) return EMPC_E_TREE; /* a split named but not stored */
+  if (next != n) return EMPC_E_TREE; /* a split named but not stored, or stored but never named */
   *depth = levels;
   return EMPC_OK;
 }
@@ -171,7 +165,7 @@ static empc_status check_controllers(const empc_ctrl* c) {
     for (m = 0; m < p; ++m) {
       if (!(empc_scalar(c, box + m) <= empc_scalar(c, box + p + m))) return EMPC_E_VALUE;
     }
-    s = check_tree(c, w, p, n_hp, n_laws, &depth);
+    s = check_tree(c, w, n_hp, n_laws, &depth);
     if (s != EMPC_OK) return s;
     if (depth != empc_word(c, w + EMPC_C_DEPTH)) return EMPC_E_TREE;
     if (depth > deepest) deepest = depth;

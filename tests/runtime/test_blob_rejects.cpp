@@ -155,35 +155,35 @@ TEST(BlobRejects, ForgedIndicesAndTrees) {
   EXPECT_EQ(forged(word_at(good, node_words + EMPC_NW_FB + 1), ff0), EMPC_E_INDEX);
   EXPECT_EQ(forged(word_at(good, node_words + EMPC_NW_FLAGS), 6), EMPC_E_VALUE);
   // controller 0 (depth 2: splits 0..2, the root's children splits 1 and 2, theirs leaves).
-  // References and hyperplanes are byte offsets: splits of 16 bytes, float64 hyperplanes of
-  // p + 1 scalars and laws of 2 (p + 1).
-  ASSERT_EQ(get(good, ctrl_field(good, 0, EMPC_C_ROOT)), 0u);
+  // A split record is its first split child's index, then the children's 16-bit codes: a
+  // hyperplane index, or EMPC_TREE_LEAF | a law index.
+  const std::uint32_t n_hp = get(good, ctrl_field(good, 0, EMPC_C_N_HP));
+  const std::uint32_t n_laws = get(good, ctrl_field(good, 0, EMPC_C_N_LAWS));
+  const std::uint32_t root = get(good, ctrl_field(good, 0, EMPC_C_ROOT));
+  ASSERT_LT(root, n_hp);  // a split, testing a hyperplane
   ASSERT_EQ(get(good, ctrl_field(good, 0, EMPC_C_N_SPLITS)), 3u);
-  const std::uint32_t split = 4 * EMPC_TREE_WORDS;
-  const std::uint32_t hp_bytes = 8 * (get(good, ctrl_field(good, 0, EMPC_C_P)) + 1);
   const std::size_t tree0 =
       word_at(good, get(good, EMPC_H_TREE_WORDS) +
                         get(good, ctrl_field(good, 0, EMPC_C_SPLIT_FIRST)) * EMPC_TREE_WORDS);
-  const std::size_t split1 = tree0 + split;
-  ASSERT_EQ(get(good, tree0), 1 * split);      // root, left child: split 1
-  ASSERT_EQ(get(good, tree0 + 8), 2 * split);  // root, right child: split 2
-  ASSERT_TRUE(get(good, split1) & EMPC_TREE_LEAF);
-  const std::uint32_t n_hp = get(good, ctrl_field(good, 0, EMPC_C_N_HP));
-  const std::uint32_t n_laws = get(good, ctrl_field(good, 0, EMPC_C_N_LAWS));
-  EXPECT_EQ(forged(tree0, 0), EMPC_E_TREE);              // the root is its own child: a cycle
-  EXPECT_EQ(forged(tree0, split / 2), EMPC_E_TREE);      // not on a record
-  EXPECT_EQ(forged(tree0 + 8, 1 * split), EMPC_E_TREE);  // split 1 named twice: not a tree
-  EXPECT_EQ(forged(tree0 + 8, 3 * split), EMPC_E_TREE);  // split 2 skipped: not breadth-first
-  EXPECT_EQ(forged(split1, 3 * split), EMPC_E_TREE);     // a leaf turned split: not stored
-  EXPECT_EQ(forged(tree0 + 4, n_hp * hp_bytes), EMPC_E_INDEX);  // the left child's hyperplane
-  EXPECT_EQ(forged(tree0 + 4, hp_bytes / 2), EMPC_E_INDEX);     // not on a hyperplane
-  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_ROOT_HP), n_hp * hp_bytes), EMPC_E_INDEX);
-  EXPECT_EQ(forged(split1 + 4, hp_bytes), EMPC_E_TREE);  // a leaf with a hyperplane word
-  EXPECT_EQ(forged(split1, EMPC_TREE_LEAF | (n_laws * 2 * hp_bytes)), EMPC_E_INDEX);
-  EXPECT_EQ(forged(split1, EMPC_TREE_LEAF | 8), EMPC_E_INDEX);    // not on a law
-  EXPECT_EQ(forged(tree0 + 8, EMPC_TREE_LEAF | 0), EMPC_E_TREE);  // split 2 stored, never named
-  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_ROOT), split), EMPC_E_TREE);
+  const std::size_t split1 = tree0 + 4 * EMPC_TREE_WORDS;
+  const std::uint32_t root_codes = get(good, tree0 + 4), leaf_codes = get(good, split1 + 4);
+  ASSERT_EQ(get(good, tree0), 1u);  // root: its first split child is split 1 (then split 2)
+  ASSERT_EQ(root_codes & EMPC_TREE_LEAF, 0u);
+  ASSERT_EQ(get(good, split1), 0u);  // split 1: two leaves
+  ASSERT_TRUE(leaf_codes & EMPC_TREE_LEAF);
+  const auto codes = [](std::uint32_t left, std::uint32_t right) { return left | right << 16; };
+  const std::uint32_t right_hp = root_codes >> 16, leaf = leaf_codes & 0xFFFFu;
+  EXPECT_EQ(forged(tree0, 0), EMPC_E_TREE);   // the root is its own child: a cycle
+  EXPECT_EQ(forged(tree0, 2), EMPC_E_TREE);   // split 1 skipped: not breadth-first
+  EXPECT_EQ(forged(split1, 3), EMPC_E_TREE);  // two leaves naming a split child
+  EXPECT_EQ(forged(tree0 + 4, codes(n_hp, right_hp)), EMPC_E_INDEX);  // left child's hyperplane
+  EXPECT_EQ(forged(tree0 + 4, codes(0, n_hp)), EMPC_E_INDEX);  // the right child's hyperplane
+  EXPECT_EQ(forged(split1 + 4, codes(EMPC_TREE_LEAF | n_laws, leaf)), EMPC_E_INDEX);
+  EXPECT_EQ(forged(split1 + 4, codes(0, leaf)), EMPC_E_TREE);  // a leaf turned split: not stored
+  EXPECT_EQ(forged(tree0 + 4, codes(0, EMPC_TREE_LEAF)), EMPC_E_TREE);  // split 2 never named
+  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_ROOT), n_hp), EMPC_E_INDEX);
   EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_ROOT), EMPC_TREE_LEAF | 0), EMPC_E_TREE);
+  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_ROOT), 0x10000u | root), EMPC_E_TREE);
   EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_N_SPLITS), 2), EMPC_E_TREE);  // split 2 not stored
   EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_N_SPLITS), 4), EMPC_E_TREE);  // one never named
   EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_N_SPLITS), 0), EMPC_E_TREE);
@@ -306,7 +306,7 @@ TEST(BlobWriter, DeduplicatesAndReportsSizes) {
   EXPECT_EQ(st.hyperplanes + st.hyperplanes_deduped, 11 * 63);
   EXPECT_LE(st.laws, 11 * spec.laws);
   EXPECT_EQ(st.max_depth, 6);
-  EXPECT_EQ(st.split_bytes, 16u);
+  EXPECT_EQ(st.split_bytes, 8u);
   EXPECT_EQ(st.law_fb_bytes, 72u);
   EXPECT_EQ(st.hyperplane_fb_bytes, 36u);
   EXPECT_EQ(init(b), EMPC_OK);

@@ -36,30 +36,28 @@
  *   split records [n_tree_nodes][EMPC_TREE_WORDS], each controller's contiguous.
  *
  * Trees are stored breadth-first, one record per split (internal node); leaves are not stored
- * as nodes but named in their parent. A split record is four words, one pair per child:
- *   word 0, 1: the left child (a' theta <= b): its reference and its hyperplane;
- *   word 2, 3: the right child, likewise.
- * All three are byte offsets from the controller's first record of their kind, so a reader adds
- * them to a pointer instead of multiplying an index by a record size: a reference is either
- * EMPC_TREE_LEAF | the offset of a law (a multiple of nu (p + 1) scalars, below n_laws of them;
- * its hyperplane word is then 0) or the offset of the child's split record (a multiple of
- * 4 * EMPC_TREE_WORDS bytes); a hyperplane word is the offset of a hyperplane (a multiple of
- * p + 1 scalars, below n_hp of them). The controller record names the root the same way
- * (EMPC_C_ROOT, EMPC_C_ROOT_HP).
+ * as nodes but named in their parent. A split record is two words:
+ *   word 0: the index (from the controller's first split) of its first child that is a split:
+ *     the left child if it is one, else the right; 0 when both children are leaves;
+ *   word 1: the children's codes, the left child's in bits 0..15, the right child's in 16..31.
+ * A code is either EMPC_TREE_LEAF | the index of the leaf's law (below n_laws) or, for a child
+ * that is a split, the index of the hyperplane that child tests (below n_hp): a controller holds
+ * at most EMPC_TREE_MAX_CODE + 1 hyperplanes and as many laws. The right child, when a split, is
+ * at word 0 plus 1 if the left child is a split too (two split children are adjacent). The
+ * controller record names the root by its code (EMPC_C_ROOT); a root that is a split is split 0.
  * Why the child's hyperplane lives in its parent: a descent that has read a split's record knows
  * both where its children's records are and which hyperplanes they test, so it can fetch both at
  * once. Had each split named its own hyperplane, the hyperplane's address would only be known
  * once the split's record had arrived: two dependent memory accesses per level instead of one.
- * Breadth-first means: the split references, read in storage order with the root's first, name
- * splits 0, 1, 2, ... (each split after the root is named exactly once, by a split stored before
- * it). So a child's index is
- * always greater than its parent's, the top levels share cache lines, and a reader proves in one
- * pass, without memory, that the records form one tree and finds its depth.
+ * Breadth-first means: the splits are numbered in the order their parents name them, the root's
+ * first, so a split's first split child is the number of splits named before it, the top levels
+ * share cache lines, every child lies after its parent, and a reader proves in one pass, without
+ * memory, that the records form one tree and finds its depth.
  * Hyperplanes are deduplicated per controller and numbered in order of first use breadth-first,
  * so the hyperplanes of the top levels are contiguous too. */
 
 #define EMPC_BLOB_MAGIC 0x43504D45u /* the bytes 'E' 'M' 'P' 'C' read as a little-endian uint32 */
-#define EMPC_BLOB_VERSION 2u
+#define EMPC_BLOB_VERSION 3u
 #define EMPC_BLOB_HEADER_SIZE 128u
 
 #define EMPC_SCALAR_FLOAT64 1u
@@ -119,7 +117,7 @@
 #define EMPC_NODE_FEASIBLE 1u
 
 /* Controller record. */
-#define EMPC_CTRL_WORDS 11
+#define EMPC_CTRL_WORDS 10
 #define EMPC_C_P 0           /* parameter dimension: EMPC_P_FB or EMPC_P_FF */
 #define EMPC_C_N_SPLITS 1    /* split records (internal nodes); 0 for a tree that is one leaf */
 #define EMPC_C_SPLIT_FIRST 2 /* index of its first split record in the split table */
@@ -129,12 +127,12 @@
 #define EMPC_C_LAW_FIRST 6 /* scalar index of the first law, nu * (p + 1) scalars each */
 #define EMPC_C_BOX 7       /* scalar index of theta_lb[p] followed by theta_ub[p] */
 #define EMPC_C_DEPTH 8     /* levels of hyperplanes from the root to its deepest leaf */
-#define EMPC_C_ROOT 9      /* the root's reference: split 0 (offset 0), or EMPC_TREE_LEAF | law */
-#define EMPC_C_ROOT_HP 10  /* the root's hyperplane offset (0 for a leaf) */
+#define EMPC_C_ROOT 9      /* the root's code: its hyperplane (split 0), or EMPC_TREE_LEAF | law */
 
-/* Split record: a (reference, hyperplane offset) pair per child, left then right. */
-#define EMPC_TREE_WORDS 4
-#define EMPC_TREE_LEAF 0x80000000u
+/* Split record: the first split child's index, then the two children's 16-bit codes. */
+#define EMPC_TREE_WORDS 2
+#define EMPC_TREE_LEAF 0x8000u     /* a code's leaf flag; the rest is the law's index */
+#define EMPC_TREE_MAX_CODE 0x7FFFu /* largest hyperplane or law index a code holds */
 
 /* Bounds the reader enforces (so every loop has a fixed worst case). */
 #define EMPC_MAX_AXIS 64        /* points per grid axis */
