@@ -70,8 +70,8 @@ class ControllerEncoder {
     // stored k-th: breadth-first.
     const auto code = [&](std::uint32_t index, const char* what) {
       if (index > EMPC_TREE_MAX_CODE) {
-        fail("tree", std::string("at most ") + std::to_string(EMPC_TREE_MAX_CODE + 1) + " " +
-                         what + " per controller");
+        fail("tree", std::string("at most ") + std::to_string(EMPC_TREE_MAX_CODE + 1) + " " + what +
+                         " per controller");
       }
       return index;
     };

@@ -86,8 +86,8 @@ constexpr Score kUseless = {1e300, 0, 0, 0};
 Score score(const SideCounts& c, const TreeOptions& opt) {
   if (c.left == 0 || c.right == 0) return kUseless;
   if (opt.split_rule == SplitRule::Laws)
-    return {static_cast<double>(std::max(c.laws_left, c.laws_right)),
-            static_cast<double>(c.both), static_cast<double>(std::max(c.left, c.right)),
+    return {static_cast<double>(std::max(c.laws_left, c.laws_right)), static_cast<double>(c.both),
+            static_cast<double>(std::max(c.left, c.right)),
             static_cast<double>(std::min(c.laws_left, c.laws_right))};
   return {std::max(c.left, c.right) + opt.cut_weight * (c.left + c.right) +
               1e-6 * std::max(c.laws_left, c.laws_right),
@@ -455,7 +455,8 @@ Split Builder::process(const Work& work, bool inner_parallel) {
     LawCounter& laws = law_counter();
     laws.start();
     SideCounts counts;
-    for (int r : sample) count_side(counts, laws, cells_[r].law, estimated_side(cells_[r], cand[q]));
+    for (int r : sample)
+      count_side(counts, laws, cells_[r].law, estimated_side(cells_[r], cand[q]));
     ranked[q] = {score(counts, opt_), cand[q]};
   });
   std::sort(ranked.begin(), ranked.end());

@@ -168,20 +168,25 @@ TEST(TreeBuild, ArrangementPartitionsAreLocatedExactly) {
     spec.seed = 100 + c.p;
     const auto part = arrangement_partition(spec);
     ASSERT_GT(part.regions.size(), static_cast<std::size_t>(c.planes)) << "p " << c.p;
-    const TreeBuild built = compile_explicit(part, spec.nu);
-    SCOPED_TRACE("p " + std::to_string(c.p) + ", " + std::to_string(part.regions.size()) +
-                 " regions");
-    EXPECT_LE(built.stats.unique_laws, c.pool);
-    EXPECT_EQ(built.stats.regions, static_cast<int>(part.regions.size()));
-    // Only the arrangement's planes are facets (besides the box faces), so they bound the depth.
-    EXPECT_LE(built.stats.candidate_planes, c.planes);
-    expect_consistent_depth(built, c.planes);
-    expect_locates(part, spec.nu, built, 10000, 7 + c.p);
-    EXPECT_EQ(built.stats.bytes_float64, controller_bytes(built.controller, 8));
-    const nlohmann::json report = to_json(built.stats);
-    EXPECT_EQ(report["depth"], built.stats.depth);
-    EXPECT_EQ(report["nodes"], built.stats.nodes);
-    EXPECT_LT(built.stats.bytes_float32, built.stats.bytes_float64);
+    for (const SplitRule rule : {SplitRule::Regions, SplitRule::Laws}) {
+      TreeOptions to;
+      to.split_rule = rule;
+      const TreeBuild built = compile_explicit(part, spec.nu, {}, to);
+      SCOPED_TRACE(rule == SplitRule::Laws ? "laws rule" : "regions rule");
+      SCOPED_TRACE("p " + std::to_string(c.p) + ", " + std::to_string(part.regions.size()) +
+                   " regions");
+      EXPECT_LE(built.stats.unique_laws, c.pool);
+      EXPECT_EQ(built.stats.regions, static_cast<int>(part.regions.size()));
+      // Only the arrangement's planes are facets (besides the box faces), so they bound the depth.
+      EXPECT_LE(built.stats.candidate_planes, c.planes);
+      expect_consistent_depth(built, c.planes);
+      expect_locates(part, spec.nu, built, 10000, 7 + c.p);
+      EXPECT_EQ(built.stats.bytes_float64, controller_bytes(built.controller, 8));
+      const nlohmann::json report = to_json(built.stats);
+      EXPECT_EQ(report["depth"], built.stats.depth);
+      EXPECT_EQ(report["nodes"], built.stats.nodes);
+      EXPECT_LT(built.stats.bytes_float32, built.stats.bytes_float64);
+    }
   }
 }
 
@@ -197,11 +202,16 @@ TEST(TreeBuild, LocalCutPartitionsAreLocatedExactly) {
     spec.seed = 200 + p;
     const auto part = arrangement_partition(spec);
     ASSERT_EQ(part.regions.size(), 301u);
-    const TreeBuild built = compile_explicit(part, spec.nu);
-    SCOPED_TRACE("p " + std::to_string(p));
-    EXPECT_GT(built.stats.candidate_planes, 250);
-    expect_consistent_depth(built, built.stats.candidate_planes);
-    expect_locates(part, spec.nu, built, 10000, 30 + p);
+    for (const SplitRule rule : {SplitRule::Regions, SplitRule::Laws}) {
+      TreeOptions to;
+      to.split_rule = rule;
+      const TreeBuild built = compile_explicit(part, spec.nu, {}, to);
+      SCOPED_TRACE(rule == SplitRule::Laws ? "laws rule" : "regions rule");
+      SCOPED_TRACE("p " + std::to_string(p));
+      EXPECT_GT(built.stats.candidate_planes, 250);
+      expect_consistent_depth(built, built.stats.candidate_planes);
+      expect_locates(part, spec.nu, built, 10000, 30 + p);
+    }
   }
 }
 

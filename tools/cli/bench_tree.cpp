@@ -117,15 +117,24 @@ TreeBenchRow bench_one(const std::string& file, const mpqp::Partition& part,
 }
 
 nlohmann::json row_json(const TreeBenchRow& r) {
-  return {{"partition", r.partition},     {"rule", r.rule},
-          {"regions", r.regions},         {"laws", r.laws},
-          {"nodes", r.nodes},             {"splits", r.splits},
-          {"hyperplanes", r.hyperplanes}, {"blob_laws", r.blob_laws},
-          {"depth", r.depth},             {"multiply_adds", r.mults},
-          {"comparisons", r.comparisons}, {"bytes_float64", r.bytes64},
-          {"bytes_float32", r.bytes32},   {"build_seconds", r.seconds},
-          {"slivers", r.slivers},         {"unresolved_leaves", r.unresolved},
-          {"checked", r.checked},         {"wrong", r.wrong},
+  return {{"partition", r.partition},
+          {"rule", r.rule},
+          {"regions", r.regions},
+          {"laws", r.laws},
+          {"nodes", r.nodes},
+          {"splits", r.splits},
+          {"hyperplanes", r.hyperplanes},
+          {"blob_laws", r.blob_laws},
+          {"depth", r.depth},
+          {"multiply_adds", r.mults},
+          {"comparisons", r.comparisons},
+          {"bytes_float64", r.bytes64},
+          {"bytes_float32", r.bytes32},
+          {"build_seconds", r.seconds},
+          {"slivers", r.slivers},
+          {"unresolved_leaves", r.unresolved},
+          {"checked", r.checked},
+          {"wrong", r.wrong},
           {"max_error", r.max_error}};
 }
 
