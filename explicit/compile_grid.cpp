@@ -285,6 +285,7 @@ std::string controller_key(const mpqp::Problem& q, const CompileOptions& o) {
   h.number(o.tree.sliver_radius);
   h.number(o.tree.sliver_tol);
   h.number(o.tree.cut_weight);
+  h.integer(static_cast<int>(o.tree.split_rule));
   h.integer(o.tree.exact_candidates);
   h.integer(o.tree.approx_sample);
   return h.hex();

@@ -2,14 +2,19 @@
 // Point location for an explicit controller: a binary search tree over the regions' hyperplanes
 // (Tondel, Johansen and Bemporad 2003). Candidate hyperplanes are the regions' facets,
 // normalized and deduplicated. At each node the remaining regions are those that meet the node's
-// cell (the intersection of the half-spaces on the path); the node splits on the candidate that
-// minimizes max(regions left, regions right) + cut_weight * (regions left + regions right), regions
-// cut by the plane counted on both sides: TJB's balance plus a penalty on duplication (ties: fewer
-// distinct laws on the larger side). Which side a region is on comes from an exact
-// test on region ∩ cell (a small LP, skipped when the region's bounding box or its own facet list
-// already decides it). A node whose regions all share one first-move law is a leaf. Because a
-// plane is chosen only if it leaves regions on both sides, it cuts the cell, so no plane repeats
-// on a path: the depth is at most the number of distinct candidate planes.
+// cell (the intersection of the half-spaces on the path); a node whose regions all share one
+// first-move law is a leaf (regions of one law are one piece to the tree: the law is continuous
+// across them). Otherwise the node splits on the candidate that scores best under
+// TreeOptions::split_rule: SplitRule::Laws (the default; ParametricDAQP's rule, Arnström and
+// Axehill) minimizes the distinct laws on the larger side, then the regions cut, then the larger
+// side's regions; SplitRule::Regions minimizes max(regions left, regions right) + cut_weight *
+// (regions left + regions right), regions cut by the plane counted on both sides: TJB's balance
+// plus a penalty on duplication (ties: fewer distinct laws on the larger side).
+// docs/point_location.md compares the two (`empc bench tree`). Which side a region is on comes
+// from an exact test on region ∩ cell (a small LP, skipped when the region's bounding box or its
+// own facet list already decides it). Because a plane is chosen only if it leaves regions on both
+// sides, it cuts the cell, so no plane repeats on a path: the depth is at most the number of
+// distinct candidate planes.
 //
 // Correctness: every region meeting a cell (beyond TreeOptions::side_tol in box-normalized units)
 // stays in that cell's set, so every theta of the box reaches a leaf whose law is the law of the
@@ -38,7 +43,7 @@ enum class SplitRule {
 };
 
 struct TreeOptions {
-  SplitRule split_rule = SplitRule::Regions;
+  SplitRule split_rule = SplitRule::Laws;
   // Box-normalized distance below which a region does not cross a plane, and below which two
   // facet planes are one. Real mpQP partitions compute a shared facet twice (once per
   // neighbour, from different active sets) with differences of 1e-9..1e-6; a tolerance below

@@ -41,6 +41,7 @@ struct TreeBenchRow {
   int regions = 0, laws = 0, nodes = 0, splits = 0, hyperplanes = 0, blob_laws = 0;
   int depth = 0, slivers = 0, unresolved = 0;
   std::size_t bytes64 = 0, bytes32 = 0;
+  std::size_t bytes32_v2 = 0;  // float32 in blob version 2's records (16-byte splits)
   long mults = 0, comparisons = 0;
   double seconds = 0, max_error = 0;
   int wrong = 0, checked = 0;  // points with an error above verify's 1e-8
@@ -109,6 +110,9 @@ TreeBenchRow bench_one(const std::string& file, const mpqp::Partition& part,
   row.depth = b64.depth;
   row.bytes64 = b64.bytes;
   row.bytes32 = b32.bytes;
+  // Version 2 stored a split in 16 bytes and a controller record in 44 (docs/blob.md).
+  constexpr std::size_t kV2ExtraPerSplit = 8, kV2ExtraPerController = 4;
+  row.bytes32_v2 = b32.bytes + kV2ExtraPerSplit * b32.splits + kV2ExtraPerController;
   // Worst case of one location: a dot product and a comparison per level, then the law.
   row.comparisons = row.depth;
   row.mults = static_cast<long>(row.depth) * p + static_cast<long>(kFirstMoves) * p;
@@ -130,6 +134,7 @@ nlohmann::json row_json(const TreeBenchRow& r) {
           {"comparisons", r.comparisons},
           {"bytes_float64", r.bytes64},
           {"bytes_float32", r.bytes32},
+          {"bytes_float32_v2", r.bytes32_v2},
           {"build_seconds", r.seconds},
           {"slivers", r.slivers},
           {"unresolved_leaves", r.unresolved},
@@ -140,16 +145,18 @@ nlohmann::json row_json(const TreeBenchRow& r) {
 
 void print_table(std::ostream& os, const std::vector<TreeBenchRow>& rows) {
   os << "| partition | rule | regions | laws | splits | hyperplanes | laws stored | bytes f64 | "
-        "bytes f32 | levels | multiply-adds | comparisons | build s | checked | max error |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "bytes f32 | f32 in v2 | levels | multiply-adds | comparisons | build s | checked | max "
+        "error |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const TreeBenchRow& r : rows) {
     char line[512];
-    std::snprintf(line, sizeof line,
-                  "| %s | %s | %d | %d | %d | %d | %d | %zu | %zu | %d | %ld | %ld | %.2f | %d | "
-                  "%.1e%s |\n",
-                  r.partition.c_str(), r.rule.c_str(), r.regions, r.laws, r.splits, r.hyperplanes,
-                  r.blob_laws, r.bytes64, r.bytes32, r.depth, r.mults, r.comparisons, r.seconds,
-                  r.checked, r.max_error, r.wrong > 0 ? " (WRONG)" : "");
+    std::snprintf(
+        line, sizeof line,
+        "| %s | %s | %d | %d | %d | %d | %d | %zu | %zu | %zu | %d | %ld | %ld | %.2f | %d | "
+        "%.1e%s |\n",
+        r.partition.c_str(), r.rule.c_str(), r.regions, r.laws, r.splits, r.hyperplanes,
+        r.blob_laws, r.bytes64, r.bytes32, r.bytes32_v2, r.depth, r.mults, r.comparisons, r.seconds,
+        r.checked, r.max_error, r.wrong > 0 ? " (WRONG)" : "");
     os << line;
   }
 }
