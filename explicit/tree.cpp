@@ -322,6 +322,9 @@ Side Builder::estimated_side(const Cell& cell, int plane) const {
   return static_cast<Side>((left ? kLeft : 0) | (right ? kRight : 0));
 }
 
+// Band around a plane within which a floating-point "not this side" is checked exactly.
+constexpr double kConfirmBand = 1e-7;
+
 void Builder::classify(int region, const std::vector<int>& planes,
                        const std::vector<PathStep>& path, DenseLp& lp, Side* out) {
   const Cell& cell = cells_[region];
@@ -375,6 +378,17 @@ void Builder::classify(int region, const std::vector<int>& planes,
         break;
       } else {
         reaches = probe_max ? res.value > b + opt_.side_tol : -res.value < b - opt_.side_tol;
+        // An optimum within kConfirmBand of the plane that says "not this side" is confirmed
+        // exactly: the dictionary simplex can stop at a vertex on the plane that is not optimal
+        // (at (3, 2) of the shipped grid, 2e-8 from the plane, while the region reached 0.016
+        // beyond it, and its centre got a neighbour's law, 0.29 off).
+        const double gap = probe_max ? res.value - b : -res.value - b;
+        if (!reaches && std::abs(gap) < kConfirmBand) {
+          const mpqp::ExactLpAnswer ans =
+              exact_side(cell, path, probe_max ? a : c.data(),
+                         probe_max ? b + opt_.side_tol : -(b - opt_.side_tol));
+          reaches = ans == mpqp::ExactLpAnswer::Above;
+        }
       }
       (probe_max ? right : left) = reaches;
       if (!reaches) break;  // entirely on the other side (it meets the cell, so it is there)

@@ -45,6 +45,7 @@ struct TreeBenchRow {
   long mults = 0, comparisons = 0;
   double seconds = 0, max_error = 0;
   int wrong = 0, checked = 0;  // points with an error above verify's 1e-8
+  nlohmann::json worst;        // where the largest error is: theta, its region, the leaf
 };
 
 expl::SplitRule parse_rule(const std::string& name) {
@@ -65,13 +66,28 @@ double tree_error(const expl::ExplicitController& ctl, const mpqp::Region& regio
 void check_tree(const mpqp::Partition& part, const expl::ExplicitController& ctl, int samples,
                 TreeBenchRow& row) {
   constexpr double kVerifyTol = 1e-8;  // verify's bound on the first move's error
-  const auto note = [&](double e) {
+  const auto note = [&](std::size_t region, const Eigen::VectorXd& theta) {
+    const double e = tree_error(ctl, part.regions[region], theta);
     ++row.checked;
-    row.max_error = std::max(row.max_error, e);
     if (e > kVerifyTol) ++row.wrong;
+    if (!(e > row.max_error)) return;
+    row.max_error = e;
+    const expl::TreeLookup at = expl::locate(ctl, theta);
+    std::vector<int> path;  // the nodes the descent passed
+    for (int node = 0; node >= 0 && ctl.nodes[static_cast<std::size_t>(node)].left >= 0;) {
+      path.push_back(node);
+      const expl::TreeNode& t = ctl.nodes[static_cast<std::size_t>(node)];
+      node = t.a.dot(theta) <= t.b ? t.left : t.right;
+    }
+    row.worst = {{"theta", std::vector<double>(theta.data(), theta.data() + theta.size())},
+                 {"region", region},
+                 {"leaf", at.leaf},
+                 {"path", path},
+                 {"law", at.law},
+                 {"error", e}};
   };
-  for (const mpqp::Region& r : part.regions)
-    if (r.center.size() == part.theta_lb.size()) note(tree_error(ctl, r, r.center));
+  for (std::size_t i = 0; i < part.regions.size(); ++i)
+    if (part.regions[i].center.size() == part.theta_lb.size()) note(i, part.regions[i].center);
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const int p = static_cast<int>(part.theta_lb.size());
@@ -80,7 +96,7 @@ void check_tree(const mpqp::Partition& part, const expl::ExplicitController& ctl
     for (int j = 0; j < p; ++j)
       theta(j) = part.theta_lb(j) + unit(rng) * (part.theta_ub(j) - part.theta_lb(j));
     const int region = expl::find_region(part, theta);
-    if (region >= 0) note(tree_error(ctl, part.regions[static_cast<std::size_t>(region)], theta));
+    if (region >= 0) note(static_cast<std::size_t>(region), theta);
   }
 }
 
@@ -140,7 +156,8 @@ nlohmann::json row_json(const TreeBenchRow& r) {
           {"unresolved_leaves", r.unresolved},
           {"checked", r.checked},
           {"wrong", r.wrong},
-          {"max_error", r.max_error}};
+          {"max_error", r.max_error},
+          {"worst", r.worst}};
 }
 
 void print_table(std::ostream& os, const std::vector<TreeBenchRow>& rows) {
@@ -202,6 +219,9 @@ void register_bench_tree(CLI::App& bench) {
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   sub->add_option("--cut-weight", o->tree.cut_weight, "the regions rule's weight on cut regions")
+      ->capture_default_str();
+  sub->add_option("--sliver-radius", o->tree.sliver_radius,
+                  "regions thinner than this are patched in after the tree (0: none)")
       ->capture_default_str();
   sub->add_option("--threads", o->tree.threads, "worker threads (default: all cores)");
   sub->add_flag("--json", o->json, "print a JSON report on stdout");
