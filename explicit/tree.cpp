@@ -148,6 +148,8 @@ class Builder {
   // Exactly: max objective'x over the region, the path's half-spaces and the box, against rhs.
   mpqp::ExactLpAnswer exact_side(const Cell& cell, const std::vector<PathStep>& path,
                                  const double* objective, double rhs);
+  bool reaches_beyond(const Cell& cell, const std::vector<PathStep>& path, const double* objective,
+                      double rhs);
   // Exact sides of `region` for each of `planes` within the cell of `path`.
   void classify(int region, const std::vector<int>& planes, const std::vector<PathStep>& path,
                 DenseLp& lp, Side* out);
@@ -378,17 +380,14 @@ void Builder::classify(int region, const std::vector<int>& planes,
         break;
       } else {
         reaches = probe_max ? res.value > b + opt_.side_tol : -res.value < b - opt_.side_tol;
-        // An optimum within kConfirmBand of the plane that says "not this side" is confirmed
-        // exactly: the dictionary simplex can stop at a vertex on the plane that is not optimal
+        // An optimum within kConfirmBand of the plane that says "not this side" is confirmed by a
+        // second LP: the dictionary simplex can stop at a vertex on the plane that is not optimal
         // (at (3, 2) of the shipped grid, 2e-8 from the plane, while the region reached 0.016
         // beyond it, and its centre got a neighbour's law, 0.29 off).
         const double gap = probe_max ? res.value - b : -res.value - b;
-        if (!reaches && std::abs(gap) < kConfirmBand) {
-          const mpqp::ExactLpAnswer ans =
-              exact_side(cell, path, probe_max ? a : c.data(),
-                         probe_max ? b + opt_.side_tol : -(b - opt_.side_tol));
-          reaches = ans == mpqp::ExactLpAnswer::Above;
-        }
+        if (!reaches && std::abs(gap) < kConfirmBand)
+          reaches = reaches_beyond(cell, path, probe_max ? a : c.data(),
+                                   probe_max ? b + opt_.side_tol : -(b - opt_.side_tol));
       }
       (probe_max ? right : left) = reaches;
       if (!reaches) break;  // entirely on the other side (it meets the cell, so it is there)
@@ -403,6 +402,30 @@ void Builder::classify(int region, const std::vector<int>& planes,
     }
     out[q] = static_cast<Side>((left ? kLeft : 0) | (right ? kRight : 0));
   }
+}
+
+// Whether region ∩ cell ∩ {objective'x >= rhs} is non-empty: a phase-one question, which the
+// simplex answers along another path than the maximization it confirms.
+bool Builder::reaches_beyond(const Cell& cell, const std::vector<PathStep>& path,
+                             const double* objective, double rhs) {
+  thread_local DenseLp check;
+  std::vector<double> row(p_);
+  check.reset(p_, lo_box_.data(), hi_box_.data());
+  for (int j = 0; j < p_; ++j) row[j] = -objective[j];
+  check.add_row(row.data(), -rhs);
+  for (const PathStep& step : path) {
+    const double* a = plane_a(step.plane);
+    for (int j = 0; j < p_; ++j) row[j] = step.side * a[j];
+    check.add_row(row.data(), step.side * plane_b_[step.plane]);
+  }
+  const int m = static_cast<int>(cell.rhs.size());
+  for (int r = 0; r < m; ++r)
+    check.add_row(&cell.rows[static_cast<std::size_t>(r) * p_], cell.rhs[r]);
+  lp_calls_.fetch_add(1, std::memory_order_relaxed);
+  const auto res = check.maximize(objective);
+  if (res.status == LpStatus::failed)
+    return exact_side(cell, path, objective, rhs) == mpqp::ExactLpAnswer::Above;
+  return res.status == LpStatus::optimal;
 }
 
 mpqp::ExactLpAnswer Builder::exact_side(const Cell& cell, const std::vector<PathStep>& path,
