@@ -4,30 +4,18 @@
 #include <cmath>
 #include <random>
 
+#include "mpqp/airpath_mpc.hpp"
+#include "mpqp/dare.hpp"
+
 namespace empc::mpqp {
 
 namespace {
-
-// Terminal weight by iterating the Riccati recursion to its fixed point.
-Eigen::MatrixXd dare(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
-                     const Eigen::MatrixXd& R) {
-  Eigen::MatrixXd P = Q;
-  for (int it = 0; it < 100000; ++it) {
-    const Eigen::MatrixXd S = R + B.transpose() * P * B;
-    const Eigen::MatrixXd Pn =
-        Q + A.transpose() * P * A - A.transpose() * P * B * S.ldlt().solve(B.transpose() * P * A);
-    const double change = (Pn - P).cwiseAbs().maxCoeff();
-    P = 0.5 * (Pn + Pn.transpose());
-    if (change <= 1e-12 * (1.0 + P.cwiseAbs().maxCoeff())) break;
-  }
-  return P;
-}
 
 // Regulator MPC on x0: min sum_{j<N} x_j'Qx_j + u_j'Ru_j + x_N'Px_N, |u| <= umax, |x_j| <= xmax.
 Problem regulator_mpc(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
                       const Eigen::MatrixXd& R, int N, double umax, double xmax, double box) {
   const int nx = static_cast<int>(A.rows()), nu = static_cast<int>(B.cols());
-  const Eigen::MatrixXd P = dare(A, B, Q, R);
+  const Eigen::MatrixXd P = riccati_fixed_point(A, B, Q, R);
   // x_j = T_j x0 + S_j U
   Eigen::MatrixXd T(nx * N, nx), S = Eigen::MatrixXd::Zero(nx * N, nu * N);
   Eigen::MatrixXd Ap = Eigen::MatrixXd::Identity(nx, nx);
@@ -101,115 +89,37 @@ const std::vector<int> kStateSteps{1, 2, 5, 10, 25, 50};
 }  // namespace
 
 Problem rate_tracking_mpc(int blocks, int N) {
-  const Eigen::Matrix2d A{{0.9, 0.02}, {-0.03, 0.85}};
-  const Eigen::Matrix2d B{{0.004, -0.006}, {0.002, 0.001}};
-  const Eigen::Matrix2d Qe = Eigen::Vector2d(10.0, 100.0).asDiagonal();
-  const Eigen::Matrix2d R = Eigen::Vector2d(1e-3, 1e-3).asDiagonal();
-  const double mu = 1e4;  // slack weight
-  const Eigen::Vector2d u_min(0, 0), u_max(100, 100), x_min(0.9, 0.0), x_max(3.0, 0.5);
+  AirpathMpc mpc;
+  mpc.A << 0.9, 0.02, -0.03, 0.85;
+  mpc.B << 0.004, -0.006, 0.002, 0.001;
+  mpc.qe << 10.0, 100.0;
+  mpc.r << 1e-3, 1e-3;
+  mpc.mu = 1e4;
+  mpc.N = N;
   // Move blocks: the input may change at these steps only (more resolution early on).
   const std::vector<int> all_starts{0, 2, 5, 10, 20, 35};
-  std::vector<int> starts(all_starts.begin(), all_starts.begin() + blocks);
-  // Augmented state w = [dx, e]: w+ = Aa w + Ba du; terminal weight from its DARE.
-  Eigen::Matrix4d Aa = Eigen::Matrix4d::Zero();
-  Aa.topLeftCorner(2, 2) = A;
-  Aa.bottomLeftCorner(2, 2) = A;
-  Aa.bottomRightCorner(2, 2) = Eigen::Matrix2d::Identity();
-  Eigen::Matrix<double, 4, 2> Ba;
-  Ba << B, B;
-  Eigen::Matrix4d Qa = Eigen::Matrix4d::Zero();
-  Qa.bottomRightCorner(2, 2) = Qe;
-  const Eigen::MatrixXd Pterm = dare(Aa, Ba, Qa, R);
-  // Decision z = [Delta_1..Delta_blocks (2 each), eps]; theta = [dx, e, x_prev, u_prev].
-  const int n = 2 * blocks + 1, p = 8;
-  // Track w_j = Tw_j theta + Sw_j z and x_j = Tx_j theta + Sx_j z by simulation of the maps.
-  Eigen::MatrixXd Tw = Eigen::MatrixXd::Zero(4, p), Sw = Eigen::MatrixXd::Zero(4, n);
-  Tw.block(0, 0, 4, 4).setIdentity();  // w_0 = [dx_k, e_k]
-  // x_k = x_prev + dx_k
-  Eigen::MatrixXd Tx = Eigen::MatrixXd::Zero(2, p), Sx = Eigen::MatrixXd::Zero(2, n);
-  Tx.block(0, 4, 2, 2).setIdentity();
-  Tx.block(0, 0, 2, 2) += Eigen::Matrix2d::Identity();
-  Problem pb;
-  pb.H = Eigen::MatrixXd::Zero(n, n);
-  pb.F = Eigen::MatrixXd::Zero(n, p);
-  pb.f = Eigen::VectorXd::Zero(n);
-  std::vector<Eigen::RowVectorXd> Arows;
-  std::vector<Eigen::RowVectorXd> Brows;
-  std::vector<double> brows;
-  auto add_row = [&](const Eigen::RowVectorXd& a, double b, const Eigen::RowVectorXd& Bt) {
-    Arows.push_back(a);
-    brows.push_back(b);
-    Brows.push_back(Bt);
-  };
-  // Cost quadratic forms: z'Hz/2 + theta'F'z, from 1/2 ||.||^2 with the weights doubled.
-  auto add_cost = [&](const Eigen::MatrixXd& Sz, const Eigen::MatrixXd& Tt,
-                      const Eigen::MatrixXd& W) {
-    pb.H += 2.0 * Sz.transpose() * W * Sz;
-    pb.F += 2.0 * Sz.transpose() * W * Tt;
-  };
-  for (int j = 0; j < N; ++j) {
-    // du_j: Delta_b at a block start, zero elsewhere.
-    Eigen::MatrixXd Du = Eigen::MatrixXd::Zero(2, n);
-    const auto it = std::find(starts.begin(), starts.end(), j);
-    if (it != starts.end()) {
-      const int bidx = static_cast<int>(it - starts.begin());
-      Du.block(0, 2 * bidx, 2, 2).setIdentity();
-      add_cost(Du, Eigen::MatrixXd::Zero(2, p), R);
-      // u at this block: u_prev + sum of the moves so far, within limits (hard).
-      Eigen::MatrixXd Su = Eigen::MatrixXd::Zero(2, n);
-      for (int l = 0; l <= bidx; ++l) Su.block(0, 2 * l, 2, 2).setIdentity();
-      for (int r = 0; r < 2; ++r) {
-        Eigen::RowVectorXd Bt = Eigen::RowVectorXd::Zero(p);
-        Bt(6 + r) = -1.0;  // u_prev + Su z <= u_max  ->  Su z <= u_max - u_prev
-        add_row(Su.row(r), u_max(r), Bt);
-        add_row(-Su.row(r), -u_min(r), -Bt);
-      }
+  mpc.starts.assign(all_starts.begin(), all_starts.begin() + blocks);
+  mpc.u_min << 0, 0;
+  mpc.u_max << 100, 100;
+  mpc.C.resize(4, 2);
+  mpc.C << 1, 0, -1, 0, 0, 1, 0, -1;
+  mpc.d.resize(4);
+  mpc.d << 3.0, -0.9, 0.5, 0.0;
+  mpc.slack_scale = Eigen::VectorXd::Ones(4);
+  // Soft state limits at the FB design's steps (and the last): constraining all 50 steps
+  // quadruples m and the region count for no benefit.
+  for (int step = 1; step <= N; ++step)
+    if (step == N || std::find(kStateSteps.begin(), kStateSteps.end(), step) != kStateSteps.end()) {
+      mpc.state_steps.push_back(step);
+      mpc.hard.push_back(0);
     }
-    // w_{j+1} = Aa w_j + Ba du_j
-    Tw = Aa * Tw;
-    Sw = Aa * Sw + Ba * Du;
-    // x_{j+1} = x_j + dx_{j+1}
-    Tx += Tw.topRows(2);
-    Sx += Sw.topRows(2);
-    const Eigen::MatrixXd We = (j == N - 1) ? Pterm : Eigen::MatrixXd(Qa);
-    add_cost(Sw, Tw, We);
-    // Soft state limits: x_min - eps <= x_{j+1} <= x_max + eps, at the FB design's steps (and
-    // the last): constraining all 50 steps quadruples m and the region count for no benefit.
-    const int step = j + 1;
-    const bool constrained =
-        step == N || std::find(kStateSteps.begin(), kStateSteps.end(), step) != kStateSteps.end();
-    for (int r = 0; r < 2 && constrained; ++r) {
-      Eigen::RowVectorXd a = Sx.row(r);
-      a(n - 1) = -1.0;
-      add_row(a, x_max(r), -Tx.row(r));
-      Eigen::RowVectorXd a2 = -Sx.row(r);
-      a2(n - 1) = -1.0;
-      add_row(a2, -x_min(r), Tx.row(r));
-    }
-  }
-  pb.H(n - 1, n - 1) += 2.0 * mu;
-  {
-    Eigen::RowVectorXd a = Eigen::RowVectorXd::Zero(n);
-    a(n - 1) = -1.0;  // eps >= 0
-    add_row(a, 0.0, Eigen::RowVectorXd::Zero(p));
-  }
-  pb.H = 0.5 * (pb.H + pb.H.transpose());
-  const int m = static_cast<int>(Arows.size());
-  pb.A.resize(m, n);
-  pb.B.resize(m, p);
-  pb.b.resize(m);
-  for (int i = 0; i < m; ++i) {
-    pb.A.row(i) = Arows[i];
-    pb.B.row(i) = Brows[i];
-    pb.b(i) = brows[i];
-  }
-  pb.theta_lb.resize(p);
-  pb.theta_ub.resize(p);
-  pb.theta_lb << -0.05, -0.01, -0.5, -0.1, 1.0, 0.02, 0.0, 0.0;
-  pb.theta_ub << 0.05, 0.01, 0.5, 0.1, 2.8, 0.45, 100.0, 100.0;
-  pb.name =
+  mpc.theta_lb.resize(8);
+  mpc.theta_ub.resize(8);
+  mpc.theta_lb << -0.05, -0.01, -0.5, -0.1, 1.0, 0.02, 0.0, 0.0;
+  mpc.theta_ub << 0.05, 0.01, 0.5, 0.1, 2.8, 0.45, 100.0, 100.0;
+  mpc.name =
       "rate-based 2x2 tracking, " + std::to_string(blocks) + " move blocks, N=" + std::to_string(N);
-  return pb;
+  return condense_airpath(mpc);
 }
 
 std::vector<BenchmarkCase> benchmark_set(bool quick) {

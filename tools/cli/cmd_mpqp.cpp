@@ -1,6 +1,6 @@
-// `empc mpqp solve | check | plot` and `empc bench mpqp`: the offline mpQP solver on a problem
-// file, the checks of a partition against its problem, 2-D slices of a partition, and the solver
-// on the generated benchmark set.
+// `empc mpqp solve | check | plot | generate` and `empc bench mpqp`: the offline mpQP solver on a
+// problem file, the checks of a partition against its problem, 2-D slices of a partition, random
+// air-path problems (mpqp/airpath_mpc.hpp), and the solver on the generated benchmark set.
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -15,6 +15,7 @@
 #include "explicit/mpc_mpqp.hpp"
 #include "explicit/point_from_grid.hpp"
 #include "grids/grid.hpp"
+#include "mpqp/airpath_mpc.hpp"
 #include "mpqp/benchmarks.hpp"
 #include "mpqp/check.hpp"
 #include "mpqp/partition_io.hpp"
@@ -279,6 +280,15 @@ void run_bench(bool quick, double time_limit, unsigned threads, const std::strin
           {"largest_solved_regions", largest_regions}});
 }
 
+void run_generate(std::uint64_t seed, const RandomAirpathOptions& ro, const fs::path& out,
+                  const Output& o) {
+  const Problem P = condense_airpath(random_airpath(seed, ro));
+  save_problem(P, out);
+  o.text() << out.string() << ": " << P.name << ", n=" << P.n() << " m=" << P.m() << " p=" << P.p()
+           << "\n";
+  o.emit({{"file", out.string()}, {"name", P.name}, {"n", P.n()}, {"m", P.m()}, {"p", P.p()}});
+}
+
 }  // namespace
 
 void register_mpqp(CLI::App& app) {
@@ -344,6 +354,23 @@ void register_mpqp(CLI::App& app) {
     pl->add_option("-o,--output", *out, "PNG to write")->required();
     pl->add_flag("--json", *json, "print a JSON report on stdout");
     pl->callback([=] { run_plot(*part, *slice, *axes, *out, Output(*json)); });
+  }
+  {
+    CLI::App* g = mp->add_subcommand("generate", "Write a random air-path mpQP (seeded)");
+    auto seed = std::make_shared<std::uint64_t>(1);
+    auto ro = std::make_shared<RandomAirpathOptions>();
+    auto out = std::make_shared<std::string>();
+    auto json = std::make_shared<bool>(false);
+    g->add_option("--seed", *seed, "generator seed")->capture_default_str();
+    g->add_option("--min-blocks", ro->min_blocks, "fewest move blocks")->capture_default_str();
+    g->add_option("--max-blocks", ro->max_blocks, "most move blocks")->capture_default_str();
+    g->add_option("--min-horizon", ro->min_horizon, "shortest horizon")->capture_default_str();
+    g->add_option("--max-horizon", ro->max_horizon, "longest horizon")->capture_default_str();
+    g->add_option("--max-state-steps", ro->max_state_steps, "most constrained steps")
+        ->capture_default_str();
+    g->add_option("-o,--output", *out, "problem file to write")->required();
+    g->add_flag("--json", *json, "print a JSON report on stdout");
+    g->callback([=] { run_generate(*seed, *ro, *out, Output(*json)); });
   }
 }
 
