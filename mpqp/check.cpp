@@ -9,6 +9,7 @@
 #include <mutex>
 
 #include "common/parallel.hpp"
+#include "mpqp/exact_qp.hpp"
 #include "mpqp/lp.hpp"
 #include "mpqp/polytope.hpp"
 #include "mpqp/qp_primal.hpp"
@@ -33,12 +34,29 @@ std::uint64_t splitmix(std::uint64_t x) {
 // The reference QP of the checks.
 using ReferenceQp = PrimalQp;
 
+double rel_error(const Eigen::VectorXd& z, const Eigen::VectorXd& ref) {
+  return (z - ref).cwiseAbs().maxCoeff() / std::max(1.0, ref.cwiseAbs().maxCoeff());
+}
+
 struct Reference {
   const Problem& P;
   ReferenceQp qp;
   explicit Reference(const Problem& pb) : P(pb), qp(pb.H, pb.A) {}
   QpResult solve(const Eigen::VectorXd& th) const {
     return qp.solve(P.f + P.F * th, P.b + P.B * th);
+  }
+  // The error of z at th against the QP solution `qp` (status Optimal or not), with CGAL's exact
+  // QP as the second opinion wherever the float one says more than `tol` or is not Optimal: on
+  // two near-parallel active rows (relative difference 1e-6, random air-path problems) the float
+  // QP is off by up to 1.6e-6 where the law is right to 1e-9. `exact` counts the second opinions;
+  // a negative error: infeasible by both.
+  double error(const Eigen::VectorXd& z, const Eigen::VectorXd& th, const QpResult& qp, double tol,
+               long& exact) const {
+    const double e = qp.status == QpStatus::Optimal ? rel_error(z, qp.z) : -1.0;
+    if (e >= 0 && e <= tol) return e;
+    ++exact;
+    const ExactQpResult x = solve_qp_exact_at(P.H, P.f, P.F, P.A, P.b, P.B, th);
+    return x.status == QpStatus::Optimal ? rel_error(z, x.z) : -1.0;
   }
 };
 
@@ -81,12 +99,27 @@ bool separated_by_row(const ScaledRegions& S, int i, const Eigen::VectorXd& lo,
   return false;
 }
 
-double rel_error(const Eigen::VectorXd& z, const Eigen::VectorXd& ref) {
-  return (z - ref).cwiseAbs().maxCoeff() / std::max(1.0, ref.cwiseAbs().maxCoeff());
-}
-
 Eigen::VectorXd law(const Region& r, const Eigen::VectorXd& th) {
   return r.K * th + r.k;
+}
+
+// Whether a jump between the laws of r and nb at the facet point xf (unit-box coordinates, the
+// facet's outward unit normal a) lies in a slab of width 2 w around the facet: each law is exact
+// (CGAL's QP, within tol) at w on its own side. On random air-path problems with hard state
+// limits, four nearly dependent active rows give slivers of Chebyshev radius ~3e-13 and law
+// slope ~7.5e7 between regions whose facets meet to 3e-13: the solver drops them (below its
+// min_radius), and the laws on either side, exact there, differ by 2e-7..1e-5 at the facet.
+bool sliver_explains(const Reference& ref, const ScaledRegions& S, const Region& r,
+                     const Region& nb, const Eigen::VectorXd& xf, const Eigen::VectorXd& a,
+                     double w, double tol) {
+  long exact = 0;
+  const QpResult none;  // status NumericalError: CGAL decides
+  for (const int side : {-1, 1}) {
+    const Eigen::VectorXd th = S.to_theta(xf + side * w * a);
+    const double e = ref.error(law(side < 0 ? r : nb, th), th, none, tol, exact);
+    if (e < 0 || e > tol) return false;
+  }
+  return true;
 }
 
 // Directions along which the regions' extents separate more pairs than along the axes: the
@@ -165,6 +198,7 @@ nlohmann::json CheckReport::to_json() const {
           {"covered_infeasible", covered_infeasible},
           {"infeasible_scanned", infeasible_scanned},
           {"located_by_scan", located_by_scan},
+          {"exact_second_opinions", exact_second_opinions},
           {"max_error", max_error},
           {"max_center_error", max_center_error},
           {"bad_centers", bad_centers},
@@ -178,6 +212,8 @@ nlohmann::json CheckReport::to_json() const {
           {"facets_without_neighbour", facets_without_neighbour},
           {"max_jump", max_jump},
           {"max_unexplained_jump", max_unexplained_jump},
+          {"jumps_across_slivers", jumps_across_slivers},
+          {"max_sliver_jump", max_sliver_jump},
           {"seconds", seconds},
           {"phase_seconds", phases},
           {"ok", ok()},
@@ -237,7 +273,9 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
             ++local.uncovered;
             continue;
           }
-          local.max_error = std::max(local.max_error, rel_error(law(part.regions[r], th), qp.z));
+          local.max_error = std::max(
+              local.max_error,
+              ref.error(law(part.regions[r], th), th, qp, opt.tol, local.exact_second_opinions));
         }
         std::lock_guard<std::mutex> lock(mu);
         rep.samples += local.samples;
@@ -246,6 +284,7 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
         rep.covered_infeasible += local.covered_infeasible;
         rep.uncovered += local.uncovered;
         rep.located_by_scan += local.located_by_scan;
+        rep.exact_second_opinions += local.exact_second_opinions;
         rep.max_error = std::max(rep.max_error, local.max_error);
       },
       threads);
@@ -258,13 +297,14 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
       part.regions.size(),
       [&](std::size_t r) {
         const Region& R = part.regions[r];
-        const QpResult qp = ref.solve(R.center);
+        long exact = 0;
+        const double e = ref.error(law(R, R.center), R.center, ref.solve(R.center), opt.tol, exact);
         std::lock_guard<std::mutex> lock(mu);
-        if (qp.status != QpStatus::Optimal) {
+        rep.exact_second_opinions += exact;
+        if (e < 0) {
           ++rep.bad_centers;
           return;
         }
-        const double e = rel_error(law(R, R.center), qp.z);
         rep.max_center_error = std::max(rep.max_center_error, e);
         if (e > opt.tol) ++rep.bad_centers;
       },
@@ -352,8 +392,8 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
           const Eigen::VectorXd x0 = S.to_s(part.regions[r].center);
           std::vector<int> rows(static_cast<std::size_t>(A.rows()));
           for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = static_cast<int>(i);
-          long tested = 0, jumps = 0, gaps = 0;
-          double worst = 0.0, unexplained = 0.0;
+          long tested = 0, jumps = 0, gaps = 0, slivers = 0;
+          double worst = 0.0, unexplained = 0.0, sliver_jump = 0.0;
           std::vector<int> near;
           for (int f = 0; f < A.rows(); ++f) {
             const LpResult on = solve_lp(-A.row(f).transpose(), A, b, x0);
@@ -420,9 +460,14 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
             const double allowed = dK.cwiseAbs().rowwise().sum().maxCoeff() * misfit /
                                    std::max(1.0, zn.cwiseAbs().maxCoeff());
             worst = std::max(worst, jump);
-            unexplained = std::max(unexplained, jump - allowed);
-            if (jump > 10 * opt.tol + allowed) {
+            if (jump > 10 * opt.tol + allowed &&
+                sliver_explains(ref, S, part.regions[r], part.regions[nb], xf, A.row(f).transpose(),
+                                opt.sliver_width, opt.tol)) {
+              ++slivers;
+              sliver_jump = std::max(sliver_jump, jump);
+            } else if (jump > 10 * opt.tol + allowed) {
               ++jumps;
+              unexplained = std::max(unexplained, jump - allowed);
               const Region &R = part.regions[r], &N = part.regions[static_cast<std::size_t>(nb)];
               std::lock_guard<std::mutex> lock(mu);
               if (rep.discontinuity_details.size() < 20)
@@ -448,6 +493,8 @@ CheckReport check_partition(const Partition& part, const Problem& P, const Check
           rep.facets_without_neighbour += gaps;
           rep.max_jump = std::max(rep.max_jump, worst);
           rep.max_unexplained_jump = std::max(rep.max_unexplained_jump, unexplained);
+          rep.jumps_across_slivers += slivers;
+          rep.max_sliver_jump = std::max(rep.max_sliver_jump, sliver_jump);
         },
         threads);
     std::sort(rep.discontinuity_details.begin(), rep.discontinuity_details.end(),

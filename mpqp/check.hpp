@@ -3,7 +3,8 @@
 //  - coverage: sampled theta in the box; every feasible one lies in a region, infeasible ones lie
 //    in none (checked on up to `infeasible_scans` of them by a full scan);
 //  - optimality: the region's law equals the QP solution within `tol` (relative to max(1,|z|))
-//    at every sample and at every region's Chebyshev centre;
+//    at every sample and at every region's Chebyshev centre (the float QP's answer, or CGAL's
+//    exact one where the float one disagrees);
 //  - overlaps: no two regions share interior (pairwise LPs on bounding-box candidates, except
 //    pairs one of whose rows leaves the other's box only a slab thinner than the LP's margin);
 //  - continuity: at each facet's Chebyshev centre, the laws on both sides agree. The region on the
@@ -36,13 +37,18 @@ struct CheckOptions {
   bool index = true;  // false: searches scan all regions (same answers, slower; for tests)
   bool overlap_prefilter = true;  // false: every candidate pair goes to an LP (for tests)
   bool progress = false;          // print each phase's time to stderr
+  // A jump at a facet counts as a sliver's (not a discontinuity) when both laws are exact at this
+  // distance on their own sides (unit-box coordinates): twice the solver's min_radius, so the
+  // slab holds at most what the solver drops as thinner than that.
+  double sliver_width = 2e-12;
 };
 
 struct CheckReport {
   long regions = 0;
   long samples = 0, infeasible = 0, uncovered = 0, covered_infeasible = 0, infeasible_scanned = 0;
-  long located_by_scan = 0;  // samples whose QP active set did not name their region
-  double max_error = 0.0;    // over samples and centres (relative, see CheckOptions::tol)
+  long located_by_scan = 0;        // samples whose QP active set did not name their region
+  long exact_second_opinions = 0;  // points where CGAL's exact QP decided (see check.cpp)
+  double max_error = 0.0;          // over samples and centres (relative, see CheckOptions::tol)
   double max_center_error = 0.0;
   long bad_centers = 0;  // centres where the law is off or the QP is infeasible
   long overlaps = 0;
@@ -54,7 +60,11 @@ struct CheckReport {
   long facets_without_neighbour = 0;  // feasible across, but no region there meets the facet
   double max_jump = 0.0;              // largest law difference at a facet point (relative)
   // ... less what the facet's misfit between the two regions explains (see check.cpp)
-  double max_unexplained_jump = 0.0;
+  double max_unexplained_jump = 0.0;  // over the discontinuities
+  // Jumps at facets across which both laws are exact beyond a slab of width 2 sliver_width (a
+  // sliver thinner than the solver keeps): counted apart, not failures.
+  long jumps_across_slivers = 0;
+  double max_sliver_jump = 0.0;
   double seconds = 0.0;
   std::vector<std::pair<std::string, double>> phase_seconds;  // wall time of each phase, in order
   // The first discontinuities found (at most 20): regions, facet row, jump, the facet point
