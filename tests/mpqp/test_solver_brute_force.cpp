@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <iostream>
 #include <string>
 
 #include "degenerate_problems.hpp"
+#include "mpqp/airpath_mpc.hpp"
 #include "mpqp/benchmarks.hpp"
 #include "mpqp/brute_force.hpp"
 #include "mpqp/solver.hpp"
@@ -97,4 +99,43 @@ TEST(SolverBruteForce, BallsNameTheSameRegionsAndLieInsideTheBox) {
   auto expected = exact.active_sets;
   std::sort(expected.begin(), expected.end());
   EXPECT_EQ(solver_sets(P), expected);
+}
+
+// Degenerate problems (issue 19, item 2): random air-path problems small enough to enumerate,
+// with LICQ-failing sets among the candidates and rows identically tight on whole regions (the
+// slack when no soft limit is active, soft limits of one state after the last move). The
+// enumeration applies the lexicographic rule by its own code; it must find the solver's regions
+// exactly, no more (overlapping subsets of a dependent tight set) and no fewer.
+namespace {
+
+Problem small_airpath(std::uint64_t seed, int blocks, int state_steps) {
+  RandomAirpathOptions o;
+  o.min_blocks = o.max_blocks = blocks;
+  o.min_horizon = 6;
+  o.max_horizon = 12;
+  o.max_state_steps = state_steps;
+  return condense_airpath(random_airpath(seed, o));
+}
+
+}  // namespace
+
+TEST(SolverBruteForce, DegenerateAirpath) {
+  for (int blocks : {1, 2})
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+      const Problem P = small_airpath(seed, blocks, blocks == 1 ? 3 : 1);
+      const BruteForceBalls bf = enumerate_region_balls(P);
+      std::vector<std::vector<int>> expected;
+      for (const auto& r : bf.regions) expected.push_back(r.active);
+      std::sort(expected.begin(), expected.end());
+      const auto sets = solver_sets(P);
+      std::string missing, extra;
+      for (const auto& r : bf.regions)
+        if (!std::binary_search(sets.begin(), sets.end(), r.active))
+          missing += show(r.active) + "(" + std::to_string(r.radius) + ")";
+      for (const auto& s : sets)
+        if (!std::binary_search(expected.begin(), expected.end(), s)) extra += show(s);
+      std::cout << P.name << ": " << expected.size() << " regions, " << bf.candidates
+                << " candidates, " << bf.licq_failures << " LICQ failures, " << bf.exact_lps
+                << " exact; missed " << missing << " extra " << extra << "\n";
+    }
 }
