@@ -68,6 +68,7 @@ bool kkt_exact(const Problem& P, const std::vector<int>& S, MatQ& X) {
 struct RowsQ {
   MatQ a;  // a s <= b
   std::vector<Q> b;
+  std::vector<int> tags;  // as in critical_region.hpp
 };
 
 // The region's rows by the rule; NotOptimal (verdict) when an identically zero quantity is
@@ -76,13 +77,14 @@ ExactRegionVerdict region_rows_exact(const Problem& P, const std::vector<int>& S
                                      RowsQ& out) {
   const int n = P.n(), m = P.m(), p = P.p(), k = static_cast<int>(S.size());
   // value(s) = lin s + c >= 0, with eps coefficients `eps` (row index, coefficient).
-  auto add = [&](std::vector<Q> lin, const Q& c, std::vector<std::pair<int, Q>> eps) {
+  auto add = [&](std::vector<Q> lin, const Q& c, std::vector<std::pair<int, Q>> eps, int tag) {
     bool zero = c == 0;
     for (const Q& v : lin) zero = zero && v == 0;
     if (!zero) {
       for (Q& v : lin) v = -v;
       out.a.push_back(std::move(lin));
       out.b.push_back(c);
+      out.tags.push_back(tag);
       return true;
     }
     return lex_sign(std::move(eps)) > 0;
@@ -93,7 +95,8 @@ ExactRegionVerdict region_rows_exact(const Problem& P, const std::vector<int>& S
     std::vector<Q> lin(X[n + a].begin(), X[n + a].begin() + p);
     std::vector<std::pair<int, Q>> eps;
     for (int c = 0; c < k; ++c) eps.emplace_back(S[c], X[n + a][p + 1 + c]);
-    if (!add(std::move(lin), X[n + a][p], std::move(eps))) return ExactRegionVerdict::NotOptimal;
+    if (!add(std::move(lin), X[n + a][p], std::move(eps), m + S[a]))
+      return ExactRegionVerdict::NotOptimal;
   }
   for (int i = 0; i < m; ++i) {
     if (in[i]) continue;
@@ -109,7 +112,7 @@ ExactRegionVerdict region_rows_exact(const Problem& P, const std::vector<int>& S
       c -= aij * X[j][p];
       for (int c2 = 0; c2 < k; ++c2) eps[1 + c2].second -= aij * X[j][p + 1 + c2];
     }
-    if (!add(std::move(lin), c, std::move(eps))) return ExactRegionVerdict::NotOptimal;
+    if (!add(std::move(lin), c, std::move(eps), i)) return ExactRegionVerdict::NotOptimal;
   }
   return ExactRegionVerdict::Interior;
 }
@@ -145,9 +148,41 @@ Q inscribed_exact(const Problem& P, const RowsQ& R) {
   return -Q(v.numerator()) / Q(v.denominator());
 }
 
+// The rows and the law rounded to double, the rows unit-norm, the box rows appended.
+void round_rows(const Problem& P, const RowsQ& R, const MatQ& X, RegionRows& out) {
+  const int n = P.n(), m = P.m(), p = P.p();
+  const int nr = static_cast<int>(R.a.size());
+  out.A.resize(nr + 2 * p, p);
+  out.b.resize(nr + 2 * p);
+  out.tags.assign(static_cast<std::size_t>(nr + 2 * p), 0);
+  for (int r = 0; r < nr; ++r) {
+    for (int q = 0; q < p; ++q) out.A(r, q) = CGAL::to_double(R.a[r][q]);
+    const double w = out.A.row(r).norm();
+    out.A.row(r) /= w;
+    out.b(r) = CGAL::to_double(R.b[r]) / w;
+    out.tags[r] = R.tags[r];
+  }
+  for (int q = 0; q < p; ++q) {
+    out.A.row(nr + 2 * q).setZero();
+    out.A(nr + 2 * q, q) = 1.0;
+    out.b(nr + 2 * q) = 1.0;
+    out.tags[nr + 2 * q] = 2 * m + q;
+    out.A.row(nr + 2 * q + 1).setZero();
+    out.A(nr + 2 * q + 1, q) = -1.0;
+    out.b(nr + 2 * q + 1) = 1.0;
+    out.tags[nr + 2 * q + 1] = 2 * m + p + q;
+  }
+  out.K.resize(n, p);
+  out.k.resize(n);
+  for (int i = 0; i < n; ++i) {
+    for (int q = 0; q < p; ++q) out.K(i, q) = CGAL::to_double(X[i][q]);
+    out.k(i) = CGAL::to_double(X[i][p]);
+  }
+}
+
 }  // namespace
 
-ExactRegion exact_region(const Problem& P, const std::vector<int>& S) {
+ExactRegion exact_region(const Problem& P, const std::vector<int>& S, RegionRows* rows) {
   ExactRegion out;
   MatQ X;
   if (!kkt_exact(P, S, X)) {
@@ -164,6 +199,7 @@ ExactRegion exact_region(const Problem& P, const std::vector<int>& S) {
   }
   out.radius_lower = CGAL::to_double(t);
   out.radius_upper = std::sqrt(static_cast<double>(P.p())) * out.radius_lower;
+  if (rows) round_rows(P, R, X, *rows);
   return out;
 }
 

@@ -7,6 +7,7 @@
 // as the exact data.
 #include <vector>
 
+#include "mpqp/critical_region.hpp"
 #include "mpqp/problem.hpp"
 
 namespace empc::mpqp {
@@ -29,6 +30,10 @@ struct ExactRegion {
 // `problem` in the coordinates the radius is wanted in (the unit box for the solver's
 // min_radius); `active` ascending. The perturbation b_i -> b_i + eps^(i+1) (unscaled rows: a
 // positive scaling of each row's perturbation changes no sign of the rule).
-ExactRegion exact_region(const Problem& problem, const std::vector<int>& active);
+// `rows` (when given, and Interior): the region's rows rounded from the exact ones, unit-norm,
+// with the tags of critical_region.hpp (multiplier m + i, slack i, box 2m + q and 2m + p + q),
+// and the law z = K s + k rounded: what RegionBuilder::build gives, without its rounding.
+ExactRegion exact_region(const Problem& problem, const std::vector<int>& active,
+                         RegionRows* rows = nullptr);
 
 }  // namespace empc::mpqp

@@ -4,13 +4,16 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <iostream>
 #include <string>
 
 #include "degenerate_problems.hpp"
 #include "mpqp/airpath_mpc.hpp"
 #include "mpqp/benchmarks.hpp"
 #include "mpqp/brute_force.hpp"
+#include "mpqp/critical_region.hpp"
+#include "mpqp/duplicate_rows.hpp"
+#include "mpqp/exact_region.hpp"
+#include "mpqp/lp.hpp"
 #include "mpqp/solver.hpp"
 
 using namespace empc::mpqp;
@@ -119,23 +122,48 @@ Problem small_airpath(std::uint64_t seed, int blocks, int state_steps) {
 
 }  // namespace
 
-TEST(SolverBruteForce, DegenerateAirpath) {
-  for (int blocks : {1, 2})
-    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
-      const Problem P = small_airpath(seed, blocks, blocks == 1 ? 3 : 1);
-      const BruteForceBalls bf = enumerate_region_balls(P);
-      std::vector<std::vector<int>> expected;
-      for (const auto& r : bf.regions) expected.push_back(r.active);
-      std::sort(expected.begin(), expected.end());
-      const auto sets = solver_sets(P);
-      std::string missing, extra;
-      for (const auto& r : bf.regions)
-        if (!std::binary_search(sets.begin(), sets.end(), r.active))
-          missing += show(r.active) + "(" + std::to_string(r.radius) + ")";
-      for (const auto& s : sets)
-        if (!std::binary_search(expected.begin(), expected.end(), s)) extra += show(s);
-      std::cout << P.name << ": " << expected.size() << " regions, " << bf.candidates
-                << " candidates, " << bf.licq_failures << " LICQ failures, " << bf.exact_lps
-                << " exact; missed " << missing << " extra " << extra << "\n";
-    }
+// Agreement on the problems without slivers below the solver's reach; the enumeration's exact
+// decisions (exact_region.hpp) are counted, as is LICQ failing.
+TEST(SolverBruteForce, DegenerateAirpathSameRegions) {
+  long licq = 0, exact = 0;
+  for (const auto& [seed, blocks] : std::vector<std::pair<int, int>>{{1, 1}, {2, 1}, {4, 1}}) {
+    const Problem P = small_airpath(static_cast<std::uint64_t>(seed), blocks, 3);
+    const BruteForceBalls bf = enumerate_region_balls(P);
+    licq += bf.licq_failures;
+    exact += bf.exact_lps;
+    std::vector<std::vector<int>> expected;
+    for (const auto& r : bf.regions) expected.push_back(r.active);
+    std::sort(expected.begin(), expected.end());
+    EXPECT_EQ(solver_sets(P), expected) << P.name;
+  }
+  EXPECT_GT(licq, 0);
+  EXPECT_GT(exact, 0);
+}
+
+// Open (issue 19): where the solver and the enumeration differ, the difference is slivers the
+// solver does not reach, each confirmed by the exact rational computation: a full-dimensional
+// region of unit-box radius below 1e-9 (4e-11 to 5e-10 on 1-block seed 3). Their facets are
+// thinner than the solver's steps across (1e-9), so no neighbour's exploration meets them.
+TEST(SolverBruteForce, DegenerateAirpathDiffersOnlyBySlivers) {
+  const Problem P = small_airpath(3, 1, 3);
+  const BruteForceBalls bf = enumerate_region_balls(P);
+  const auto sets = solver_sets(P);
+  std::vector<int> kept;
+  const ScaledProblem S = scale_to_unit_box(without_duplicate_rows(P, kept));
+  int missed = 0;
+  for (const auto& r : bf.regions) {
+    if (std::binary_search(sets.begin(), sets.end(), r.active)) continue;
+    ++missed;
+    RegionRows rows;  // no duplicate rows here: the same indices
+    const ExactRegion x = exact_region(S.P, r.active, &rows);
+    EXPECT_EQ(x.verdict, ExactRegionVerdict::Interior) << show(r.active);
+    EXPECT_LT(x.radius_upper, 1e-9) << show(r.active);
+    // The rows rounded from the exact ones hold a ball of the exact radius's size (the float
+    // builder's rows put it below zero).
+    const Ball b = chebyshev_ball(rows.A, rows.b, Eigen::VectorXd::Zero(P.p()), 10.0);
+    EXPECT_GE(b.radius, x.radius_lower * (1 - 1e-3)) << show(r.active);
+    EXPECT_LE(b.radius, x.radius_upper * (1 + 1e-3)) << show(r.active);
+  }
+  EXPECT_EQ(missed, 5);
+  EXPECT_EQ(bf.regions.size(), sets.size() + 5);
 }
