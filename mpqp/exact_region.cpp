@@ -148,8 +148,9 @@ Q inscribed_exact(const Problem& P, const RowsQ& R) {
   return -Q(v.numerator()) / Q(v.denominator());
 }
 
-// The rows and the law rounded to double, the rows unit-norm, the box rows appended.
-void round_rows(const Problem& P, const RowsQ& R, const MatQ& X, RegionRows& out) {
+// The rows and the law rounded to double, the rows unit-norm, the box rows appended. False (and
+// `out` emptied) when a row rounds to zero or beyond the doubles.
+bool round_rows(const Problem& P, const RowsQ& R, const MatQ& X, RegionRows& out) {
   const int n = P.n(), m = P.m(), p = P.p();
   const int nr = static_cast<int>(R.a.size());
   out.A.resize(nr + 2 * p, p);
@@ -158,6 +159,10 @@ void round_rows(const Problem& P, const RowsQ& R, const MatQ& X, RegionRows& out
   for (int r = 0; r < nr; ++r) {
     for (int q = 0; q < p; ++q) out.A(r, q) = CGAL::to_double(R.a[r][q]);
     const double w = out.A.row(r).norm();
+    if (!(w > 0) || !std::isfinite(w)) {
+      out = RegionRows{};
+      return false;
+    }
     out.A.row(r) /= w;
     out.b(r) = CGAL::to_double(R.b[r]) / w;
     out.tags[r] = R.tags[r];
@@ -178,6 +183,7 @@ void round_rows(const Problem& P, const RowsQ& R, const MatQ& X, RegionRows& out
     for (int q = 0; q < p; ++q) out.K(i, q) = CGAL::to_double(X[i][q]);
     out.k(i) = CGAL::to_double(X[i][p]);
   }
+  return true;
 }
 
 }  // namespace
@@ -199,7 +205,7 @@ ExactRegion exact_region(const Problem& P, const std::vector<int>& S, RegionRows
   }
   out.radius_lower = CGAL::to_double(t);
   out.radius_upper = std::sqrt(static_cast<double>(P.p())) * out.radius_lower;
-  if (rows) round_rows(P, R, X, *rows);
+  if (rows) (void)round_rows(P, R, X, *rows);
   return out;
 }
 
