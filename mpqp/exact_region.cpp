@@ -148,25 +148,31 @@ Q inscribed_exact(const Problem& P, const RowsQ& R) {
   return -Q(v.numerator()) / Q(v.denominator());
 }
 
-// The rows and the law rounded to double, the rows unit-norm, the box rows appended. False (and
-// `out` emptied) when a row rounds to zero or beyond the doubles.
+// The rows and the law rounded to double, the rows unit-norm, the box rows appended; constant
+// rows (no s in them: satisfied, since the region has an interior) are left out. False (and `out`
+// emptied) when a row overflows the doubles.
 bool round_rows(const Problem& P, const RowsQ& R, const MatQ& X, RegionRows& out) {
   const int n = P.n(), m = P.m(), p = P.p();
-  const int nr = static_cast<int>(R.a.size());
-  out.A.resize(nr + 2 * p, p);
-  out.b.resize(nr + 2 * p);
-  out.tags.assign(static_cast<std::size_t>(nr + 2 * p), 0);
-  for (int r = 0; r < nr; ++r) {
-    for (int q = 0; q < p; ++q) out.A(r, q) = CGAL::to_double(R.a[r][q]);
-    const double w = out.A.row(r).norm();
-    if (!(w > 0) || !std::isfinite(w)) {
+  const int rows = static_cast<int>(R.a.size());
+  out.A.resize(rows + 2 * p, p);
+  out.b.resize(rows + 2 * p);
+  out.tags.assign(static_cast<std::size_t>(rows + 2 * p), 0);
+  int nr = 0;
+  for (int r = 0; r < rows; ++r) {
+    for (int q = 0; q < p; ++q) out.A(nr, q) = CGAL::to_double(R.a[r][q]);
+    const double w = out.A.row(nr).norm();
+    if (!std::isfinite(w)) {
       out = RegionRows{};
       return false;
     }
-    out.A.row(r) /= w;
-    out.b(r) = CGAL::to_double(R.b[r]) / w;
-    out.tags[r] = R.tags[r];
+    if (!(w > 0)) continue;
+    out.A.row(nr) /= w;
+    out.b(nr) = CGAL::to_double(R.b[r]) / w;
+    out.tags[nr++] = R.tags[r];
   }
+  out.A.conservativeResize(nr + 2 * p, Eigen::NoChange);
+  out.b.conservativeResize(nr + 2 * p);
+  out.tags.resize(static_cast<std::size_t>(nr + 2 * p));
   for (int q = 0; q < p; ++q) {
     out.A.row(nr + 2 * q).setZero();
     out.A(nr + 2 * q, q) = 1.0;

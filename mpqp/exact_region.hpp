@@ -33,7 +33,7 @@ struct ExactRegion {
 // `rows` (when given, and Interior): the region's rows rounded from the exact ones, unit-norm,
 // with the tags of critical_region.hpp (multiplier m + i, slack i, box 2m + q and 2m + p + q),
 // and the law z = K s + k rounded: what RegionBuilder::build gives, without its rounding. Left
-// empty when a row rounds to zero or overflows.
+// empty when a row overflows.
 ExactRegion exact_region(const Problem& problem, const std::vector<int>& active,
                          RegionRows* rows = nullptr);
 

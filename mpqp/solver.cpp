@@ -13,6 +13,7 @@
 #include "mpqp/active_set.hpp"
 #include "mpqp/critical_region.hpp"
 #include "mpqp/duplicate_rows.hpp"
+#include "mpqp/exact_region.hpp"
 #include "mpqp/lp.hpp"
 #include "mpqp/polytope.hpp"
 #include "mpqp/qp_primal.hpp"
@@ -52,6 +53,8 @@ class Explorer {
   // Smallest step across a facet, and how far outside its region the facet point may be for the
   // region to count as reaching the facet (unit-box coordinates, unit-norm rows).
   static constexpr double kMinStep = 1e-9, kReach = 1e-9;
+  // Regions the float rows keep with a Chebyshev radius below this are built exactly.
+  static constexpr double kExactSliver = 1e-9;
 
  public:
   Explorer(const ScaledProblem& S, const SolverOptions& opt)
@@ -173,13 +176,19 @@ class Explorer {
     BuildCache cache;
     const BuiltPtr self = prebuilt ? prebuilt : built(active, cache);
     if (!self->ok) return out;
-    const RegionRows& rr = self->rows;
+    const RegionRows* rows = &self->rows;
     const int p = builder_.p();
-    const Ball ball = chebyshev_ball(rr.A, rr.b, Eigen::VectorXd::Zero(p), 10.0);
+    Ball ball = chebyshev_ball(rows->A, rows->b, Eigen::VectorXd::Zero(p), 10.0);
+    RegionRows exact_rows;
+    if (ball.radius >= opt_.min_radius && ball.radius < kExactSliver) {
+      if (!exact_sliver(active, ball, exact_rows)) ball.radius = 0.0;  // none in exact arithmetic
+      rows = &exact_rows;
+    }
     if (!(ball.radius >= opt_.min_radius)) {
       out.kind = Explored::Thin;
       return out;
     }
+    const RegionRows& rr = *rows;
     out.kind = Explored::Full;
     std::vector<char> is_box(rr.tags.size());
     for (std::size_t i = 0; i < rr.tags.size(); ++i) is_box[i] = builder_.is_box_tag(rr.tags[i]);
@@ -233,6 +242,22 @@ class Explorer {
       out.neighbour_built.push_back(it != cache.end() ? it->second : nullptr);
     }
     return out;
+  }
+
+  // A sliver the float rows keep (radius in [min_radius, kExactSliver)), decided and built again in
+  // exact arithmetic (exact_region.hpp): true when it has a region of radius above min_radius,
+  // then `rows` holds its rows and law rounded from the exact ones and `ball` their Chebyshev
+  // ball. On random air-path problems four nearly dependent active rows left slivers of unit-box
+  // radius ~1e-11 whose float law was off by 1.7e-7 at the centre (against CGAL's exact QP).
+  bool exact_sliver(const std::vector<int>& active, Ball& ball, RegionRows& rows) const {
+    const ExactRegion x = exact_region(S_.P, active, &rows);
+    if (x.verdict != ExactRegionVerdict::Interior || !(x.radius_upper >= opt_.min_radius) ||
+        rows.A.rows() == 0)
+      return false;
+    const Ball b = chebyshev_ball(rows.A, rows.b, Eigen::VectorXd::Zero(builder_.p()), 10.0);
+    if (!(b.radius >= opt_.min_radius)) return false;
+    ball = b;
+    return true;
   }
 
   // Across the facet of normal a at its point fc: the QP's optimal active sets at fc + delta a,

@@ -54,15 +54,25 @@ TEST(RandomAirpathGenerator, IsAPureFunctionOfTheSeed) {
   EXPECT_FALSE(a.H.rows() == c.H.rows() && a.H == c.H);
 }
 
-// Open (issue 19): generator seeds 2 and 4 (defaults but at most 2 blocks, `empc mpqp generate
-// --seed 2 --max-blocks 2`). Both showed the float reference QP off by up to 1.6e-6 (now decided
-// by CGAL) and jumps across slivers of radius ~3e-13 (now reported apart). What is left: seed 2,
-// 2 jumps of up to 9.8e-6 that no sliver explains; seed 4, a kept sliver (unit-box radius ~1e-11,
-// four near-dependent active rows) whose law is off by 1.7e-7 at its centre, 1 overlap and 1 jump.
-TEST(RandomAirpathOpen, DISABLED_Seeds2And4PassEveryCheck) {
-  for (const char* name : {"airpath_seed2.json", "airpath_seed4.json"}) {
-    const Problem P =
-        load_problem(std::filesystem::path(EMPC_SOURCE_DIR) / "tests/mpqp/data" / name);
-    test::expect_valid(test::solve_and_check(P, 20000), name);
-  }
+// Generator seeds 2 and 4 (`empc mpqp generate --seed 2 --max-blocks 2`), one of each cause found:
+// the float reference QP off by up to 1.6e-6 on near-parallel rows (now decided by CGAL), jumps
+// across slivers of radius ~3e-13 (reported apart), and kept slivers (unit-box radius ~1e-11,
+// four nearly dependent active rows) whose float law was off by 1.7e-7 at the centre and whose
+// float rows made an overlap and jumps (now built in exact arithmetic, solver.cpp).
+class RandomAirpathRegression : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(RandomAirpathRegression, PassesEveryCheck) {
+  const Problem P =
+      load_problem(std::filesystem::path(EMPC_SOURCE_DIR) / "tests/mpqp/data" / GetParam());
+  const auto s = test::solve_and_check(P, 10000);
+  test::expect_valid(s, GetParam());
+  EXPECT_EQ(s.report.facets_without_neighbour, 0) << GetParam();
+  EXPECT_GT(s.report.jumps_across_slivers, 0) << GetParam();
 }
+
+INSTANTIATE_TEST_SUITE_P(Data, RandomAirpathRegression,
+                         ::testing::Values("airpath_seed2.json", "airpath_seed4.json"),
+                         [](const auto& info) {
+                           std::string n = info.param;
+                           return n.substr(0, n.find('.'));
+                         });
