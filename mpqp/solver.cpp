@@ -54,7 +54,7 @@ class Explorer {
   // region to count as reaching the facet (unit-box coordinates, unit-norm rows).
   static constexpr double kMinStep = 1e-9, kReach = 1e-9;
   // Regions the float rows keep with a Chebyshev radius below this are built exactly.
-  static constexpr double kExactSliver = 1e-9;
+  static constexpr double kExactSliver = 1e-7;
 
  public:
   Explorer(const ScaledProblem& S, const SolverOptions& opt)
@@ -248,7 +248,8 @@ class Explorer {
   // exact arithmetic (exact_region.hpp): true when it has a region of radius above min_radius,
   // then `rows` holds its rows and law rounded from the exact ones and `ball` their Chebyshev
   // ball. On random air-path problems four nearly dependent active rows left slivers of unit-box
-  // radius ~1e-11 whose float law was off by 1.7e-7 at the centre (against CGAL's exact QP).
+  // radius ~1e-11 whose float law was off by 1.7e-7 at the centre (against CGAL's exact QP), and
+  // five active rows slivers of radius ~1e-8 with |K| ~ 8e6 whose float facets jumped by 1e-6.
   bool exact_sliver(const std::vector<int>& active, Ball& ball, RegionRows& rows) const {
     const ExactRegion x = exact_region(S_.P, active, &rows);
     if (x.verdict != ExactRegionVerdict::Interior || !(x.radius_upper >= opt_.min_radius) ||

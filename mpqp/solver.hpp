@@ -9,7 +9,7 @@
 // the multiplier that reaches zero leaves it) and confirmed by testing the guess at a point just
 // across the facet's Chebyshev centre; when the guess fails (LICQ violations, weakly active
 // constraints, regions that do not meet facet to facet) the QP is solved at that point and its
-// optimal active set is explored instead. A region whose float Chebyshev radius is below 1e-9 is
+// optimal active set is explored instead. A region whose float Chebyshev radius is below 1e-7 is
 // decided and built again in exact rational arithmetic (exact_region.hpp). Work proceeds in
 // batches over a frontier, in parallel.
 #include <functional>

@@ -76,3 +76,12 @@ INSTANTIATE_TEST_SUITE_P(Data, RandomAirpathRegression,
                            std::string n = info.param;
                            return n.substr(0, n.find('.'));
                          });
+
+// Open (issue 19): generator seed 6 (`empc mpqp generate --seed 6 --max-blocks 2`, 1914 regions)
+// still shows 4 overlapping pairs and 2 jumps between slivers of five active rows (radius ~1e-8,
+// |K| ~ 8e6) after the exact rebuild of slivers.
+TEST(RandomAirpathOpen, DISABLED_Seed6PassesEveryCheck) {
+  const Problem P =
+      load_problem(std::filesystem::path(EMPC_SOURCE_DIR) / "tests/mpqp/data/airpath_seed6.json");
+  test::expect_valid(test::solve_and_check(P, 20000), P.name);
+}
