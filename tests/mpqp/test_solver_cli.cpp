@@ -1,5 +1,5 @@
-// `empc mpqp solve | check | plot` on real files: exit codes, the --json keys, the PNG, and the
-// errors on a bad problem file.
+// `empc mpqp solve | check | plot | generate` on real files: exit codes, the --json keys, the PNG,
+// the errors on a bad problem file, and the generated problem.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "mpqp/airpath_mpc.hpp"
 #include "mpqp/benchmarks.hpp"
 #include "mpqp/partition_io.hpp"
 #include "mpqp/problem.hpp"
@@ -142,4 +143,25 @@ TEST_F(MpqpCli, PlotRejectsBadSliceAndAxes) {
   ASSERT_EQ(ok.code, 0) << ok.err;
   EXPECT_GT(nlohmann::json::parse(ok.out)["polygons"].get<int>(), 1);
   EXPECT_TRUE(fs::exists(png));
+}
+
+// `empc mpqp generate` writes the generator's problem for the seed and options given.
+TEST_F(MpqpCli, GenerateWritesTheSeedsProblem) {
+  const fs::path prob = dir_ / "generated.json";
+  const CliRun gen = run_empc(
+      "mpqp generate --seed 7 --max-blocks 2 --max-horizon 15 -o " + prob.string() + " --json",
+      dir_);
+  ASSERT_EQ(gen.code, 0) << gen.err;
+  empc::mpqp::RandomAirpathOptions o;
+  o.max_blocks = 2;
+  o.max_horizon = 15;
+  const empc::mpqp::Problem expected =
+      empc::mpqp::condense_airpath(empc::mpqp::random_airpath(7, o));
+  const empc::mpqp::Problem P = empc::mpqp::load_problem(prob);
+  EXPECT_EQ(P.name, expected.name);
+  EXPECT_EQ(P.A, expected.A);
+  EXPECT_EQ(P.H, expected.H);
+  const auto js = nlohmann::json::parse(gen.out);
+  EXPECT_EQ(js["n"], P.n());
+  EXPECT_EQ(js["p"], 8);
 }
