@@ -43,4 +43,7 @@ heavy+='|^LeftOut\.'
 # The sharded compile's end-to-end tests solve their grids two or three times (the one-shot compile
 # and the shards); link's input checks (CompileShardCli.LinkNames...) stay.
 heavy+='|^CompileShard\.|^CompileShardCli\.TwoShards'
+# The generated air-path mpQPs are solved and checked whole (0.5-6 s each optimised), their exact
+# centres too; `bench tree` builds trees with both split rules: numeric kernels again.
+heavy+='|^(Seeds|Data)/RandomAirpath|^SolverExactCentres\.|^BenchTree\.'
 ctest --test-dir "$dir" --output-on-failure -j"$(nproc)" -E "$heavy"
