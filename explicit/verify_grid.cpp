@@ -17,6 +17,19 @@
 namespace empc::expl {
 namespace {
 
+// float32 blobs: an error is looked at twice only above this (in the move error's units, % of
+// travel), so the 2 p extra QP solves are spent where float32 went visibly wrong, not on the
+// ~1e-3 % rounding every float32 move carries.
+constexpr double kFloat32SteepCheckAbove = 0.1;
+// How far theta's float32 rounding reaches, per parameter, as a fraction of |theta_k| plus the
+// box's half-width: a split's side test sums p + 1 products of float32-rounded coefficients
+// (each off by up to 2^-24 = 6e-8 relative), so about 16 of those roundings.
+constexpr double kFloat32Reach = 1e-6;
+
+}  // namespace
+
+namespace {
+
 struct Runtime {
   empc_ctrl ctrl{};
   explicit Runtime(const std::vector<std::uint8_t>& blob, const char* what) {
@@ -91,6 +104,7 @@ nlohmann::json VerifyReport::to_json() const {
          {"max_error", c.max_error},
          {"max_error_not_steep", c.max_error_not_steep},
          {"float32_max_error", c.float32_max_error},
+         {"float32_max_error_not_steep", c.float32_max_error_not_steep},
          {"worst", c.worst_theta.size() == 0
                        ? nlohmann::json(nullptr)
                        : nlohmann::json{{"theta", std::vector<double>(
@@ -115,6 +129,9 @@ nlohmann::json VerifyReport::to_json() const {
           {"max_error", max_error},
           {"float32_max_error",
            float32_max_error < 0 ? nlohmann::json(nullptr) : nlohmann::json(float32_max_error)},
+          {"float32_max_error_not_steep", float32_max_error < 0
+                                              ? nlohmann::json(nullptr)
+                                              : nlohmann::json(float32_max_error_not_steep)},
           {"seconds", seconds},
           {"independent", independent},
           {"independent_centres", independent_centres},
@@ -167,6 +184,7 @@ VerifyReport verify_blob(const grids::Grid& grid, const std::vector<std::uint8_t
         c.variant = it.variant;
         c.kind = it.kind;
         c.float32_max_error = rt32 ? 0.0 : -1.0;
+        c.float32_max_error_not_steep = c.float32_max_error;
         try {
           const PointModel model = point_model(grid, it.point, it.variant, o.compile.formulation);
           const mpqp::Problem q = build_mpqp(it.kind, model, model.design).problem;
@@ -177,12 +195,13 @@ VerifyReport verify_blob(const grids::Grid& grid, const std::vector<std::uint8_t
           // Whether the QP's first move changes by at least `e` within the resolution of theta
           // (one parameter at a time, both ways; cold starts, the warm start is left alone).
           const Eigen::VectorXd half = 0.5 * (q.theta_ub - q.theta_lb);
-          auto qp_moves_by = [&](const Eigen::VectorXd& theta, const Eigen::Vector2d& ref,
-                                 double e) {
+          const Eigen::VectorXd step64 = o.resolution * half;
+          auto qp_moves_within = [&](const Eigen::VectorXd& theta, const Eigen::Vector2d& ref,
+                                     double e, const Eigen::VectorXd& step) {
             for (int k = 0; k < q.p(); ++k)
               for (double sign : {-1.0, 1.0}) {
                 Eigen::VectorXd th = theta;
-                th(k) += sign * o.resolution * half(k);
+                th(k) += sign * step(k);
                 const mpqp::QpResult r = qp.solve(q.f + q.F * th, q.b + q.B * th, {});
                 if (r.status != mpqp::QpStatus::Optimal) continue;
                 const Eigen::Vector2d v = r.z.head<2>();
@@ -191,6 +210,16 @@ VerifyReport verify_blob(const grids::Grid& grid, const std::vector<std::uint8_t
                 if (d >= e) return true;
               }
             return false;
+          };
+          auto qp_moves_by = [&](const Eigen::VectorXd& theta, const Eigen::Vector2d& ref,
+                                 double e) { return qp_moves_within(theta, ref, e, step64); };
+          // A float32 blob's planes and laws are rounded to float32: its error is judged against
+          // what the QP's move does within that rounding of theta (see kFloat32Reach).
+          auto float32_steep = [&](const Eigen::VectorXd& theta, const Eigen::Vector2d& ref,
+                                   double e) {
+            if (!(e > kFloat32SteepCheckAbove)) return false;
+            const Eigen::VectorXd step = kFloat32Reach * (theta.cwiseAbs() + half);
+            return qp_moves_within(theta, ref, e, step);
           };
           auto check_at = [&](const Eigen::VectorXd& theta, long* counter) {
             const mpqp::QpResult r = qp.solve(q.f + q.F * theta, q.b + q.B * theta, warm);
@@ -232,8 +261,12 @@ VerifyReport verify_blob(const grids::Grid& grid, const std::vector<std::uint8_t
             }
             if (rt32 && empc_eval_node(&rt32->ctrl, static_cast<std::uint32_t>(it.point), kind,
                                        static_cast<std::uint32_t>(it.slot), theta.data(), u,
-                                       nullptr) == EMPC_OK)
-              c.float32_max_error = std::max(c.float32_max_error, move_error(u, ref));
+                                       nullptr) == EMPC_OK) {
+              const double e32 = move_error(u, ref);
+              c.float32_max_error = std::max(c.float32_max_error, e32);
+              if (!float32_steep(theta, ref, e32))
+                c.float32_max_error_not_steep = std::max(c.float32_max_error_not_steep, e32);
+            }
           };
           std::mt19937_64 rng(o.seed * 1000003u + t);
           std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -279,7 +312,11 @@ VerifyReport verify_blob(const grids::Grid& grid, const std::vector<std::uint8_t
     rep.centres += c.centres;
     rep.controllers_without_centres += c.centres == 0;
     rep.max_error = std::max(rep.max_error, c.max_error);
-    if (rt32) rep.float32_max_error = std::max(rep.float32_max_error, c.float32_max_error);
+    if (rt32) {
+      rep.float32_max_error = std::max(rep.float32_max_error, c.float32_max_error);
+      rep.float32_max_error_not_steep =
+          std::max(rep.float32_max_error_not_steep, c.float32_max_error_not_steep);
+    }
     rep.independent_centres += c.independent.centres;
     rep.independent_wrong += c.independent.wrong;
     rep.independent_skipped += c.independent.skipped;

@@ -59,6 +59,9 @@ struct ControllerCheck {
   long double_qp_overruled = 0;
   double max_error = 0, float32_max_error = 0;
   double max_error_not_steep = 0;  // over samples and centres that are not steep
+  // The float32 error where the QP's move does not change by as much within float32's rounding
+  // of theta: what a float32 blob gets wrong beyond what float32 can resolve.
+  double float32_max_error_not_steep = 0;
   // The worst parameter, its explicit and QP moves (empty when no parameter was checked).
   Eigen::VectorXd worst_theta;
   Eigen::Vector2d worst_explicit = Eigen::Vector2d::Zero(), worst_qp = Eigen::Vector2d::Zero();
@@ -74,6 +77,7 @@ struct VerifyReport {
   long centres = 0, controllers_without_centres = 0;
   double max_error = 0, max_error_not_steep = 0;
   double float32_max_error = -1;  // < 0: no float32 blob given
+  double float32_max_error_not_steep = -1;
   double seconds = 0;
   // The independent check (totals over the controllers; see verify_independent.hpp).
   bool independent = false;  // it ran

@@ -58,6 +58,8 @@ TEST(CompileGrid, BlobEqualsTheOnlineQpAtSamplesAndCentres) {
   EXPECT_LE(rep.max_error, 1e-8);
   EXPECT_GE(rep.float32_max_error, 0.0);
   EXPECT_LT(rep.float32_max_error, 1e-2);
+  // Below the look-twice threshold every float32 error counts as not steep.
+  EXPECT_EQ(rep.float32_max_error_not_steep, rep.float32_max_error);
 }
 
 TEST(CompileGrid, CacheGivesTheSameBlobWithoutSolvingAndSurvivesADamagedEntry) {

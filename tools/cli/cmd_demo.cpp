@@ -216,6 +216,8 @@ void index_tables(std::ostringstream& md, const nlohmann::json& compile,
      << "| max error (float64) | " << verify["max_error"] << " |\n"
      << "| uncovered | " << verify["uncovered"] << " |\n"
      << "| max error (float32) | " << verify["float32_max_error"] << " |\n"
+     << "| max error (float32) where the QP is not steep within float32's rounding of theta | "
+     << verify["float32_max_error_not_steep"] << " |\n"
      << "| result | " << (verified ? "PASS" : "**FAIL**: see the report") << " |\n"
      << "| report | [verify_report.json](verify_report.json) |\n\n";
 }

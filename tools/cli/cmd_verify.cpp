@@ -58,7 +58,10 @@ void print_report(const Output& out, const expl::VerifyReport& r, const expl::Ve
              << " sampled parameters and " << r.centres << " region centres against the online QP\n"
              << "  max error " << r.max_error << " (tolerance " << tol << "), " << r.uncovered
              << " uncovered, " << r.infeasible << " infeasible samples";
-  if (r.float32_max_error >= 0) out.text() << ", float32 max error " << r.float32_max_error;
+  if (r.float32_max_error >= 0)
+    out.text() << ", float32 max error " << r.float32_max_error << " ("
+               << r.float32_max_error_not_steep
+               << " where the QP's move is not steep within float32's rounding of theta)";
   out.text() << "\n";
   if (r.independent)
     out.text() << "  independent enumeration: " << r.independent_centres
