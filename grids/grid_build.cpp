@@ -189,6 +189,112 @@ Grid build_grid(const GridConfig& config, const Plant& prototype, const SteadyFa
 
 namespace {
 
+// A feasible calibration's set-point, feedforward and steady state into its grid point.
+void take_calibration(GridPoint& p, const CalibrationResult& c) {
+  p.calibration_note = c.note;
+  p.feasible = true;
+  p.u_ss = c.u;
+  p.x_ss = Eigen::Vector2d(c.steady.y.p_im_Pa / 1e5, c.steady.y.x_egr);
+  p.r = p.x_ss;
+  p.lambda_ss = c.steady.y.lambda_O;
+  p.p_em_ss_bar = c.steady.y.p_em_Pa / 1e5;
+  p.omega_t_ss_rad_s = c.steady.y.omega_t_rad_s;
+}
+
+// Calibration of every point: one speed row per task, fuel rising, each point warm-started from
+// (and pulled towards) the previous one. Once the smoke limit cannot be met at some fuel, more
+// fuel cannot meet it either. A margin the engine cannot give is the config's error, named with
+// the point. Returns the steady-state evaluations used.
+long calibrate_grid(std::vector<GridPoint>& points, const GridConfig& config,
+                    Pool<const SteadyStateModel>& models, unsigned threads, bool quiet) {
+  std::mutex count_mutex;
+  long evaluations = 0;
+  std::vector<std::string> margin_errors(kPoints);  // per point, set by its own task only
+  Progress progress("grid calibrate", kPoints, "points", quiet);
+  parallel_for(
+      kSpeeds,
+      [&](std::size_t i) {
+        const Borrowed<const SteadyStateModel> model(models);
+        Eigen::Vector2d warm;
+        bool have_warm = false, failed = false;
+        long evals = 0;
+        for (int j = 0; j < kFuels; ++j) {
+          const std::size_t k = i * kFuels + static_cast<std::size_t>(j);
+          GridPoint& p = points[k];
+          const double full = full_load_fuel(config, p.n_e_rpm);
+          if (p.fuel_mg > full * (1 + 1e-9)) {
+            p.note =
+                "above the full-load curve (" + fmt(full) + " mg at " + fmt(p.n_e_rpm, 0) + " rpm)";
+          } else if (failed) {
+            p.note = "above the smoke-limited full load (a lower fuel of this speed failed)";
+          } else {
+            const Eigen::Vector2d* prev = have_warm ? &warm : nullptr;
+            const CalibrationResult c =
+                calibrate_point(*model.item, p.n_e_rpm, p.fuel_mg, config.calibration, prev,
+                                config.calibration.smooth_weight > 0 ? prev : nullptr);
+            evals += c.evaluations;
+            margin_errors[k] = c.margin_error;
+            failed = !c.margin_error.empty() || !c.feasible;
+            if (!failed) {
+              take_calibration(p, c);
+              warm = c.u;
+              have_warm = true;
+            } else if (c.margin_error.empty()) {
+              p.note = "calibration: " + c.note;
+            }
+          }
+          progress.tick(fmt(p.n_e_rpm, 0) + " rpm " + fmt(p.fuel_mg) + " mg: " +
+                        (p.feasible ? "u_ss (" + fmt(p.u_ss(0)) + ", " + fmt(p.u_ss(1)) +
+                                          ") %, x_egr " + fmt(p.x_ss(1), 3)
+                                    : std::string("infeasible")));
+        }
+        std::lock_guard<std::mutex> lock(count_mutex);
+        evaluations += evals;
+      },
+      threads);
+  progress.finish();
+  for (std::size_t k = 0; k < margin_errors.size(); ++k)
+    if (!margin_errors[k].empty())
+      throw InputError(config.source + ": point (" + std::to_string(points[k].i) + ", " +
+                       std::to_string(points[k].j) + ") " + fmt(points[k].n_e_rpm, 0) + " rpm " +
+                       fmt(points[k].fuel_mg) + " mg: " + margin_errors[k]);
+  return evaluations;
+}
+
+// LPV identification of every feasible point, one plant clone per thread.
+void identify_grid(std::vector<GridPoint>& points, const GridConfig& config, const Plant& prototype,
+                   unsigned threads, bool quiet) {
+  std::vector<std::size_t> todo;
+  for (std::size_t k = 0; k < points.size(); ++k)
+    if (points[k].feasible) todo.push_back(k);
+  if (todo.empty())
+    throw std::runtime_error(
+        "grid build: no point could be calibrated (check the config's "
+        "calibration constraints and the full-load curve)");
+  {
+    std::vector<std::unique_ptr<Plant>> clones;
+    Pool<Plant> pool;
+    for (unsigned k = 0; k < threads; ++k) {
+      clones.push_back(prototype.clone());
+      pool.add(clones.back().get());
+    }
+    Progress progress("grid identify", static_cast<long>(todo.size()), "points", quiet);
+    parallel_for(
+        todo.size(),
+        [&](std::size_t t) {
+          GridPoint& p = points[todo[t]];
+          {
+            const Borrowed<Plant> plant(pool);
+            identify_point(p, *plant.item, config);
+          }
+          progress.tick(fmt(p.n_e_rpm, 0) + " rpm " + fmt(p.fuel_mg) + " mg: free-run fit " +
+                        fmt(p.fit_free_p_im) + " / " + fmt(p.fit_free_x_egr) + " %");
+        },
+        threads);
+    progress.finish();
+  }
+}
+
 Grid build_grid_impl(const GridConfig& config, const Plant& prototype,
                      Pool<const SteadyStateModel>& models, unsigned threads,
                      const BuildOptions& options, BuildStats* stats) {
@@ -206,101 +312,10 @@ Grid build_grid_impl(const GridConfig& config, const Plant& prototype,
       p.u_max = config.u_max;
     }
 
-  // Calibration: one speed row per task, fuel rising, each point warm-started from the previous.
-  // Once the smoke limit cannot be met at some fuel, more fuel cannot meet it either.
-  std::mutex count_mutex;
-  long evaluations = 0;
-  std::vector<std::string> margin_errors(kPoints);  // per point, set by its own task only
-  {
-    Progress progress("grid calibrate", kPoints, "points", options.quiet);
-    parallel_for(
-        kSpeeds,
-        [&](std::size_t i) {
-          const Borrowed<const SteadyStateModel> model(models);
-          Eigen::Vector2d warm;
-          bool have_warm = false, failed = false;
-          long evals = 0;
-          for (int j = 0; j < kFuels; ++j) {
-            GridPoint& p = points[i * kFuels + static_cast<std::size_t>(j)];
-            const double full = full_load_fuel(config, p.n_e_rpm);
-            if (p.fuel_mg > full * (1 + 1e-9)) {
-              p.note = "above the full-load curve (" + fmt(full) + " mg at " + fmt(p.n_e_rpm, 0) +
-                       " rpm)";
-            } else if (failed) {
-              p.note = "above the smoke-limited full load (a lower fuel of this speed failed)";
-            } else {
-              // The previous fuel's u_ss is both the warm start and the smoothness anchor.
-              const Eigen::Vector2d* prev = have_warm ? &warm : nullptr;
-              const CalibrationResult c =
-                  calibrate_point(*model.item, p.n_e_rpm, p.fuel_mg, config.calibration, prev,
-                                  config.calibration.smooth_weight > 0 ? prev : nullptr);
-              evals += c.evaluations;
-              if (!c.margin_error.empty()) {
-                margin_errors[i * kFuels + static_cast<std::size_t>(j)] = c.margin_error;
-                failed = true;
-              } else if (c.feasible) {
-                p.calibration_note = c.note;
-                p.feasible = true;
-                p.u_ss = c.u;
-                p.x_ss = Eigen::Vector2d(c.steady.y.p_im_Pa / 1e5, c.steady.y.x_egr);
-                p.r = p.x_ss;
-                p.lambda_ss = c.steady.y.lambda_O;
-                p.p_em_ss_bar = c.steady.y.p_em_Pa / 1e5;
-                p.omega_t_ss_rad_s = c.steady.y.omega_t_rad_s;
-                warm = c.u;
-                have_warm = true;
-              } else {
-                p.note = "calibration: " + c.note;
-                failed = true;
-              }
-            }
-            progress.tick(fmt(p.n_e_rpm, 0) + " rpm " + fmt(p.fuel_mg) + " mg: " +
-                          (p.feasible ? "u_ss (" + fmt(p.u_ss(0)) + ", " + fmt(p.u_ss(1)) +
-                                            ") %, x_egr " + fmt(p.x_ss(1), 3)
-                                      : std::string("infeasible")));
-          }
-          std::lock_guard<std::mutex> lock(count_mutex);
-          evaluations += evals;
-        },
-        threads);
-    progress.finish();
-  }
+  const long evaluations = calibrate_grid(points, config, models, threads, options.quiet);
   const double t_cal = seconds_since(t0);
-  for (std::size_t k = 0; k < margin_errors.size(); ++k)
-    if (!margin_errors[k].empty())
-      throw InputError(config.source + ": point (" + std::to_string(points[k].i) + ", " +
-                       std::to_string(points[k].j) + ") " + fmt(points[k].n_e_rpm, 0) + " rpm " +
-                       fmt(points[k].fuel_mg) + " mg: " + margin_errors[k]);
 
-  std::vector<std::size_t> todo;
-  for (std::size_t k = 0; k < points.size(); ++k)
-    if (points[k].feasible) todo.push_back(k);
-  if (todo.empty())
-    throw std::runtime_error(
-        "grid build: no point could be calibrated (check the config's "
-        "calibration constraints and the full-load curve)");
-  {
-    std::vector<std::unique_ptr<Plant>> clones;
-    Pool<Plant> pool;
-    for (unsigned k = 0; k < threads; ++k) {
-      clones.push_back(prototype.clone());
-      pool.add(clones.back().get());
-    }
-    Progress progress("grid identify", static_cast<long>(todo.size()), "points", options.quiet);
-    parallel_for(
-        todo.size(),
-        [&](std::size_t t) {
-          GridPoint& p = points[todo[t]];
-          {
-            const Borrowed<Plant> plant(pool);
-            identify_point(p, *plant.item, config);
-          }
-          progress.tick(fmt(p.n_e_rpm, 0) + " rpm " + fmt(p.fuel_mg) + " mg: free-run fit " +
-                        fmt(p.fit_free_p_im) + " / " + fmt(p.fit_free_x_egr) + " %");
-        },
-        threads);
-    progress.finish();
-  }
+  identify_grid(points, config, prototype, threads, options.quiet);
   for (auto& p : points)
     p.tuning = tuning_variants(config.tuning, p.n_e_rpm, p.fuel_mg, p.feasible ? p.x_ss(1) : 0.0);
   carry_infeasible(points);

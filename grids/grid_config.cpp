@@ -19,33 +19,8 @@ Eigen::Vector2d pair(const JsonReader& r, const std::string& key) {
   return r.vector(key, 2);
 }
 
-}  // namespace
-
-GridConfig load_grid_config(const std::filesystem::path& path) {
-  const JsonReader root = JsonReader::from_file(path);
-  GridConfig c;
-  c.source = path.string();
-  const int version = root.integer("version");
-  if (version != 1) root.fail("version", "1", std::to_string(version));
-  c.dt_s = root.number_in("sample_time_s", 1e-4, 1.0);
-
-  const JsonReader grid = root.object("grid");
-  c.n_e_rpm = increasing(grid, "n_e_rpm", kSpeeds);
-  c.fuel_mg = increasing(grid, "fuel_mg", kFuels);
-  if (c.fuel_mg.front() <= 0) grid.fail("fuel_mg", "positive fuel values");
-  const JsonReader fl = grid.object("full_load");
-  const Eigen::VectorXd fl_n = fl.vector("n_e_rpm");
-  c.full_load_n_e_rpm = increasing(fl, "n_e_rpm", static_cast<int>(fl_n.size()));
-  if (c.full_load_n_e_rpm.size() < 2) fl.fail("n_e_rpm", "at least two speeds");
-  const Eigen::VectorXd fl_q = fl.vector("fuel_mg", static_cast<int>(fl_n.size()));
-  c.full_load_fuel_mg.assign(fl_q.data(), fl_q.data() + fl_q.size());
-
-  const JsonReader act = root.object("actuators");
-  c.u_min = pair(act, "u_min_pct");
-  c.u_max = pair(act, "u_max_pct");
-  if (!(c.u_max.array() > c.u_min.array()).all()) act.fail("u_max_pct", "u_max > u_min");
-
-  const JsonReader cal = root.object("calibration");
+// The `calibration` section; c's actuator limits are read already (the margins refer to them).
+void read_calibration(const JsonReader& cal, GridConfig& c) {
   auto& cs = c.calibration;
   cs.lambda_target = cal.number_in("lambda_target", 1.0, 5.0);
   cs.dp_pump_max_bar = cal.number_in("dp_pump_max_bar", 0.0, 10.0);
@@ -77,6 +52,37 @@ GridConfig load_grid_config(const std::filesystem::path& path) {
   cs.u_start = pair(cal, "u_start_pct");
   cs.max_evals = cal.integer("max_evals");
   if (cs.max_evals < 10) cal.fail("max_evals", "at least 10");
+}
+
+}  // namespace
+
+GridConfig load_grid_config(const std::filesystem::path& path) {
+  const JsonReader root = JsonReader::from_file(path);
+  GridConfig c;
+  c.source = path.string();
+  const int version = root.integer("version");
+  if (version != 1) root.fail("version", "1", std::to_string(version));
+  c.dt_s = root.number_in("sample_time_s", 1e-4, 1.0);
+
+  const JsonReader grid = root.object("grid");
+  c.n_e_rpm = increasing(grid, "n_e_rpm", kSpeeds);
+  c.fuel_mg = increasing(grid, "fuel_mg", kFuels);
+  if (c.fuel_mg.front() <= 0) grid.fail("fuel_mg", "positive fuel values");
+  const JsonReader fl = grid.object("full_load");
+  const Eigen::VectorXd fl_n = fl.vector("n_e_rpm");
+  c.full_load_n_e_rpm = increasing(fl, "n_e_rpm", static_cast<int>(fl_n.size()));
+  if (c.full_load_n_e_rpm.size() < 2) fl.fail("n_e_rpm", "at least two speeds");
+  const Eigen::VectorXd fl_q = fl.vector("fuel_mg", static_cast<int>(fl_n.size()));
+  c.full_load_fuel_mg.assign(fl_q.data(), fl_q.data() + fl_q.size());
+
+  const JsonReader act = root.object("actuators");
+  c.u_min = pair(act, "u_min_pct");
+  c.u_max = pair(act, "u_max_pct");
+  if (!(c.u_max.array() > c.u_min.array()).all()) act.fail("u_max_pct", "u_max > u_min");
+
+  const JsonReader cal = root.object("calibration");
+  read_calibration(cal, c);
+  const auto& cs = c.calibration;
 
   const JsonReader ex = root.object("excitation");
   auto& es = c.excitation;
