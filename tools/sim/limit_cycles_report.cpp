@@ -7,18 +7,12 @@
 #include "common/atomic_file.hpp"
 #include "tools/plot/plot.hpp"
 #include "tools/sim/limit_cycles.hpp"
+#include "tools/sim/report_format.hpp"
 #include "tools/sim/sim_plots.hpp"
 
 namespace empc::sim {
 
 namespace {
-
-std::string fmt(const char* f, double v) {
-  if (!std::isfinite(v)) return "n/a";
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
 
 std::string node_name(const NodeCheck& c) {
   return "(" + std::to_string(c.i) + "," + std::to_string(c.j) + ")";

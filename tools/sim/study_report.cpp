@@ -3,18 +3,12 @@
 #include <cstdio>
 #include <sstream>
 
+#include "tools/sim/report_format.hpp"
 #include "tools/sim/study.hpp"
 
 namespace empc::sim {
 
 namespace {
-
-std::string fmt(const char* f, double v) {
-  if (!std::isfinite(v)) return "n/a";
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
 
 std::string signed_pct(double v) {
   if (!std::isfinite(v)) return "n/a";
