@@ -291,6 +291,7 @@ CalibrationResult calibrate_point(const SteadyStateModel& model, double n_e_rpm,
       continue;
     }
     r.feasible = true;
+    r.note.clear();  // a failed earlier attempt's reason is not this point's note
     r.u = p.best_u;
     r.steady = p.best_ss;
     r.max_violation = calibration_constraints(p.best_ss.y, p.best_u(0), sk).maxCoeff();

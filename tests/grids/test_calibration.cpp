@@ -207,6 +207,8 @@ TEST(Calibration, NamesTheConstraintThatForcesASetPointNearAStop) {
   ASSERT_TRUE(r.margin_forced) << r.u.transpose();
   EXPECT_LT(r.margin.minCoeff(), 30.0 - 1e-3);
   EXPECT_NE(r.note.find("smoke limit"), std::string::npos) << r.note;
+  // The note says what was given up, not why an earlier attempt failed.
+  EXPECT_EQ(r.note.find("no steady state"), std::string::npos) << r.note;
   EXPECT_TRUE(r.margin_error.empty());
   EXPECT_LE(r.max_violation, 1e-4);
 }
