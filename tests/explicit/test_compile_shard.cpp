@@ -16,6 +16,7 @@
 #include "explicit/blob_writer.hpp"
 #include "explicit/compile_grid.hpp"
 #include "small_grid.hpp"
+#include "tests/support/run_command.hpp"
 
 using namespace empc::expl;
 namespace fs = std::filesystem;
@@ -36,19 +37,11 @@ std::string figures(const ControllerReport& r) {
          std::to_string(r.left_out.size());
 }
 
-struct CommandResult {
-  int code;
-  std::string out;  // stdout and stderr
-};
+using empc::test::CommandResult;
 
 CommandResult run_in(const fs::path& dir, const std::string& command) {
   const std::string cmd = "cd '" + dir.string() + "' && " + command + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = p ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return empc::test::run_command(cmd);
 }
 
 // A compile's manifest without what two runs of the same compile may differ in: the measured

@@ -12,24 +12,17 @@
 #include "common/atomic_file.hpp"
 #include "grids/grid_build.hpp"
 #include "test_plants.hpp"
+#include "tests/support/run_command.hpp"
 
 namespace g = empc::grids;
 
 namespace {
 
-struct CommandResult {
-  int code;
-  std::string out;
-};
+using empc::test::CommandResult;
 
 CommandResult run_empc(const std::string& args) {
   const std::string cmd = std::string(EMPC_BINARY) + " " + args + " 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = p ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return empc::test::run_command(cmd);
 }
 
 const std::filesystem::path& grid_file() {

@@ -16,24 +16,17 @@
 
 #include "explicit/online_mpc.hpp"
 #include "grids/grid.hpp"
+#include "tests/support/run_command.hpp"
 #include "tools/sim/online_grid.hpp"
 
 namespace empc::sim::test {
 
-struct CommandResult {
-  int code;
-  std::string out;  // stdout (and stderr when asked)
-};
+using empc::test::CommandResult;
 
 inline CommandResult run_empc(const std::string& args, bool with_stderr = false) {
   const std::string cmd =
       std::string(EMPC_BINARY) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = p ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return empc::test::run_command(cmd);
 }
 
 // The real grid, built once for every test process of this build: the file name carries the

@@ -5,22 +5,16 @@
 #include <cstdio>
 #include <string>
 
+#include "tests/support/run_command.hpp"
+
 namespace {
 
-struct CommandResult {
-  int code;
-  std::string out;
-};
+using empc::test::CommandResult;
 
 // Runs the real empc binary (path from CMake) and captures stdout and its exit code.
 CommandResult run_empc(const std::string& args) {
   const std::string cmd = std::string(EMPC_BINARY) + " " + args + " 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = p ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return empc::test::run_command(cmd);
 }
 
 }  // namespace
