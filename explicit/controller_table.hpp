@@ -3,17 +3,32 @@
 // writer serializes (runtime/include/empc/blob_format.h is its binary form). Model units
 // throughout (docs/conventions.md): p_im in bar, x_egr as a fraction, u in percent.
 #include <Eigen/Dense>
+#include <cstdint>
 #include <vector>
 
 namespace empc::expl {
 
 // Binary search tree over hyperplanes of theta. An internal node sends theta to `left` when
-// a' theta <= b and to `right` otherwise; a leaf (left == right == -1) names the law that holds.
+// a' theta <= b and to `right` otherwise; a leaf (left == right == -1) names the law that holds,
+// or, for a lattice leaf, the lattice that evaluates the few laws of its cell.
 struct TreeNode {
   Eigen::VectorXd a;
   double b = 0;
   int left = -1, right = -1;
-  int law = -1;  // leaves only: index into ExplicitController::laws
+  int law = -1;      // law leaves only: index into ExplicitController::laws
+  int lattice = -1;  // lattice leaves only (then law == -1): index into ExplicitController::lattices
+};
+
+// Most laws one lattice leaf holds: a term is a bit mask over them.
+inline constexpr int kMaxLatticeLaws = 16;
+
+// A leaf whose cell holds a few laws, evaluated without locating the region: the first-move law
+// is continuous and the cell is convex, so each output is a max of mins of its laws' rows
+// (Tarela and Martinez's lattice form of a continuous piecewise-affine function):
+//   u_j(theta) = max over masks m in terms[j] of min over bits i of m of laws[laws[i]] row j.
+struct LatticeLeaf {
+  std::vector<int> laws;                          // indices into ExplicitController::laws
+  std::vector<std::vector<std::uint16_t>> terms;  // terms[j]: masks over `laws`, one per min term
 };
 
 // First-move law: u0(theta) = K theta + k (du_0 for the FB MPC, ut_0 for the FF MPC).
@@ -26,6 +41,7 @@ struct ExplicitController {
   Eigen::VectorXd theta_lb, theta_ub;  // the compiled box Theta; the runtime clamps onto it
   std::vector<TreeNode> nodes;         // nodes[0] is the root
   std::vector<ExplicitLaw> laws;       // deduplicated
+  std::vector<LatticeLeaf> lattices;   // lattice leaves' tables (empty unless the tree uses them)
   int p() const { return static_cast<int>(theta_lb.size()); }
 };
 
