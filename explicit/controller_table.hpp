@@ -16,7 +16,7 @@ struct TreeNode {
   double b = 0;
   int left = -1, right = -1;
   int law = -1;      // law leaves only: index into ExplicitController::laws
-  int lattice = -1;  // lattice leaves only (then law == -1): index into ExplicitController::lattices
+  int lattice = -1;  // lattice leaves only (law == -1): index into ExplicitController::lattices
 };
 
 // Most laws one lattice leaf holds: a term is a bit mask over them.

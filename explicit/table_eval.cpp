@@ -8,6 +8,7 @@
 #include "common/error.hpp"
 #include "empc/blob_format.h"
 #include "explicit/blob_writer.hpp"
+#include "explicit/tree_eval.hpp"
 
 namespace empc::expl {
 
@@ -38,19 +39,16 @@ Eigen::Vector2d evaluate_explicit(const ExplicitController& c, Eigen::VectorXd t
   bool moved = false;
   const Eigen::VectorXd inside = clamp_onto_box(c, theta, &moved);
   if (clamped) *clamped = moved;
-  int node = 0, steps = 0;
-  while (true) {
-    if (node < 0 || node >= static_cast<int>(c.nodes.size()) ||
-        steps > static_cast<int>(c.nodes.size())) {
-      throw InputError("explicit controller: tree: expected every path to end in a leaf");
-    }
-    const TreeNode& n = c.nodes[static_cast<std::size_t>(node)];
-    if (n.left < 0 && n.right < 0) break;
-    node = n.a.dot(inside) <= n.b ? n.left : n.right;
-    ++steps;
+  // One descent for the C++ side: tree_eval's (the runtime's rules in C++).
+  TreeLookup hit;
+  try {
+    hit = locate(c, inside);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(std::string("explicit controller: tree: ") + e.what());
   }
-  if (levels) *levels += steps;
-  const ExplicitLaw& law = c.laws.at(static_cast<std::size_t>(c.nodes[node].law));
+  if (levels) *levels += hit.depth;
+  if (hit.lattice >= 0) return evaluate_lattice(c, c.lattices[hit.lattice], inside);
+  const ExplicitLaw& law = c.laws[static_cast<std::size_t>(hit.law)];
   return law.K * inside + law.k;
 }
 

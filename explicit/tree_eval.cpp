@@ -1,10 +1,23 @@
 #include "explicit/tree_eval.hpp"
 
+#include <algorithm>
+#include <limits>
 #include <stdexcept>
 #include <utility>
 #include <vector>
 
 namespace empc::expl {
+namespace {
+
+// A leaf names exactly one of a law and a lattice, in range.
+bool valid_leaf(const ExplicitController& controller, const TreeNode& leaf) {
+  const bool law = leaf.law >= 0 && leaf.law < static_cast<int>(controller.laws.size());
+  const bool lattice =
+      leaf.lattice >= 0 && leaf.lattice < static_cast<int>(controller.lattices.size());
+  return (law && leaf.lattice < 0) || (lattice && leaf.law < 0);
+}
+
+}  // namespace
 
 TreeLookup locate(const ExplicitController& controller, const Eigen::VectorXd& theta) {
   if (theta.size() != controller.p())
@@ -26,15 +39,53 @@ TreeLookup locate(const ExplicitController& controller, const Eigen::VectorXd& t
   }
   out.leaf = i;
   out.law = controller.nodes[i].law;
-  if (out.law < 0 || out.law >= static_cast<int>(controller.laws.size()))
+  out.lattice = controller.nodes[i].lattice;
+  if (!valid_leaf(controller, controller.nodes[i]))
     throw std::invalid_argument("locate: leaf " + std::to_string(i) + " has no valid law");
   return out;
 }
 
+Eigen::VectorXd evaluate_lattice(const ExplicitController& controller, const LatticeLeaf& lattice,
+                                 const Eigen::VectorXd& t) {
+  const int n = static_cast<int>(lattice.laws.size());
+  if (n < 1 || n > kMaxLatticeLaws)
+    throw std::invalid_argument("evaluate_lattice: " + std::to_string(n) + " laws");
+  const int nu = static_cast<int>(controller.laws[0].k.size());
+  if (static_cast<int>(lattice.terms.size()) != nu)
+    throw std::invalid_argument("evaluate_lattice: terms for " +
+                                std::to_string(lattice.terms.size()) + " outputs");
+  // Every law's value first: a term is a min over some of them, the output the max of its terms.
+  Eigen::MatrixXd value(nu, n);
+  for (int i = 0; i < n; ++i) {
+    const int law = lattice.laws[i];
+    if (law < 0 || law >= static_cast<int>(controller.laws.size()))
+      throw std::invalid_argument("evaluate_lattice: law index " + std::to_string(law));
+    value.col(i) = controller.laws[law].K * t + controller.laws[law].k;
+  }
+  Eigen::VectorXd u(nu);
+  for (int j = 0; j < nu; ++j) {
+    if (lattice.terms[j].empty())
+      throw std::invalid_argument("evaluate_lattice: no term for output " + std::to_string(j));
+    double best = -std::numeric_limits<double>::infinity();
+    for (const std::uint16_t mask : lattice.terms[j]) {
+      if (mask == 0 || (n < 16 && (mask >> n) != 0))
+        throw std::invalid_argument("evaluate_lattice: mask " + std::to_string(mask) + " for " +
+                                    std::to_string(n) + " laws");
+      double term = std::numeric_limits<double>::infinity();
+      for (int i = 0; i < n; ++i)
+        if (mask & (1u << i)) term = std::min(term, value(j, i));
+      best = std::max(best, term);
+    }
+    u(j) = best;
+  }
+  return u;
+}
+
 Eigen::VectorXd evaluate(const ExplicitController& controller, const Eigen::VectorXd& theta) {
   const TreeLookup hit = locate(controller, theta);
-  const ExplicitLaw& law = controller.laws[hit.law];
   const Eigen::VectorXd t = theta.cwiseMax(controller.theta_lb).cwiseMin(controller.theta_ub);
+  if (hit.lattice >= 0) return evaluate_lattice(controller, controller.lattices[hit.lattice], t);
+  const ExplicitLaw& law = controller.laws[hit.law];
   return law.K * t + law.k;
 }
 
@@ -56,8 +107,8 @@ int tree_depth(const ExplicitController& controller, std::string* problem) {
     seen[i] = 1;
     const TreeNode& node = controller.nodes[i];
     if (node.left < 0 && node.right < 0) {
-      if (node.law < 0 || node.law >= static_cast<int>(controller.laws.size()))
-        return fail("leaf " + std::to_string(i) + " has no valid law");
+      if (!valid_leaf(controller, node))
+        return fail("leaf " + std::to_string(i) + " has no valid law or lattice");
       depth = std::max(depth, d);
       continue;
     }
