@@ -10,19 +10,15 @@
 #include "mpqp/exact_lp.hpp"
 #include "mpqp/exact_region.hpp"
 #include "mpqp/lp.hpp"
+#include "mpqp/tolerances.hpp"
 
 namespace empc::mpqp {
 
 namespace {
 
-// Relative size below which a lexicographic coefficient counts as zero, and below which a row of
-// the critical region is identically zero (relative to the terms that cancel in it), as in the
-// solver's rule (critical_region.hpp).
-constexpr double kLexZero = 1e-9, kZeroRow = 1e-11;
-// Relative sizes of an identically zero quantity in long double (rounding: ~1e-18) and of one
-// that is clearly not zero; in between, and for radii below kUnclearRadius, the exact rational
-// computation (exact_region.hpp) decides.
-constexpr double kClearZero = 1e-15, kClearNonzero = 1e-7, kUnclearRadius = 1e-7;
+// The solver's rule (critical_region.hpp) with the solver's tolerances (tolerances.hpp): a
+// lexicographic coefficient is zero below tol::kLexZero, a row of the critical region is
+// identically zero below tol::kTightRowAbs + tol::kTightRowRel (the terms that cancel in it).
 
 // The enumeration computes in long double (64-bit mantissa, against the solver's double with
 // refinement): a set whose inactive row is nearly identically tight (a row of norm 1e-8 in s
@@ -67,7 +63,7 @@ bool kkt_maps(const Problem& P, const std::vector<int>& S, KktMaps& out) {
   }
   const Eigen::JacobiSVD<MatR> svd(AS, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const auto sv = svd.singularValues();
-  if (!(sv(k - 1) > 1e-10 * sv(0))) return false;
+  if (!(sv(k - 1) > tol::kLicqRank * sv(0))) return false;
   const MatR V1 = svd.matrixV().leftCols(k), U = svd.matrixU();
   const MatR Zp = V1 * sv.cwiseInverse().asDiagonal() * U.transpose() * C;
   out.Z = Zp;
@@ -85,7 +81,7 @@ bool lex_positive(std::vector<std::pair<int, Real>> terms) {
   std::sort(terms.begin(), terms.end());
   Real size = 0.0;
   for (const auto& t : terms) size = std::max(size, std::abs(t.second));
-  const Real tol = kLexZero * (1.0 + size);
+  const Real tol = tol::kLexZero * (1.0 + size);
   for (const auto& t : terms)
     if (std::abs(t.second) > tol) return t.second > 0;
   return false;
@@ -96,7 +92,7 @@ bool lex_positive(std::vector<std::pair<int, Real>> terms) {
 struct CandidateRows {
   bool singular = false, empty = false;
   // A quantity (multiplier or slack, as an affine map of s) neither clearly zero nor clearly not:
-  // its size relative to the terms that cancel in it lies in [kClearZero, kClearNonzero].
+  // its size relative to the terms that cancel in it lies in [tol::kClearZero, tol::kClearNonzero].
   bool unclear = false;
   Eigen::MatrixXd A;  // Chebyshev LP rows in (s, radius): a s + |a| r <= b
   Eigen::VectorXd b;
@@ -134,9 +130,9 @@ CandidateRows candidate_rows(const Problem& P, const std::vector<int>& S) {
   const Real lam_size = 1.0 + (k > 0 ? km.Lam.leftCols(p + 1).cwiseAbs().maxCoeff() : 0.0);
   for (int a = 0; a < k; ++a) {  // lambda_a >= 0  <=>  -L_a s <= l_a
     const RowR L = km.Lam.row(a).head(p);
-    const Real l = km.Lam(a, p), zero = kZeroRow * lam_size;
+    const Real l = km.Lam(a, p), zero = tol::kZeroMultiplier * lam_size;
     const Real size = std::max(L.norm(), std::abs(l)) / lam_size;
-    out.unclear = out.unclear || (size >= kClearZero && size <= kClearNonzero);
+    out.unclear = out.unclear || (size >= tol::kClearZero && size <= tol::kClearNonzero);
     if (L.norm() <= zero && std::abs(l) <= zero) {
       std::vector<std::pair<int, Real>> terms;
       for (int c = 0; c < k; ++c) terms.emplace_back(S[c], km.Lam(a, p + 1 + c));
@@ -157,9 +153,10 @@ CandidateRows candidate_rows(const Problem& P, const std::vector<int>& S) {
     const RowR a = Ai * K - P.B.row(i).cast<Real>();
     const Real b = static_cast<Real>(P.b(i)) - Ai.dot(kk);
     const Real zero =
-        1e-10 * w + kZeroRow * (w * (K.norm() + kk.norm()) + P.B.row(i).norm() + std::abs(P.b(i)));
-    const Real size = std::max(a.norm(), std::abs(b)) * kZeroRow / zero;
-    out.unclear = out.unclear || (size >= kClearZero && size <= kClearNonzero);
+        tol::kTightRowAbs * w +
+        tol::kTightRowRel * (w * (K.norm() + kk.norm()) + P.B.row(i).norm() + std::abs(P.b(i)));
+    const Real size = std::max(a.norm(), std::abs(b)) * tol::kTightRowRel / zero;
+    out.unclear = out.unclear || (size >= tol::kClearZero && size <= tol::kClearNonzero);
     if (w > 0 && a.norm() <= zero && std::abs(b) <= zero) {  // identically tight
       std::vector<std::pair<int, Real>> terms{{i, 1.0}};     // its own eps, then the active rows'
       const RowR slope = (Ai / w) * km.Z.rightCols(k);
@@ -168,7 +165,7 @@ CandidateRows candidate_rows(const Problem& P, const std::vector<int>& S) {
       if (out.empty) return out;
       continue;
     }
-    if (!push_row(a, b, 1e-12, A, rhs)) return out.empty = true, out;
+    if (!push_row(a, b, tol::kZeroLpRow, A, rhs)) return out.empty = true, out;
   }
   for (int q = 0; q < p; ++q) {
     RowR e = RowR::Zero(p);
@@ -253,7 +250,7 @@ Enumerated enumerate(const Problem& P0, double min_radius, int max_size, long ma
         if (cr.singular) return;
         if (!cr.empty)
           e.balls[c] = chebyshev_ball(cr.A.leftCols(p), cr.b, Eigen::VectorXd::Zero(p), 10.0);
-        if (cr.unclear || (!cr.empty && std::abs(e.balls[c].radius) < kUnclearRadius)) {
+        if (cr.unclear || (!cr.empty && std::abs(e.balls[c].radius) < tol::kUnclearRadius)) {
           e.exact[c] = 1;
           e.keep[c] = exact_keeps(P, e.cands[c], min_radius, e.balls[c], e.singular[c]);
           return;
@@ -293,9 +290,8 @@ BruteForceResult enumerate_regions(const Problem& P0, double min_radius, int max
 
 BruteForceBalls enumerate_region_balls(const Problem& P0, double min_radius, int max_size,
                                        long max_candidates, unsigned threads) {
-  // How far the float Chebyshev radius must be from min_radius to be trusted without CGAL.
-  constexpr double kFloatMargin = 1e-9;
-  const Enumerated e = enumerate(P0, min_radius, max_size, max_candidates, threads, kFloatMargin);
+  const Enumerated e =
+      enumerate(P0, min_radius, max_size, max_candidates, threads, tol::kFloatRadiusMargin);
   BruteForceBalls out;
   out.candidates = static_cast<long>(e.cands.size());
   for (std::size_t c = 0; c < e.cands.size(); ++c) {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "mpqp/problem.hpp"
+#include "mpqp/tolerances.hpp"
 
 namespace empc::mpqp {
 
@@ -18,7 +19,7 @@ struct BruteForceResult {
 };
 
 // max_size < 0: up to n. Throws InputError when the number of candidates exceeds max_candidates.
-BruteForceResult enumerate_regions(const Problem& problem, double min_radius = 1e-12,
+BruteForceResult enumerate_regions(const Problem& problem, double min_radius = tol::kMinRadius,
                                    int max_size = -1, long max_candidates = 2000000);
 
 // The same enumeration with each region's Chebyshev ball: points that do not come from the
@@ -38,7 +39,7 @@ struct BruteForceBalls {
 };
 // Parallel over the candidates unless threads == 1. Float LPs decide the radius when it is
 // clearly above or below min_radius (1e-9 away); CGAL decides exactly in between.
-BruteForceBalls enumerate_region_balls(const Problem& problem, double min_radius = 1e-12,
+BruteForceBalls enumerate_region_balls(const Problem& problem, double min_radius = tol::kMinRadius,
                                        int max_size = -1, long max_candidates = 2000000,
                                        unsigned threads = 0);
 

@@ -5,6 +5,7 @@
 
 #include "common/error.hpp"
 #include "mpqp/lp.hpp"
+#include "mpqp/tolerances.hpp"
 
 namespace empc::mpqp {
 namespace {
@@ -30,6 +31,93 @@ struct Dot2 {
   }
   double value() const { return s + c; }
 };
+
+// The active rows' KKT solve: A_S' P = Q1 R1 (column-pivoted QR of the unit active rows), and
+// the Cholesky factor of N'HN on the null space N of A_S when k < n.
+struct ActiveKkt {
+  int k = 0, n = 0;
+  Eigen::MatrixXd Q1, R1, N;
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd>::PermutationType perm;
+  Eigen::LLT<Eigen::MatrixXd> red;
+
+  // (Gx, Cx) -> (Zx, Lx) with H Zx + Gx + A_S' Lx = 0, A_S Zx = Cx (linear in both).
+  void solve(const Eigen::MatrixXd& H, const Eigen::MatrixXd& Gx, const Eigen::MatrixXd& Cx,
+             Eigen::MatrixXd& Zx, Eigen::MatrixXd& Lx) const {
+    // A_S z = C  <=>  R1' Q1' z = P' C; minimise over the null space: z = Zp + N w.
+    const Eigen::MatrixXd Zp =
+        Q1 * R1.transpose().triangularView<Eigen::Lower>().solve(perm.transpose() * Cx);
+    Zx = Zp;
+    if (k < n) Zx -= N * red.solve(N.transpose() * (H * Zp + Gx));
+    // Multipliers: A_S' lambda = -(H z + g)  <=>  R1 P' lambda = -Q1' (H z + g).
+    Lx = perm * R1.triangularView<Eigen::Upper>().solve(-Q1.transpose() * (H * Zx + Gx));
+  }
+};
+
+// Factors the k unit active rows AS (k x n) for ActiveKkt::solve. False when LICQ fails: the
+// rows must be linearly independent, decided on their own geometry (column-pivoted QR of A_S'),
+// independently of the scaling of H.
+bool factor_active(const Eigen::MatrixXd& AS, const Eigen::MatrixXd& H, ActiveKkt& f) {
+  const int k = static_cast<int>(AS.rows()), n = static_cast<int>(AS.cols());
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(AS.transpose());
+  qr.setThreshold(tol::kLicqRank);
+  if (qr.rank() < k) return false;
+  const Eigen::MatrixXd Q = qr.householderQ();
+  f.k = k;
+  f.n = n;
+  f.R1 = qr.matrixR().topLeftCorner(k, k).triangularView<Eigen::Upper>();
+  f.perm = qr.colsPermutation();
+  f.Q1 = Q.leftCols(k);
+  if (k < n) {
+    f.N = Q.rightCols(n - k);
+    f.red.compute(f.N.transpose() * H * f.N);
+  }
+  return true;
+}
+
+// The law Z and the multipliers Lam of the active set S after the first solve, refined.
+void refine(const Problem& P, const std::vector<int>& S, const Eigen::MatrixXd& G,
+            const ActiveKkt& f, Eigen::MatrixXd& Z, Eigen::MatrixXd& Lam) {
+  const int k = static_cast<int>(S.size()), n = P.n(), p = P.p();
+  const int cols = static_cast<int>(G.cols());
+  // Iterative refinement of the law and the multipliers (columns s and 1; the perturbation
+  // columns only decide signs), with the residuals of the original rows computed in twice the
+  // working precision. Slivers of nearly dependent active rows have steep laws, and solved once
+  // in double such a law is right at the region's centre but not at its facets, where the
+  // continuity check sees a jump to the neighbour (figures: docs/mpqp_degeneracy.md). The
+  // correction is solved with the same factorisation; the residual in double would be rounding
+  // noise of size 1e-16 |A| |Z|.
+  const int c1 = p + 1;
+  Eigen::VectorXd wS(k);
+  for (int a = 0; a < k; ++a) wS(a) = P.A.row(S[a]).norm();
+  Eigen::MatrixXd ell = wS.cwiseInverse().asDiagonal() * Lam.leftCols(c1);  // original rows
+  Eigen::MatrixXd Rg(n, cols), Rc(k, cols), dZ, dL;
+  Rg.rightCols(k).setZero();
+  Rc.rightCols(k).setZero();
+  for (int it = 0; it < 3; ++it) {
+    for (int j = 0; j < c1; ++j) {
+      for (int i = 0; i < n; ++i) {  // -(g + H z + A_S' ell)
+        Dot2 d;
+        d.add(G(i, j), 1.0);
+        for (int l = 0; l < n; ++l) d.add(P.H(i, l), Z(l, j));
+        for (int a = 0; a < k; ++a) d.add(P.A(S[a], i), ell(a, j));
+        Rg(i, j) = -d.value();
+      }
+      for (int a = 0; a < k; ++a) {  // (c - A_S z) / |A_S|
+        Dot2 d;
+        d.add(j < p ? P.B(S[a], j) : P.b(S[a]), 1.0);
+        for (int l = 0; l < n; ++l) d.add(P.A(S[a], l), -Z(l, j));
+        Rc(a, j) = d.value() / wS(a);
+      }
+    }
+    f.solve(P.H, -Rg, Rc, dZ, dL);
+    Z.leftCols(c1) += dZ.leftCols(c1);
+    ell += wS.cwiseInverse().asDiagonal() * dL.leftCols(c1);
+    if (dZ.leftCols(c1).cwiseAbs().maxCoeff() <=
+        tol::kRoundoff * (1.0 + Z.leftCols(c1).cwiseAbs().maxCoeff()))
+      break;
+  }
+  Lam.leftCols(c1) = wS.asDiagonal() * ell;
+}
 
 }  // namespace
 
@@ -80,96 +168,57 @@ bool RegionBuilder::build(const std::vector<int>& S, RegionRows& out) const {
   std::vector<char> zero_multiplier(static_cast<std::size_t>(k), 0);
   if (k == 0) {
     Z = -llt_.solve(G);
-  } else {
-    Eigen::MatrixXd AS(k, n_), C(k, cols);
-    for (int a = 0; a < k; ++a) {
-      const double w = P_.A.row(S[a]).norm();
-      if (!(w > 0)) return false;
-      AS.row(a) = P_.A.row(S[a]) / w;
-      C.row(a).head(p_ + 1) << P_.B.row(S[a]) / w, P_.b(S[a]) / w;
-      C.row(a).tail(k).setZero();
-      C(a, p_ + 1 + a) = 1.0;
-    }
-    // LICQ: the unit-norm active rows must be linearly independent, decided on their own
-    // geometry (column-pivoted QR of A_S'), independently of the scaling of H.
-    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(AS.transpose());
-    qr.setThreshold(1e-10);
-    if (qr.rank() < k) return false;
-    const Eigen::MatrixXd Q = qr.householderQ();
-    const Eigen::MatrixXd R1 = qr.matrixR().topLeftCorner(k, k).triangularView<Eigen::Upper>();
-    const auto perm = qr.colsPermutation();
-    // A_S' P = Q1 R1: A_S z = C  <=>  R1' Q1' z = P' C.
-    const Eigen::MatrixXd Q1 = Q.leftCols(k);
-    Eigen::MatrixXd N;
-    Eigen::LLT<Eigen::MatrixXd> red;
-    if (k < n_) {  // minimise over the null space N of A_S: z = Zp + N w
-      N = Q.rightCols(n_ - k);
-      red.compute(N.transpose() * P_.H * N);
-    }
-    // (Gx, Cx) -> (Zx, Lx) with H Zx + Gx + A_S' Lx = 0, A_S Zx = Cx (linear in both).
-    auto solve = [&](const Eigen::MatrixXd& Gx, const Eigen::MatrixXd& Cx, Eigen::MatrixXd& Zx,
-                     Eigen::MatrixXd& Lx) {
-      const Eigen::MatrixXd Zp =
-          Q1 * R1.transpose().triangularView<Eigen::Lower>().solve(perm.transpose() * Cx);
-      Zx = Zp;
-      if (k < n_) Zx -= N * red.solve(N.transpose() * (P_.H * Zp + Gx));
-      // Multipliers: A_S' lambda = -(H z + g)  <=>  R1 P' lambda = -Q1' (H z + g).
-      Lx = perm * R1.triangularView<Eigen::Upper>().solve(-Q1.transpose() * (P_.H * Zx + Gx));
-    };
-    solve(G, C, Z, Lam);
-    // Iterative refinement of the law and the multipliers (columns s and 1; the perturbation
-    // columns only decide signs), with the residuals of the original rows computed in twice the
-    // working precision. Slivers of nearly dependent active rows (singular values down to 1e-7)
-    // have laws with |K| up to 3e7; solved once in double, such a law was right at the region's
-    // centre but off by up to 2.7e-4 (against CGAL's exact QP) at its facets 0.1 to 1 away, which
-    // the continuity check saw as jumps to the neighbour. The correction is solved with the same
-    // factorisation; the residual in double would be rounding noise of size 1e-16 |A| |Z|.
-    const int c1 = p_ + 1;
-    Eigen::VectorXd wS(k);
-    for (int a = 0; a < k; ++a) wS(a) = P_.A.row(S[a]).norm();
-    Eigen::MatrixXd ell = wS.cwiseInverse().asDiagonal() * Lam.leftCols(c1);  // original rows
-    Eigen::MatrixXd Rg(n_, cols), Rc(k, cols), dZ, dL;
-    Rg.rightCols(k).setZero();
-    Rc.rightCols(k).setZero();
-    for (int it = 0; it < 3; ++it) {
-      for (int j = 0; j < c1; ++j) {
-        for (int i = 0; i < n_; ++i) {  // -(g + H z + A_S' ell)
-          Dot2 d;
-          d.add(G(i, j), 1.0);
-          for (int l = 0; l < n_; ++l) d.add(P_.H(i, l), Z(l, j));
-          for (int a = 0; a < k; ++a) d.add(P_.A(S[a], i), ell(a, j));
-          Rg(i, j) = -d.value();
-        }
-        for (int a = 0; a < k; ++a) {  // (c - A_S z) / |A_S|
-          Dot2 d;
-          d.add(j < p_ ? P_.B(S[a], j) : P_.b(S[a]), 1.0);
-          for (int l = 0; l < n_; ++l) d.add(P_.A(S[a], l), -Z(l, j));
-          Rc(a, j) = d.value() / wS(a);
-        }
-      }
-      solve(-Rg, Rc, dZ, dL);
-      Z.leftCols(c1) += dZ.leftCols(c1);
-      ell += wS.cwiseInverse().asDiagonal() * dL.leftCols(c1);
-      if (dZ.leftCols(c1).cwiseAbs().maxCoeff() <=
-          1e-15 * (1.0 + Z.leftCols(c1).cwiseAbs().maxCoeff()))
-        break;
-    }
-    Lam.leftCols(c1) = wS.asDiagonal() * ell;
-    // A multiplier that is identically zero leaves no interior where the row is strictly active
-    // unless the perturbation makes it positive: lexicographically, the first non-zero
-    // derivative (in row order) must be positive; otherwise the region belongs to the set
-    // without the row. An identically negative one leaves nothing.
-    const double scale = 1.0 + Lam.leftCols(p_ + 1).cwiseAbs().maxCoeff();
-    for (int a = 0; a < k; ++a) {
-      if (Lam.row(a).head(p_).norm() > 1e-11 * scale || Lam(a, p_) > 1e-11 * scale) continue;
-      if (Lam(a, p_) < -1e-11 * scale) return false;
-      if (!lex_positive(S, Lam.row(a).tail(k), -1, 0.0)) return false;
-      zero_multiplier[static_cast<std::size_t>(a)] = 1;  // no row: it holds everywhere
-    }
+  } else if (!active_kkt(S, G, Z, Lam) || !zero_multipliers(S, Lam, zero_multiplier)) {
+    return false;
   }
   if (!Z.allFinite() || !Lam.allFinite()) return false;
   out.K = Z.leftCols(p_);
   out.k = Z.col(p_);
+  return region_rows(S, Z, Lam, zero_multiplier, out);
+}
+
+bool RegionBuilder::active_kkt(const std::vector<int>& S, const Eigen::MatrixXd& G,
+                               Eigen::MatrixXd& Z, Eigen::MatrixXd& Lam) const {
+  const int k = static_cast<int>(S.size()), cols = static_cast<int>(G.cols());
+  Eigen::MatrixXd AS(k, n_), C(k, cols);
+  for (int a = 0; a < k; ++a) {
+    const double w = P_.A.row(S[a]).norm();
+    if (!(w > 0)) return false;
+    AS.row(a) = P_.A.row(S[a]) / w;
+    C.row(a).head(p_ + 1) << P_.B.row(S[a]) / w, P_.b(S[a]) / w;
+    C.row(a).tail(k).setZero();
+    C(a, p_ + 1 + a) = 1.0;
+  }
+  ActiveKkt f;
+  if (!factor_active(AS, P_.H, f)) return false;
+  f.solve(P_.H, G, C, Z, Lam);
+  refine(P_, S, G, f, Z, Lam);
+  return true;
+}
+
+bool RegionBuilder::zero_multipliers(const std::vector<int>& S, const Eigen::MatrixXd& Lam,
+                                     std::vector<char>& zero) const {
+  const int k = static_cast<int>(S.size());
+  // A multiplier that is identically zero leaves no interior where the row is strictly active
+  // unless the perturbation makes it positive: lexicographically, the first non-zero
+  // derivative (in row order) must be positive; otherwise the region belongs to the set
+  // without the row. An identically negative one leaves nothing.
+  const double scale = 1.0 + Lam.leftCols(p_ + 1).cwiseAbs().maxCoeff();
+  for (int a = 0; a < k; ++a) {
+    if (Lam.row(a).head(p_).norm() > tol::kZeroMultiplier * scale ||
+        Lam(a, p_) > tol::kZeroMultiplier * scale)
+      continue;
+    if (Lam(a, p_) < -tol::kZeroMultiplier * scale) return false;
+    if (!lex_positive(S, Lam.row(a).tail(k), -1, 0.0)) return false;
+    zero[static_cast<std::size_t>(a)] = 1;  // no row: it holds everywhere
+  }
+  return true;
+}
+
+bool RegionBuilder::region_rows(const std::vector<int>& S, const Eigen::MatrixXd& Z,
+                                const Eigen::MatrixXd& Lam,
+                                const std::vector<char>& zero_multiplier, RegionRows& out) const {
+  const int k = static_cast<int>(S.size());
   const int rows = m_ + 2 * p_;
   out.A.resize(rows, p_);
   out.b.resize(rows);
@@ -191,17 +240,16 @@ bool RegionBuilder::build(const std::vector<int>& S, RegionRows& out) const {
     // Identically tight (a row linearly dependent on the active ones, right-hand side included,
     // e.g. the soft limits of one state at later steps once the moves have ended): the
     // perturbation decides whether the set keeps it satisfied; the region's rows do not.
-    // The test is relative to the size of the terms that cancel: A_i K - B_i carries rounding of
-    // about 1e-16 |A_i| |K| times the conditioning of the solve; with n = 7 and |K| ~ 450 it
-    // was 1.1e-10 to 1.8e-10 (a row exactly dependent on seven active ones), past the absolute
-    // 1e-10 used before, so a zero row was kept, normalised
-    // into a hyperplane of arbitrary direction, and cut the region (overlaps, a facet without
-    // neighbour and jumps on the 3-block tracking MPC).
+    // The test is relative to the size of the terms that cancel (tolerances.hpp, kTightRow*):
+    // A_i K - B_i carries rounding of about 1e-16 |A_i| |K| times the conditioning of the solve,
+    // and a zero row kept by an absolute test is normalised into a hyperplane of arbitrary
+    // direction that cuts the region (docs/mpqp_degeneracy.md, the 3-block tracking MPC).
     const double w = P_.A.row(i).norm();
-    const double tol =
-        w * (1e-10 + 1e-11 * (out.K.norm() + out.k.norm() +
-                              (P_.B.row(i).norm() + std::abs(P_.b(i))) / std::max(w, 1e-300)));
-    if (w > 0 && out.A.row(r).norm() <= tol && std::abs(out.b(r)) <= tol) {
+    const double zero =
+        w * (tol::kTightRowAbs + tol::kTightRowRel * (out.K.norm() + out.k.norm() +
+                                                      (P_.B.row(i).norm() + std::abs(P_.b(i))) /
+                                                          std::max(w, tol::kTinyScale)));
+    if (w > 0 && out.A.row(r).norm() <= zero && std::abs(out.b(r)) <= zero) {
       const Eigen::RowVectorXd slack = (P_.A.row(i) / w) * Z.rightCols(k);
       if (!lex_positive(S, -slack, i, 1.0)) return false;
       continue;  // a zero row: nothing to keep
@@ -228,7 +276,7 @@ bool RegionBuilder::lex_positive(const std::vector<int>& S, const Eigen::RowVect
                                  int extra, double extra_coef) {
   // The coefficients of eps^(j+1), j the row index: S[a] carries coef(a), `extra` extra_coef.
   // Both lists are ascending, so merging them visits the powers of eps in increasing order.
-  const double tol = 1e-9 * (1.0 + (coef.size() > 0 ? coef.cwiseAbs().maxCoeff() : 0.0));
+  const double zero = tol::kLexZero * (1.0 + (coef.size() > 0 ? coef.cwiseAbs().maxCoeff() : 0.0));
   std::size_t a = 0;
   const std::size_t k = S.size();
   bool extra_done = extra < 0;
@@ -241,8 +289,8 @@ bool RegionBuilder::lex_positive(const std::vector<int>& S, const Eigen::RowVect
       c = coef(static_cast<Eigen::Index>(a));
       ++a;
     }
-    if (c > tol) return true;
-    if (c < -tol) return false;
+    if (c > zero) return true;
+    if (c < -zero) return false;
   }
   return false;
 }

@@ -59,6 +59,18 @@ class RegionBuilder {
   // extra >= 0, a row not in S) is positive: its first non-zero coefficient in power order is.
   static bool lex_positive(const std::vector<int>& S, const Eigen::RowVectorXd& coef, int extra,
                            double extra_coef);
+  // The steps of build(). The law Z and multipliers Lam of a non-empty S as affine maps of
+  // [s, 1, perturbation] (false: a zero row, or LICQ fails).
+  bool active_kkt(const std::vector<int>& S, const Eigen::MatrixXd& G, Eigen::MatrixXd& Z,
+                  Eigen::MatrixXd& Lam) const;
+  // Marks the identically zero multipliers (no row of their own); false when one is negative or
+  // not lexicographically positive (the region belongs to another set).
+  bool zero_multipliers(const std::vector<int>& S, const Eigen::MatrixXd& Lam,
+                        std::vector<char>& zero) const;
+  // The region's tagged rows (multipliers, inactive rows, box), unit-norm; false when an
+  // identically tight row is not lexicographically feasible or a row is violated everywhere.
+  bool region_rows(const std::vector<int>& S, const Eigen::MatrixXd& Z, const Eigen::MatrixXd& Lam,
+                   const std::vector<char>& zero_multiplier, RegionRows& out) const;
   const Problem& P_;
   int n_, m_, p_;
   Eigen::LLT<Eigen::MatrixXd> llt_;

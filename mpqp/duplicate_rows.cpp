@@ -4,6 +4,8 @@
 #include <cmath>
 #include <map>
 
+#include "mpqp/tolerances.hpp"
+
 namespace empc::mpqp {
 
 std::vector<int> first_of_duplicates(const Problem& P, double rel_tol) {
@@ -20,7 +22,7 @@ std::vector<int> first_of_duplicates(const Problem& P, double rel_tol) {
     R.row(i) /= nrm;
     std::vector<long long> key(static_cast<std::size_t>(std::min(n + p + 1, 4)));
     for (std::size_t q = 0; q < key.size(); ++q)
-      key[q] = std::llround(R(i, static_cast<Eigen::Index>(q)) * 1e6);
+      key[q] = std::llround(R(i, static_cast<Eigen::Index>(q)) * tol::kDuplicateBucket);
     auto& bucket = buckets[key];
     for (int j : bucket)
       if ((R.row(i) - R.row(j)).cwiseAbs().maxCoeff() <= rel_tol * 10) {

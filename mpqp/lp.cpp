@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "mpqp/tolerances.hpp"
+
 namespace empc::mpqp {
 
 namespace {
@@ -11,10 +13,96 @@ namespace {
 // Dense kernels on matrices of at most MaxD columns live on the stack (no allocation per
 // iteration); MaxD = Eigen::Dynamic for larger LPs.
 template <int MaxD>
-LpResult solve_lp_impl(const Eigen::VectorXd& c, const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
-                       const Eigen::VectorXd& x0, const LpOptions& opt) {
+struct LpKernels {
   using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxD, MaxD>;
   using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, MaxD, 1>;
+
+  // The position in W (-1: none) of the multiplier below `most`: the most negative, or under
+  // Bland's rule the one of the smallest row index.
+  static int leaving(const Vec& lam, const std::vector<int>& W, double most, bool bland) {
+    int leave = -1;
+    for (int j = 0; j < static_cast<int>(lam.size()); ++j) {
+      if (lam(j) < most) {
+        if (bland) {
+          if (leave < 0 || W[j] < W[leave]) leave = j;
+        } else {
+          most = lam(j);
+          leave = j;
+        }
+      }
+    }
+    return leave;
+  }
+
+  // At a vertex (|W| = d): multipliers from A_W' lambda = -c; the row that leaves (-1: optimal)
+  // and the edge leaving it, -A_W^-1 e_j.
+  static int vertex_edge(const Eigen::MatrixXd& A, const Eigen::VectorXd& c,
+                         const std::vector<int>& W, double most, bool bland, Vec& dir) {
+    const int d = static_cast<int>(c.size());
+    Mat AW(d, d);
+    for (int j = 0; j < d; ++j) AW.row(j) = A.row(W[j]);
+    const Eigen::PartialPivLU<Mat> lu(AW);
+    const Mat AWt_sq = AW.transpose();
+    const Vec lam = -(Eigen::PartialPivLU<Mat>(AWt_sq).solve(Vec(c)));
+    const int leave = leaving(lam, W, most, bland);
+    if (leave < 0) return leave;
+    Vec e = Vec::Zero(d);
+    e(leave) = -1.0;
+    dir = lu.solve(e);
+    return leave;
+  }
+
+  // Below a vertex (0 < |W| < d): the steepest descent direction -c projected onto the null
+  // space of A_W, with Q'c (qtc) kept for the multipliers.
+  static void null_space_direction(const Eigen::MatrixXd& A, const Eigen::VectorXd& c,
+                                   const std::vector<int>& W, Mat& AWt,
+                                   Eigen::HouseholderQR<Mat>& qr, Vec& qtc, Vec& dir) {
+    const int d = static_cast<int>(c.size()), k = static_cast<int>(W.size());
+    AWt.resize(d, k);
+    for (int j = 0; j < k; ++j) AWt.col(j) = A.row(W[j]).transpose();
+    qr.compute(AWt);
+    // Q'c by the reflectors (Q itself is never formed): its tail is the null-space part.
+    qtc = c;
+    qtc.applyOnTheLeft(qr.householderQ().transpose());
+    Vec y = qtc;
+    y.head(k).setZero();
+    y.applyOnTheLeft(qr.householderQ());
+    dir = -y;
+  }
+
+  // The ratio test along dir from x: the row outside the working set that is reached first (-1:
+  // none, unbounded) and the step t to it.
+  static int entering(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::VectorXd& x,
+                      const Vec& dir, const std::vector<char>& inW, bool bland, Eigen::VectorXd& Ad,
+                      Eigen::VectorXd& slack, double& best_t) {
+    Ad.noalias() = A * dir;
+    slack = b - A * x;
+    int enter = -1;
+    best_t = std::numeric_limits<double>::infinity();
+    double best_ad = 0.0;
+    const double piv = tol::kLpPivot * dir.norm();
+    for (int i = 0; i < static_cast<int>(A.rows()); ++i) {
+      if (inW[i] || Ad(i) <= piv) continue;
+      const double t = std::max(0.0, slack(i)) / Ad(i);
+      const bool better = bland ? (t < best_t - tol::kRoundoff)
+                                : (t < best_t - tol::kRoundoff ||
+                                   (t <= best_t + tol::kRoundoff && Ad(i) > best_ad));
+      if (better) {
+        best_t = t;
+        best_ad = Ad(i);
+        enter = i;
+      }
+    }
+    return enter;
+  }
+};
+
+template <int MaxD>
+LpResult solve_lp_impl(const Eigen::VectorXd& c, const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                       const Eigen::VectorXd& x0, const LpOptions& opt) {
+  using K = LpKernels<MaxD>;
+  using Mat = typename K::Mat;
+  using Vec = typename K::Vec;
   const int d = static_cast<int>(c.size());
   const int m = static_cast<int>(A.rows());
   LpResult res;
@@ -33,80 +121,34 @@ LpResult solve_lp_impl(const Eigen::VectorXd& c, const Eigen::MatrixXd& A, const
   Mat AWt;
   Vec qtc(d);
   Eigen::HouseholderQR<Mat> qr;
+  auto finish = [&](LpStatus status) {
+    res.status = status;
+    res.active = W;
+    res.value = c.dot(res.x);
+    return res;
+  };
   for (int it = 0; it < max_iter && !converged; ++it) {
-    if (c.dot(res.x) <= opt.stop_value) {
-      res.status = LpStatus::Stopped;
-      res.active = W;
-      res.value = c.dot(res.x);
-      return res;
-    }
+    if (c.dot(res.x) <= opt.stop_value) return finish(LpStatus::Stopped);
     const bool bland = it > bland_after;
     const int k = static_cast<int>(W.size());
     int leave_vertex = -1;  // at a vertex: the row dropped, whose edge `dir` follows
     if (k == d) {
-      // At a vertex: multipliers from A_W' lambda = -c; the edge leaving row j is -A_W^-1 e_j.
-      Mat AW(d, d);
-      for (int j = 0; j < d; ++j) AW.row(j) = A.row(W[j]);
-      const Eigen::PartialPivLU<Mat> lu(AW);
-      const Mat AWt_sq = AW.transpose();
-      const Vec lam = -(Eigen::PartialPivLU<Mat>(AWt_sq).solve(Vec(c)));
-      double most = -opt.tol * cnorm;
-      for (int j = 0; j < d; ++j)
-        if (lam(j) < most) {
-          if (bland) {
-            if (leave_vertex < 0 || W[j] < W[leave_vertex]) leave_vertex = j;
-          } else {
-            most = lam(j);
-            leave_vertex = j;
-          }
-        }
+      leave_vertex = K::vertex_edge(A, c, W, -opt.tol * cnorm, bland, dir);
       if (leave_vertex < 0) {
         converged = true;
         break;
       }
-      Vec e = Vec::Zero(d);
-      e(leave_vertex) = -1.0;
-      dir = lu.solve(e);
       inW[W[leave_vertex]] = 0;
       W.erase(W.begin() + leave_vertex);
     } else if (k == 0) {
       dir = -c;
     } else {
-      AWt.resize(d, k);
-      for (int j = 0; j < k; ++j) AWt.col(j) = A.row(W[j]).transpose();
-      qr.compute(AWt);
-      // Q'c by the reflectors (Q itself is never formed): its tail is the null-space part.
-      qtc = c;
-      qtc.applyOnTheLeft(qr.householderQ().transpose());
-      Vec y = qtc;
-      y.head(k).setZero();
-      y.applyOnTheLeft(qr.householderQ());
-      dir = -y;
+      K::null_space_direction(A, c, W, AWt, qr, qtc, dir);
     }
-    if (leave_vertex >= 0 || dir.norm() > 1e-12 * cnorm) {
-      Ad.noalias() = A * dir;
-      slack = b - A * res.x;
-      int enter = -1;
-      double best_t = std::numeric_limits<double>::infinity(), best_ad = 0.0;
-      const double piv = 1e-12 * dir.norm();
-      for (int i = 0; i < m; ++i) {
-        if (inW[i] || Ad(i) <= piv) continue;
-        const double t = std::max(0.0, slack(i)) / Ad(i);
-        const bool better = bland
-                                ? (t < best_t - 1e-15)
-                                : (t < best_t - 1e-15 || (t <= best_t + 1e-15 && Ad(i) > best_ad));
-        if (better) {
-          best_t = t;
-          best_ad = Ad(i);
-          enter = i;
-        }
-      }
-      if (enter < 0) {
-        res.status = LpStatus::Unbounded;
-        res.active = W;
-        res.value = c.dot(res.x);
-        return res;
-      }
+    if (leave_vertex >= 0 || dir.norm() > tol::kLpPivot * cnorm) {
+      double best_t = 0.0;
+      const int enter = K::entering(A, b, res.x, dir, inW, bland, Ad, slack, best_t);
+      if (enter < 0) return finish(LpStatus::Unbounded);
       res.x += best_t * dir;
       W.push_back(enter);
       inW[enter] = 1;
@@ -120,18 +162,7 @@ LpResult solve_lp_impl(const Eigen::VectorXd& c, const Eigen::MatrixXd& A, const
     const Vec rhs = -qtc.head(k);
     const Vec lam =
         qr.matrixQR().topLeftCorner(k, k).template triangularView<Eigen::Upper>().solve(rhs);
-    int leave = -1;
-    double most = -opt.tol * cnorm;
-    for (int j = 0; j < k; ++j) {
-      if (lam(j) < most) {
-        if (bland) {
-          if (leave < 0 || W[j] < W[leave]) leave = j;
-        } else {
-          most = lam(j);
-          leave = j;
-        }
-      }
-    }
+    const int leave = K::leaving(lam, W, -opt.tol * cnorm, bland);
     if (leave < 0) {
       converged = true;
       break;
@@ -139,10 +170,7 @@ LpResult solve_lp_impl(const Eigen::VectorXd& c, const Eigen::MatrixXd& A, const
     inW[W[leave]] = 0;
     W.erase(W.begin() + leave);
   }
-  res.status = converged ? LpStatus::Optimal : LpStatus::IterationLimit;
-  res.active = W;
-  res.value = c.dot(res.x);
-  return res;
+  return finish(converged ? LpStatus::Optimal : LpStatus::IterationLimit);
 }
 
 }  // namespace

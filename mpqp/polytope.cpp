@@ -6,6 +6,7 @@
 #include <random>
 
 #include "mpqp/exact_lp.hpp"
+#include "mpqp/tolerances.hpp"
 
 namespace empc::mpqp {
 
@@ -25,7 +26,7 @@ Shot shoot(const Eigen::MatrixXd& A, const Eigen::VectorXd& slack0, const std::v
   Shot s;
   double second = std::numeric_limits<double>::infinity();
   const Eigen::VectorXd Au = A * u;
-  const double piv = 1e-13 * u.norm();
+  const double piv = tol::kRayPivot * u.norm();
   for (int i = 0; i < A.rows(); ++i) {
     if (st[i] == kRedundant || Au(i) <= piv) continue;
     const double t = slack0(i) / Au(i);
@@ -37,7 +38,7 @@ Shot shoot(const Eigen::MatrixXd& A, const Eigen::VectorXd& slack0, const std::v
       second = t;
     }
   }
-  s.tie = second <= s.t * (1.0 + 1e-9) + 1e-15;
+  s.tie = second <= s.t * (1.0 + tol::kRayTie) + tol::kRoundoff;
   return s;
 }
 
@@ -306,7 +307,8 @@ Ball facet_ball(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::v
     const Eigen::RowVectorXd an = A.row(j) * N;
     const double nrm = an.norm();
     const double rhs = b(j) - A.row(j).dot(x0);
-    if (nrm < 1e-12) continue;  // parallel to the facet: constant on it (holds at on_facet)
+    if (nrm < tol::kParallelToFacet)
+      continue;  // parallel to the facet: constant on it (holds at on_facet)
     Ar.push_back(an / nrm);
     br.push_back(rhs / nrm);
   }

@@ -3,6 +3,7 @@
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
 #include "common/json_read.hpp"
+#include "mpqp/tolerances.hpp"
 
 namespace empc::mpqp {
 
@@ -35,7 +36,7 @@ void validate(const Problem& P, const std::string& source) {
   check_shape(source, "theta_lb", P.theta_lb, p, 1);
   check_shape(source, "theta_ub", P.theta_ub, p, 1);
   const double scale = std::max(1.0, P.H.cwiseAbs().maxCoeff());
-  if ((P.H - P.H.transpose()).cwiseAbs().maxCoeff() > 1e-10 * scale)
+  if ((P.H - P.H.transpose()).cwiseAbs().maxCoeff() > tol::kSymmetry * scale)
     bad(source, "H", "a symmetric matrix (H - H' is larger than 1e-10 relative)");
   Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (P.H + P.H.transpose()));
   if (llt.info() != Eigen::Success)

@@ -17,6 +17,7 @@
 #include <string>
 
 #include "mpqp/qp_factor.hpp"
+#include "mpqp/tolerances.hpp"
 
 namespace empc::mpqp {
 
@@ -142,9 +143,9 @@ bool GoldfarbIdnani::drop_negative_multipliers() {
   const int q = F_.size();
   if (q == 0) return false;
   const auto lam = lam_.head(q);
-  const double tol = 1e-13 * (1.0 + lam.cwiseAbs().maxCoeff());
+  const double neg = tol::kDualNegative * (1.0 + lam.cwiseAbs().maxCoeff());
   Eigen::Index k = 0;
-  if (lam.minCoeff(&k) >= -tol) {
+  if (lam.minCoeff(&k) >= -neg) {
     for (int j = 0; j < q; ++j) lam_[j] = std::max(lam_[j], 0.0);
     return false;
   }
@@ -224,7 +225,8 @@ QpStatus GoldfarbIdnani::raise(int p) {
     // Partial step: the first working-set multiplier that the dual direction drives to zero.
     int k = -1;
     double t1 = kInf;
-    const double rtol = 1e-14 * (1.0 + (q > 0 ? r_.head(q).cwiseAbs().maxCoeff() : 0.0));
+    const double rtol =
+        tol::kDualDirection * (1.0 + (q > 0 ? r_.head(q).cwiseAbs().maxCoeff() : 0.0));
     for (int j = 0; j < q; ++j) {
       if (r_[j] > rtol) {
         const double t = std::max(lam_[j], 0.0) / r_[j];

@@ -8,9 +8,10 @@ namespace empc::mpqp {
 
 // A row the LPs of irredundant_rows find within `tol` of touching the region is dropped, which
 // grows the region by up to tol; outside its true region the law z = K s + k moves away from the
-// true optimizer at the rate |K|, so tol shrinks with |K|. Slivers of the 3-block tracking MPC
-// (radius ~1e-9, |K| ~ 5e6 in the unit box) lost a multiplier row violated by 2e-10..5e-10 with
-// a fixed 1e-9, and their laws were off by up to 7e-3 at the region's vertices there.
+// true optimizer at the rate |K|, so tol shrinks with |K|: with a fixed 1e-9, slivers of the
+// 3-block tracking MPC lost barely violated multiplier rows and their laws were wrong at the
+// region's vertices (docs/mpqp_degeneracy.md; the test
+// DependentRows.ThreeBlockSliverRegionsKeepBarelyViolatedRows).
 inline double redundancy_tolerance(const Eigen::MatrixXd& K) {
   return std::clamp(1e-9 / (1.0 + K.norm()), 1e-13, 1e-9);
 }

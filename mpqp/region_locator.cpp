@@ -4,13 +4,14 @@
 
 #include "common/parallel.hpp"
 #include "mpqp/lp.hpp"
+#include "mpqp/tolerances.hpp"
 
 namespace empc::mpqp {
 
 ScaledRegions scale_regions(const Partition& part) {
   ScaledRegions S;
   S.c = 0.5 * (part.theta_lb + part.theta_ub);
-  S.D = (0.5 * (part.theta_ub - part.theta_lb)).cwiseMax(1e-300);
+  S.D = (0.5 * (part.theta_ub - part.theta_lb)).cwiseMax(tol::kTinyScale);
   for (const Region& r : part.regions) {
     Eigen::MatrixXd A = r.Ath * S.D.asDiagonal();
     Eigen::VectorXd b = r.bth - r.Ath * S.c;

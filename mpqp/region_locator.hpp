@@ -12,6 +12,7 @@
 #include "mpqp/box_index.hpp"
 #include "mpqp/partition.hpp"
 #include "mpqp/qp_dense.hpp"
+#include "mpqp/tolerances.hpp"
 
 namespace empc::mpqp {
 
@@ -63,7 +64,7 @@ class Locator {
     if (qp) {
       std::vector<std::vector<int>> hints{qp->active};
       std::vector<int> strong;
-      const double eps = 1e-9 * (1.0 + qp->lambda.cwiseAbs().maxCoeff());
+      const double eps = tol::kStrongMultiplier * (1.0 + qp->lambda.cwiseAbs().maxCoeff());
       for (int i : qp->active)
         if (qp->lambda(i) > eps) strong.push_back(i);
       hints.push_back(strong);

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "mpqp/tolerances.hpp"
+
 namespace empc::mpqp {
 
 namespace {
@@ -49,7 +51,7 @@ std::vector<SlicePolygon> slice_partition(const Partition& part, const Eigen::Ve
     for (Eigen::Index i = 0; i < R.Ath.rows() && !poly.empty(); ++i) {
       const Pt a(R.Ath(i, ax), R.Ath(i, ay));
       const double b = R.bth(i) - R.Ath.row(i).dot(th);
-      if (a.norm() < 1e-14) {
+      if (a.norm() < tol::kSliceZeroRow) {
         if (b < 0) poly.clear();  // the plane misses the region
         continue;
       }

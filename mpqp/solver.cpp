@@ -18,6 +18,7 @@
 #include "mpqp/polytope.hpp"
 #include "mpqp/qp_primal.hpp"
 #include "mpqp/redundancy_tolerance.hpp"
+#include "mpqp/tolerances.hpp"
 
 namespace empc::mpqp {
 namespace {
@@ -31,11 +32,10 @@ struct Built {
 };
 using BuiltPtr = std::shared_ptr<const Built>;
 
-// The sets built while exploring one region, by active set. Profiling the 3-block tracking MPC
-// (perf, one thread) put a third of the time in RegionBuilder::build, much of it on sets built
-// more than once: the same QP answers come back at each shrinking step across a facet and across
-// several facets, and every neighbour guess built for its facet test was built again when its
-// own turn came.
+// The sets built while exploring one region, by active set. Building is a large share of the
+// solver's time (docs/mpqp_degeneracy.md), and the same sets come back: the QP's answers at each
+// shrinking step across a facet and across several facets, and every neighbour guess built for
+// its facet test is needed again when its own turn comes.
 using BuildCache = std::unordered_map<std::vector<int>, BuiltPtr, ActiveSetHash>;
 
 // One explored active set: its region (unit-box coordinates) when full-dimensional, and the
@@ -50,12 +50,6 @@ struct Explored {
 };
 
 class Explorer {
-  // Smallest step across a facet, and how far outside its region the facet point may be for the
-  // region to count as reaching the facet (unit-box coordinates, unit-norm rows).
-  static constexpr double kMinStep = 1e-9, kReach = 1e-9;
-  // Regions the float rows keep with a Chebyshev radius below this are built exactly.
-  static constexpr double kExactSliver = 1e-7;
-
  public:
   Explorer(const ScaledProblem& S, const SolverOptions& opt)
       : S_(S), builder_(S.P), qp_(S.P.H, S.P.A), opt_(opt) {}
@@ -75,7 +69,7 @@ class Explorer {
     const BuiltPtr b = built(active, cache);
     if (!b->ok) return false;
     const RegionRows& r = b->rows;
-    return r.A.rows() == 0 || (r.A * s - r.b).maxCoeff() <= 1e-10;
+    return r.A.rows() == 0 || (r.A * s - r.b).maxCoeff() <= tol::kContains;
   }
 
   // The QP's optimal active sets at s: its working set and the strictly active part of it, and,
@@ -87,7 +81,7 @@ class Explorer {
     const QpResult res = qp_.solve(P.f + P.F * s, P.b + P.B * s);
     if (res.status != QpStatus::Optimal) return {};
     std::vector<int> strong;
-    const double scale = 1e-9 * (1.0 + res.lambda.cwiseAbs().maxCoeff());
+    const double scale = tol::kStrongMultiplier * (1.0 + res.lambda.cwiseAbs().maxCoeff());
     for (int i : res.active)
       if (res.lambda(i) > scale) strong.push_back(i);
     std::vector<std::vector<int>> out{res.active};
@@ -98,7 +92,7 @@ class Explorer {
     const Eigen::VectorXd slack = P.b + P.B * s - P.A * res.z;
     for (int i = 0; i < P.m(); ++i) {
       const double w = P.A.row(i).norm();
-      if (w > 0 && std::abs(slack(i)) <= 1e-9 * w) tight.push_back(i);
+      if (w > 0 && std::abs(slack(i)) <= tol::kTightSlack * w) tight.push_back(i);
     }
     // First the subsets holding the QP's strictly active rows, then any subset: where the tight
     // rows are dependent the multipliers are not unique, and the QP's need not be the
@@ -130,15 +124,15 @@ class Explorer {
                                 bool* complete) const {
     const Problem& P = S_.P;
     if (complete) *complete = false;
-    const double tol = 1e-7 * (1.0 + r.norm());
+    const double sign_tol = tol::kSubsetResidual * (1.0 + r.norm());
     std::vector<int> loose;
     for (int i : tight)
       if (!std::binary_search(base.begin(), base.end(), i)) loose.push_back(i);
     const int free = S_.P.n() - static_cast<int>(base.size());
-    if (loose.size() > 16 || free <= 0) return {};
+    if (loose.size() > tol::kMaxLooseTight || free <= 0) return {};
     long tried = 0;
-    // The search runs up to 20000 small QRs per call, the largest cost of the 3-block tracking
-    // MPC (a third of its time with the allocations): the work arrays are kept across the
+    // The search runs up to tol::kMaxSubsetCandidates small QRs per call, the solver's largest
+    // cost on the tracking MPC (docs/mpqp_degeneracy.md): the work arrays are kept across the
     // candidates of one size (the same factorisation, without an allocation per candidate).
     std::vector<int> c;
     Eigen::MatrixXd At;
@@ -150,7 +144,7 @@ class Explorer {
       At.resize(P.n(), cols);
       Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(P.n(), cols);
       do {
-        if (++tried > 20000) return {};
+        if (++tried > tol::kMaxSubsetCandidates) return {};
         c.assign(base.begin(), base.end());
         for (std::size_t j = 0; j < loose.size(); ++j)
           if (pick[j]) c.push_back(loose[j]);
@@ -162,7 +156,7 @@ class Explorer {
         qr.compute(At);
         if (qr.rank() < cols) continue;
         lam = qr.solve(r);
-        if ((At * lam - r).norm() > tol || lam.minCoeff() < -tol) continue;
+        if ((At * lam - r).norm() > sign_tol || lam.minCoeff() < -sign_tol) continue;
         if (optimal_at(c, s, cache)) return c;
       } while (std::prev_permutation(pick.begin(), pick.end()));
     }
@@ -180,7 +174,7 @@ class Explorer {
     const int p = builder_.p();
     Ball ball = chebyshev_ball(rows->A, rows->b, Eigen::VectorXd::Zero(p), 10.0);
     RegionRows exact_rows;
-    if (ball.radius >= opt_.min_radius && ball.radius < kExactSliver) {
+    if (ball.radius >= opt_.min_radius && ball.radius < tol::kExactSliver) {
       if (!exact_sliver(active, ball, exact_rows)) ball.radius = 0.0;  // none in exact arithmetic
       rows = &exact_rows;
     }
@@ -217,7 +211,8 @@ class Explorer {
       if (builder_.is_box_tag(tag)) continue;
       const Ball fb = facet_ball(rr.A, rr.b, irr.rows, f, irr.witness[r]);
       const Eigen::VectorXd fc = fb.radius > 0 ? fb.center : irr.witness[r];
-      const double delta = std::clamp(0.01 * fb.radius, 1e-8, 1e-5);
+      const double delta =
+          std::clamp(tol::kFacetStepFraction * fb.radius, tol::kFacetStepMin, tol::kFacetStepMax);
       const Eigen::VectorXd s1 = fc + delta * rr.A.row(f).transpose();
       if (s1.cwiseAbs().maxCoeff() > 1.0) continue;  // the facet lies on the box
       std::vector<int> guess = active;
@@ -244,12 +239,11 @@ class Explorer {
     return out;
   }
 
-  // A sliver the float rows keep (radius in [min_radius, kExactSliver)), decided and built again in
-  // exact arithmetic (exact_region.hpp): true when it has a region of radius above min_radius,
-  // then `rows` holds its rows and law rounded from the exact ones and `ball` their Chebyshev
-  // ball. On random air-path problems four nearly dependent active rows left slivers of unit-box
-  // radius ~1e-11 whose float law was off by 1.7e-7 at the centre (against CGAL's exact QP), and
-  // five active rows slivers of radius ~1e-8 with |K| ~ 8e6 whose float facets jumped by 1e-6.
+  // A sliver the float rows keep (radius in [min_radius, tol::kExactSliver)), decided and built
+  // again in exact arithmetic (exact_region.hpp): true when it has a region of radius above
+  // min_radius, then `rows` holds its rows and law rounded from the exact ones and `ball` their
+  // Chebyshev ball. Nearly dependent active rows make the float law and facets of such a sliver
+  // wrong by more than the check allows (docs/mpqp_degeneracy.md, "Slivers rebuilt exactly").
   bool exact_sliver(const std::vector<int>& active, Ball& ball, RegionRows& rows) const {
     const ExactRegion x = exact_region(S_.P, active, &rows);
     if (x.verdict != ExactRegionVerdict::Interior || !(x.radius_upper >= opt_.min_radius) ||
@@ -266,7 +260,7 @@ class Explorer {
   // thinner than the step lies in between, which would otherwise be jumped over).
   void step_across(const Eigen::VectorXd& a, const Eigen::VectorXd& fc, double delta, Explored& out,
                    BuildCache& cache) const {
-    for (double d = delta; d >= kMinStep; d *= 0.1) {
+    for (double d = delta; d >= tol::kMinStep; d *= 0.1) {
       const Eigen::VectorXd s1 = fc + d * a;
       ++out.qp_steps;
       const auto sets = qp_active_sets(s1, cache);  // empty: infeasible across, the set's edge
@@ -275,10 +269,10 @@ class Explorer {
         const BuiltPtr b = built(c, cache);
         if (!b->ok) continue;
         const RegionRows& r = b->rows;
-        if (r.A.rows() > 0 && (r.A * s1 - r.b).maxCoeff() > 1e-10) continue;
+        if (r.A.rows() > 0 && (r.A * s1 - r.b).maxCoeff() > tol::kContains) continue;
         out.neighbours.push_back(c);
         found = true;
-        if (r.A.rows() == 0 || (r.A * fc - r.b).maxCoeff() <= kReach) reaches = true;
+        if (r.A.rows() == 0 || (r.A * fc - r.b).maxCoeff() <= tol::kReach) reaches = true;
         break;
       }
       if (!found)
@@ -320,7 +314,7 @@ class Explorer {
       A.row(i).head(n) = P.A.row(i);
       A.row(i).segment(n, p) = -P.B.row(i);
       const double nrm = A.row(i).head(n + p).norm();
-      if (nrm < 1e-14) {
+      if (nrm < tol::kZeroRowNorm) {
         A.row(i).setZero();
         A(i, n + p) = 0;
         b(i) = std::max(P.b(i), 0.0);

@@ -16,15 +16,16 @@
 
 #include "mpqp/partition.hpp"
 #include "mpqp/problem.hpp"
+#include "mpqp/tolerances.hpp"
 
 namespace empc::mpqp {
 
 struct SolverOptions {
-  unsigned threads = 0;        // 0: empc::default_threads()
-  double time_limit = 0.0;     // seconds; 0 = none. Stops early with complete = false.
-  double min_radius = 1e-12;   // Chebyshev radius (unit-box coordinates) of a kept region
-  long max_regions = 0;        // 0 = none
-  std::uint64_t seed = 12345;  // seeds of the start points and the ray shooting
+  unsigned threads = 0;                 // 0: empc::default_threads()
+  double time_limit = 0.0;              // seconds; 0 = none. Stops early with complete = false.
+  double min_radius = tol::kMinRadius;  // Chebyshev radius (unit-box coordinates) of a kept region
+  long max_regions = 0;                 // 0 = none
+  std::uint64_t seed = 12345;           // seeds of the start points and the ray shooting
   // Called between batches with (regions found, candidates left, seconds elapsed).
   std::function<void(long, long, double)> on_progress;
 };
