@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "explicit/tolerances.hpp"
+
 namespace empc::expl {
 
 double dare_residual(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
@@ -50,7 +52,7 @@ DareResult solve_dare(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const 
   const Eigen::MatrixXd S = R + B.transpose() * Hk * B;
   out.K = S.ldlt().solve(B.transpose() * Hk * A);
   out.residual = out.P.allFinite() ? dare_residual(A, B, Q, R, out.P) : INFINITY;
-  out.converged = out.converged && out.residual < 1e-9;
+  out.converged = out.converged && out.residual < tol::kDareResidual;
   return out;
 }
 

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "explicit/detail/dense_lp.hpp"
+#include "explicit/tolerances.hpp"
 
 namespace empc::expl {
 
@@ -13,8 +14,6 @@ namespace {
 
 using detail::DenseLp;
 using detail::LpStatus;
-
-constexpr double kTol = 1e-9;
 
 // A piece in box-normalized coordinates s = (theta - c) / r, rows of unit norm.
 struct Piece {
@@ -42,7 +41,7 @@ class Merger {
       Eigen::VectorXd a = A.row(i).transpose().cwiseProduct(r_);
       double rhs = b(i) - A.row(i).dot(c_);
       const double norm = a.norm();
-      if (!(norm > 1e-12)) continue;
+      if (!(norm > tol::kZeroRow)) continue;
       piece.a.push_back(a / norm);
       piece.b.push_back(rhs / norm);
     }
@@ -94,10 +93,10 @@ class Merger {
     for (std::size_t i = 0; i < piece.b.size(); ++i) {
       std::vector<long long> key(p_ + 1), opposite(p_ + 1);
       for (int j = 0; j < p_; ++j) {
-        key[j] = std::llround(piece.a[i](j) * 1e8);
+        key[j] = std::llround(piece.a[i](j) * tol::kFacetKeyScale);
         opposite[j] = -key[j];
       }
-      key[p_] = std::llround(piece.b[i] * 1e8);
+      key[p_] = std::llround(piece.b[i] * tol::kFacetKeyScale);
       opposite[p_] = -key[p_];
       auto it = facets_.find(opposite);
       if (it != facets_.end())
@@ -124,7 +123,7 @@ class Merger {
     std::vector<char> valid(from.b.size(), 0);
     for (std::size_t i = 0; i < from.b.size(); ++i) {
       const auto res = lp_.maximize(from.a[i].data());
-      valid[i] = res.status == LpStatus::optimal && res.value <= from.b[i] + kTol;
+      valid[i] = res.status == LpStatus::optimal && res.value <= from.b[i] + tol::kMergeHolds;
     }
     return valid;
   }
@@ -153,14 +152,14 @@ class Merger {
         if (vq[j]) continue;
         const auto res = lp_.maximize(Q.a[j].data());
         if (res.status == LpStatus::infeasible) break;  // that part of env \ P is empty
-        if (res.status != LpStatus::optimal || res.value > Q.b[j] + kTol) return false;
+        if (res.status != LpStatus::optimal || res.value > Q.b[j] + tol::kMergeHolds) return false;
       }
     }
     // Drop redundant rows of the envelope.
     for (int i = static_cast<int>(env.b.size()) - 1; i >= 0; --i) {
       load(env, i, true);
       const auto res = lp_.maximize(env.a[i].data());
-      if (res.status == LpStatus::optimal && res.value <= env.b[i] + kTol) {
+      if (res.status == LpStatus::optimal && res.value <= env.b[i] + tol::kMergeHolds) {
         env.a.erase(env.a.begin() + i);
         env.b.erase(env.b.begin() + i);
       }

@@ -5,6 +5,7 @@
 #include "explicit/dare.hpp"
 #include "explicit/move_blocking.hpp"
 #include "explicit/theta_box.hpp"
+#include "explicit/tolerances.hpp"
 
 namespace empc::expl {
 
@@ -60,7 +61,7 @@ CondensedMpc finish(MpcKind kind, const PointModel& m, LinearMpcSpec& spec,
 // A DARE solution is only a valid terminal weight if its gain stabilizes the system: with an
 // unweighted integrator the doubling happily returns P = 0, which bounds nothing.
 bool stabilizing(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const DareResult& res) {
-  return (A - B * res.K).eigenvalues().cwiseAbs().maxCoeff() < 1.0 - 1e-9;
+  return (A - B * res.K).eigenvalues().cwiseAbs().maxCoeff() < 1.0 - tol::kStabilizing;
 }
 
 }  // namespace

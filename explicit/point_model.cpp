@@ -4,6 +4,7 @@
 #include <numeric>
 
 #include "common/error.hpp"
+#include "explicit/tolerances.hpp"
 
 namespace empc::expl {
 
@@ -20,10 +21,11 @@ void finite(const PointModel& m, const std::string& key, const Eigen::MatrixXd& 
 // Symmetric and positive semidefinite (strict = positive definite), relative tolerance.
 void definite(const PointModel& m, const std::string& key, const Eigen::Matrix2d& M, bool strict) {
   finite(m, key, M);
-  const double scale = std::max(1e-300, M.cwiseAbs().maxCoeff());
-  if ((M - M.transpose()).cwiseAbs().maxCoeff() > 1e-12 * scale) bad(m, key, "a symmetric matrix");
+  const double scale = std::max(tol::kTinyScale, M.cwiseAbs().maxCoeff());
+  if ((M - M.transpose()).cwiseAbs().maxCoeff() > tol::kDefinite * scale)
+    bad(m, key, "a symmetric matrix");
   const Eigen::Vector2d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(M).eigenvalues();
-  if (strict ? !(ev.minCoeff() > 1e-12 * scale) : ev.minCoeff() < -1e-12 * scale)
+  if (strict ? !(ev.minCoeff() > tol::kDefinite * scale) : ev.minCoeff() < -tol::kDefinite * scale)
     bad(m, key,
         strict ? "a positive definite matrix (the QP must be strictly convex)"
                : "a positive semidefinite matrix");

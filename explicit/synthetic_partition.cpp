@@ -7,6 +7,7 @@
 
 #include "common/parallel.hpp"
 #include "explicit/detail/dense_lp.hpp"
+#include "explicit/tolerances.hpp"
 
 namespace empc::expl {
 
@@ -51,7 +52,7 @@ void arrange(std::vector<RawCell>& cells, int planes, const Eigen::VectorXd& lb,
           const auto hi = lp.maximize(a.data());
           const auto lo = lp.maximize(neg.data());
           cut[i] = hi.status == LpStatus::optimal && lo.status == LpStatus::optimal &&
-                   hi.value > b + 1e-6 && -lo.value < b - 1e-6;
+                   hi.value > b + tol::kSyntheticCut && -lo.value < b - tol::kSyntheticCut;
         },
         threads);
     const std::size_t n = cells.size();
@@ -112,7 +113,7 @@ void cut_locally(std::vector<RawCell>& cells, int cuts, const Eigen::VectorXd& l
     centre.emplace_back();
     for (std::size_t c : {i, cells.size() - 1}) {
       const double r = chebyshev(lp, cells[c], lb, ub, &centre[c]);
-      if (r > 1e-6) queue.push({r, c});
+      if (r > tol::kSyntheticCut) queue.push({r, c});
     }
   }
 }
@@ -179,7 +180,8 @@ mpqp::Partition arrangement_partition(const SyntheticSpec& spec) {
           // Row r is redundant if the others already keep a'theta <= b.
           load(lp, cell, lb, ub, r);
           const auto res = lp.maximize(cell.a[r].data());
-          if (res.status == LpStatus::optimal && res.value <= cell.b[r] + 1e-9) {
+          if (res.status == LpStatus::optimal &&
+              res.value <= cell.b[r] + tol::kSyntheticRedundant) {
             cell.a.erase(cell.a.begin() + r);
             cell.b.erase(cell.b.begin() + r);
           }

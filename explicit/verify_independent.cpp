@@ -8,13 +8,10 @@
 #include "mpqp/brute_force.hpp"
 #include "mpqp/exact_qp.hpp"
 #include "mpqp/qp_dense.hpp"
+#include "mpqp/tolerances.hpp"
 
 namespace empc::expl {
 namespace {
-
-// The enumeration's radius threshold: the solver's own (SolverOptions::min_radius), so that any
-// region the solver could have kept is checked.
-constexpr double kMinRadius = 1e-12;
 
 // The exact first move at theta; the dense QP when CGAL cannot answer (an unbounded box).
 bool reference_move(const mpqp::Problem& q, const Eigen::VectorXd& theta, Eigen::Vector2d& out) {
@@ -45,7 +42,9 @@ IndependentCheck check_independent(const mpqp::Problem& q, const FirstMove& blob
   IndependentCheck out;
   mpqp::BruteForceBalls balls;
   try {
-    balls = mpqp::enumerate_region_balls(q, kMinRadius, -1, max_candidates, 1);
+    // The solver's own radius threshold (SolverOptions::min_radius), so that any region the
+    // solver could have kept is checked.
+    balls = mpqp::enumerate_region_balls(q, mpqp::tol::kMinRadius, -1, max_candidates, 1);
   } catch (const InputError&) {  // more candidate sets than allowed
     out.skipped = true;
     return out;

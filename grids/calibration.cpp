@@ -6,11 +6,12 @@
 #include <nlopt.hpp>
 #include <vector>
 
+#include "grids/tolerances.hpp"
+
 namespace empc::grids {
 
 namespace {
 
-constexpr double kFeasTol = 1e-4;
 constexpr int kConstraints = 6;
 // The margin penalty's unit: a shortfall of 10 % of travel costs margin_weight.
 constexpr double kMarginScale2 = 10.0 * 10.0;
@@ -83,7 +84,7 @@ struct Problem {
       last_f = calibration_objective(last.y, u, *s) + penalties(u);
     }
     const double viol = last.converged ? last_g.maxCoeff() : std::numeric_limits<double>::max();
-    if (viol <= kFeasTol && last_f < best_f) {
+    if (viol <= tol::kCalibrationFeasible && last_f < best_f) {
       have_feasible = true;
       best_f = last_f;
       best_u = u;
@@ -127,9 +128,9 @@ void run_start(Problem& p, const Eigen::Vector2d& u0) {
   const int active = s.dp_egr_min_bar > 0 ? kConstraints : kConstraints - 1;
   refs.reserve(static_cast<std::size_t>(active));
   for (int k = 0; k < active; ++k) refs.push_back({&p, k});
-  for (auto& r : refs) opt.add_inequality_constraint(constraint, &r, 1e-6);
+  for (auto& r : refs) opt.add_inequality_constraint(constraint, &r, tol::kCobylaConstraint);
   opt.set_maxeval(s.max_evals);
-  opt.set_xtol_abs(1e-5);  // 1e-5 of the search box: about 1e-3 % of valve travel
+  opt.set_xtol_abs(tol::kCobylaStep);
   opt.set_initial_step(std::vector<double>{0.08, 0.08});
   Eigen::Vector2d v0 = (u0 - p.lo).cwiseQuotient(p.hi - p.lo);
   v0 = v0.cwiseMax(0.0).cwiseMin(1.0);
@@ -183,9 +184,9 @@ Eigen::Vector2d scan_start(Problem& p) {
       const double v[2] = {a / (s.scan - 1.0), b / (s.scan - 1.0)};
       p.evaluate(v);
       const double viol = p.last.converged ? p.last_g.maxCoeff() : 1e9;
-      const bool feas = viol <= kFeasTol;
-      const bool better =
-          feas ? (best_v > kFeasTol || p.last_f < best_f) : (best_v > kFeasTol && viol < best_v);
+      const bool feas = viol <= tol::kCalibrationFeasible;
+      const bool better = feas ? (best_v > tol::kCalibrationFeasible || p.last_f < best_f)
+                               : (best_v > tol::kCalibrationFeasible && viol < best_v);
       if (better) {
         best = p.to_u(v);
         best_f = p.last_f;
@@ -297,9 +298,9 @@ CalibrationResult calibrate_point(const SteadyStateModel& model, double n_e_rpm,
     r.max_violation = calibration_constraints(p.best_ss.y, p.best_u(0), sk).maxCoeff();
     r.lambda_target = sk.lambda_target;
     r.margin = stop_margin(r.u, s);
-    r.margin_forced = (r.margin.array() < s.margin.array() - 1e-6).any();
+    r.margin_forced = (r.margin.array() < s.margin.array() - tol::kMarginForced).any();
     // Say so only where the reduced target is what lambda actually sits near.
-    if (k >= 1 && r.steady.y.lambda_O < s.lambda_target - kFeasTol)
+    if (k >= 1 && r.steady.y.lambda_O < s.lambda_target - tol::kCalibrationFeasible)
       r.note = "lambda margin reduced to " + fmt2(sk.lambda_target) + " (near full load)";
     if (r.margin_forced) r.note += (r.note.empty() ? "" : "; ") + margin_note(r, s, cause);
     return r;

@@ -2,13 +2,11 @@
 
 #include <cmath>
 
+#include "grids/tolerances.hpp"
+
 namespace empc::grids {
 
 namespace {
-
-// A margin is met when it is within this of the wanted one (%): COBYLA lands on a bound to
-// about 1e-3 % of travel (its xtol), far below anything an actuator resolves.
-constexpr double kMarginTol = 1e-3;
 
 void widen(NeighbourJump& j, double size, int from, int to) {
   if (size > j.size || j.from < 0) j = {size, from, to};
@@ -21,7 +19,7 @@ Eigen::Vector2d point_margin(const GridPoint& p) {
 }
 
 bool below_margin(const Grid& grid, const GridPoint& p) {
-  return (point_margin(p).array() < grid.margin_pct.array() - kMarginTol).any();
+  return (point_margin(p).array() < grid.margin_pct.array() - tol::kMarginMet).any();
 }
 
 CalibrationSummary summarize_calibration(const Grid& grid) {

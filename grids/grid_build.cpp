@@ -13,6 +13,7 @@
 #include "grids/identification.hpp"
 #include "grids/limits.hpp"
 #include "grids/static_gain.hpp"
+#include "grids/tolerances.hpp"
 
 namespace empc::grids {
 
@@ -222,7 +223,7 @@ long calibrate_grid(std::vector<GridPoint>& points, const GridConfig& config,
           const std::size_t k = i * kFuels + static_cast<std::size_t>(j);
           GridPoint& p = points[k];
           const double full = full_load_fuel(config, p.n_e_rpm);
-          if (p.fuel_mg > full * (1 + 1e-9)) {
+          if (p.fuel_mg > full * (1 + tol::kRoundoffSlack)) {
             p.note =
                 "above the full-load curve (" + fmt(full) + " mg at " + fmt(p.n_e_rpm, 0) + " rpm)";
           } else if (failed) {

@@ -7,6 +7,7 @@
 #include "common/json_read.hpp"
 #include "grids/grid.hpp"
 #include "grids/identification.hpp"
+#include "grids/tolerances.hpp"
 
 namespace empc::grids {
 
@@ -97,8 +98,8 @@ std::vector<double> axis(const JsonReader& r, const std::string& key, int size) 
   return {v.data(), v.data() + v.size()};
 }
 
-GridPoint read_point(const JsonReader& r, const Grid& g, int index) {
-  GridPoint p;
+// The point's place on the grid and whether it is feasible or carries another point's values.
+void read_point_place(const JsonReader& r, const Grid& g, int index, GridPoint& p) {
   p.i = r.integer("i");
   p.j = r.integer("j");
   if (p.i != index / kFuels || p.j != index % kFuels)
@@ -108,10 +109,12 @@ GridPoint read_point(const JsonReader& r, const Grid& g, int index) {
            "(" + std::to_string(p.i) + ", " + std::to_string(p.j) + ")");
   p.n_e_rpm = r.number("n_e_rpm");
   p.fuel_mg = r.number("fuel_mg");
-  if (std::abs(p.n_e_rpm - g.n_e_rpm[static_cast<std::size_t>(p.i)]) > 1e-9 * p.n_e_rpm)
+  if (std::abs(p.n_e_rpm - g.n_e_rpm[static_cast<std::size_t>(p.i)]) >
+      tol::kRoundoffSlack * p.n_e_rpm)
     r.fail("n_e_rpm",
            "the speed axis value " + std::to_string(g.n_e_rpm[static_cast<std::size_t>(p.i)]));
-  if (std::abs(p.fuel_mg - g.fuel_mg[static_cast<std::size_t>(p.j)]) > 1e-9 * p.fuel_mg)
+  if (std::abs(p.fuel_mg - g.fuel_mg[static_cast<std::size_t>(p.j)]) >
+      tol::kRoundoffSlack * p.fuel_mg)
     r.fail("fuel_mg",
            "the fuel axis value " + std::to_string(g.fuel_mg[static_cast<std::size_t>(p.j)]));
   p.feasible = r.boolean("feasible");
@@ -123,8 +126,10 @@ GridPoint read_point(const JsonReader& r, const Grid& g, int index) {
   }
   if (!p.feasible && p.carried_from < 0)
     r.fail("carried_from", "the index of the feasible point an infeasible point copies", "null");
-  p.note = r.string("note");
-  p.calibration_note = r.string("calibration_note");
+}
+
+// The LPV model, operating point, limits, calibration outcome and fits.
+void read_point_model(const JsonReader& r, const Grid& g, GridPoint& p) {
   p.A = r.matrix("A", 2, 2);
   p.B = r.matrix("B", 2, 2);
   p.B_f = r.vector("B_f", 2);
@@ -151,26 +156,37 @@ GridPoint read_point(const JsonReader& r, const Grid& g, int index) {
   p.fit_free_ls_x_egr = read_nullable(r, "fit_free_ls_x_egr");
   p.spectral_radius = r.number("spectral_radius");
   p.rank = r.integer("rank");
+}
+
+// One tuning variant of a point: its region, x_egr interval and the region's weights inline.
+TuningVariant read_tuning_variant(const JsonReader& t, const Grid& g) {
+  TuningVariant v;
+  v.region = t.integer("region");
+  if (v.region < 0 || v.region >= static_cast<int>(g.regions.size()))
+    t.fail("region", "a region index in [0, " + std::to_string(g.regions.size()) + ")",
+           std::to_string(v.region));
+  const Eigen::VectorXd x = t.vector("x_egr", 2);
+  v.x_egr_lo = x(0);
+  v.x_egr_hi = x(1);
+  // The inline weights are for readers without this loader; they must match the region.
+  const auto& w = g.regions[static_cast<std::size_t>(v.region)].weights;
+  const std::pair<const char*, const Eigen::Matrix2d*> mats[] = {
+      {"Q_e", &w.Q_e}, {"R", &w.R}, {"Q_ff", &w.Q_ff}, {"R_ff", &w.R_ff}};
+  for (const auto& [key, ref] : mats)
+    if (!t.matrix(key, 2, 2).isApprox(*ref, tol::kSameWeights))
+      t.fail(key, "the weights of region " + std::to_string(v.region));
+  return v;
+}
+
+GridPoint read_point(const JsonReader& r, const Grid& g, int index) {
+  GridPoint p;
+  read_point_place(r, g, index, p);
+  p.note = r.string("note");
+  p.calibration_note = r.string("calibration_note");
+  read_point_model(r, g, p);
   const auto tuning = r.array_of_objects("tuning");
   if (tuning.empty()) r.fail("tuning", "at least one tuning variant");
-  for (const auto& t : tuning) {
-    TuningVariant v;
-    v.region = t.integer("region");
-    if (v.region < 0 || v.region >= static_cast<int>(g.regions.size()))
-      t.fail("region", "a region index in [0, " + std::to_string(g.regions.size()) + ")",
-             std::to_string(v.region));
-    const Eigen::VectorXd x = t.vector("x_egr", 2);
-    v.x_egr_lo = x(0);
-    v.x_egr_hi = x(1);
-    // The inline weights are for readers without this loader; they must match the region.
-    const auto& w = g.regions[static_cast<std::size_t>(v.region)].weights;
-    const std::pair<const char*, const Eigen::Matrix2d*> mats[] = {
-        {"Q_e", &w.Q_e}, {"R", &w.R}, {"Q_ff", &w.Q_ff}, {"R_ff", &w.R_ff}};
-    for (const auto& [key, ref] : mats)
-      if (!t.matrix(key, 2, 2).isApprox(*ref, 1e-12))
-        t.fail(key, "the weights of region " + std::to_string(v.region));
-    p.tuning.push_back(v);
-  }
+  for (const auto& t : tuning) p.tuning.push_back(read_tuning_variant(t, g));
   if (!r.has("warnings") || !r.doc().at("warnings").is_array())
     r.fail("warnings", "a list of strings");
   for (const auto& w : r.doc().at("warnings")) {
@@ -262,8 +278,8 @@ Grid grid_from_json(const nlohmann::json& doc, const std::string& source) {
                             std::to_string(rho) + ")";
       g.warnings.push_back(w);
     }
-    if ((p.u_ss.array() < p.u_min.array() - 1e-9).any() ||
-        (p.u_ss.array() > p.u_max.array() + 1e-9).any())
+    if ((p.u_ss.array() < p.u_min.array() - tol::kRoundoffSlack).any() ||
+        (p.u_ss.array() > p.u_max.array() + tol::kRoundoffSlack).any())
       g.warnings.push_back(point_name(p) + ": u_ss lies outside [u_min, u_max]");
   }
   if (feasible == 0) r.fail("points", "at least one feasible point");

@@ -4,6 +4,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "grids/tolerances.hpp"
+
 namespace empc::grids {
 
 Identified identify(const Record& rec, const OperatingPoint& op, std::size_t k_begin,
@@ -29,7 +31,7 @@ Identified identify(const Record& rec, const OperatingPoint& op, std::size_t k_b
   }
   const Eigen::MatrixXd phis = phi * scale.asDiagonal();
   Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(phis);
-  cod.setThreshold(1e-10);
+  cod.setThreshold(tol::kRegressorRank);
   const Eigen::MatrixXd theta = scale.asDiagonal() * cod.solve(y);  // 5 x 2
   Identified out;
   out.rank = static_cast<int>(cod.rank());
@@ -52,8 +54,8 @@ double fit_percent(const std::vector<double>& y, const std::vector<double>& y_ha
     den += (y[k] - mean) * (y[k] - mean);
   }
   // An output that does not move (relative to its size) has no defined fit.
-  const double size = std::max(1e-12, std::abs(mean));
-  if (!(std::sqrt(den / static_cast<double>(y.size())) > 1e-9 * size))
+  const double size = std::max(tol::kOutputSizeFloor, std::abs(mean));
+  if (!(std::sqrt(den / static_cast<double>(y.size())) > tol::kStillOutput * size))
     return std::numeric_limits<double>::quiet_NaN();
   return 100.0 * (1.0 - std::sqrt(num) / std::sqrt(den));
 }
@@ -158,7 +160,7 @@ Eigen::Matrix<double, 2, 3> static_gain_of(const LinearModel& m) {
   Eigen::Matrix<double, 2, 3> Bb;
   Bb << m.B, m.B_f;
   const Eigen::Matrix2d M = Eigen::Matrix2d::Identity() - m.A;
-  if (!(std::abs(M.determinant()) > 1e-300))
+  if (!(std::abs(M.determinant()) > tol::kTinyScale))
     return Eigen::Matrix<double, 2, 3>::Constant(std::numeric_limits<double>::infinity());
   return M.inverse() * Bb;
 }
@@ -235,7 +237,7 @@ Refined refine_output_error(const LinearModel& start, const OperatingPoint& op, 
   Eigen::Vector2d var = Eigen::Vector2d::Zero();
   for (std::size_t k = k_begin + 1; k <= k_end; ++k) var += (rec.x[k] - mean).cwiseAbs2();
   var /= static_cast<double>(k_end - k_begin);
-  for (int c = 0; c < 2; ++c) w(c) = var(c) > 1e-20 ? 1.0 / std::sqrt(var(c)) : 0.0;
+  for (int c = 0; c < 2; ++c) w(c) = var(c) > tol::kStillVariance ? 1.0 / std::sqrt(var(c)) : 0.0;
 
   Refined out;
   // A start at or beyond the stability margin (a slow mode the least squares placed on or
@@ -243,41 +245,41 @@ Refined refine_output_error(const LinearModel& start, const OperatingPoint& op, 
   // search can start; without that the unstable start would be returned as it is.
   LinearModel begin = start;
   const double rho0 = spectral_radius(start.A);
-  if (std::isfinite(rho0) && !(rho0 < 0.9995)) begin.A *= 0.995 / rho0;
+  if (std::isfinite(rho0) && !(rho0 < tol::kStabilityMargin)) begin.A *= tol::kStartRadius / rho0;
   Theta t = theta_of(begin);
   Eigen::VectorXd res;
   Eigen::MatrixXd J;
   double cost = total_cost(t, op, rec, k_begin, k_end, w, prior, &res, &J);
   out.cost_start = cost;
-  if (!std::isfinite(cost) || !(spectral_radius(begin.A) < 0.9995)) {
+  if (!std::isfinite(cost) || !(spectral_radius(begin.A) < tol::kStabilityMargin)) {
     out.model = start;
     out.cost_end = cost;
     return out;
   }
-  double mu = 1e-3;
+  double mu = tol::kDampingStart;
   for (int it = 0; it < max_iterations; ++it) {
     const Eigen::MatrixXd JtJ = J.transpose() * J;
     const Eigen::VectorXd g = J.transpose() * res;
     bool improved = false;
     for (int tries = 0; tries < 10 && !improved; ++tries) {
       Eigen::MatrixXd H = JtJ;
-      H.diagonal() += mu * JtJ.diagonal().cwiseMax(1e-12 * JtJ.diagonal().maxCoeff());
+      H.diagonal() += mu * JtJ.diagonal().cwiseMax(tol::kDampingFloor * JtJ.diagonal().maxCoeff());
       const Eigen::VectorXd step = H.ldlt().solve(-g);
       Theta tn = t;
       for (int c = 0; c < 2; ++c)
         for (int q = 0; q < 5; ++q) tn(q, c) += step(c * 5 + q);
       const Eigen::Matrix2d An = tn.topRows<2>().transpose();
-      const double cn = spectral_radius(An) < 0.9995
+      const double cn = spectral_radius(An) < tol::kStabilityMargin
                             ? total_cost(tn, op, rec, k_begin, k_end, w, prior, nullptr, nullptr)
                             : std::numeric_limits<double>::infinity();
       if (std::isfinite(cn) && cn < cost) {
-        const double gain = (cost - cn) / std::max(cost, 1e-300);
+        const double gain = (cost - cn) / std::max(cost, tol::kTinyScale);
         t = tn;
         cost = total_cost(t, op, rec, k_begin, k_end, w, prior, &res, &J);
-        mu = std::max(mu / 3, 1e-9);
+        mu = std::max(mu / 3, tol::kDampingMin);
         improved = true;
         out.iterations = it + 1;
-        if (gain < 1e-9) it = max_iterations;  // converged
+        if (gain < tol::kConverged) it = max_iterations;  // converged
       } else {
         mu *= 8;
       }
@@ -309,7 +311,7 @@ LinearModel identify_gain_constrained(const Record& rec, const OperatingPoint& o
     scale(c) = norm > 0 ? 1.0 / norm : 0.0;
   }
   Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(phi * scale.asDiagonal());
-  cod.setThreshold(1e-10);
+  cod.setThreshold(tol::kRegressorRank);
   const Eigen::MatrixXd theta = scale.asDiagonal() * cod.solve(y);  // 2 x 2 = A^T
   LinearModel m;
   m.A = theta.transpose();
@@ -327,7 +329,7 @@ PriorIdentified identify_with_gain_prior(const Identified& ls, const OperatingPo
                                  identify_gain_constrained(rec, op, k_begin, k_end, prior.G)};
   for (int s = 0; s < 2; ++s) {
     const Refined r = refine_output_error(starts[s], op, rec, k_begin, k_end, 40, &prior);
-    const bool stable = spectral_radius(r.model.A) < 0.9995;
+    const bool stable = spectral_radius(r.model.A) < tol::kStabilityMargin;
     out.cost[s] = stable ? r.cost_end : std::numeric_limits<double>::infinity();
     if (s == 0 || out.cost[s] < out.cost[out.start_used]) {
       out.refined = r;

@@ -4,6 +4,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "grids/tolerances.hpp"
+
 namespace empc::grids {
 
 StateLimits remap_limits(const Record& rec, const OperatingPoint& op, std::size_t k_begin,
@@ -28,15 +30,16 @@ StateLimits remap_limits(const Record& rec, const OperatingPoint& op, std::size_
     scale(c) = norm > 0 ? 1.0 / norm : 0.0;
   }
   Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(phi * scale.asDiagonal());
-  cod.setThreshold(1e-10);
+  cod.setThreshold(tol::kRegressorRank);
   const Eigen::VectorXd coef = scale.asDiagonal() * cod.solve(y);
   StateLimits out;
   out.lambda_ss = coef(0);
   out.lambda_grad = coef.segment<2>(1);
   const double var = (y.array() - y.mean()).square().sum();
   const double res = (y - phi * coef).squaredNorm();
-  out.lambda_r2 = var > 1e-18 * (1 + y.squaredNorm()) ? 1.0 - res / var
-                                                      : std::numeric_limits<double>::quiet_NaN();
+  out.lambda_r2 = var > tol::kStillLambda * (1 + y.squaredNorm())
+                      ? 1.0 - res / var
+                      : std::numeric_limits<double>::quiet_NaN();
   out.C.resize(2, 2);
   out.d.resize(2);
   out.C.row(0) = -out.lambda_grad.transpose();

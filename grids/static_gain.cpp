@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "grids/tolerances.hpp"
+
 namespace empc::grids {
 
 namespace {
@@ -30,7 +32,7 @@ StaticGain measure_static_gain(Plant& plant, double n_e_rpm, const Eigen::Vector
     // The same range the excitation covers: +-amp, or one side only where the other is outside
     // the limits (make_excitation mirrors the level there).
     const double a = v0(j) - amp(j), b = v0(j) + amp(j);
-    const bool lo_ok = a >= lo(j) - 1e-12, hi_ok = b <= hi(j) + 1e-12;
+    const bool lo_ok = a >= lo(j) - tol::kOnLimit, hi_ok = b <= hi(j) + tol::kOnLimit;
     double left = lo_ok ? a : v0(j), right = hi_ok ? b : v0(j);
     if (!lo_ok && !hi_ok) {
       left = std::max(a, lo(j));

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "common/json_read.hpp"
+#include "grids/tolerances.hpp"
 
 namespace empc::grids {
 
@@ -53,7 +54,7 @@ std::pair<double, double> read_range(const JsonReader& r, const std::string& key
 
 Eigen::Matrix2d read_weight(const JsonReader& r, const std::string& key, bool definite) {
   const Eigen::Matrix2d m = r.matrix(key, 2, 2);
-  if ((m - m.transpose()).cwiseAbs().maxCoeff() > 1e-12 * (1 + m.cwiseAbs().maxCoeff()))
+  if ((m - m.transpose()).cwiseAbs().maxCoeff() > tol::kSameWeights * (1 + m.cwiseAbs().maxCoeff()))
     r.fail(key, "a symmetric 2 x 2 matrix");
   const Eigen::Vector2d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(m).eigenvalues();
   if (definite ? !(ev.minCoeff() > 0) : !(ev.minCoeff() >= 0))

@@ -3,15 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
-namespace empc::expl::detail {
+#include "explicit/tolerances.hpp"
 
-namespace {
-constexpr double kPivotTol = 1e-10;       // smallest usable pivot
-constexpr double kOptimalityTol = 1e-11;  // reduced cost counted as improving
-constexpr double kFeasibilityTol = 1e-9;  // phase-1 infeasibility threshold
-constexpr int kDegenerateRunForBland = 20;
-constexpr double kResultFeasibilityTol = 1e-8;  // an optimum's rows checked as given
-}  // namespace
+namespace empc::expl::detail {
 
 void DenseLp::reset(int n, const double* lb, const double* ub) {
   n_ = n;
@@ -70,11 +64,11 @@ bool DenseLp::iterate() {
   int degenerate_run = 0;
   const int max_iterations = 50 * (m_ + c) + 100;
   for (int it = 0; it < max_iterations; ++it) {
-    const bool bland = degenerate_run >= kDegenerateRunForBland;
+    const bool bland = degenerate_run >= tol::kLpDegenerateRunForBland;
     int q = -1;
-    double best = kOptimalityTol;
+    double best = tol::kLpOptimality;
     for (int k = 0; k < c; ++k) {
-      if (obj_[k] > kOptimalityTol) {
+      if (obj_[k] > tol::kLpOptimality) {
         if (bland) {
           if (q < 0 || nonbasic_[k] < nonbasic_[q]) q = k;
         } else if (obj_[k] > best) {
@@ -88,15 +82,16 @@ bool DenseLp::iterate() {
     double ratio = 0;
     for (int i = 0; i < m_; ++i) {
       const double d = D_[static_cast<std::size_t>(i) * c + q];
-      if (d <= kPivotTol) continue;
+      if (d <= tol::kLpPivot) continue;
       const double t = std::max(rhs_[i], 0.0) / d;
-      if (r < 0 || t < ratio - 1e-15 || (t <= ratio + 1e-15 && basic_[i] < basic_[r])) {
+      if (r < 0 || t < ratio - tol::kLpRatioTie ||
+          (t <= ratio + tol::kLpRatioTie && basic_[i] < basic_[r])) {
         r = i;
         ratio = t;
       }
     }
     if (r < 0) return false;  // unbounded: impossible with finite bounds, so numerical trouble
-    degenerate_run = ratio <= 1e-14 ? degenerate_run + 1 : 0;
+    degenerate_run = ratio <= tol::kLpDegenerateStep ? degenerate_run + 1 : 0;
     pivot(r, q);
   }
   return false;
@@ -129,7 +124,7 @@ LpResult DenseLp::maximize(const double* c) {
     obj_[n_] = -1.0;
     pivot(worst, n_);
     if (!iterate()) return result;
-    if (z0_ < -kFeasibilityTol) {
+    if (z0_ < -tol::kLpFeasibility) {
       result.status = LpStatus::infeasible;
       return result;
     }
@@ -139,7 +134,7 @@ LpResult DenseLp::maximize(const double* c) {
       int q = -1;
       for (int k = 0; k < cols_; ++k) {
         const double d = std::abs(D_[static_cast<std::size_t>(i) * cols_ + k]);
-        if (nonbasic_[k] != artificial && d > kPivotTol &&
+        if (nonbasic_[k] != artificial && d > tol::kLpPivot &&
             (q < 0 || d > std::abs(D_[i * cols_ + q])))
           q = k;
       }
@@ -187,10 +182,10 @@ LpResult DenseLp::maximize(const double* c) {
     double v = -rhs0_[static_cast<std::size_t>(i)];
     for (int j = 0; j < n_; ++j)
       v += rows_[static_cast<std::size_t>(i) * n_ + j] * (x_[j] - lb_[j]);
-    if (!(v <= kResultFeasibilityTol)) return result;
+    if (!(v <= tol::kLpResultFeasibility)) return result;
   }
   for (int j = 0; j < n_; ++j)
-    if (!(x_[j] >= lb_[j] - kResultFeasibilityTol)) return result;
+    if (!(x_[j] >= lb_[j] - tol::kLpResultFeasibility)) return result;
   result.status = LpStatus::optimal;
   result.value = 0;
   for (int j = 0; j < n_; ++j) result.value += c[j] * x_[j];
