@@ -23,8 +23,9 @@ namespace {
 // The enumeration computes in long double (64-bit mantissa, against the solver's double with
 // refinement): a set whose inactive row is nearly identically tight (a row of norm 1e-8 in s
 // after the cancellation in A_i K - B_i, near-parallel limits of random air-path problems) has
-// that row's direction right only to 1e-16 / 1e-8 in double, which moved a sliver's facet by
-// 1.7e-8 and made a region of a set that long double shows is optimal nowhere.
+// that row's direction right only to 1e-16 / 1e-8 in double: enough to move a sliver's facet
+// and give a region to a set that is optimal nowhere (docs/mpqp_degeneracy.md, "The
+// independent count").
 using Real = long double;
 using MatR = Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic>;
 using RowR = Eigen::Matrix<Real, 1, Eigen::Dynamic>;
