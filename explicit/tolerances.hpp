@@ -31,9 +31,9 @@ inline constexpr double kTinyScale = 1e-300;
 inline constexpr double kMergeHolds = 1e-9;
 // A region row shorter than this after box normalization is zero (no facet).
 inline constexpr double kZeroRow = 1e-12;
-// Facets are matched with their opposite by their unit rows rounded to this grid: the two
-// copies of a shared facet differ by 1e-9..1e-6 (the solver computes it from two active sets),
-// so two facets 1e-8 apart share a key unless they straddle a rounding boundary.
+// Facets are matched with their opposite by their unit rows rounded to a grid of
+// 1 / kFacetKeyScale: copies of a shared facet that agree to well within 1e-8 meet in one key
+// (unless an entry straddles a rounding boundary, when the match is missed).
 inline constexpr double kFacetKeyScale = 1e8;
 
 // ---- The tree's dense LP (detail/dense_lp.cpp)

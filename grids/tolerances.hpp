@@ -44,8 +44,9 @@ inline constexpr double kMarginMet = 1e-3;
 // ---- Identification (identification.cpp, limits.cpp)
 // ------------------------------------------------
 
-// Rank threshold of the least-squares regressors (columns scaled to unit norm): a channel the
-// excitation did not move gives a column of rounding size, far below it, and a zero coefficient.
+// Rank threshold of the least-squares regressors (columns scaled to unit norm, relative to the
+// largest pivot): a channel the excitation did not move gives a zero column and a zero
+// coefficient, and nearly collinear channels below this are treated alike.
 inline constexpr double kRegressorRank = 1e-10;
 // An output does not move when its standard deviation is below this times its size (the size at
 // least kOutputSizeFloor): then its fit is undefined.

@@ -50,8 +50,9 @@ inline constexpr double kLexZero = 1e-9;
 // is kept, and a region thinner than this is below what the float LPs resolve.
 inline constexpr double kMinRadius = 1e-12;
 
-// Smallest step across a facet when the QP is asked beyond it: the steps shrink by 10 from
-// `kFacetStepMax` down to this, so a sliver down to this width between two regions is found.
+// Smallest step across a facet when the QP is asked beyond it: the steps shrink by 10 from the
+// first one (kFacetStep*) down to this, so a sliver down to this width between two regions is
+// found.
 inline constexpr double kMinStep = 1e-9;
 // First step across a facet: 1 % of the facet's Chebyshev radius, clamped to
 // [kFacetStepMin, kFacetStepMax]: close enough to the facet to land in the neighbour, far enough
@@ -96,8 +97,8 @@ inline constexpr double kClearNonzero = 1e-7;
 inline constexpr double kUnclearRadius = 1e-7;
 // How far the float Chebyshev radius must be from min_radius to be trusted without CGAL.
 inline constexpr double kFloatRadiusMargin = 1e-9;
-// A Chebyshev LP row shorter than this is identically satisfied or violated (its right-hand side
-// decides): the rows are unit-box rows of order 1, so this is rounding.
+// A Chebyshev LP row a s <= b (before normalisation) shorter than this has no direction: it is
+// identically satisfied or violated, as b decides.
 inline constexpr double kZeroLpRow = 1e-12;
 
 // ---- LPs, rays and slices (lp.cpp, polytope.cpp, slice.cpp)
