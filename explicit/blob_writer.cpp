@@ -30,6 +30,8 @@ struct Encoded {
   std::uint32_t p = 0, depth = 0, root = 0;
   std::vector<double> box, hp, laws;  // rounded to the blob's scalar type
   std::vector<std::uint32_t> tree;    // EMPC_TREE_WORDS per split
+  std::vector<std::uint32_t> lat;     // lattice records (blob_format.h), back to back
+  std::uint32_t lattices = 0, max_lat_laws = 0, max_lat_terms = 0;
   int hp_reused = 0;
 
   // Identical encodings are stored once.
@@ -42,6 +44,7 @@ struct Encoded {
     }
     k.append(reinterpret_cast<const char*>(tree.data()), tree.size() * sizeof(std::uint32_t));
     k.append(reinterpret_cast<const char*>(&root), sizeof root);
+    k.append(reinterpret_cast<const char*>(lat.data()), lat.size() * sizeof(std::uint32_t));
     return k;
   }
 };
@@ -63,26 +66,57 @@ class ControllerEncoder {
       if (!(e.box[m] <= e.box[p + m])) fail("theta box", "theta_lb <= theta_ub");
     }
     check_graph(c);
+    check_lattices(c);
     std::map<std::vector<double>, std::uint32_t> hp_index, law_index;
-    // A child's code, as its parent (or the controller record) names it: its hyperplane's index
-    // or EMPC_TREE_LEAF | its law's index (blob_format.h). Splits are numbered in the order they
-    // are named, which is the order they are queued, so the k-th split taken from the queue is
-    // stored k-th: breadth-first.
-    const auto code = [&](std::uint32_t index, const char* what) {
-      if (index > EMPC_TREE_MAX_CODE) {
-        fail("tree", std::string("at most ") + std::to_string(EMPC_TREE_MAX_CODE + 1) + " " + what +
-                         " per controller");
+    std::map<std::vector<std::uint32_t>, std::uint32_t> lat_index;  // record -> its offset
+    // A child's code, as its parent (or the controller record) names it: its hyperplane's index,
+    // EMPC_TREE_LEAF | its law's index, or EMPC_TREE_LEAF | EMPC_TREE_LATTICE | its lattice
+    // record's offset (blob_format.h). Splits are numbered in the order they are named, which is
+    // the order they are queued, so the k-th split taken from the queue is stored k-th:
+    // breadth-first.
+    const auto code = [&](std::uint32_t index, std::uint32_t max, const char* what) {
+      if (index > max) {
+        fail("tree",
+             std::string("at most ") + std::to_string(max + 1) + " " + what + " per controller");
       }
       return index;
+    };
+    // A lattice leaf's record: its laws interned with the law leaves', identical records stored
+    // once.
+    const auto lattice = [&](const LatticeLeaf& l) -> std::uint32_t {
+      std::vector<std::uint32_t> laws, masks;
+      for (const int law : l.laws)
+        laws.push_back(intern(law_index, law_values(c.laws[law], p), e.laws));
+      for (const auto& t : l.terms) masks.insert(masks.end(), t.begin(), t.end());
+      const auto n = static_cast<std::uint32_t>(laws.size());
+      const auto t0 = static_cast<std::uint32_t>(l.terms[0].size());
+      const auto t1 = static_cast<std::uint32_t>(l.terms[1].size());
+      std::vector<std::uint32_t> rec{n | t0 << 8 | t1 << 16};
+      for (const auto* half : {&laws, &masks}) {
+        for (std::size_t i = 0; i < half->size(); i += 2)
+          rec.push_back((*half)[i] | (i + 1 < half->size() ? (*half)[i + 1] << 16 : 0u));
+      }
+      const auto [it, added] = lat_index.emplace(rec, static_cast<std::uint32_t>(e.lat.size()));
+      if (added) {
+        e.lat.insert(e.lat.end(), rec.begin(), rec.end());
+        ++e.lattices;
+        e.max_lat_laws = std::max(e.max_lat_laws, n);
+        e.max_lat_terms = std::max({e.max_lat_terms, t0, t1});
+      }
+      return it->second;
     };
     std::deque<int> queue;
     std::uint32_t named = 0;
     // The code of node `src`; a split is queued and numbered.
     const auto name = [&](int src) -> std::uint32_t {
       const TreeNode& n = c.nodes[static_cast<std::size_t>(src)];
+      if (n.left < 0 && n.right < 0 && n.lattice >= 0) {
+        const std::uint32_t at = lattice(c.lattices[static_cast<std::size_t>(n.lattice)]);
+        return EMPC_TREE_LEAF | EMPC_TREE_LATTICE | code(at, EMPC_TREE_MAX_LEAF, "lattice words");
+      }
       if (n.left < 0 && n.right < 0) {
         const std::uint32_t law = intern(law_index, law_values(c.laws[n.law], p), e.laws);
-        return EMPC_TREE_LEAF | code(law, "laws");
+        return EMPC_TREE_LEAF | code(law, EMPC_TREE_MAX_LEAF, "laws");
       }
       const std::string at = "tree node " + std::to_string(src);
       if (n.a.size() != p) fail(at, "a hyperplane of dimension " + std::to_string(p));
@@ -90,7 +124,8 @@ class ControllerEncoder {
       for (int m = 0; m < p; ++m) h.push_back(value(n.a[m], at + " a"));
       h.push_back(value(n.b, at + " b"));
       const std::size_t before = hp_index.size();
-      const std::uint32_t hp = code(intern(hp_index, std::move(h), e.hp), "hyperplanes");
+      const std::uint32_t hp =
+          code(intern(hp_index, std::move(h), e.hp), EMPC_TREE_MAX_CODE, "hyperplanes");
       if (hp_index.size() == before) ++e.hp_reused;
       ++named;
       queue.push_back(src);
@@ -132,8 +167,12 @@ class ControllerEncoder {
       const TreeNode& t = c.nodes[static_cast<std::size_t>(i)];
       const std::string at = "tree node " + std::to_string(i);
       if (t.left < 0 && t.right < 0) {
-        if (t.law < 0 || t.law >= static_cast<int>(c.laws.size())) {
-          fail(at, "a law index in [0, " + std::to_string(c.laws.size()) + ")");
+        const bool law = t.law >= 0 && t.law < static_cast<int>(c.laws.size());
+        const bool lattice = t.lattice >= 0 && t.lattice < static_cast<int>(c.lattices.size());
+        if (!(law && t.lattice < 0) && !(lattice && t.law < 0)) {
+          fail(at, "a law index in [0, " + std::to_string(c.laws.size()) +
+                       ") or a lattice index in [0, " + std::to_string(c.lattices.size()) +
+                       "), not both");
         }
       } else if (t.left < 0 || t.right < 0) {
         fail(at, "both children or none");
@@ -174,6 +213,45 @@ class ControllerEncoder {
                        std::to_string(depth[0]));
     }
     if (copies[0] > kMaxCopy) fail("tree", "at most 2^24 nodes once shared subtrees are copied");
+  }
+
+  // Every lattice as the runtime reads it (blob_format.h): 1 to EMPC_MAX_LATTICE_LAWS laws in
+  // range, masks for each of the EMPC_NU outputs, 1 to EMPC_MAX_LATTICE_TERMS each, every mask
+  // nonzero and naming only the lattice's laws.
+  void check_lattices(const ExplicitController& c) const {
+    static_assert(kMaxLatticeLaws == EMPC_MAX_LATTICE_LAWS, "one limit for table and blob");
+    for (std::size_t k = 0; k < c.lattices.size(); ++k) {
+      const LatticeLeaf& l = c.lattices[k];
+      const std::string at = "lattice " + std::to_string(k);
+      const int n = static_cast<int>(l.laws.size());
+      if (n < 1 || n > EMPC_MAX_LATTICE_LAWS) {
+        fail(at,
+             "1 to " + std::to_string(EMPC_MAX_LATTICE_LAWS) + " laws, got " + std::to_string(n));
+      }
+      for (const int law : l.laws) {
+        if (law < 0 || law >= static_cast<int>(c.laws.size()))
+          fail(at, "law indices in [0, " + std::to_string(c.laws.size()) + "), got " +
+                       std::to_string(law));
+      }
+      if (l.terms.size() != EMPC_NU) {
+        fail(at, "masks for " + std::to_string(EMPC_NU) + " outputs, got " +
+                     std::to_string(l.terms.size()));
+      }
+      for (std::size_t j = 0; j < l.terms.size(); ++j) {
+        const std::size_t t = l.terms[j].size();
+        if (t < 1 || t > EMPC_MAX_LATTICE_TERMS) {
+          fail(at + " output " + std::to_string(j), "1 to " +
+                                                        std::to_string(EMPC_MAX_LATTICE_TERMS) +
+                                                        " masks, got " + std::to_string(t));
+        }
+        for (const std::uint16_t m : l.terms[j]) {
+          if (m == 0 || (m >> n) != 0)
+            fail(at + " output " + std::to_string(j), "masks that are nonzero and name only its " +
+                                                          std::to_string(n) + " laws, got " +
+                                                          std::to_string(m));
+        }
+      }
+    }
   }
 
   [[noreturn]] void fail(const std::string& what, const std::string& expected) const {
@@ -254,8 +332,12 @@ ControllerBlobSize controller_blob_size(const ExplicitController& controller, in
   out.hyperplanes = static_cast<int>(e.hp.size() / (e.p + 1));
   out.laws = static_cast<int>(e.laws.size() / (EMPC_NU * (e.p + 1)));
   out.depth = static_cast<int>(e.depth);
+  out.lattices = static_cast<int>(e.lattices);
+  out.lattice_words = static_cast<int>(e.lat.size());
+  out.max_lattice_laws = static_cast<int>(e.max_lat_laws);
+  out.max_lattice_terms = static_cast<int>(e.max_lat_terms);
   out.bytes = (e.box.size() + e.hp.size() + e.laws.size()) * z +
-              (e.tree.size() + EMPC_CTRL_WORDS) * sizeof(std::uint32_t);
+              (e.tree.size() + e.lat.size() + EMPC_CTRL_WORDS) * sizeof(std::uint32_t);
   return out;
 }
 
@@ -339,7 +421,7 @@ std::vector<std::uint8_t> write_blob(const ControllerTable& table, BlobScalar sc
   }
 
   // Controllers: box, hyperplanes and laws into the scalars; records and trees into the words.
-  std::vector<std::uint32_t> ctrl_words, tree_words;
+  std::vector<std::uint32_t> ctrl_words, tree_words, lat_words;
   for (const Encoded& e : ctrls) {
     const auto box = static_cast<std::uint32_t>(scalars.size());
     scalars.insert(scalars.end(), e.box.begin(), e.box.end());
@@ -361,8 +443,15 @@ std::vector<std::uint8_t> write_blob(const ControllerTable& table, BlobScalar sc
     rec[EMPC_C_BOX] = box;
     rec[EMPC_C_DEPTH] = e.depth;
     rec[EMPC_C_ROOT] = e.root;
+    // a controller without lattice leaves has all-zero lattice fields, as a blob without any has
+    rec[EMPC_C_LAT_FIRST] = e.lat.empty() ? 0u : static_cast<std::uint32_t>(lat_words.size());
+    rec[EMPC_C_N_LAT_WORDS] = static_cast<std::uint32_t>(e.lat.size());
     ctrl_words.insert(ctrl_words.end(), rec, rec + EMPC_CTRL_WORDS);
     tree_words.insert(tree_words.end(), e.tree.begin(), e.tree.end());
+    lat_words.insert(lat_words.end(), e.lat.begin(), e.lat.end());
+    st.lattices += static_cast<int>(e.lattices);
+    st.max_lattice_laws = std::max(st.max_lattice_laws, static_cast<int>(e.max_lat_laws));
+    st.max_lattice_terms = std::max(st.max_lattice_terms, static_cast<int>(e.max_lat_terms));
     st.tree_nodes += static_cast<int>(2 * n_splits + 1);  // splits and leaves
     st.splits += static_cast<int>(n_splits);
     st.hyperplanes += static_cast<int>(n_hp);
@@ -376,6 +465,8 @@ std::vector<std::uint8_t> write_blob(const ControllerTable& table, BlobScalar sc
   words.insert(words.end(), ctrl_words.begin(), ctrl_words.end());
   const auto tree_words_at = static_cast<std::uint32_t>(words.size());
   words.insert(words.end(), tree_words.begin(), tree_words.end());
+  const auto lat_words_at = lat_words.empty() ? 0u : static_cast<std::uint32_t>(words.size());
+  words.insert(words.end(), lat_words.begin(), lat_words.end());
 
   const std::size_t ssize = scalar == BlobScalar::Float32 ? 4 : 8;
   const std::size_t scalars_offset = EMPC_BLOB_HEADER_SIZE;
@@ -416,6 +507,10 @@ std::vector<std::uint8_t> write_blob(const ControllerTable& table, BlobScalar sc
   put_u32(out, EMPC_H_CTRL_WORDS, ctrl_words_at);
   put_u32(out, EMPC_H_TREE_WORDS, tree_words_at);
   put_u32(out, EMPC_H_MAX_DEPTH, u32(st.max_depth));
+  put_u32(out, EMPC_H_N_LAT_WORDS, u32(lat_words.size()));
+  put_u32(out, EMPC_H_LAT_WORDS, lat_words_at);
+  put_u32(out, EMPC_H_MAX_LAT_LAWS, u32(st.max_lattice_laws));
+  put_u32(out, EMPC_H_MAX_LAT_TERMS, u32(st.max_lattice_terms));
   put_u32(out, EMPC_H_CRC32,
           empc_crc32(0, out.data() + EMPC_H_CRC_START, total - EMPC_H_CRC_START));
 
@@ -423,6 +518,7 @@ std::vector<std::uint8_t> write_blob(const ControllerTable& table, BlobScalar sc
     st.bytes = total;
     st.scalar_bytes = scalars.size() * ssize;
     st.word_bytes = words.size() * 4;
+    st.lattice_words = static_cast<int>(lat_words.size());
     st.controllers = static_cast<int>(ctrls.size());
     st.split_bytes = EMPC_TREE_WORDS * 4;
     st.hyperplane_fb_bytes = (EMPC_P_FB + 1) * ssize;

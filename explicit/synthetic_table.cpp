@@ -43,8 +43,13 @@ class Builder {
     const int self = static_cast<int>(c.nodes.size());
     c.nodes.emplace_back();
     if (levels == 0) {
-      c.nodes[self].law =
-          std::uniform_int_distribution<int>(0, static_cast<int>(c.laws.size()) - 1)(rng_);
+      if (spec_.lattice_laws > 0 && ++leaves_ % 2 == 0) {
+        c.nodes[self].lattice = static_cast<int>(c.lattices.size());
+        c.lattices.push_back(lattice(static_cast<int>(c.laws.size())));
+      } else {
+        c.nodes[self].law =
+            std::uniform_int_distribution<int>(0, static_cast<int>(c.laws.size()) - 1)(rng_);
+      }
       return self;
     }
     const int p = static_cast<int>(lb.size());
@@ -74,8 +79,27 @@ class Builder {
     return self;
   }
 
+  // Distinct laws drawn from the controller's, and random nonzero masks over them.
+  LatticeLeaf lattice(int n_laws) {
+    const int n = std::min({spec_.lattice_laws, n_laws, kMaxLatticeLaws});
+    std::vector<int> all(static_cast<std::size_t>(n_laws));
+    for (int i = 0; i < n_laws; ++i) all[static_cast<std::size_t>(i)] = i;
+    std::shuffle(all.begin(), all.end(), rng_);
+    LatticeLeaf l;
+    l.laws.assign(all.begin(), all.begin() + n);
+    std::uniform_int_distribution<int> terms(1, std::max(1, spec_.lattice_terms));
+    std::uniform_int_distribution<int> mask(1, (1 << n) - 1);
+    l.terms.resize(2);
+    for (auto& t : l.terms) {
+      const int k = terms(rng_);
+      for (int i = 0; i < k; ++i) t.push_back(static_cast<std::uint16_t>(mask(rng_)));
+    }
+    return l;
+  }
+
   SyntheticTableSpec spec_;
   std::mt19937_64 rng_;
+  long leaves_ = 0;
 };
 
 }  // namespace

@@ -15,6 +15,10 @@ struct SyntheticTableSpec {
   double reuse_hyperplane = 0.25;  // chance that a node repeats a hyperplane of its tree
   bool two_variants = false;  // every node gets a second FB and FF variant, split at x_egr 0.15
   bool one_law = false;       // all leaves of a controller share one law (branching is moot)
+  // > 0: every other leaf is a lattice leaf of this many of its controller's laws (at most
+  // `laws` and kMaxLatticeLaws) with 1 to `lattice_terms` random masks per output.
+  int lattice_laws = 0;
+  int lattice_terms = 3;
   std::uint64_t seed = 1;
 };
 

@@ -1,9 +1,10 @@
 #ifndef EMPC_DESCENT_H
 #define EMPC_DESCENT_H
 /* Point location in the blob: a controller's tree descended to the leaf that holds theta, and
- * the leaf's law evaluated. Private to the runtime. The step asks this file for a corner's first
- * move only through blob_moves (and empc_eval_node through eval_controller); how the blob
- * locates theta is this file's business alone. */
+ * the leaf's law evaluated (or, at a lattice leaf, its laws and their max-min). Private to the
+ * runtime. The step asks this file for a corner's first move only through blob_moves (and
+ * empc_eval_node through eval_controller); how the blob locates theta is this file's business
+ * alone. */
 #include "step_kernels.h"
 
 /* A controller's record, read once into locals. */
@@ -12,6 +13,7 @@ typedef struct ctrl_view {
   const unsigned char* hp;     /* its hyperplanes */
   const unsigned char* law;    /* its laws */
   const unsigned char* box;    /* theta_lb then theta_ub */
+  const unsigned char* lat;    /* its lattice records (blob_format.h) */
   uint32_t root, depth;        /* the root's code (blob_format.h), the deepest leaf's level */
   size_t hp_bytes, law_bytes;  /* one hyperplane, one law */
 } ctrl_view;
@@ -30,6 +32,7 @@ EMPC_HOT ctrl_view view_controller(const empc_ctrl* c, uint32_t ctrl, const int 
   v.hp = scalar_at(s, empc_rd_u32(rec + 4u * EMPC_C_HP_FIRST), f32);
   v.law = scalar_at(s, empc_rd_u32(rec + 4u * EMPC_C_LAW_FIRST), f32);
   v.box = scalar_at(s, empc_rd_u32(rec + 4u * EMPC_C_BOX), f32);
+  v.lat = wd + 4u * ((size_t)c->lat_words + (size_t)empc_rd_u32(rec + 4u * EMPC_C_LAT_FIRST));
   v.root = empc_rd_u32(rec + 4u * EMPC_C_ROOT);
   v.depth = empc_rd_u32(rec + 4u * EMPC_C_DEPTH);
   v.hp_bytes = (f32 ? 4u : 8u) * ((size_t)empc_rd_u32(rec + 4u * EMPC_C_P) + 1u);
@@ -53,6 +56,20 @@ EMPC_HOT const unsigned char* hp_at(const ctrl_view* v, uint32_t hp) {
 EMPC_HOT const unsigned char* law_at(const ctrl_view* v, uint32_t law) {
   return v->law + v->law_bytes * law;
 }
+EMPC_HOT const unsigned char* lattice_at(const ctrl_view* v, uint32_t offset) {
+  return v->lat + 4u * (size_t)offset;
+}
+
+/* A leaf's code names a lattice record (else a law). */
+EMPC_HOT int is_lattice(uint32_t code) {
+  return (code & (EMPC_TREE_LEAF | EMPC_TREE_LATTICE)) == (EMPC_TREE_LEAF | EMPC_TREE_LATTICE);
+}
+
+/* Where what a leaf reads first is: its law, or its lattice record. */
+EMPC_HOT const unsigned char* leaf_at(const ctrl_view* v, uint32_t code) {
+  return is_lattice(code) ? lattice_at(v, code & EMPC_TREE_MAX_LEAF)
+                          : law_at(v, code & EMPC_TREE_MAX_LEAF);
+}
 
 /* Requests what a descent of this controller reads first: the box, the root's record and its
  * hyperplane (a leaf root's law). The feedback's controllers are known before the feedforward is
@@ -62,8 +79,7 @@ EMPC_HOT void prefetch_start(const ctrl_view* v, const uint32_t p, const int f32
   EMPC_PREFETCH(v->box);
   EMPC_PREFETCH(v->box + (f32 ? 4u : 8u) * (2u * p - 1u)); /* theta_ub's end: maybe a line on */
   EMPC_PREFETCH(split_at(v, 0));
-  EMPC_PREFETCH((v->root & EMPC_TREE_LEAF) ? law_at(v, v->root & EMPC_TREE_MAX_CODE)
-                                           : hp_at(v, v->root));
+  EMPC_PREFETCH((v->root & EMPC_TREE_LEAF) ? leaf_at(v, v->root) : hp_at(v, v->root));
 }
 
 /* The split children of split `at`, from its record: the child on `side` (0 left, 1 right), as
@@ -86,17 +102,18 @@ EMPC_HOT void descend(const ctrl_view* v, tree_pos* pos, const double* theta, co
   *pos = child_pos(split_at(v, pos->split), side);
 }
 
-/* The law a descent ended at. After a successful init every descent ends at a leaf within its
- * depth; law 0 (which init proved exists) keeps even a broken promise inside the blob. */
+/* The law a descent ended at (a law leaf). After a successful init every descent ends at a leaf
+ * within its depth; law 0 (which init proved exists) keeps even a broken promise inside the
+ * blob. */
 EMPC_HOT uint32_t leaf_law(uint32_t code) {
-  return (code & EMPC_TREE_LEAF) ? code & EMPC_TREE_MAX_CODE : 0u;
+  return (code & EMPC_TREE_LEAF) ? code & EMPC_TREE_MAX_LEAF : 0u;
 }
 
 /* Requests what a descent reads at the child `c`: a split's record and hyperplane, or a leaf's
- * law. */
+ * law or lattice record. */
 EMPC_HOT void prefetch_child(const ctrl_view* v, const tree_pos c) {
   if (c.code & EMPC_TREE_LEAF) {
-    EMPC_PREFETCH(law_at(v, c.code & EMPC_TREE_MAX_CODE));
+    EMPC_PREFETCH(leaf_at(v, c.code));
   } else {
     EMPC_PREFETCH(split_at(v, c.split));
     EMPC_PREFETCH(hp_at(v, c.code));
@@ -112,11 +129,73 @@ EMPC_HOT void eval_law(const ctrl_view* v, uint32_t law, const double* theta, do
   out[1] = dot(k + z * p, theta, p, f32) + rd_at(k + z * (EMPC_NU * p + 1), f32);
 }
 
+/* 16-bit entry i of a lattice record's run of halves at `w` (two per word, the first low). */
+EMPC_HOT uint32_t lattice_half(const unsigned char* w, uint32_t i) {
+  return (empc_rd_u32(w + 4u * (i / 2u)) >> (16u * (i & 1u))) & 0xFFFFu;
+}
+
+/* Requests the laws of the lattice record at `rec`: both ends of each (a law may straddle a
+ * line). Init proved n <= EMPC_MAX_LATTICE_LAWS; the bound makes it explicit. */
+EMPC_HOT void prefetch_lattice_laws(const ctrl_view* v, const unsigned char* rec) {
+  const uint32_t n = EMPC_LAT_N_LAWS(empc_rd_u32(rec));
+  uint32_t i;
+  for (i = 0; i < n && i < EMPC_MAX_LATTICE_LAWS; ++i) {
+    const unsigned char* const k = law_at(v, lattice_half(rec + 4u, i));
+    EMPC_PREFETCH(k);
+    EMPC_PREFETCH(k + v->law_bytes - 1u);
+  }
+}
+
+/* out_j = max over output j's masks of (min over the mask's laws of their row j) at theta: the
+ * lattice record at `rec` (blob_format.h). Every law is evaluated once into a fixed local table
+ * (init proved n <= the header's bound <= EMPC_MAX_LATTICE_LAWS, and each output's masks <=
+ * EMPC_MAX_LATTICE_TERMS; the loops' bounds make both explicit). Min and max drop a NaN, so a
+ * non-finite law value (an overflow) is carried into out_j by adding (sum - sum), 0 for finite
+ * values: the step's finiteness check then holds the command instead of moving on a wrong
+ * value. Returns the laws evaluated. */
+EMPC_HOT uint32_t eval_lattice(const ctrl_view* v, const unsigned char* rec, const double* theta,
+                               double out[2], const uint32_t p, const int f32) {
+  const uint32_t head = empc_rd_u32(rec);
+  const uint32_t n = EMPC_LAT_N_LAWS(head);
+  const unsigned char* const masks = rec + 4u * (1u + (n + 1u) / 2u);
+  const size_t z = f32 ? 4u : 8u;
+  double val[EMPC_MAX_LATTICE_LAWS][EMPC_NU];
+  double sum[EMPC_NU] = {0.0, 0.0};
+  uint32_t i, j, t, first = 0;
+  for (i = 0; i < n && i < EMPC_MAX_LATTICE_LAWS; ++i) {
+    const unsigned char* const k = law_at(v, lattice_half(rec + 4u, i));
+    val[i][0] = dot(k, theta, p, f32) + rd_at(k + z * EMPC_NU * p, f32);
+    val[i][1] = dot(k + z * p, theta, p, f32) + rd_at(k + z * (EMPC_NU * p + 1), f32);
+    sum[0] += val[i][0];
+    sum[1] += val[i][1];
+  }
+  for (j = 0; j < EMPC_NU; ++j) {
+    const uint32_t terms = EMPC_LAT_N_TERMS(head, j);
+    double best = 0.0;
+    for (t = 0; t < terms && t < EMPC_MAX_LATTICE_TERMS; ++t) {
+      const uint32_t m = lattice_half(masks, first + t);
+      double term = 0.0;
+      int have = 0;
+      for (i = 0; i < n && i < EMPC_MAX_LATTICE_LAWS; ++i) {
+        if (((m >> i) & 1u) && (!have || val[i][j] < term)) {
+          term = val[i][j];
+          have = 1;
+        }
+      }
+      if (t == 0 || term > best) best = term;
+    }
+    first += terms;
+    out[j] = best + (sum[j] - sum[j]);
+  }
+  return n;
+}
+
 /* Clamps theta onto the controller's box (returns 1 if it moved), descends its tree and
- * evaluates the leaf's law: out = K theta + k. Returns the levels descended in *levels. p is a
- * constant (init proved the controller has it). */
+ * evaluates the leaf: out = K theta + k of its law, or its lattice's max-min. Returns the levels
+ * descended in *levels and the laws evaluated in *laws. p is a constant (init proved the
+ * controller has it). */
 EMPC_HOT int eval_controller(const empc_ctrl* c, uint32_t ctrl, double* theta, double out[2],
-                             uint32_t* levels, const uint32_t p, const int f32) {
+                             uint32_t* levels, uint32_t* laws, const uint32_t p, const int f32) {
   const ctrl_view v = view_controller(c, ctrl, f32);
   tree_pos pos;
   uint32_t lvl;
@@ -127,17 +206,23 @@ EMPC_HOT int eval_controller(const empc_ctrl* c, uint32_t ctrl, double* theta, d
   for (lvl = 0; lvl < v.depth && !(pos.code & EMPC_TREE_LEAF); ++lvl)
     descend(&v, &pos, theta, p, f32);
   *levels = lvl;
-  eval_law(&v, leaf_law(pos.code), theta, out, p, f32);
+  if (is_lattice(pos.code)) {
+    *laws = eval_lattice(&v, leaf_at(&v, pos.code), theta, out, p, f32);
+  } else {
+    eval_law(&v, leaf_law(pos.code), theta, out, p, f32);
+    *laws = 1;
+  }
   return clamped;
 }
 
 /* The first moves of four corners' controllers of one kind at their theta (already clamped onto
- * each box): the four trees descended in lockstep, then the laws; levels[n] counts corner n's
- * levels. The four descents are independent chains of dependent loads; interleaved level by
- * level the processor overlaps them, where one after the other each waited for its own loads
- * (and a mispredicted leaf exit) before the next began. */
+ * each box): the four trees descended in lockstep, then the leaves (a lattice leaf's laws all
+ * requested before any corner's leaf is evaluated); levels[n] counts corner n's levels, laws[n]
+ * the laws its leaf evaluated. The four descents are independent chains of dependent loads;
+ * interleaved level by level the processor overlaps them, where one after the other each waited for
+ * its own loads (and a mispredicted leaf exit) before the next began. */
 EMPC_HOT void blob_moves(const ctrl_view v[4], double theta[4][EMPC_P_MAX], double out[4][2],
-                         uint32_t levels[4], const uint32_t p, const int f32) {
+                         uint32_t levels[4], uint32_t laws[4], const uint32_t p, const int f32) {
   tree_pos pos[4];
   uint32_t n, lvl, deepest = 0;
   for (n = 0; n < 4; ++n) {
@@ -167,7 +252,17 @@ EMPC_HOT void blob_moves(const ctrl_view v[4], double theta[4][EMPC_P_MAX], doub
     }
     if (!walking) break;
   }
-  for (n = 0; n < 4; ++n) eval_law(&v[n], leaf_law(pos[n].code), theta[n], out[n], p, f32);
+  for (n = 0; n < 4; ++n) {
+    if (is_lattice(pos[n].code)) prefetch_lattice_laws(&v[n], leaf_at(&v[n], pos[n].code));
+  }
+  for (n = 0; n < 4; ++n) {
+    if (is_lattice(pos[n].code)) {
+      laws[n] = eval_lattice(&v[n], leaf_at(&v[n], pos[n].code), theta[n], out[n], p, f32);
+    } else {
+      eval_law(&v[n], leaf_law(pos[n].code), theta[n], out[n], p, f32);
+      laws[n] = 1;
+    }
+  }
 }
 
 #endif /* EMPC_DESCENT_H */

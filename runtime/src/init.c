@@ -35,8 +35,15 @@ static empc_status check_header(empc_ctrl* c, const unsigned char* b) {
   c->n_ctrl = hdr(b, EMPC_H_N_CTRL);
   c->n_tree_nodes = hdr(b, EMPC_H_N_TREE_NODES);
   c->max_depth = hdr(b, EMPC_H_MAX_DEPTH);
+  c->max_lat_laws = hdr(b, EMPC_H_MAX_LAT_LAWS);
+  c->max_lat_terms = hdr(b, EMPC_H_MAX_LAT_TERMS);
   if (c->n_speed < 2 || c->n_speed > EMPC_MAX_AXIS || c->n_fuel < 2 || c->n_fuel > EMPC_MAX_AXIS ||
       c->n_ctrl < 1 || c->max_depth > EMPC_MAX_TREE_DEPTH) {
+    return EMPC_E_HEADER;
+  }
+  /* the lattice bounds: within the runtime's limits, both zero (no lattice) or both not */
+  if (c->max_lat_laws > EMPC_MAX_LATTICE_LAWS || c->max_lat_terms > EMPC_MAX_LATTICE_TERMS ||
+      (c->max_lat_laws == 0) != (c->max_lat_terms == 0)) {
     return EMPC_E_HEADER;
   }
   for (f = EMPC_H_RESERVED; f < EMPC_BLOB_HEADER_SIZE; f += 4) {
@@ -62,12 +69,15 @@ static empc_status check_header(empc_ctrl* c, const unsigned char* b) {
   c->node_words = hdr(b, EMPC_H_NODE_WORDS);
   c->ctrl_words = hdr(b, EMPC_H_CTRL_WORDS);
   c->tree_words = hdr(b, EMPC_H_TREE_WORDS);
+  c->n_lat_words = hdr(b, EMPC_H_N_LAT_WORDS);
+  c->lat_words = hdr(b, EMPC_H_LAT_WORDS);
   if (!fits(c->speed_axis, c->n_speed, 1, c->n_scalars) ||
       !fits(c->fuel_axis, c->n_fuel, 1, c->n_scalars) || !fits(c->limits, 5, 1, c->n_scalars) ||
       !fits(c->node_scalars, c->n_speed * c->n_fuel, EMPC_NODE_SCALARS, c->n_scalars) ||
       !fits(c->node_words, c->n_speed * c->n_fuel, EMPC_NODE_WORDS, c->n_words) ||
       !fits(c->ctrl_words, c->n_ctrl, EMPC_CTRL_WORDS, c->n_words) ||
-      !fits(c->tree_words, c->n_tree_nodes, EMPC_TREE_WORDS, c->n_words)) {
+      !fits(c->tree_words, c->n_tree_nodes, EMPC_TREE_WORDS, c->n_words) ||
+      !fits(c->lat_words, c->n_lat_words, 1, c->n_words)) {
     return EMPC_E_RANGE;
   }
   return EMPC_OK;
@@ -97,11 +107,76 @@ static empc_status check_numbers(const empc_ctrl* c) {
   return EMPC_OK;
 }
 
-/* A child's code (blob_format.h): a leaf names a law below n_laws; a split names a hyperplane
- * below n_hp and is counted in *splits. */
-static empc_status check_code(uint32_t code, uint32_t n_hp, uint32_t n_laws, uint32_t* splits) {
-  if (code & EMPC_TREE_LEAF) return (code & EMPC_TREE_MAX_CODE) < n_laws ? EMPC_OK : EMPC_E_INDEX;
-  if (code >= n_hp) return EMPC_E_INDEX;
+/* A controller's tables, as its codes name them: hyperplanes, laws, and its lattice records (the
+ * word index of the first and how many words). */
+typedef struct ctrl_tables {
+  uint32_t n_hp, n_laws, lat, n_lat;
+} ctrl_tables;
+
+/* 16-bit entry i of the run of halves starting at word w (two per word, the first low). */
+static uint32_t half(const empc_ctrl* c, uint32_t w, uint32_t i) {
+  return (empc_word(c, w + i / 2u) >> (16u * (i & 1u))) & 0xFFFFu;
+}
+
+/* The lattice record at word w, with `avail` words left in its controller's table
+ * (blob_format.h): counts within the header's bounds (so within EMPC_MAX_LATTICE_*), inside the
+ * table, law indices below n_laws, masks nonzero and naming only its laws, unused halves zero.
+ * Its size in words goes to *size, its counts raise *most_laws and *most_terms. */
+static empc_status check_lattice(const empc_ctrl* c, uint32_t w, uint32_t avail, uint32_t n_laws,
+                                 uint32_t* size, uint32_t* most_laws, uint32_t* most_terms) {
+  const uint32_t head = empc_word(c, w);
+  const uint32_t n = EMPC_LAT_N_LAWS(head);
+  const uint32_t t0 = EMPC_LAT_N_TERMS(head, 0u), t1 = EMPC_LAT_N_TERMS(head, 1u);
+  const uint32_t masks = w + 1u + (n + 1u) / 2u;
+  uint32_t i;
+  if ((head >> 24) != 0 || n < 1u || n > c->max_lat_laws || t0 < 1u || t1 < 1u ||
+      t0 > c->max_lat_terms || t1 > c->max_lat_terms) {
+    return EMPC_E_LATTICE;
+  }
+  if (EMPC_LAT_WORDS(n, t0, t1) > avail) return EMPC_E_RANGE;
+  for (i = 0; i < n; ++i) {
+    if (half(c, w + 1u, i) >= n_laws) return EMPC_E_INDEX;
+  }
+  if ((n & 1u) && half(c, w + 1u, n) != 0) return EMPC_E_LATTICE;
+  for (i = 0; i < t0 + t1; ++i) {
+    const uint32_t m = half(c, masks, i);
+    if (m == 0 || (m >> n) != 0) return EMPC_E_LATTICE;
+  }
+  if (((t0 + t1) & 1u) && half(c, masks, t0 + t1) != 0) return EMPC_E_LATTICE;
+  *size = EMPC_LAT_WORDS(n, t0, t1);
+  if (n > *most_laws) *most_laws = n;
+  if (t0 > *most_terms) *most_terms = t0;
+  if (t1 > *most_terms) *most_terms = t1;
+  return EMPC_OK;
+}
+
+/* A controller's lattice records lie back to back and fill its table exactly. */
+static empc_status check_lattices(const empc_ctrl* c, const ctrl_tables* t, uint32_t* most_laws,
+                                  uint32_t* most_terms) {
+  uint32_t at = 0, size = 0;
+  while (at < t->n_lat) {
+    const empc_status s =
+        check_lattice(c, t->lat + at, t->n_lat - at, t->n_laws, &size, most_laws, most_terms);
+    if (s != EMPC_OK) return s;
+    at += size; /* size >= 2: the walk ends within n_lat / 2 records */
+  }
+  return EMPC_OK;
+}
+
+/* A child's code (blob_format.h): a leaf names a law below n_laws or a valid lattice record of
+ * its controller (checked where the code points, so a step reads only what was checked); a
+ * split names a hyperplane below n_hp and is counted in *splits. */
+static empc_status check_code(const empc_ctrl* c, uint32_t code, const ctrl_tables* t,
+                              uint32_t* splits) {
+  uint32_t size = 0, most_laws = 0, most_terms = 0;
+  if ((code & (EMPC_TREE_LEAF | EMPC_TREE_LATTICE)) == (EMPC_TREE_LEAF | EMPC_TREE_LATTICE)) {
+    const uint32_t at = code & EMPC_TREE_MAX_LEAF;
+    if (at >= t->n_lat) return EMPC_E_INDEX;
+    return check_lattice(c, t->lat + at, t->n_lat - at, t->n_laws, &size, &most_laws, &most_terms);
+  }
+  if (code & EMPC_TREE_LEAF)
+    return (code & EMPC_TREE_MAX_LEAF) < t->n_laws ? EMPC_OK : EMPC_E_INDEX;
+  if (code >= t->n_hp) return EMPC_E_INDEX;
   ++*splits;
   return EMPC_OK;
 }
@@ -112,7 +187,7 @@ static empc_status check_code(uint32_t code, uint32_t n_hp, uint32_t n_laws, uin
  * reached, so every split is named exactly once, by the root's record or by a split stored before
  * it: one tree, every child after its parent. The depth follows from where each level ends. Needs
  * no memory and proves the descent in empc_step ends at a leaf within `depth` levels. */
-static empc_status check_tree(const empc_ctrl* c, uint32_t rec, uint32_t n_hp, uint32_t n_laws,
+static empc_status check_tree(const empc_ctrl* c, uint32_t rec, const ctrl_tables* t,
                               uint32_t* depth) {
   const uint32_t n = empc_word(c, rec + EMPC_C_N_SPLITS);
   const uint32_t first = empc_word(c, rec + EMPC_C_SPLIT_FIRST);
@@ -120,7 +195,7 @@ static empc_status check_tree(const empc_ctrl* c, uint32_t rec, uint32_t n_hp, u
   uint32_t i, next = 0, level_end = 0, levels = 0;
   empc_status s;
   if (root > 0xFFFFu) return EMPC_E_TREE;
-  s = check_code(root, n_hp, n_laws, &next);
+  s = check_code(c, root, t, &next);
   if (s != EMPC_OK) return s;
   for (i = 0; i < n; ++i) {
     const uint32_t w = c->tree_words + (first + i) * EMPC_TREE_WORDS;
@@ -131,8 +206,8 @@ static empc_status check_tree(const empc_ctrl* c, uint32_t rec, uint32_t n_hp, u
       ++levels;
       level_end = next;
     }
-    s = check_code(codes & 0xFFFFu, n_hp, n_laws, &kids);
-    if (s == EMPC_OK) s = check_code(codes >> 16, n_hp, n_laws, &kids);
+    s = check_code(c, codes & 0xFFFFu, t, &kids);
+    if (s == EMPC_OK) s = check_code(c, codes >> 16, t, &kids);
     if (s != EMPC_OK) return s;
     /* the first split child is the next one to be named; two leaves name none (word 0 is 0) */
     if (empc_word(c, w) != (kids > 0 ? next : 0u)) return EMPC_E_TREE;
@@ -144,32 +219,39 @@ static empc_status check_tree(const empc_ctrl* c, uint32_t rec, uint32_t n_hp, u
 }
 
 static empc_status check_controllers(const empc_ctrl* c) {
-  uint32_t k, m, deepest = 0;
+  uint32_t k, m, deepest = 0, most_laws = 0, most_terms = 0;
   for (k = 0; k < c->n_ctrl; ++k) {
     const uint32_t w = c->ctrl_words + k * EMPC_CTRL_WORDS;
     const uint32_t p = empc_word(c, w + EMPC_C_P);
     const uint32_t n_splits = empc_word(c, w + EMPC_C_N_SPLITS);
-    const uint32_t n_hp = empc_word(c, w + EMPC_C_N_HP);
-    const uint32_t n_laws = empc_word(c, w + EMPC_C_N_LAWS);
     const uint32_t box = empc_word(c, w + EMPC_C_BOX);
+    const uint32_t lat_first = empc_word(c, w + EMPC_C_LAT_FIRST);
     uint32_t depth = 0;
+    ctrl_tables t;
     empc_status s;
+    t.n_hp = empc_word(c, w + EMPC_C_N_HP);
+    t.n_laws = empc_word(c, w + EMPC_C_N_LAWS);
+    t.n_lat = empc_word(c, w + EMPC_C_N_LAT_WORDS);
     if (p != EMPC_P_FB && p != EMPC_P_FF) return EMPC_E_HEADER;
-    if (n_laws < 1) return EMPC_E_TREE;
+    if (t.n_laws < 1) return EMPC_E_TREE;
     if (!fits(empc_word(c, w + EMPC_C_SPLIT_FIRST), n_splits, 1, c->n_tree_nodes) ||
-        !fits(empc_word(c, w + EMPC_C_HP_FIRST), n_hp, p + 1, c->n_scalars) ||
-        !fits(empc_word(c, w + EMPC_C_LAW_FIRST), n_laws, EMPC_NU * (p + 1), c->n_scalars) ||
-        !fits(box, 2, p, c->n_scalars)) {
+        !fits(empc_word(c, w + EMPC_C_HP_FIRST), t.n_hp, p + 1, c->n_scalars) ||
+        !fits(empc_word(c, w + EMPC_C_LAW_FIRST), t.n_laws, EMPC_NU * (p + 1), c->n_scalars) ||
+        !fits(box, 2, p, c->n_scalars) || !fits(lat_first, t.n_lat, 1, c->n_lat_words)) {
       return EMPC_E_RANGE;
     }
+    t.lat = c->lat_words + lat_first; /* below n_words: the lattice table fits the section */
     for (m = 0; m < p; ++m) {
       if (!(empc_scalar(c, box + m) <= empc_scalar(c, box + p + m))) return EMPC_E_VALUE;
     }
-    s = check_tree(c, w, n_hp, n_laws, &depth);
+    s = check_lattices(c, &t, &most_laws, &most_terms);
+    if (s == EMPC_OK) s = check_tree(c, w, &t, &depth);
     if (s != EMPC_OK) return s;
     if (depth != empc_word(c, w + EMPC_C_DEPTH)) return EMPC_E_TREE;
     if (depth > deepest) deepest = depth;
   }
+  /* the header's bounds are the blob's own worst case, not just above it */
+  if (most_laws != c->max_lat_laws || most_terms != c->max_lat_terms) return EMPC_E_LATTICE;
   return deepest == c->max_depth ? EMPC_OK : EMPC_E_TREE;
 }
 
@@ -236,6 +318,8 @@ empc_status empc_get_info(const empc_ctrl* c, empc_info* info) {
   info->n_ctrl = c->n_ctrl;
   info->n_tree_nodes = c->n_tree_nodes;
   info->max_depth = c->max_depth;
+  info->max_lattice_laws = c->max_lat_laws;
+  info->max_lattice_terms = c->max_lat_terms;
   info->total_size = c->total_size;
   info->speed_min = empc_scalar(c, c->speed_axis);
   info->speed_max = empc_scalar(c, c->speed_axis + c->n_speed - 1);

@@ -63,7 +63,7 @@ empc_status empc_steady_state(const empc_ctrl* c, double speed, double fuel, dou
 empc_status empc_eval_node(const empc_ctrl* c, uint32_t node, uint32_t kind, uint32_t variant,
                            const double* theta, double move[2], int* clamped) {
   double t[EMPC_P_FB];
-  uint32_t m, ctrl, levels;
+  uint32_t m, ctrl, levels, laws;
   const uint32_t p = kind == 0u ? EMPC_P_FB : EMPC_P_FF;
   int moved;
   if (c == NULL || theta == NULL || move == NULL) return EMPC_E_NULL;
@@ -76,11 +76,11 @@ empc_status empc_eval_node(const empc_ctrl* c, uint32_t node, uint32_t kind, uin
   ctrl = empc_word(
       c, c->node_words + node * EMPC_NODE_WORDS + (kind == 0u ? EMPC_NW_FB : EMPC_NW_FF) + variant);
   if (c->scalar_type == EMPC_SCALAR_FLOAT32) {
-    moved = kind == 0u ? eval_controller(c, ctrl, t, move, &levels, EMPC_P_FB, 1)
-                       : eval_controller(c, ctrl, t, move, &levels, EMPC_P_FF, 1);
+    moved = kind == 0u ? eval_controller(c, ctrl, t, move, &levels, &laws, EMPC_P_FB, 1)
+                       : eval_controller(c, ctrl, t, move, &levels, &laws, EMPC_P_FF, 1);
   } else {
-    moved = kind == 0u ? eval_controller(c, ctrl, t, move, &levels, EMPC_P_FB, 0)
-                       : eval_controller(c, ctrl, t, move, &levels, EMPC_P_FF, 0);
+    moved = kind == 0u ? eval_controller(c, ctrl, t, move, &levels, &laws, EMPC_P_FB, 0)
+                       : eval_controller(c, ctrl, t, move, &levels, &laws, EMPC_P_FF, 0);
   }
   if (clamped != NULL) *clamped = moved;
   return EMPC_OK;
@@ -131,6 +131,8 @@ const char* empc_status_name(empc_status s) {
       return "bad mode";
     case EMPC_E_LAW:
       return "the outside law failed";
+    case EMPC_E_LATTICE:
+      return "malformed lattice leaf";
   }
   return "unknown status";
 }

@@ -32,7 +32,7 @@ typedef struct step_work {
    * only those the mode uses. */
   double lpv[12];
   double u_ff[2], ubar[2], du0[2], u[2];
-  uint32_t flags, levels, macs;
+  uint32_t flags, levels, macs, laws;
 } step_work;
 
 /* Index of the cell containing v on a strictly increasing axis of n >= 2 points (clamped onto
@@ -93,7 +93,7 @@ static inline int inputs_finite(const empc_inputs* in) {
 
 /* The held command: the last one, with its feedforward; no move. */
 EMPC_HOT void hold(const empc_ctrl* c, empc_outputs* out, uint32_t flags, uint32_t levels,
-                   uint32_t macs) {
+                   uint32_t macs, uint32_t laws) {
   out->u_egr = c->u_prev[0];
   out->u_vgt = c->u_prev[1];
   out->u_ff[0] = c->u_ff_prev[0];
@@ -102,6 +102,7 @@ EMPC_HOT void hold(const empc_ctrl* c, empc_outputs* out, uint32_t flags, uint32
   out->flags = flags;
   out->levels = levels;
   out->macs = macs;
+  out->laws = laws;
 }
 
 /* The measurement, the set-point and the state the step starts from. The state itself is written
@@ -116,7 +117,7 @@ EMPC_HOT void start_step(const empc_ctrl* c, const empc_inputs* in, step_work* s
   s->r[0] = in->r_p_im;
   s->r[1] = in->r_x_egr;
   s->flags = c->have_prev ? 0u : EMPC_F_FIRST_STEP;
-  s->levels = s->macs = 0;
+  s->levels = s->macs = s->laws = 0;
   for (m = 0; m < 2; ++m) {
     s->x_prev[m] = c->have_prev ? c->x_prev[m] : s->x[m]; /* the first step has dx = 0 */
     s->x_ff[m] = enter_ff ? s->x[m] : c->x_ff[m];
@@ -170,17 +171,18 @@ EMPC_HOT int clamp_corners(const ctrl_view v[4], double theta[4][EMPC_P_MAX], co
   return clamped;
 }
 
-/* The first moves of the four corners' controllers of one kind at their clamped theta, and the
- * levels each took: the one place a corner's law comes from. On the ECU (no outside law) the
- * blob's point location; off it the caller's law, asked about the four corners at once. Returns
- * 1 when the caller's law failed, else 0. */
+/* The first moves of the four corners' controllers of one kind at their clamped theta, the
+ * levels each took and the laws each evaluated: the one place a corner's law comes from. On the
+ * ECU (no outside law) the blob's point location; off it the caller's law, asked about the four
+ * corners at once (one law per corner). Returns 1 when the caller's law failed, else 0. */
 EMPC_HOT int corner_moves(const ctrl_view v[4], const step_work* s, const uint32_t kind,
                           double theta[4][EMPC_P_MAX], double move[4][2], uint32_t levels[4],
-                          const uint32_t p, const int f32, const outside_law* law) {
+                          uint32_t laws[4], const uint32_t p, const int f32,
+                          const outside_law* law) {
   empc_corner q[4];
   uint32_t n;
   if (law->fn == NULL) {
-    blob_moves(v, theta, move, levels, p, f32);
+    blob_moves(v, theta, move, levels, laws, p, f32);
     return 0;
   }
   for (n = 0; n < 4; ++n) {
@@ -190,6 +192,7 @@ EMPC_HOT int corner_moves(const ctrl_view v[4], const step_work* s, const uint32
     q[n].theta = theta[n];
     move[n][0] = move[n][1] = 0.0;
     levels[n] = 0;
+    laws[n] = 1;
   }
   return law->fn(law->ctx, kind, q, move, levels) != 0;
 }
@@ -200,7 +203,7 @@ EMPC_HOT int corner_moves(const ctrl_view v[4], const step_work* s, const uint32
 EMPC_HOT int feedforward(const empc_ctrl* c, const int mode, step_work* s, const int f32,
                          const outside_law* law) {
   ctrl_view ff[4];
-  uint32_t lv[4], n, m;
+  uint32_t lv[4], nl[4], n, m;
   double theta[4][EMPC_P_MAX], ut[4][2];
   if (mode == EMPC_MODE_LUT_FF) {
     s->u_ff[0] = s->lpv[EMPC_NS_U_SS];
@@ -217,10 +220,11 @@ EMPC_HOT int feedforward(const empc_ctrl* c, const int mode, step_work* s, const
     }
   }
   if (clamp_corners(ff, theta, EMPC_P_FF, f32)) s->flags |= EMPC_F_THETA_FF_CLAMPED;
-  if (corner_moves(ff, s, 1u, theta, ut, lv, EMPC_P_FF, f32, law)) return 1;
+  if (corner_moves(ff, s, 1u, theta, ut, lv, nl, EMPC_P_FF, f32, law)) return 1;
   for (n = 0; n < 4; ++n) {
     s->levels += lv[n];
-    s->macs += (lv[n] + EMPC_NU) * EMPC_P_FF;
+    s->laws += nl[n];
+    s->macs += (lv[n] + EMPC_NU * nl[n]) * EMPC_P_FF;
     for (m = 0; m < 2; ++m) {
       s->u_ff[m] += s->k[n].w * (node_field(c, s->k[n].node, EMPC_NS_U_SS + m, f32) + ut[n][m]);
     }
@@ -241,7 +245,7 @@ EMPC_HOT void combine(const empc_ctrl* c, const int mode, step_work* s) {
 /* The feedback: du_0 blended over the corners' FB controllers at theta_fb = [dx, e, x_prev,
  * ubar_prev], the same for every corner before clamping. Returns 1 when an outside law failed. */
 EMPC_HOT int feedback(step_work* s, const int f32, const outside_law* law) {
-  uint32_t lv[4], n, m;
+  uint32_t lv[4], nl[4], n, m;
   double theta[4][EMPC_P_MAX], d[4][2];
   for (n = 0; n < 4; ++n) {
     for (m = 0; m < 2; ++m) {
@@ -252,10 +256,11 @@ EMPC_HOT int feedback(step_work* s, const int f32, const outside_law* law) {
     }
   }
   if (clamp_corners(s->fb, theta, EMPC_P_FB, f32)) s->flags |= EMPC_F_THETA_FB_CLAMPED;
-  if (corner_moves(s->fb, s, 0u, theta, d, lv, EMPC_P_FB, f32, law)) return 1;
+  if (corner_moves(s->fb, s, 0u, theta, d, lv, nl, EMPC_P_FB, f32, law)) return 1;
   for (n = 0; n < 4; ++n) {
     s->levels += lv[n];
-    s->macs += (lv[n] + EMPC_NU) * EMPC_P_FB;
+    s->laws += nl[n];
+    s->macs += (lv[n] + EMPC_NU * nl[n]) * EMPC_P_FB;
     s->du0[0] += s->k[n].w * d[n][0];
     s->du0[1] += s->k[n].w * d[n][1];
   }
@@ -321,6 +326,7 @@ EMPC_HOT void commit(empc_ctrl* c, const int mode, const step_work* s, empc_outp
   out->flags = s->flags;
   out->levels = s->levels;
   out->macs = s->macs;
+  out->laws = s->laws;
 }
 
 /* One step. `law` NULL-fn: the blob's point location (empc_step); otherwise the caller's. */
@@ -332,7 +338,7 @@ EMPC_HOT empc_status step_typed(empc_ctrl* c, const empc_inputs* in, empc_output
     return EMPC_E_MODE;
   }
   if (!inputs_finite(in)) {
-    hold(c, out, EMPC_F_BAD_INPUT, 0u, 0u); /* the state stays, so the next good step goes on */
+    hold(c, out, EMPC_F_BAD_INPUT, 0u, 0u, 0u); /* the state stays, so the next good step goes on */
     return EMPC_OK;
   }
   start_step(c, in, &s);
@@ -347,7 +353,7 @@ EMPC_HOT empc_status step_typed(empc_ctrl* c, const empc_inputs* in, empc_output
   /* Numbers of a valid blob can still overflow (huge coefficients times huge theta): never let
    * a non-finite value out or into the state; hold the last command instead. */
   if (!results_finite(&s)) {
-    hold(c, out, s.flags | EMPC_F_NUMERIC, s.levels, s.macs);
+    hold(c, out, s.flags | EMPC_F_NUMERIC, s.levels, s.macs, s.laws);
     return EMPC_OK;
   }
   if (in->mode == EMPC_MODE_MPC_FF) advance_ff_model(&s);

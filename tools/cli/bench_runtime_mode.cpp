@@ -18,16 +18,35 @@ nlohmann::json number_or_null(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
 }
 
+StaticBound static_bound(const empc_info& info, int mode) {
+  StaticBound b;
+  const unsigned laws = std::max(1u, info.max_lattice_laws);
+  const unsigned lattice_cmp = info.max_lattice_laws > 0
+                                   ? EMPC_NU * info.max_lattice_terms * (info.max_lattice_laws + 1)
+                                   : 0u;
+  for (const unsigned p : {unsigned{EMPC_P_FB}, unsigned{EMPC_P_FF}}) {
+    if (p == EMPC_P_FF && mode != EMPC_MODE_MPC_FF) continue;
+    b.levels += 4 * info.max_depth;
+    b.laws += 4 * laws;
+    b.macs += 4 * (info.max_depth * p + laws * EMPC_NU * p);
+    b.comparisons += 4 * (info.max_depth + lattice_cmp);
+  }
+  return b;
+}
+
 void measure_steps(const Replay& rep, const empc_info& info, ModeFigures& f) {
   for (long k = 0; k < f.n; ++k) {
     const empc_outputs& y = rep.out[static_cast<std::size_t>(k)];
     f.levels_mean += y.levels;
     f.macs_mean += y.macs;
+    f.laws_mean += y.laws;
     f.levels_max = std::max(f.levels_max, y.levels);
+    f.laws_max = std::max(f.laws_max, y.laws);
     if (y.macs > f.macs_max) f.macs_max = y.macs, f.heaviest = k;
   }
   f.levels_mean /= static_cast<double>(f.n);
   f.macs_mean /= static_cast<double>(f.n);
+  f.laws_mean /= static_cast<double>(f.n);
   f.median = percentile(rep.ns, 0.5);
   f.p99 = percentile(rep.ns, 0.99);
   f.max_ns = *std::max_element(rep.ns.begin(), rep.ns.end());
@@ -35,8 +54,7 @@ void measure_steps(const Replay& rep, const empc_info& info, ModeFigures& f) {
   f.max_hot = *std::max_element(rep.hot_ns.begin(), rep.hot_ns.end());
   f.median_hot = percentile(rep.hot_ns, 0.5);
   f.trees = f.mode == EMPC_MODE_MPC_FF ? 2 : 1;
-  f.macs_bound = 4 * (info.max_depth * EMPC_P_FB + 2 * EMPC_P_FB) +
-                 (f.trees == 2 ? 4 * (info.max_depth * EMPC_P_FF + 2 * EMPC_P_FF) : 0);
+  f.bound = static_bound(info, f.mode);
 }
 
 void plot_distributions(const Replay& rep, int m, plot::Panel& dist, plot::Panel& tail) {
@@ -107,13 +125,17 @@ void measure_online(OnlineSteps& online, const Replay& rep, const StepWindows& w
 }
 
 void print_mode(const Output& out, const ModeFigures& f, int passes, bool callgrind, bool online) {
-  char line[600];
+  char line[800];
   std::snprintf(line, sizeof line,
                 "  %-7s median %6.0f ns  p99 %6.0f ns  max %7.0f ns  worst step (best of %d "
                 "passes) %5.0f ns  worst step hot in cache %5.0f ns\n"
-                "          levels %5.1f (max %u)  multiply-adds %6.1f (max %u, bound %u)\n",
+                "          levels %5.1f (max %u)  multiply-adds %6.1f (max %u)  laws %4.1f (max "
+                "%u)\n"
+                "          static bound (blob header): levels %u  multiply-adds %u  laws %u  "
+                "comparisons %u\n",
                 mode_name(f.mode), f.median, f.p99, f.max_ns, passes, f.max_best, f.max_hot,
-                f.levels_mean, f.levels_max, f.macs_mean, f.macs_max, f.macs_bound);
+                f.levels_mean, f.levels_max, f.macs_mean, f.macs_max, f.laws_mean, f.laws_max,
+                f.bound.levels, f.bound.macs, f.bound.laws, f.bound.comparisons);
   out.text() << line;
   if (callgrind) {
     std::snprintf(line, sizeof line, "          instructions mean %.0f, max %.0f (step %ld)\n",
@@ -136,7 +158,7 @@ void print_mode(const Output& out, const ModeFigures& f, int passes, bool callgr
   }
 }
 
-nlohmann::json mode_json(const ModeFigures& f, int passes, unsigned max_depth) {
+nlohmann::json mode_json(const ModeFigures& f, int passes) {
   return {{"mode", mode_name(f.mode)},
           {"steps", f.n},
           {"median_ns", f.median},
@@ -151,11 +173,15 @@ nlohmann::json mode_json(const ModeFigures& f, int passes, unsigned max_depth) {
           {"instructions_max_step", f.ins_max_step},
           {"levels_mean", f.levels_mean},
           {"levels_max", f.levels_max},
-          {"levels_bound", 4 * f.trees * max_depth},
+          {"levels_bound", f.bound.levels},
           {"macs_mean", f.macs_mean},
           {"macs_max", f.macs_max},
           {"macs_max_step", f.heaviest},
-          {"macs_bound", f.macs_bound},
+          {"macs_bound", f.bound.macs},
+          {"laws_mean", f.laws_mean},
+          {"laws_max", f.laws_max},
+          {"laws_bound", f.bound.laws},
+          {"comparisons_bound", f.bound.comparisons},
           {"online_median_ns", number_or_null(f.online_med)},
           {"online_solve_median_ns", number_or_null(f.online_solve_med)},
           {"online_blocked_median_ns", number_or_null(f.blocked_med)},

@@ -28,13 +28,26 @@ struct StepWindows {
   int windows = 1;           // runs of consecutive steps they are taken in
 };
 
+// A step's static worst case in one mode, from the blob's header alone (docs/blob.md): per tree
+// kind the mode descends (FB; FF MPC adds FF) and per corner, the deepest tree's levels and a
+// leaf that evaluates the most laws (1 for a law leaf, the header's most lattice laws L), with
+// p multiply-adds per level and nu * p per law, one comparison per level and, at a lattice leaf,
+// nu * T * (L + 1) (T the header's most masks of an output: a min per law and a max per mask).
+struct StaticBound {
+  unsigned levels = 0, macs = 0, laws = 0, comparisons = 0;
+};
+StaticBound static_bound(const empc_info& info, int mode);
+
 // One mode's figures: times, tree work, instructions and the online steps' times.
 struct ModeFigures {
   int mode = 0;
   long n = 0;
   double median = 0, p99 = 0, max_ns = 0, max_best = 0, max_hot = 0, median_hot = 0;
   double levels_mean = 0, macs_mean = 0;
-  unsigned levels_max = 0, macs_max = 0, trees = 1, macs_bound = 0;
+  unsigned levels_max = 0, macs_max = 0, trees = 1;
+  double laws_mean = 0;
+  unsigned laws_max = 0;
+  StaticBound bound;
   long heaviest = 0;  // the step with the most multiply-adds
   double ins_mean = NAN, ins_max = NAN;
   long ins_max_step = -1;
@@ -56,7 +69,7 @@ void measure_online(OnlineSteps& online, const Replay& rep, const StepWindows& w
                     ModeFigures& f);
 
 void print_mode(const Output& out, const ModeFigures& f, int passes, bool callgrind, bool online);
-nlohmann::json mode_json(const ModeFigures& f, int passes, unsigned max_depth);
+nlohmann::json mode_json(const ModeFigures& f, int passes);
 // The goals of issue 7, checked on the FF MPC + FB mode's figures; each with its printed line.
 nlohmann::json check_goals(const ModeFigures& f);
 

@@ -44,7 +44,7 @@ namespace fs = std::filesystem;
 struct Options {
   std::string blob_path, grid, cycle;
   bool synthetic = false;
-  int depth = 10, laws = 64;
+  int depth = 10, laws = 64, lattice_laws = 0;
   std::string scalar = "float32";
   long steps = 0;            // 0: the whole cycle (closed loop) / 20000 (synthetic)
   int passes = 5;            // timed replays of the sequence
@@ -89,10 +89,14 @@ BenchBlob load_bench_blob(const Options& o) {
     spec.depth = o.depth;
     spec.laws = o.laws;
     spec.two_variants = true;
+    spec.lattice_laws = o.lattice_laws;
     b.bytes = expl::write_blob(expl::synthetic_table(spec),
                                expl::parse_blob_scalar(o.scalar, "--scalar"));
     b.source = "synthetic 9 x 11 grid, full trees of depth " + std::to_string(o.depth) + ", " +
-               std::to_string(o.laws) + " laws per controller, two variants, " + o.scalar;
+               std::to_string(o.laws) + " laws per controller, two variants, " + o.scalar +
+               (o.lattice_laws > 0
+                    ? ", every other leaf a lattice of " + std::to_string(o.lattice_laws) + " laws"
+                    : "");
     b.path = (fs::temp_directory_path() / ("empc_bench_" + std::to_string(::getpid()) + ".blob"))
                  .string();
     write_file_atomic(b.path, {reinterpret_cast<const char*>(b.bytes.data()), b.bytes.size()});
@@ -184,7 +188,11 @@ void run(const Options& o) {
   const BenchGrid g = load_bench_grid(o, info);
   const bool callgrind = !o.no_callgrind && valgrind_available();
   out.text() << "empc bench runtime: " << blob.source << ", " << info.total_size << " bytes, "
-             << info.n_ctrl << " controllers, deepest tree " << info.max_depth << " levels\n";
+             << info.n_ctrl << " controllers, deepest tree " << info.max_depth << " levels";
+  if (info.max_lattice_laws > 0)
+    out.text() << ", lattice leaves of up to " << info.max_lattice_laws << " laws and "
+               << info.max_lattice_terms << " masks per output";
+  out.text() << "\n";
   if (!o.no_callgrind && !callgrind)
     out.text() << "  (valgrind not found: no instruction counts)\n";
   const LoadLatency load = measure_load_latency(out, info.total_size);
@@ -214,7 +222,7 @@ void run(const Options& o) {
       online_count_all = f.online_count;
     }
     print_mode(out, f, o.passes, callgrind, g.online != nullptr);
-    modes.push_back(mode_json(f, o.passes, info.max_depth));
+    modes.push_back(mode_json(f, o.passes));
     if (m == EMPC_MODE_MPC_FF) goals = check_goals(f);
   }
   print_summary(out, seq_source, g, online_count_all, o.online_windows, goals);
@@ -226,6 +234,8 @@ void run(const Options& o) {
   out.emit({{"blob", blob.source},
             {"bytes", info.total_size},
             {"max_depth", info.max_depth},
+            {"max_lattice_laws", info.max_lattice_laws},
+            {"max_lattice_terms", info.max_lattice_terms},
             {"inputs", seq_source},
             {"design", g.design_from},
             {"png", o.plot.empty() ? nlohmann::json() : nlohmann::json(o.plot)},
@@ -253,6 +263,9 @@ void register_bench_runtime(CLI::App& bench) {
       ->check(CLI::Range(0, 20));
   sub->add_option("--laws", o->laws, "Laws per controller of the synthetic grid")
       ->check(CLI::Range(1, 100000));
+  sub->add_option("--lattice-laws", o->lattice_laws,
+                  "Synthetic grid: every other leaf a lattice leaf of this many laws")
+      ->check(CLI::Range(0, EMPC_MAX_LATTICE_LAWS));
   sub->add_option("--scalar", o->scalar, "Scalar type of the synthetic blob")
       ->check(CLI::IsMember({"float32", "float64"}));
   sub->add_option("--steps", o->steps,

@@ -18,8 +18,9 @@
  *   and all the data, so counts and offsets are covered too), header_size, scalar_type, the
  *   dimensions nx, nu, p_fb, p_ff, the grid size n_speed x n_fuel, the number of controllers and
  *   of split records (tree nodes with a hyperplane), the sizes and byte offsets of the two
- * sections, the index of each table inside its section, the deepest tree, and reserved words that
- * must be zero.
+ * sections, the index of each table inside its section, the deepest tree, the lattice table's
+ * size and index and the most laws and terms of one lattice leaf (0 without lattice leaves: what
+ * a step's static worst case needs), and reserved words that must be zero.
  *
  * Scalar tables (indices into the scalar section):
  *   speed axis [n_speed] rpm, fuel axis [n_fuel] mg/cycle, both strictly increasing;
@@ -33,16 +34,21 @@
  *   node words [n_nodes][EMPC_NODE_WORDS]: flags (bit 0: feasible), fb controller of variant 0
  *     and 1, ff controller of variant 0 and 1 (a point with one variant names it twice);
  *   controller records [n_ctrl][EMPC_CTRL_WORDS] (EMPC_C_* fields);
- *   split records [n_tree_nodes][EMPC_TREE_WORDS], each controller's contiguous.
+ *   split records [n_tree_nodes][EMPC_TREE_WORDS], each controller's contiguous;
+ *   lattice records (variable size, below), each controller's contiguous.
  *
  * Trees are stored breadth-first, one record per split (internal node); leaves are not stored
  * as nodes but named in their parent. A split record is two words:
  *   word 0: the index (from the controller's first split) of its first child that is a split:
  *     the left child if it is one, else the right; 0 when both children are leaves;
  *   word 1: the children's codes, the left child's in bits 0..15, the right child's in 16..31.
- * A code is either EMPC_TREE_LEAF | the index of the leaf's law (below n_laws) or, for a child
- * that is a split, the index of the hyperplane that child tests (below n_hp): a controller holds
- * at most EMPC_TREE_MAX_CODE + 1 hyperplanes and as many laws. The right child, when a split, is
+ * A code is one of
+ *   EMPC_TREE_LEAF | the index of the leaf's law (below n_laws, at most EMPC_TREE_MAX_LEAF),
+ *   EMPC_TREE_LEAF | EMPC_TREE_LATTICE | the word offset of the leaf's lattice record from the
+ *     controller's first lattice word (below its lattice words, at most EMPC_TREE_MAX_LEAF),
+ *   for a child that is a split, the index of the hyperplane that child tests (below n_hp, at
+ *     most EMPC_TREE_MAX_CODE).
+ * The right child, when a split, is
  * at word 0 plus 1 if the left child is a split too (two split children are adjacent). The
  * controller record names the root by its code (EMPC_C_ROOT); a root that is a split is split 0.
  * Why the child's hyperplane lives in its parent: a descent that has read a split's record knows
@@ -54,10 +60,22 @@
  * share cache lines, every child lies after its parent, and a reader proves in one pass, without
  * memory, that the records form one tree and finds its depth.
  * Hyperplanes are deduplicated per controller and numbered in order of first use breadth-first,
- * so the hyperplanes of the top levels are contiguous too. */
+ * so the hyperplanes of the top levels are contiguous too.
+ *
+ * A lattice leaf (version 4) evaluates the few laws of its cell and combines them in max-min form:
+ *   u_j = max over the masks m of output j of (min over the bits i of m of law laws[i]'s row j).
+ * Its record, in words:
+ *   header: bits 0..7 the number of laws n (1..EMPC_MAX_LATTICE_LAWS), bits 8..15 the masks of
+ *     output 0, bits 16..23 those of output 1 (each 1..EMPC_MAX_LATTICE_TERMS), bits 24..31 zero;
+ *   (n + 1) / 2 words of law indices (below the controller's n_laws), 16 bits each, two per word
+ *     (the first in bits 0..15); an unused last half is zero;
+ *   (T0 + T1 + 1) / 2 words of masks, 16 bits each, two per word: output 0's, then output 1's;
+ *     each mask nonzero with no bit at or above n; an unused last half is zero.
+ * A leaf code names the record by its word offset, not by an index into a directory, so a
+ * descent that reaches the leaf reads the record at once (one dependent load less when cold). */
 
 #define EMPC_BLOB_MAGIC 0x43504D45u /* the bytes 'E' 'M' 'P' 'C' read as a little-endian uint32 */
-#define EMPC_BLOB_VERSION 3u
+#define EMPC_BLOB_VERSION 4u
 #define EMPC_BLOB_HEADER_SIZE 128u
 
 #define EMPC_SCALAR_FLOAT64 1u
@@ -98,7 +116,11 @@
 #define EMPC_H_CTRL_WORDS 92u     /* word index */
 #define EMPC_H_TREE_WORDS 96u     /* word index */
 #define EMPC_H_MAX_DEPTH 100u     /* deepest tree (levels of hyperplanes), checked by the reader */
-#define EMPC_H_RESERVED 104u      /* reserved words up to the header's end, all zero */
+#define EMPC_H_N_LAT_WORDS 104u   /* words of the lattice table, all controllers (0: none) */
+#define EMPC_H_LAT_WORDS 108u     /* word index of the lattice table (0 when it is empty) */
+#define EMPC_H_MAX_LAT_LAWS 112u  /* most laws of one lattice record (0 without lattices) */
+#define EMPC_H_MAX_LAT_TERMS 116u /* most masks of one output of one lattice record (0: none) */
+#define EMPC_H_RESERVED 120u      /* reserved words up to the header's end, all zero */
 
 /* Per-node scalar record. */
 #define EMPC_NODE_SCALARS 15
@@ -117,25 +139,36 @@
 #define EMPC_NODE_FEASIBLE 1u
 
 /* Controller record. */
-#define EMPC_CTRL_WORDS 10
+#define EMPC_CTRL_WORDS 12
 #define EMPC_C_P 0           /* parameter dimension: EMPC_P_FB or EMPC_P_FF */
 #define EMPC_C_N_SPLITS 1    /* split records (internal nodes); 0 for a tree that is one leaf */
 #define EMPC_C_SPLIT_FIRST 2 /* index of its first split record in the split table */
 #define EMPC_C_N_HP 3        /* hyperplanes */
 #define EMPC_C_HP_FIRST 4    /* scalar index of the first hyperplane, p + 1 scalars each */
 #define EMPC_C_N_LAWS 5
-#define EMPC_C_LAW_FIRST 6 /* scalar index of the first law, nu * (p + 1) scalars each */
-#define EMPC_C_BOX 7       /* scalar index of theta_lb[p] followed by theta_ub[p] */
-#define EMPC_C_DEPTH 8     /* levels of hyperplanes from the root to its deepest leaf */
-#define EMPC_C_ROOT 9      /* the root's code: its hyperplane (split 0), or EMPC_TREE_LEAF | law */
+#define EMPC_C_LAW_FIRST 6    /* scalar index of the first law, nu * (p + 1) scalars each */
+#define EMPC_C_BOX 7          /* scalar index of theta_lb[p] followed by theta_ub[p] */
+#define EMPC_C_DEPTH 8        /* levels of hyperplanes from the root to its deepest leaf */
+#define EMPC_C_ROOT 9         /* the root's code: its hyperplane (split 0), or a leaf's code */
+#define EMPC_C_LAT_FIRST 10   /* word index of its first lattice word in the lattice table */
+#define EMPC_C_N_LAT_WORDS 11 /* words of its lattice records; 0 without lattice leaves */
 
 /* Split record: the first split child's index, then the two children's 16-bit codes. */
 #define EMPC_TREE_WORDS 2
-#define EMPC_TREE_LEAF 0x8000u     /* a code's leaf flag; the rest is the law's index */
-#define EMPC_TREE_MAX_CODE 0x7FFFu /* largest hyperplane or law index a code holds */
+#define EMPC_TREE_LEAF 0x8000u     /* a code's leaf flag */
+#define EMPC_TREE_LATTICE 0x4000u  /* with EMPC_TREE_LEAF: the rest is a lattice record's offset */
+#define EMPC_TREE_MAX_CODE 0x7FFFu /* largest hyperplane index a code holds */
+#define EMPC_TREE_MAX_LEAF 0x3FFFu /* largest law index or lattice offset a leaf's code holds */
+
+/* Lattice record header: the number of laws and each output's number of masks. */
+#define EMPC_LAT_N_LAWS(head) ((head)&0xFFu)
+#define EMPC_LAT_N_TERMS(head, j) (((head) >> (8u + 8u * (j))) & 0xFFu)
+#define EMPC_LAT_WORDS(n, t0, t1) (1u + ((n) + 1u) / 2u + ((t0) + (t1) + 1u) / 2u)
 
 /* Bounds the reader enforces (so every loop has a fixed worst case). */
-#define EMPC_MAX_AXIS 64        /* points per grid axis */
-#define EMPC_MAX_TREE_DEPTH 256 /* levels of a tree */
+#define EMPC_MAX_AXIS 64          /* points per grid axis */
+#define EMPC_MAX_TREE_DEPTH 256   /* levels of a tree */
+#define EMPC_MAX_LATTICE_LAWS 16  /* laws of one lattice leaf (a mask has 16 bits) */
+#define EMPC_MAX_LATTICE_TERMS 64 /* masks of one output of one lattice leaf */
 
 #endif /* EMPC_BLOB_FORMAT_H */

@@ -28,7 +28,9 @@ typedef enum empc_status {
   EMPC_E_VALUE = 10,    /* a non-finite number, axes not increasing, u_min > u_max, lb > ub */
   EMPC_E_NOT_INIT = 11, /* empc_step on a controller that empc_init did not accept */
   EMPC_E_MODE = 12,     /* an unknown mode */
-  EMPC_E_LAW = 13       /* empc_step_with: the caller's corner law reported a failure */
+  EMPC_E_LAW = 13,      /* empc_step_with: the caller's corner law reported a failure */
+  EMPC_E_LATTICE = 14   /* a lattice record malformed: its counts, masks or unused bits, or the
+                           header's most laws and terms not those of the records */
 } empc_status;
 
 typedef enum empc_mode {
@@ -67,6 +69,7 @@ typedef struct empc_outputs {
   uint32_t flags;      /* EMPC_F_* */
   uint32_t levels;     /* tree levels descended in this step, all corners and trees */
   uint32_t macs;       /* multiply-adds in the descents and the laws of this step */
+  uint32_t laws;       /* laws evaluated: one per corner and tree, a lattice leaf's n */
 } empc_outputs;
 
 /* The controller: fixed size, owned by the caller. Its fields are the runtime's; read them only
@@ -77,6 +80,7 @@ typedef struct empc_ctrl {
   uint32_t n_speed, n_fuel, n_ctrl, n_tree_nodes, max_depth;
   uint32_t scalars_offset, words_offset, n_scalars, n_words;
   uint32_t speed_axis, fuel_axis, limits, node_scalars, node_words, ctrl_words, tree_words;
+  uint32_t n_lat_words, lat_words, max_lat_laws, max_lat_terms;
   uint32_t ready; /* EMPC_READY after a successful empc_init */
   /* step state */
   int have_prev, last_mode;
@@ -105,6 +109,9 @@ empc_status empc_step(empc_ctrl* c, const empc_inputs* in, empc_outputs* out);
 typedef struct empc_info {
   /* n_tree_nodes counts the trees' splits (nodes with a hyperplane), as the blob stores them */
   uint32_t scalar_type, n_speed, n_fuel, n_ctrl, n_tree_nodes, max_depth, total_size;
+  /* the most laws of one lattice leaf and the most masks of one of its outputs (0 without
+   * lattice leaves): with max_depth, a step's static worst case (docs/blob.md) */
+  uint32_t max_lattice_laws, max_lattice_terms;
   double speed_min, speed_max, fuel_min, fuel_max; /* the grid's extent */
 } empc_info;
 empc_status empc_get_info(const empc_ctrl* c, empc_info* info);
