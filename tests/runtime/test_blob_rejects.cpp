@@ -9,6 +9,7 @@
 #include "empc/blob_format.h"
 #include "empc/crc32.h"
 #include "explicit/synthetic_table.hpp"
+#include "lattice_tables.hpp"
 #include "runtime_fixture.hpp"
 
 namespace empc::test {
@@ -128,7 +129,7 @@ TEST(BlobRejects, ForgedHeaderValues) {
   EXPECT_EQ(forged(EMPC_H_P_FB, 6), EMPC_E_HEADER);
   EXPECT_EQ(forged(EMPC_H_N_SPEED, 1), EMPC_E_HEADER);
   EXPECT_EQ(forged(EMPC_H_N_FUEL, 100000), EMPC_E_HEADER);
-  EXPECT_EQ(forged(EMPC_H_RESERVED + 8, 1), EMPC_E_HEADER);
+  EXPECT_EQ(forged(EMPC_H_RESERVED + 4, 1), EMPC_E_HEADER);
   EXPECT_EQ(forged(EMPC_H_MAX_DEPTH, 1000), EMPC_E_HEADER);
   EXPECT_EQ(forged(EMPC_H_MAX_DEPTH, get(good, EMPC_H_MAX_DEPTH) + 1), EMPC_E_TREE);
   EXPECT_EQ(forged(EMPC_H_N_SCALARS, 0xFFFFFFFFu), EMPC_E_RANGE);
@@ -193,6 +194,79 @@ TEST(BlobRejects, ForgedIndicesAndTrees) {
             EMPC_E_RANGE);
   EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_SPLIT_FIRST), get(good, EMPC_H_N_TREE_NODES)),
             EMPC_E_RANGE);
+}
+
+// Every field version 4 added, forged one at a time on a blob whose controllers each hold one
+// lattice record (saturation_lattice: 3 laws, masks 2 + 1, so 5 words: the header, laws 1 | 2,
+// law 3 | unused, masks 0b010 | 0b101, mask 0b001 | unused), the right child of each root.
+TEST(BlobRejects, ForgedLatticeFields) {
+  const std::vector<std::uint8_t> good = expl::write_blob(saturation_table(), BlobScalar::Float64);
+  ASSERT_EQ(init(good), EMPC_OK);
+  const auto forged = [&](std::size_t at, std::uint32_t value) {
+    std::vector<std::uint8_t> b = good;
+    set(b, at, value);
+    fix_crc(b);
+    return init(b);
+  };
+  const std::uint32_t n_lat = get(good, EMPC_H_N_LAT_WORDS);
+  ASSERT_EQ(n_lat, 8u * 5u);
+  ASSERT_EQ(get(good, EMPC_H_MAX_LAT_LAWS), 3u);
+  ASSERT_EQ(get(good, EMPC_H_MAX_LAT_TERMS), 2u);
+  // header: bounds beyond the runtime's limits, half zero, or not the records' own maximum
+  EXPECT_EQ(forged(EMPC_H_MAX_LAT_LAWS, EMPC_MAX_LATTICE_LAWS + 1), EMPC_E_HEADER);
+  EXPECT_EQ(forged(EMPC_H_MAX_LAT_LAWS, 0), EMPC_E_HEADER);
+  EXPECT_EQ(forged(EMPC_H_MAX_LAT_LAWS, 4), EMPC_E_LATTICE);
+  EXPECT_EQ(forged(EMPC_H_MAX_LAT_LAWS, 2), EMPC_E_LATTICE);
+  EXPECT_EQ(forged(EMPC_H_MAX_LAT_TERMS, EMPC_MAX_LATTICE_TERMS + 1), EMPC_E_HEADER);
+  EXPECT_EQ(forged(EMPC_H_MAX_LAT_TERMS, 3), EMPC_E_LATTICE);
+  EXPECT_EQ(forged(EMPC_H_MAX_LAT_TERMS, 1), EMPC_E_LATTICE);
+  // header: the lattice table outside the word section, or too short for the controllers'
+  EXPECT_EQ(forged(EMPC_H_N_LAT_WORDS, n_lat + 1), EMPC_E_RANGE);
+  EXPECT_EQ(forged(EMPC_H_N_LAT_WORDS, n_lat - 1), EMPC_E_RANGE);
+  EXPECT_EQ(forged(EMPC_H_LAT_WORDS, get(good, EMPC_H_N_WORDS)), EMPC_E_RANGE);
+  // controller 0's record: its table outside the lattice table, or cutting a record short (or
+  // taking in a word of the next controller's, too short to be a record)
+  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_LAT_FIRST), n_lat), EMPC_E_RANGE);
+  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_N_LAT_WORDS), 4), EMPC_E_RANGE);
+  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_N_LAT_WORDS), 6), EMPC_E_RANGE);
+  // the lattice leaf's code (the root's right child): beyond the controller's table, or at a
+  // word that is no valid record
+  const std::size_t tree0 =
+      word_at(good, get(good, EMPC_H_TREE_WORDS) +
+                        get(good, ctrl_field(good, 0, EMPC_C_SPLIT_FIRST)) * EMPC_TREE_WORDS);
+  const std::uint32_t codes = get(good, tree0 + 4);
+  ASSERT_EQ(codes >> 16, EMPC_TREE_LEAF | EMPC_TREE_LATTICE | 0u);
+  const std::uint32_t left = codes & 0xFFFFu;
+  const auto lattice_code = [&](std::uint32_t offset) {
+    return left | (EMPC_TREE_LEAF | EMPC_TREE_LATTICE | offset) << 16;
+  };
+  EXPECT_EQ(forged(tree0 + 4, lattice_code(5)), EMPC_E_INDEX);
+  EXPECT_EQ(forged(tree0 + 4, lattice_code(EMPC_TREE_MAX_LEAF)), EMPC_E_INDEX);
+  EXPECT_EQ(forged(tree0 + 4, lattice_code(1)), EMPC_E_LATTICE);  // laws 1 | 2: no masks
+  // the record: its header's counts, law indices, masks and unused halves
+  const std::size_t rec =
+      word_at(good, get(good, EMPC_H_LAT_WORDS) + get(good, ctrl_field(good, 0, EMPC_C_LAT_FIRST)));
+  const std::uint32_t head = get(good, rec);
+  ASSERT_EQ(head, 3u | 2u << 8 | 1u << 16);
+  ASSERT_EQ(get(good, rec + 4), 1u | 2u << 16);
+  ASSERT_EQ(get(good, rec + 8), 3u);
+  ASSERT_EQ(get(good, rec + 12), 0b010u | 0b101u << 16);
+  ASSERT_EQ(get(good, rec + 16), 0b001u);
+  EXPECT_EQ(forged(rec, head & ~0xFFu), EMPC_E_LATTICE);                   // no laws
+  EXPECT_EQ(forged(rec, (head & ~0xFFu) | 17u), EMPC_E_LATTICE);           // above the header's 3
+  EXPECT_EQ(forged(rec, head & ~0xFF00u), EMPC_E_LATTICE);                 // output 0 without masks
+  EXPECT_EQ(forged(rec, head & ~0xFF0000u), EMPC_E_LATTICE);               // output 1 without masks
+  EXPECT_EQ(forged(rec, (head & ~0xFF0000u) | 3u << 16), EMPC_E_LATTICE);  // above the header's 2
+  EXPECT_EQ(forged(rec, head | 1u << 24), EMPC_E_LATTICE);                 // the unused byte
+  const std::uint32_t n_laws = get(good, ctrl_field(good, 0, EMPC_C_N_LAWS));
+  EXPECT_EQ(forged(rec + 4, n_laws | 2u << 16), EMPC_E_INDEX);          // law index out of range
+  EXPECT_EQ(forged(rec + 8, 3u | 1u << 16), EMPC_E_LATTICE);            // unused law half
+  EXPECT_EQ(forged(rec + 12, 0u | 0b101u << 16), EMPC_E_LATTICE);       // an empty mask
+  EXPECT_EQ(forged(rec + 12, 0b010u | 0b1001u << 16), EMPC_E_LATTICE);  // a bit beyond 3 laws
+  EXPECT_EQ(forged(rec + 16, 0b001u | 1u << 16), EMPC_E_LATTICE);       // unused mask half
+  // a law leaf's code cannot reach a lattice: law indices stop at EMPC_TREE_MAX_LEAF
+  EXPECT_EQ(forged(tree0 + 4, (codes & 0xFFFF0000u) | EMPC_TREE_LEAF | EMPC_TREE_MAX_LEAF),
+            EMPC_E_INDEX);
 }
 
 TEST(BlobRejects, ForgedNumbers) {
@@ -287,6 +361,50 @@ TEST(BlobWriterRejects, TablesTheRuntimeCouldNotRun) {
   t.nodes[2].u_ss[0] = 1e300;
   EXPECT_NO_THROW(expl::write_blob(t, BlobScalar::Float64));
   EXPECT_THROW(expl::write_blob(t, BlobScalar::Float32), InputError);
+}
+
+TEST(BlobWriterRejects, LatticesTheRuntimeCouldNotRun) {
+  expl::SyntheticTableSpec spec;
+  spec.depth = 1;
+  const expl::ExplicitController base = saturating(expl::synthetic_table(spec).nodes[0].fb[0]);
+  const auto rejects = [&](const expl::ExplicitController& c, const std::string& needle) {
+    try {
+      expl::write_blob(one_tree_table(c), BlobScalar::Float32);
+      ADD_FAILURE() << "accepted: " << needle;
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("node (0, 1) fb variant 0"), std::string::npos) << what;
+      EXPECT_NE(what.find(needle), std::string::npos) << what;
+    }
+  };
+  EXPECT_NO_THROW(expl::write_blob(one_tree_table(base), BlobScalar::Float32));
+  expl::ExplicitController c = base;
+  c.nodes[2].lattice = 1;
+  rejects(c, "or a lattice index in [0, 1)");
+  c = base;
+  c.nodes[2].law = 0;  // a leaf naming both
+  rejects(c, "not both");
+  c = base;
+  c.lattices[0].laws.assign(EMPC_MAX_LATTICE_LAWS + 1, 0);
+  rejects(c, "lattice 0: expected 1 to 16 laws, got 17");
+  c = base;
+  c.lattices[0].laws[1] = 4;
+  rejects(c, "lattice 0: expected law indices in [0, 4), got 4");
+  c = base;
+  c.lattices[0].terms.pop_back();
+  rejects(c, "masks for 2 outputs, got 1");
+  c = base;
+  c.lattices[0].terms[1].clear();
+  rejects(c, "lattice 0 output 1: expected 1 to 64 masks, got 0");
+  c = base;
+  c.lattices[0].terms[0].assign(EMPC_MAX_LATTICE_TERMS + 1, 1);
+  rejects(c, "1 to 64 masks, got 65");
+  c = base;
+  c.lattices[0].terms[0][0] = 0;
+  rejects(c, "masks that are nonzero and name only its 3 laws, got 0");
+  c = base;
+  c.lattices[0].terms[1][0] = 0b1000;
+  rejects(c, "lattice 0 output 1: expected masks that are nonzero and name only its 3 laws, got 8");
 }
 
 TEST(BlobWriter, DeduplicatesAndReportsSizes) {

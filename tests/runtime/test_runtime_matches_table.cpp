@@ -127,6 +127,46 @@ TEST(RuntimeMatchesTable, TreesThatAreOneLeaf) {
   EXPECT_LT(max_difference(t, t, BlobScalar::Float64, 1000, 14), 1e-12);
 }
 
+// Lattice leaves (every other leaf, 5 of the controller's laws, up to 4 masks per output, random):
+// the blob's records and the runtime's max-min give the C++ reference's moves, in float64 and as
+// the rounded table in float32; every step's counted work stays within the header's bound.
+TEST(RuntimeMatchesTable, LatticeLeavesFloat64AndFloat32) {
+  expl::SyntheticTableSpec spec;
+  spec.n_speed = 3;
+  spec.n_fuel = 3;
+  spec.depth = 3;
+  spec.laws = 8;
+  spec.lattice_laws = 5;
+  spec.lattice_terms = 4;
+  spec.two_variants = true;
+  spec.seed = 21;
+  const expl::ControllerTable t = expl::synthetic_table(spec);
+  EXPECT_LT(max_difference(t, t, BlobScalar::Float64, 3000, 15), 1e-12);
+  EXPECT_LT(max_difference(t, rounded_to_float(t), BlobScalar::Float32, 3000, 16), 1e-12);
+  const std::vector<std::uint8_t> blob = expl::write_blob(t, BlobScalar::Float32);
+  empc_ctrl c = init_or_fail(blob);
+  empc_info info;
+  ASSERT_EQ(empc_get_info(&c, &info), EMPC_OK);
+  ASSERT_EQ(info.max_lattice_laws, 5u);
+  ASSERT_GE(info.max_lattice_terms, 1u);
+  InputWalk walk(t, 17);
+  long lattice_steps = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const empc_inputs in = to_c(walk.next());
+    empc_outputs out;
+    ASSERT_EQ(empc_step(&c, &in, &out), EMPC_OK);
+    // per tree kind and corner: the deepest tree, then one law or a lattice of at most 5
+    const std::uint32_t trees = in.mode == EMPC_MODE_MPC_FF ? 2 : 1;
+    const std::uint32_t p_sum = EMPC_P_FB + (trees == 2 ? EMPC_P_FF : 0);
+    EXPECT_LE(out.levels, 4 * trees * info.max_depth);
+    EXPECT_LE(out.laws, 4 * trees * info.max_lattice_laws);
+    EXPECT_LE(out.macs, 4 * p_sum * (info.max_depth + EMPC_NU * info.max_lattice_laws));
+    EXPECT_GE(out.laws, 4 * trees);
+    if (out.laws > 4 * trees) ++lattice_steps;
+  }
+  EXPECT_GT(lattice_steps, 500);  // the walk ended at lattice leaves often
+}
+
 TEST(RuntimeMatchesTable, Float32IsTheRoundedTableExactly) {
   expl::SyntheticTableSpec spec;
   spec.depth = 5;

@@ -1,0 +1,173 @@
+// Lattice leaves in blob version 4: a saturation u = clamp(K theta + k, lo, hi) as a lattice leaf
+// next to a law leaf, written in float64 and float32, read by empc_init and evaluated by the
+// runtime as the C++ reference (explicit/tree_eval.cpp) evaluates it; a non-finite law value at a
+// lattice leaf holds the command; a blob without lattice leaves keeps version 3's layout with
+// the new fields zero.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "empc/blob_format.h"
+#include "explicit/tree_eval.hpp"
+#include "lattice_tables.hpp"
+#include "runtime_fixture.hpp"
+
+namespace empc::test {
+namespace {
+
+using expl::BlobScalar;
+
+constexpr double kSameMove = 1e-12;  // the same products summed in another order
+
+std::uint32_t word(const std::vector<std::uint8_t>& b, std::size_t at) {
+  std::uint32_t v = 0;
+  for (int i = 0; i < 4; ++i) v |= std::uint32_t(b[at + i]) << (8 * i);
+  return v;
+}
+
+// The table with every number rounded to float: what a float32 blob holds.
+expl::ControllerTable rounded(expl::ControllerTable t) {
+  const auto r = [](auto& m) {
+    for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = static_cast<float>(m.data()[i]);
+  };
+  for (auto& g : t.nodes) {
+    for (auto* set : {&g.fb, &g.ff}) {
+      for (auto& c : *set) {
+        r(c.theta_lb);
+        r(c.theta_ub);
+        for (auto& n : c.nodes) {
+          r(n.a);
+          n.b = static_cast<float>(n.b);
+        }
+        for (auto& l : c.laws) {
+          r(l.K);
+          r(l.k);
+        }
+      }
+    }
+  }
+  return t;
+}
+
+TEST(LatticeLeaves, SaturationMatchesTheReferenceInFloat64AndFloat32) {
+  const expl::ControllerTable table = saturation_table();
+  for (const BlobScalar s : {BlobScalar::Float64, BlobScalar::Float32}) {
+    const expl::ControllerTable ref = s == BlobScalar::Float32 ? rounded(table) : table;
+    expl::BlobStats st;
+    const std::vector<std::uint8_t> blob = expl::write_blob(table, s, &st);
+    EXPECT_EQ(st.max_lattice_laws, 3);
+    EXPECT_EQ(st.max_lattice_terms, 2);
+    EXPECT_EQ(st.lattices, 8);  // one per controller: 4 nodes x (FB, FF)
+    const empc_ctrl c = init_or_fail(blob);
+    std::mt19937_64 rng(3);
+    int low = 0, high = 0, inside = 0;
+    for (std::size_t node = 0; node < ref.nodes.size(); ++node) {
+      for (const std::uint32_t kind : {0u, 1u}) {
+        const expl::ExplicitController& ctl =
+            kind == 0 ? ref.nodes[node].fb[0] : ref.nodes[node].ff[0];
+        const int p = ctl.p();
+        for (int k = 0; k < 500; ++k) {
+          // the box and 10 % beyond it, so clamping is exercised too
+          Eigen::VectorXd theta(p);
+          for (int m = 0; m < p; ++m) {
+            const double w = ctl.theta_ub[m] - ctl.theta_lb[m];
+            theta[m] = std::uniform_real_distribution<double>(ctl.theta_lb[m] - 0.1 * w,
+                                                              ctl.theta_ub[m] + 0.1 * w)(rng);
+          }
+          double move[2];
+          ASSERT_EQ(empc_eval_node(&c, static_cast<std::uint32_t>(node), kind, 0, theta.data(),
+                                   move, nullptr),
+                    EMPC_OK);
+          const Eigen::VectorXd want = expl::evaluate(ctl, theta);
+          EXPECT_NEAR(move[0], want[0], kSameMove * (1 + std::abs(want[0])));
+          EXPECT_NEAR(move[1], want[1], kSameMove * (1 + std::abs(want[1])));
+          // at the lattice leaf, output 0 is the law clamped onto [lo, hi]: all three cases met
+          const Eigen::VectorXd t = theta.cwiseMax(ctl.theta_lb).cwiseMin(ctl.theta_ub);
+          if (expl::locate(ctl, theta).lattice == 0) {
+            const double v = ctl.laws[0].K.row(0).dot(t) + ctl.laws[0].k[0];
+            const double lo = ctl.laws[1].k[0], hi = ctl.laws[2].k[0];  // as the blob rounds them
+            EXPECT_NEAR(move[0], std::clamp(v, lo, hi), kSameMove * (1 + std::abs(v)));
+            (v < lo ? low : v > hi ? high : inside) += 1;
+          }
+        }
+      }
+    }
+    EXPECT_GT(low, 20);
+    EXPECT_GT(high, 20);
+    EXPECT_GT(inside, 20);
+  }
+}
+
+// A tree that is one lattice leaf: the root's code names the record.
+TEST(LatticeLeaves, RootThatIsALatticeLeaf) {
+  const expl::ControllerTable table = saturation_table(true);
+  const std::vector<std::uint8_t> blob = expl::write_blob(table, BlobScalar::Float64);
+  EXPECT_EQ(word(blob, EMPC_H_N_TREE_NODES), 0u);
+  const empc_ctrl c = init_or_fail(blob);
+  const expl::ExplicitController& ctl = table.nodes[2].fb[0];
+  const Eigen::VectorXd theta = 0.5 * (ctl.theta_lb + ctl.theta_ub);
+  double move[2];
+  ASSERT_EQ(empc_eval_node(&c, 2, 0, 0, theta.data(), move, nullptr), EMPC_OK);
+  const Eigen::VectorXd want = expl::evaluate(ctl, theta);
+  EXPECT_NEAR(move[0], want[0], kSameMove);
+  EXPECT_NEAR(move[1], want[1], kSameMove);
+}
+
+// A law of a lattice leaf that overflows to NaN is dropped by min and max; the runtime carries it
+// into the move instead, so the step holds the command (EMPC_F_NUMERIC) rather than move on the
+// other laws' value. A NaN input holds it as well, before any lattice is read.
+TEST(LatticeLeaves, NonFiniteLawValueHoldsTheCommand) {
+  expl::ControllerTable table = saturation_table(true);
+  for (auto& g : table.nodes) {
+    for (auto& c : g.fb) {
+      for (int m = 0; m < EMPC_P_FB; ++m) c.laws[2].K.col(m).setConstant(m % 2 ? -1e308 : 1e308);
+    }
+  }
+  const std::vector<std::uint8_t> blob = expl::write_blob(table, BlobScalar::Float64);
+  empc_ctrl c = init_or_fail(blob);
+  empc_reset_to(&c, 40.0, 55.0);
+  const empc_inputs in{1.3, 0.25, 1200, 60, 1.3, 0.25, EMPC_MODE_FB};
+  empc_outputs out;
+  ASSERT_EQ(empc_step(&c, &in, &out), EMPC_OK);
+  EXPECT_TRUE(out.flags & EMPC_F_NUMERIC) << out.flags;
+  EXPECT_EQ(out.u_egr, 40.0);
+  EXPECT_EQ(out.u_vgt, 55.0);
+  EXPECT_EQ(out.laws, 4u * 3u);  // every corner's lattice evaluated its three laws
+  empc_inputs bad = in;
+  bad.x_egr = NAN;
+  ASSERT_EQ(empc_step(&c, &bad, &out), EMPC_OK);
+  EXPECT_EQ(out.flags, EMPC_F_BAD_INPUT);
+  EXPECT_EQ(out.laws, 0u);
+  EXPECT_EQ(out.u_egr, 40.0);
+}
+
+// Without lattice leaves a version 4 blob is version 3's layout with the new fields zero (and
+// 12-word controller records): header words 104..119 and record words 10, 11.
+TEST(LatticeLeaves, BlobWithoutLatticesHasZeroLatticeFields) {
+  expl::SyntheticTableSpec spec;
+  spec.depth = 3;
+  expl::BlobStats st;
+  const std::vector<std::uint8_t> b =
+      expl::write_blob(expl::synthetic_table(spec), BlobScalar::Float32, &st);
+  EXPECT_EQ(word(b, EMPC_H_VERSION), 4u);
+  for (std::uint32_t f = EMPC_H_N_LAT_WORDS; f < EMPC_BLOB_HEADER_SIZE; f += 4)
+    EXPECT_EQ(word(b, f), 0u) << f;
+  const std::size_t words = word(b, EMPC_H_WORDS_OFFSET);
+  for (std::uint32_t k = 0; k < word(b, EMPC_H_N_CTRL); ++k) {
+    const std::size_t rec = words + 4u * (word(b, EMPC_H_CTRL_WORDS) + k * EMPC_CTRL_WORDS);
+    EXPECT_EQ(word(b, rec + 4u * EMPC_C_LAT_FIRST), 0u);
+    EXPECT_EQ(word(b, rec + 4u * EMPC_C_N_LAT_WORDS), 0u);
+  }
+  EXPECT_EQ(st.lattices, 0);
+  EXPECT_EQ(st.lattice_words, 0);
+  empc_ctrl c = init_or_fail(b);
+  empc_info info;
+  ASSERT_EQ(empc_get_info(&c, &info), EMPC_OK);
+  EXPECT_EQ(info.max_lattice_laws, 0u);
+  EXPECT_EQ(info.max_lattice_terms, 0u);
+}
+
+}  // namespace
+}  // namespace empc::test
