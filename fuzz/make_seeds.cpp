@@ -1,6 +1,7 @@
 // Writes the fuzzer's seed corpus: a few tiny valid blobs from the blob writer (both scalar
-// types, one and two tuning variants, trees of depth 0 to 3), one with step inputs appended, and
-// a few mutations of them (truncated, a flipped byte, a forged index). Run by fuzz/run.sh --seeds.
+// types, one and two tuning variants, trees of depth 0 to 3, lattice leaves), two with step
+// inputs appended, and a few mutations of them (truncated, a flipped byte, a forged index).
+// Run by fuzz/run.sh --seeds.
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -44,6 +45,22 @@ int main(int argc, char** argv) {
          empc::expl::write_blob(t, BlobScalar::Float64));
     if (depth == 1) first = b32;
   }
+  // lattice leaves (blob version 4): every other leaf a lattice of 3 laws with up to 3 masks per
+  // output, in both scalar types; the lattice table is the word section's last table
+  std::vector<std::uint8_t> lattice;
+  {
+    empc::expl::SyntheticTableSpec spec;
+    spec.n_speed = 2;
+    spec.n_fuel = 2;
+    spec.depth = 2;
+    spec.laws = 4;
+    spec.lattice_laws = 3;
+    spec.seed = 110;
+    const auto t = empc::expl::synthetic_table(spec);
+    lattice = empc::expl::write_blob(t, BlobScalar::Float32);
+    save(dir, "valid_f32_lattice.blob", lattice);
+    save(dir, "valid_f64_lattice.blob", empc::expl::write_blob(t, BlobScalar::Float64));
+  }
   // step inputs after the blob: 6 doubles and a mode byte per step
   std::vector<std::uint8_t> with_steps = first;
   const double steps[2][6] = {{1.3, 0.2, 900, 10, 1.4, 0.2}, {1.35, 0.22, 950, 12, 1.4, 0.2}};
@@ -53,6 +70,10 @@ int main(int argc, char** argv) {
     with_steps.push_back(2);
   }
   save(dir, "valid_f32_with_steps.blob", with_steps);
+  std::vector<std::uint8_t> lattice_steps = lattice;
+  lattice_steps.insert(lattice_steps.end(), with_steps.begin() + static_cast<long>(first.size()),
+                       with_steps.end());
+  save(dir, "valid_f32_lattice_with_steps.blob", lattice_steps);
   std::vector<std::uint8_t> m(first.begin(), first.begin() + first.size() / 2);
   save(dir, "mut_truncated.blob", m);
   m = first;
@@ -61,5 +82,8 @@ int main(int argc, char** argv) {
   m = first;
   m[m.size() - 8] = 0xFF;  // a tree word made huge
   save(dir, "mut_tree_word.blob", m);
+  m = lattice;
+  m[m.size() - 2] ^= 0x01;  // the last lattice record's last mask word
+  save(dir, "mut_lattice_word.blob", m);
   return 0;
 }

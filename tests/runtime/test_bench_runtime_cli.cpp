@@ -10,6 +10,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "empc/blob_format.h"
+#include "explicit/blob_writer.hpp"
+#include "explicit/synthetic_table.hpp"
 #include "real_grid_blob.hpp"
 
 namespace {
@@ -37,6 +40,55 @@ TEST(BenchRuntimeCli, SyntheticJsonHasEveryMode) {
     // full trees of depth 3: every step descends 3 levels per tree and corner
     EXPECT_EQ(r.at("levels_max"), (m == 2 ? 2 : 1) * 4 * 3);
     EXPECT_LE(r.at("macs_max").get<int>(), r.at("macs_bound").get<int>());
+  }
+}
+
+// The static worst case `bench runtime` prints is the blob header's (the deepest tree, the most
+// laws and masks of a lattice leaf), and no replayed step's counted work exceeds it: on a
+// synthetic grid whose every other leaf is a lattice leaf of 5 laws.
+TEST(BenchRuntimeCli, StaticBoundIsTheHeadersAndHolds) {
+  const auto j = nlohmann::json::parse(run(
+      "bench runtime --synthetic --depth 3 --lattice-laws 5 --steps 3000 --no-callgrind --json"));
+  // the blob the bench wrote: the same spec, so the same bytes
+  empc::expl::SyntheticTableSpec spec;
+  spec.n_speed = 9;
+  spec.n_fuel = 11;
+  spec.depth = 3;
+  spec.laws = 64;
+  spec.two_variants = true;
+  spec.lattice_laws = 5;
+  const std::vector<std::uint8_t> blob =
+      empc::expl::write_blob(empc::expl::synthetic_table(spec), empc::expl::BlobScalar::Float32);
+  ASSERT_EQ(j.at("bytes").get<std::size_t>(), blob.size());
+  const auto header = [&](std::size_t at) {
+    std::uint32_t v = 0;
+    for (int i = 0; i < 4; ++i) v |= std::uint32_t(blob[at + i]) << (8 * i);
+    return v;
+  };
+  const unsigned depth = header(EMPC_H_MAX_DEPTH), laws = header(EMPC_H_MAX_LAT_LAWS);
+  const unsigned terms = header(EMPC_H_MAX_LAT_TERMS);
+  ASSERT_EQ(laws, 5u);
+  EXPECT_EQ(j.at("max_depth"), depth);
+  EXPECT_EQ(j.at("max_lattice_laws"), laws);
+  EXPECT_EQ(j.at("max_lattice_terms"), terms);
+  for (int m = 0; m < 3; ++m) {
+    const auto& r = j.at("modes")[m];
+    unsigned levels = 0, n_laws = 0, macs = 0, comparisons = 0;
+    for (const unsigned p : {8u, 4u}) {  // FB, and FF in FF MPC mode
+      if (p == 4 && m != 2) continue;
+      levels += 4 * depth;
+      n_laws += 4 * laws;
+      macs += 4 * (depth * p + laws * 2 * p);
+      comparisons += 4 * (depth + 2 * terms * (laws + 1));
+    }
+    EXPECT_EQ(r.at("levels_bound"), levels) << m;
+    EXPECT_EQ(r.at("laws_bound"), n_laws) << m;
+    EXPECT_EQ(r.at("macs_bound"), macs) << m;
+    EXPECT_EQ(r.at("comparisons_bound"), comparisons) << m;
+    EXPECT_LE(r.at("levels_max").get<unsigned>(), levels) << m;
+    EXPECT_LE(r.at("laws_max").get<unsigned>(), n_laws) << m;
+    EXPECT_LE(r.at("macs_max").get<unsigned>(), macs) << m;
+    EXPECT_GT(r.at("laws_max").get<unsigned>(), (m == 2 ? 8u : 4u)) << m;  // lattices were hit
   }
 }
 
