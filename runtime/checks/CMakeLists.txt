@@ -9,6 +9,8 @@ set_target_properties(empc_runtime_no_heap PROPERTIES C_STANDARD 99 C_EXTENSIONS
 target_compile_options(empc_runtime_no_heap PRIVATE -Wall -Wextra -Werror)
 add_test(NAME runtime_no_heap
          COMMAND empc_runtime_no_heap ${PROJECT_SOURCE_DIR}/fuzz/corpus/valid_f64_depth3.blob)
+add_test(NAME runtime_no_heap_lattice
+         COMMAND empc_runtime_no_heap ${PROJECT_SOURCE_DIR}/fuzz/corpus/valid_f32_lattice.blob)
 add_test(NAME runtime_symbols
          COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:empc_runtime>
                  -DSANITIZE=${EMPC_SANITIZE}
