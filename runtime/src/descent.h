@@ -13,7 +13,8 @@ typedef struct ctrl_view {
   const unsigned char* hp;     /* its hyperplanes */
   const unsigned char* law;    /* its laws */
   const unsigned char* box;    /* theta_lb then theta_ub */
-  const unsigned char* lat;    /* its lattice records (blob_format.h) */
+  const unsigned char* rec;    /* its record: where its lattice records are, read when needed */
+  const unsigned char* lat;    /* the blob's lattice table */
   uint32_t root, depth;        /* the root's code (blob_format.h), the deepest leaf's level */
   size_t hp_bytes, law_bytes;  /* one hyperplane, one law */
 } ctrl_view;
@@ -32,7 +33,10 @@ EMPC_HOT ctrl_view view_controller(const empc_ctrl* c, uint32_t ctrl, const int 
   v.hp = scalar_at(s, empc_rd_u32(rec + 4u * EMPC_C_HP_FIRST), f32);
   v.law = scalar_at(s, empc_rd_u32(rec + 4u * EMPC_C_LAW_FIRST), f32);
   v.box = scalar_at(s, empc_rd_u32(rec + 4u * EMPC_C_BOX), f32);
-  v.lat = wd + 4u * ((size_t)c->lat_words + (size_t)empc_rd_u32(rec + 4u * EMPC_C_LAT_FIRST));
+  /* only a lattice leaf reads its controller's first lattice word: a law leaf's step pays
+   * nothing for it */
+  v.rec = rec;
+  v.lat = wd + 4u * (size_t)c->lat_words;
   v.root = empc_rd_u32(rec + 4u * EMPC_C_ROOT);
   v.depth = empc_rd_u32(rec + 4u * EMPC_C_DEPTH);
   v.hp_bytes = (f32 ? 4u : 8u) * ((size_t)empc_rd_u32(rec + 4u * EMPC_C_P) + 1u);
@@ -57,7 +61,7 @@ EMPC_HOT const unsigned char* law_at(const ctrl_view* v, uint32_t law) {
   return v->law + v->law_bytes * law;
 }
 EMPC_HOT const unsigned char* lattice_at(const ctrl_view* v, uint32_t offset) {
-  return v->lat + 4u * (size_t)offset;
+  return v->lat + 4u * ((size_t)empc_rd_u32(v->rec + 4u * EMPC_C_LAT_FIRST) + offset);
 }
 
 /* A leaf's code names a lattice record (else a law). */
@@ -65,10 +69,24 @@ EMPC_HOT int is_lattice(uint32_t code) {
   return (code & (EMPC_TREE_LEAF | EMPC_TREE_LATTICE)) == (EMPC_TREE_LEAF | EMPC_TREE_LATTICE);
 }
 
-/* Where what a leaf reads first is: its law, or its lattice record. */
-EMPC_HOT const unsigned char* leaf_at(const ctrl_view* v, uint32_t code) {
-  return is_lattice(code) ? lattice_at(v, code & EMPC_TREE_MAX_LEAF)
-                          : law_at(v, code & EMPC_TREE_MAX_LEAF);
+/* Where a lattice leaf's record is. */
+EMPC_HOT const unsigned char* leaf_lattice(const ctrl_view* v, uint32_t code) {
+  return lattice_at(v, code & EMPC_TREE_MAX_LEAF);
+}
+
+/* Requests a lattice leaf's record. A call of its own: the compiler cannot turn it into work
+ * done for every leaf (it did, computing the lattice address of law leaves too). */
+EMPC_APART void prefetch_lattice(const ctrl_view* v, uint32_t code) {
+  EMPC_PREFETCH(leaf_lattice(v, code));
+}
+
+/* Requests what a leaf reads first: its law, or its lattice record. */
+EMPC_HOT void prefetch_leaf(const ctrl_view* v, uint32_t code) {
+  if (EMPC_UNLIKELY(code & EMPC_TREE_LATTICE)) {
+    prefetch_lattice(v, code);
+  } else {
+    EMPC_PREFETCH(law_at(v, code & EMPC_TREE_MAX_LEAF));
+  }
 }
 
 /* Requests what a descent of this controller reads first: the box, the root's record and its
@@ -79,7 +97,11 @@ EMPC_HOT void prefetch_start(const ctrl_view* v, const uint32_t p, const int f32
   EMPC_PREFETCH(v->box);
   EMPC_PREFETCH(v->box + (f32 ? 4u : 8u) * (2u * p - 1u)); /* theta_ub's end: maybe a line on */
   EMPC_PREFETCH(split_at(v, 0));
-  EMPC_PREFETCH((v->root & EMPC_TREE_LEAF) ? leaf_at(v, v->root) : hp_at(v, v->root));
+  if (v->root & EMPC_TREE_LEAF) {
+    prefetch_leaf(v, v->root);
+  } else {
+    EMPC_PREFETCH(hp_at(v, v->root));
+  }
 }
 
 /* The split children of split `at`, from its record: the child on `side` (0 left, 1 right), as
@@ -110,10 +132,12 @@ EMPC_HOT uint32_t leaf_law(uint32_t code) {
 }
 
 /* Requests what a descent reads at the child `c`: a split's record and hyperplane, or a leaf's
- * law or lattice record. */
+ * law. A lattice leaf's record is not requested here: telling the two leaves apart at every
+ * level cost law leaves about 100 instructions a step (callgrind, demo blob), so the record is
+ * read once the descents are over, and the law address requested for it is a harmless miss. */
 EMPC_HOT void prefetch_child(const ctrl_view* v, const tree_pos c) {
   if (c.code & EMPC_TREE_LEAF) {
-    EMPC_PREFETCH(leaf_at(v, c.code));
+    EMPC_PREFETCH(law_at(v, c.code & EMPC_TREE_MAX_LEAF));
   } else {
     EMPC_PREFETCH(split_at(v, c.split));
     EMPC_PREFETCH(hp_at(v, c.code));
@@ -207,12 +231,31 @@ EMPC_HOT int eval_controller(const empc_ctrl* c, uint32_t ctrl, double* theta, d
     descend(&v, &pos, theta, p, f32);
   *levels = lvl;
   if (is_lattice(pos.code)) {
-    *laws = eval_lattice(&v, leaf_at(&v, pos.code), theta, out, p, f32);
+    *laws = eval_lattice(&v, leaf_lattice(&v, pos.code), theta, out, p, f32);
   } else {
     eval_law(&v, leaf_law(pos.code), theta, out, p, f32);
     *laws = 1;
   }
   return clamped;
+}
+
+/* Corners `first` to 3's leaves, the first a lattice leaf: every lattice's laws requested first,
+ * then each corner's leaf evaluated. */
+EMPC_HOT void lattice_corners(const ctrl_view v[4], const tree_pos pos[4],
+                              double theta[4][EMPC_P_MAX], double out[4][2], uint32_t laws[4],
+                              const uint32_t first, const uint32_t p, const int f32) {
+  uint32_t n;
+  for (n = first; n < 4; ++n) {
+    if (is_lattice(pos[n].code)) prefetch_lattice_laws(&v[n], leaf_lattice(&v[n], pos[n].code));
+  }
+  for (n = first; n < 4; ++n) {
+    if (is_lattice(pos[n].code)) {
+      laws[n] = eval_lattice(&v[n], leaf_lattice(&v[n], pos[n].code), theta[n], out[n], p, f32);
+    } else {
+      eval_law(&v[n], leaf_law(pos[n].code), theta[n], out[n], p, f32);
+      laws[n] = 1;
+    }
+  }
 }
 
 /* The first moves of four corners' controllers of one kind at their theta (already clamped onto
@@ -252,16 +295,14 @@ EMPC_HOT void blob_moves(const ctrl_view v[4], double theta[4][EMPC_P_MAX], doub
     }
     if (!walking) break;
   }
+  /* law leaves as before, one test each; from the first lattice leaf on, the lattice path */
   for (n = 0; n < 4; ++n) {
-    if (is_lattice(pos[n].code)) prefetch_lattice_laws(&v[n], leaf_at(&v[n], pos[n].code));
-  }
-  for (n = 0; n < 4; ++n) {
-    if (is_lattice(pos[n].code)) {
-      laws[n] = eval_lattice(&v[n], leaf_at(&v[n], pos[n].code), theta[n], out[n], p, f32);
-    } else {
-      eval_law(&v[n], leaf_law(pos[n].code), theta[n], out[n], p, f32);
-      laws[n] = 1;
+    if (EMPC_UNLIKELY(is_lattice(pos[n].code))) {
+      lattice_corners(v, pos, theta, out, laws, n, p, f32);
+      return;
     }
+    eval_law(&v[n], leaf_law(pos[n].code), theta[n], out[n], p, f32);
+    laws[n] = 1;
   }
 }
 

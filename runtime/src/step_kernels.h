@@ -15,10 +15,16 @@
 
 #if defined(__GNUC__)
 #define EMPC_HOT static inline __attribute__((always_inline))
+/* Out of the hot path's line: a function the common path does not run (its call sites pass
+ * constant p and scalar type, which the compiler propagates into a specialised copy). */
+#define EMPC_APART static __attribute__((noinline))
 #define EMPC_PREFETCH(ptr) __builtin_prefetch((ptr))
+#define EMPC_UNLIKELY(x) __builtin_expect(!!(x), 0)
 #else
 #define EMPC_HOT static inline
+#define EMPC_APART static
 #define EMPC_PREFETCH(ptr) ((void)(ptr))
+#define EMPC_UNLIKELY(x) (x)
 #endif
 
 EMPC_HOT double rd_at(const unsigned char* p, const int f32) {
