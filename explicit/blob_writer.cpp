@@ -81,37 +81,14 @@ class ControllerEncoder {
       }
       return index;
     };
-    // A lattice leaf's record: its laws interned with the law leaves', identical records stored
-    // once.
-    const auto lattice = [&](const LatticeLeaf& l) -> std::uint32_t {
-      std::vector<std::uint32_t> laws, masks;
-      for (const int law : l.laws)
-        laws.push_back(intern(law_index, law_values(c.laws[law], p), e.laws));
-      for (const auto& t : l.terms) masks.insert(masks.end(), t.begin(), t.end());
-      const auto n = static_cast<std::uint32_t>(laws.size());
-      const auto t0 = static_cast<std::uint32_t>(l.terms[0].size());
-      const auto t1 = static_cast<std::uint32_t>(l.terms[1].size());
-      std::vector<std::uint32_t> rec{n | t0 << 8 | t1 << 16};
-      for (const auto* half : {&laws, &masks}) {
-        for (std::size_t i = 0; i < half->size(); i += 2)
-          rec.push_back((*half)[i] | (i + 1 < half->size() ? (*half)[i + 1] << 16 : 0u));
-      }
-      const auto [it, added] = lat_index.emplace(rec, static_cast<std::uint32_t>(e.lat.size()));
-      if (added) {
-        e.lat.insert(e.lat.end(), rec.begin(), rec.end());
-        ++e.lattices;
-        e.max_lat_laws = std::max(e.max_lat_laws, n);
-        e.max_lat_terms = std::max({e.max_lat_terms, t0, t1});
-      }
-      return it->second;
-    };
     std::deque<int> queue;
     std::uint32_t named = 0;
     // The code of node `src`; a split is queued and numbered.
     const auto name = [&](int src) -> std::uint32_t {
       const TreeNode& n = c.nodes[static_cast<std::size_t>(src)];
       if (n.left < 0 && n.right < 0 && n.lattice >= 0) {
-        const std::uint32_t at = lattice(c.lattices[static_cast<std::size_t>(n.lattice)]);
+        const std::uint32_t at =
+            lattice(c, c.lattices[static_cast<std::size_t>(n.lattice)], p, law_index, lat_index, e);
         return EMPC_TREE_LEAF | EMPC_TREE_LATTICE | code(at, EMPC_TREE_MAX_LEAF, "lattice words");
       }
       if (n.left < 0 && n.right < 0) {
@@ -213,6 +190,35 @@ class ControllerEncoder {
                        std::to_string(depth[0]));
     }
     if (copies[0] > kMaxCopy) fail("tree", "at most 2^24 nodes once shared subtrees are copied");
+  }
+
+  // A lattice leaf's record (blob_format.h) and its offset in e.lat: its laws interned with the
+  // law leaves', identical records stored once.
+  std::uint32_t lattice(const ExplicitController& c, const LatticeLeaf& l, int p,
+                        std::map<std::vector<double>, std::uint32_t>& law_index,
+                        std::map<std::vector<std::uint32_t>, std::uint32_t>& lat_index,
+                        Encoded& e) const {
+    std::vector<std::uint32_t> laws, masks;
+    for (const int law : l.laws)
+      laws.push_back(
+          intern(law_index, law_values(c.laws[static_cast<std::size_t>(law)], p), e.laws));
+    for (const auto& t : l.terms) masks.insert(masks.end(), t.begin(), t.end());
+    const auto n = static_cast<std::uint32_t>(laws.size());
+    const auto t0 = static_cast<std::uint32_t>(l.terms[0].size());
+    const auto t1 = static_cast<std::uint32_t>(l.terms[1].size());
+    std::vector<std::uint32_t> rec{n | t0 << 8 | t1 << 16};
+    for (const auto* half : {&laws, &masks}) {
+      for (std::size_t i = 0; i < half->size(); i += 2)
+        rec.push_back((*half)[i] | (i + 1 < half->size() ? (*half)[i + 1] << 16 : 0u));
+    }
+    const auto [it, added] = lat_index.emplace(rec, static_cast<std::uint32_t>(e.lat.size()));
+    if (added) {
+      e.lat.insert(e.lat.end(), rec.begin(), rec.end());
+      ++e.lattices;
+      e.max_lat_laws = std::max(e.max_lat_laws, n);
+      e.max_lat_terms = std::max({e.max_lat_terms, t0, t1});
+    }
+    return it->second;
   }
 
   // Every lattice as the runtime reads it (blob_format.h): 1 to EMPC_MAX_LATTICE_LAWS laws in

@@ -239,12 +239,16 @@ EMPC_HOT int eval_controller(const empc_ctrl* c, uint32_t ctrl, double* theta, d
   return clamped;
 }
 
-/* Corners `first` to 3's leaves, the first a lattice leaf: every lattice's laws requested first,
- * then each corner's leaf evaluated. */
+/* Corners `first` to 3's leaves, the first a lattice leaf: the lattice records requested
+ * together (their misses overlap), then every lattice's laws, then each corner's leaf
+ * evaluated. */
 EMPC_HOT void lattice_corners(const ctrl_view v[4], const tree_pos pos[4],
                               double theta[4][EMPC_P_MAX], double out[4][2], uint32_t laws[4],
                               const uint32_t first, const uint32_t p, const int f32) {
   uint32_t n;
+  for (n = first; n < 4; ++n) {
+    if (is_lattice(pos[n].code)) EMPC_PREFETCH(leaf_lattice(&v[n], pos[n].code));
+  }
   for (n = first; n < 4; ++n) {
     if (is_lattice(pos[n].code)) prefetch_lattice_laws(&v[n], leaf_lattice(&v[n], pos[n].code));
   }
