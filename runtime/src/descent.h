@@ -241,11 +241,11 @@ EMPC_HOT int eval_controller(const empc_ctrl* c, uint32_t ctrl, double* theta, d
 
 /* Corners `first` to 3's leaves, the first a lattice leaf: the lattice records requested
  * together (their misses overlap), then every lattice's laws, then each corner's leaf
- * evaluated. */
-EMPC_HOT void lattice_corners(const ctrl_view v[4], const tree_pos pos[4],
-                              double theta[4][EMPC_P_MAX], double out[4][2], uint32_t laws[4],
-                              const uint32_t first, const uint32_t p, const int f32) {
-  uint32_t n;
+ * evaluated. Returns the laws they evaluated. */
+EMPC_HOT uint32_t lattice_corners(const ctrl_view v[4], const tree_pos pos[4],
+                                  double theta[4][EMPC_P_MAX], double out[4][2],
+                                  const uint32_t first, const uint32_t p, const int f32) {
+  uint32_t n, laws = 0;
   for (n = first; n < 4; ++n) {
     if (is_lattice(pos[n].code)) EMPC_PREFETCH(leaf_lattice(&v[n], pos[n].code));
   }
@@ -254,22 +254,24 @@ EMPC_HOT void lattice_corners(const ctrl_view v[4], const tree_pos pos[4],
   }
   for (n = first; n < 4; ++n) {
     if (is_lattice(pos[n].code)) {
-      laws[n] = eval_lattice(&v[n], leaf_lattice(&v[n], pos[n].code), theta[n], out[n], p, f32);
+      laws += eval_lattice(&v[n], leaf_lattice(&v[n], pos[n].code), theta[n], out[n], p, f32);
     } else {
       eval_law(&v[n], leaf_law(pos[n].code), theta[n], out[n], p, f32);
-      laws[n] = 1;
+      ++laws;
     }
   }
+  return laws;
 }
 
 /* The first moves of four corners' controllers of one kind at their theta (already clamped onto
  * each box): the four trees descended in lockstep, then the leaves (a lattice leaf's laws all
- * requested before any corner's leaf is evaluated); levels[n] counts corner n's levels, laws[n]
- * the laws its leaf evaluated. The four descents are independent chains of dependent loads;
- * interleaved level by level the processor overlaps them, where one after the other each waited for
- * its own loads (and a mispredicted leaf exit) before the next began. */
-EMPC_HOT void blob_moves(const ctrl_view v[4], double theta[4][EMPC_P_MAX], double out[4][2],
-                         uint32_t levels[4], uint32_t laws[4], const uint32_t p, const int f32) {
+ * requested before any corner's leaf is evaluated); levels[n] counts corner n's levels. Returns
+ * the laws the four leaves evaluated (4 at law leaves: the counter costs them nothing). The four
+ * descents are independent chains of dependent loads; interleaved level by level the processor
+ * overlaps them, where one after the other each waited for its own loads (and a mispredicted leaf
+ * exit) before the next began. */
+EMPC_HOT uint32_t blob_moves(const ctrl_view v[4], double theta[4][EMPC_P_MAX], double out[4][2],
+                             uint32_t levels[4], const uint32_t p, const int f32) {
   tree_pos pos[4];
   uint32_t n, lvl, deepest = 0;
   for (n = 0; n < 4; ++n) {
@@ -302,12 +304,11 @@ EMPC_HOT void blob_moves(const ctrl_view v[4], double theta[4][EMPC_P_MAX], doub
   /* law leaves as before, one test each; from the first lattice leaf on, the lattice path */
   for (n = 0; n < 4; ++n) {
     if (EMPC_UNLIKELY(is_lattice(pos[n].code))) {
-      lattice_corners(v, pos, theta, out, laws, n, p, f32);
-      return;
+      return n + lattice_corners(v, pos, theta, out, n, p, f32);
     }
     eval_law(&v[n], leaf_law(pos[n].code), theta[n], out[n], p, f32);
-    laws[n] = 1;
   }
+  return 4u;
 }
 
 #endif /* EMPC_DESCENT_H */

@@ -172,19 +172,20 @@ EMPC_HOT int clamp_corners(const ctrl_view v[4], double theta[4][EMPC_P_MAX], co
 }
 
 /* The first moves of the four corners' controllers of one kind at their clamped theta, the
- * levels each took and the laws each evaluated: the one place a corner's law comes from. On the
- * ECU (no outside law) the blob's point location; off it the caller's law, asked about the four
- * corners at once (one law per corner). Returns 1 when the caller's law failed, else 0. */
+ * levels each took and (in *laws) the laws the four evaluated: the one place a corner's law comes
+ * from. On the ECU (no outside law) the blob's point location; off it the caller's law, asked
+ * about the four corners at once (one law per corner). Returns 1 when the caller's law failed,
+ * else 0. */
 EMPC_HOT int corner_moves(const ctrl_view v[4], const step_work* s, const uint32_t kind,
                           double theta[4][EMPC_P_MAX], double move[4][2], uint32_t levels[4],
-                          uint32_t laws[4], const uint32_t p, const int f32,
-                          const outside_law* law) {
+                          uint32_t* laws, const uint32_t p, const int f32, const outside_law* law) {
   empc_corner q[4];
   uint32_t n;
   if (law->fn == NULL) {
-    blob_moves(v, theta, move, levels, laws, p, f32);
+    *laws = blob_moves(v, theta, move, levels, p, f32);
     return 0;
   }
+  *laws = 4u;
   for (n = 0; n < 4; ++n) {
     q[n].node = s->k[n].node;
     q[n].variant = s->variant[n];
@@ -192,7 +193,6 @@ EMPC_HOT int corner_moves(const ctrl_view v[4], const step_work* s, const uint32
     q[n].theta = theta[n];
     move[n][0] = move[n][1] = 0.0;
     levels[n] = 0;
-    laws[n] = 1;
   }
   return law->fn(law->ctx, kind, q, move, levels) != 0;
 }
@@ -203,7 +203,7 @@ EMPC_HOT int corner_moves(const ctrl_view v[4], const step_work* s, const uint32
 EMPC_HOT int feedforward(const empc_ctrl* c, const int mode, step_work* s, const int f32,
                          const outside_law* law) {
   ctrl_view ff[4];
-  uint32_t lv[4], nl[4], n, m;
+  uint32_t lv[4], laws, n, m;
   double theta[4][EMPC_P_MAX], ut[4][2];
   if (mode == EMPC_MODE_LUT_FF) {
     s->u_ff[0] = s->lpv[EMPC_NS_U_SS];
@@ -220,11 +220,12 @@ EMPC_HOT int feedforward(const empc_ctrl* c, const int mode, step_work* s, const
     }
   }
   if (clamp_corners(ff, theta, EMPC_P_FF, f32)) s->flags |= EMPC_F_THETA_FF_CLAMPED;
-  if (corner_moves(ff, s, 1u, theta, ut, lv, nl, EMPC_P_FF, f32, law)) return 1;
+  if (corner_moves(ff, s, 1u, theta, ut, lv, &laws, EMPC_P_FF, f32, law)) return 1;
+  s->laws += laws;
+  s->macs += EMPC_NU * laws * EMPC_P_FF;
   for (n = 0; n < 4; ++n) {
     s->levels += lv[n];
-    s->laws += nl[n];
-    s->macs += (lv[n] + EMPC_NU * nl[n]) * EMPC_P_FF;
+    s->macs += lv[n] * EMPC_P_FF;
     for (m = 0; m < 2; ++m) {
       s->u_ff[m] += s->k[n].w * (node_field(c, s->k[n].node, EMPC_NS_U_SS + m, f32) + ut[n][m]);
     }
@@ -245,7 +246,7 @@ EMPC_HOT void combine(const empc_ctrl* c, const int mode, step_work* s) {
 /* The feedback: du_0 blended over the corners' FB controllers at theta_fb = [dx, e, x_prev,
  * ubar_prev], the same for every corner before clamping. Returns 1 when an outside law failed. */
 EMPC_HOT int feedback(step_work* s, const int f32, const outside_law* law) {
-  uint32_t lv[4], nl[4], n, m;
+  uint32_t lv[4], laws, n, m;
   double theta[4][EMPC_P_MAX], d[4][2];
   for (n = 0; n < 4; ++n) {
     for (m = 0; m < 2; ++m) {
@@ -256,11 +257,12 @@ EMPC_HOT int feedback(step_work* s, const int f32, const outside_law* law) {
     }
   }
   if (clamp_corners(s->fb, theta, EMPC_P_FB, f32)) s->flags |= EMPC_F_THETA_FB_CLAMPED;
-  if (corner_moves(s->fb, s, 0u, theta, d, lv, nl, EMPC_P_FB, f32, law)) return 1;
+  if (corner_moves(s->fb, s, 0u, theta, d, lv, &laws, EMPC_P_FB, f32, law)) return 1;
+  s->laws += laws;
+  s->macs += EMPC_NU * laws * EMPC_P_FB;
   for (n = 0; n < 4; ++n) {
     s->levels += lv[n];
-    s->laws += nl[n];
-    s->macs += (lv[n] + EMPC_NU * nl[n]) * EMPC_P_FB;
+    s->macs += lv[n] * EMPC_P_FB;
     s->du0[0] += s->k[n].w * d[n][0];
     s->du0[1] += s->k[n].w * d[n][1];
   }
