@@ -263,6 +263,27 @@ EMPC_HOT uint32_t lattice_corners(const ctrl_view v[4], const tree_pos pos[4],
   return laws;
 }
 
+/* lattice_corners for each tree kind and scalar type, out of line: inlined into the descent it
+ * made the law leaves' step 3 % slower (12 ns of 405 in FF MPC mode on the demo blob, a timing
+ * loop over a recorded walk), though it never ran there. Each copy keeps p and the scalar type
+ * constant. */
+EMPC_APART uint32_t lattice_fb_f32(const ctrl_view v[4], const tree_pos pos[4],
+                                   double theta[4][EMPC_P_MAX], double out[4][2], uint32_t first) {
+  return lattice_corners(v, pos, theta, out, first, EMPC_P_FB, 1);
+}
+EMPC_APART uint32_t lattice_fb_f64(const ctrl_view v[4], const tree_pos pos[4],
+                                   double theta[4][EMPC_P_MAX], double out[4][2], uint32_t first) {
+  return lattice_corners(v, pos, theta, out, first, EMPC_P_FB, 0);
+}
+EMPC_APART uint32_t lattice_ff_f32(const ctrl_view v[4], const tree_pos pos[4],
+                                   double theta[4][EMPC_P_MAX], double out[4][2], uint32_t first) {
+  return lattice_corners(v, pos, theta, out, first, EMPC_P_FF, 1);
+}
+EMPC_APART uint32_t lattice_ff_f64(const ctrl_view v[4], const tree_pos pos[4],
+                                   double theta[4][EMPC_P_MAX], double out[4][2], uint32_t first) {
+  return lattice_corners(v, pos, theta, out, first, EMPC_P_FF, 0);
+}
+
 /* The first moves of four corners' controllers of one kind at their theta (already clamped onto
  * each box): the four trees descended in lockstep, then the leaves (a lattice leaf's laws all
  * requested before any corner's leaf is evaluated); levels[n] counts corner n's levels. Returns
@@ -273,7 +294,7 @@ EMPC_HOT uint32_t lattice_corners(const ctrl_view v[4], const tree_pos pos[4],
 EMPC_HOT uint32_t blob_moves(const ctrl_view v[4], double theta[4][EMPC_P_MAX], double out[4][2],
                              uint32_t levels[4], const uint32_t p, const int f32) {
   tree_pos pos[4];
-  uint32_t n, lvl, deepest = 0;
+  uint32_t n, lvl, deepest = 0, lattices;
   for (n = 0; n < 4; ++n) {
     pos[n].split = 0;
     pos[n].code = v[n].root;
@@ -301,13 +322,15 @@ EMPC_HOT uint32_t blob_moves(const ctrl_view v[4], double theta[4][EMPC_P_MAX], 
     }
     if (!walking) break;
   }
-  /* law leaves as before, one test each; from the first lattice leaf on, the lattice path */
-  for (n = 0; n < 4; ++n) {
-    if (EMPC_UNLIKELY(is_lattice(pos[n].code))) {
-      return n + lattice_corners(v, pos, theta, out, n, p, f32);
-    }
-    eval_law(&v[n], leaf_law(pos[n].code), theta[n], out[n], p, f32);
+  /* One test for the four corners (a lattice code has both top bits set), then law leaves as
+   * before; a test per corner inside the loop cost law leaves 3 %. */
+  lattices = (pos[0].code & pos[0].code << 1) | (pos[1].code & pos[1].code << 1) |
+             (pos[2].code & pos[2].code << 1) | (pos[3].code & pos[3].code << 1);
+  if (EMPC_UNLIKELY(lattices & EMPC_TREE_LEAF)) {
+    if (p == EMPC_P_FB) return (f32 ? lattice_fb_f32 : lattice_fb_f64)(v, pos, theta, out, 0);
+    return (f32 ? lattice_ff_f32 : lattice_ff_f64)(v, pos, theta, out, 0);
   }
+  for (n = 0; n < 4; ++n) eval_law(&v[n], leaf_law(pos[n].code), theta[n], out[n], p, f32);
   return 4u;
 }
 
