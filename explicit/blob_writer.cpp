@@ -449,7 +449,8 @@ std::vector<std::uint8_t> write_blob(const ControllerTable& table, BlobScalar sc
     rec[EMPC_C_BOX] = box;
     rec[EMPC_C_DEPTH] = e.depth;
     rec[EMPC_C_ROOT] = e.root;
-    // a controller without lattice leaves has all-zero lattice fields, as a blob without any has
+    // for now from the lattice table's start; made relative to the record below. A controller
+    // without lattice leaves has all-zero lattice fields, as a blob without any has.
     rec[EMPC_C_LAT_FIRST] = e.lat.empty() ? 0u : static_cast<std::uint32_t>(lat_words.size());
     rec[EMPC_C_N_LAT_WORDS] = static_cast<std::uint32_t>(e.lat.size());
     ctrl_words.insert(ctrl_words.end(), rec, rec + EMPC_CTRL_WORDS);
@@ -473,6 +474,12 @@ std::vector<std::uint8_t> write_blob(const ControllerTable& table, BlobScalar sc
   words.insert(words.end(), tree_words.begin(), tree_words.end());
   const auto lat_words_at = lat_words.empty() ? 0u : static_cast<std::uint32_t>(words.size());
   words.insert(words.end(), lat_words.begin(), lat_words.end());
+  // EMPC_C_LAT_FIRST counts from the controller's own record (blob_format.h)
+  for (std::size_t k = 0; k < ctrls.size(); ++k) {
+    const std::size_t at = ctrl_words_at + k * EMPC_CTRL_WORDS;
+    if (words[at + EMPC_C_N_LAT_WORDS] != 0)
+      words[at + EMPC_C_LAT_FIRST] += lat_words_at - static_cast<std::uint32_t>(at);
+  }
 
   const std::size_t ssize = scalar == BlobScalar::Float32 ? 4 : 8;
   const std::size_t scalars_offset = EMPC_BLOB_HEADER_SIZE;

@@ -14,7 +14,6 @@ typedef struct ctrl_view {
   const unsigned char* law;    /* its laws */
   const unsigned char* box;    /* theta_lb then theta_ub */
   const unsigned char* rec;    /* its record: where its lattice records are, read when needed */
-  const unsigned char* lat;    /* the blob's lattice table */
   uint32_t root, depth;        /* the root's code (blob_format.h), the deepest leaf's level */
   size_t hp_bytes, law_bytes;  /* one hyperplane, one law */
 } ctrl_view;
@@ -33,10 +32,9 @@ EMPC_HOT ctrl_view view_controller(const empc_ctrl* c, uint32_t ctrl, const int 
   v.hp = scalar_at(s, empc_rd_u32(rec + 4u * EMPC_C_HP_FIRST), f32);
   v.law = scalar_at(s, empc_rd_u32(rec + 4u * EMPC_C_LAW_FIRST), f32);
   v.box = scalar_at(s, empc_rd_u32(rec + 4u * EMPC_C_BOX), f32);
-  /* only a lattice leaf reads its controller's first lattice word: a law leaf's step pays
-   * nothing for it */
+  /* only a lattice leaf reads where its controller's lattice records are (counted from the
+   * record, so the record is all it needs): a law leaf's step pays nothing for it */
   v.rec = rec;
-  v.lat = wd + 4u * (size_t)c->lat_words;
   v.root = empc_rd_u32(rec + 4u * EMPC_C_ROOT);
   v.depth = empc_rd_u32(rec + 4u * EMPC_C_DEPTH);
   v.hp_bytes = (f32 ? 4u : 8u) * ((size_t)empc_rd_u32(rec + 4u * EMPC_C_P) + 1u);
@@ -61,7 +59,7 @@ EMPC_HOT const unsigned char* law_at(const ctrl_view* v, uint32_t law) {
   return v->law + v->law_bytes * law;
 }
 EMPC_HOT const unsigned char* lattice_at(const ctrl_view* v, uint32_t offset) {
-  return v->lat + 4u * ((size_t)empc_rd_u32(v->rec + 4u * EMPC_C_LAT_FIRST) + offset);
+  return v->rec + 4u * ((size_t)empc_rd_u32(v->rec + 4u * EMPC_C_LAT_FIRST) + offset);
 }
 
 /* A leaf's code names a lattice record (else a law). */

@@ -225,7 +225,7 @@ static empc_status check_controllers(const empc_ctrl* c) {
     const uint32_t p = empc_word(c, w + EMPC_C_P);
     const uint32_t n_splits = empc_word(c, w + EMPC_C_N_SPLITS);
     const uint32_t box = empc_word(c, w + EMPC_C_BOX);
-    const uint32_t lat_first = empc_word(c, w + EMPC_C_LAT_FIRST);
+    const uint32_t lat_from = empc_word(c, w + EMPC_C_LAT_FIRST); /* from the record */
     uint32_t depth = 0;
     ctrl_tables t;
     empc_status s;
@@ -237,10 +237,17 @@ static empc_status check_controllers(const empc_ctrl* c) {
     if (!fits(empc_word(c, w + EMPC_C_SPLIT_FIRST), n_splits, 1, c->n_tree_nodes) ||
         !fits(empc_word(c, w + EMPC_C_HP_FIRST), t.n_hp, p + 1, c->n_scalars) ||
         !fits(empc_word(c, w + EMPC_C_LAW_FIRST), t.n_laws, EMPC_NU * (p + 1), c->n_scalars) ||
-        !fits(box, 2, p, c->n_scalars) || !fits(lat_first, t.n_lat, 1, c->n_lat_words)) {
+        !fits(box, 2, p, c->n_scalars)) {
       return EMPC_E_RANGE;
     }
-    t.lat = c->lat_words + lat_first; /* below n_words: the lattice table fits the section */
+    /* its lattice words inside the lattice table (so below n_words), the field 0 without any */
+    t.lat = (uint32_t)((uint64_t)w + lat_from);
+    if (t.n_lat == 0
+            ? lat_from != 0
+            : (uint64_t)w + lat_from < c->lat_words ||
+                  (uint64_t)w + lat_from + t.n_lat > (uint64_t)c->lat_words + c->n_lat_words) {
+      return EMPC_E_RANGE;
+    }
     for (m = 0; m < p; ++m) {
       if (!(empc_scalar(c, box + m) <= empc_scalar(c, box + p + m))) return EMPC_E_VALUE;
     }

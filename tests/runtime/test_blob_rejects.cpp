@@ -226,7 +226,10 @@ TEST(BlobRejects, ForgedLatticeFields) {
   EXPECT_EQ(forged(EMPC_H_LAT_WORDS, get(good, EMPC_H_N_WORDS)), EMPC_E_RANGE);
   // controller 0's record: its table outside the lattice table, or cutting a record short (or
   // taking in a word of the next controller's, too short to be a record)
-  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_LAT_FIRST), n_lat), EMPC_E_RANGE);
+  const std::uint32_t lat_from = get(good, ctrl_field(good, 0, EMPC_C_LAT_FIRST));
+  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_LAT_FIRST), 0), EMPC_E_RANGE);  // its own record
+  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_LAT_FIRST), lat_from + n_lat), EMPC_E_RANGE);
+  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_LAT_FIRST), 0xFFFFFFFFu), EMPC_E_RANGE);
   EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_N_LAT_WORDS), 4), EMPC_E_RANGE);
   EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_N_LAT_WORDS), 6), EMPC_E_RANGE);
   // the lattice leaf's code (the root's right child): beyond the controller's table, or at a
@@ -245,7 +248,7 @@ TEST(BlobRejects, ForgedLatticeFields) {
   EXPECT_EQ(forged(tree0 + 4, lattice_code(1)), EMPC_E_LATTICE);  // laws 1 | 2: no masks
   // the record: its header's counts, law indices, masks and unused halves
   const std::size_t rec =
-      word_at(good, get(good, EMPC_H_LAT_WORDS) + get(good, ctrl_field(good, 0, EMPC_C_LAT_FIRST)));
+      word_at(good, get(good, EMPC_H_CTRL_WORDS) + lat_from);  // counted from controller 0's record
   const std::uint32_t head = get(good, rec);
   ASSERT_EQ(head, 3u | 2u << 8 | 1u << 16);
   ASSERT_EQ(get(good, rec + 4), 1u | 2u << 16);

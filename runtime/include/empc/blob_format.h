@@ -146,11 +146,12 @@
 #define EMPC_C_N_HP 3        /* hyperplanes */
 #define EMPC_C_HP_FIRST 4    /* scalar index of the first hyperplane, p + 1 scalars each */
 #define EMPC_C_N_LAWS 5
-#define EMPC_C_LAW_FIRST 6    /* scalar index of the first law, nu * (p + 1) scalars each */
-#define EMPC_C_BOX 7          /* scalar index of theta_lb[p] followed by theta_ub[p] */
-#define EMPC_C_DEPTH 8        /* levels of hyperplanes from the root to its deepest leaf */
-#define EMPC_C_ROOT 9         /* the root's code: its hyperplane (split 0), or a leaf's code */
-#define EMPC_C_LAT_FIRST 10   /* word index of its first lattice word in the lattice table */
+#define EMPC_C_LAW_FIRST 6 /* scalar index of the first law, nu * (p + 1) scalars each */
+#define EMPC_C_BOX 7       /* scalar index of theta_lb[p] followed by theta_ub[p] */
+#define EMPC_C_DEPTH 8     /* levels of hyperplanes from the root to its deepest leaf */
+#define EMPC_C_ROOT 9      /* the root's code: its hyperplane (split 0), or a leaf's code */
+#define EMPC_C_LAT_FIRST \
+  10 /* its first lattice word, in words from this record's first (0 without) */
 #define EMPC_C_N_LAT_WORDS 11 /* words of its lattice records; 0 without lattice leaves */
 
 /* Split record: the first split child's index, then the two children's 16-bit codes. */
