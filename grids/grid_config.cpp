@@ -54,6 +54,20 @@ void read_calibration(const JsonReader& cal, GridConfig& c) {
   if (cs.max_evals < 10) cal.fail("max_evals", "at least 10");
 }
 
+// The `setpoint` section (closed-loop set-point management, SetpointSettings).
+SetpointSettings read_setpoint(const JsonReader& sp) {
+  SetpointSettings s;
+  const JsonReader g = sp.object("egr_smoke_guard");
+  auto& e = s.egr_smoke_guard;
+  e.enabled = g.boolean("enabled");
+  e.lambda_zero = g.number_in("lambda_zero", 0.5, 5.0);
+  e.lambda_full = g.number_in("lambda_full", 0.5, 5.0);
+  if (!(e.lambda_full > e.lambda_zero))
+    g.fail("lambda_full", "a value above lambda_zero (the scale falls from 1 to 0 between them)");
+  e.recover_per_s = g.number_in("recover_per_s", 1e-3, 1e3);
+  return s;
+}
+
 }  // namespace
 
 GridConfig load_grid_config(const std::filesystem::path& path) {
@@ -107,6 +121,7 @@ GridConfig load_grid_config(const std::filesystem::path& path) {
       cs.lambda_target_full_load > cs.lambda_target)
     cal.fail("lambda_target_full_load", "a value in (limits.lambda_min, lambda_target]");
 
+  c.setpoint = read_setpoint(root.object("setpoint"));
   c.tuning = read_tuning_config(root.object("tuning"));
   return c;
 }

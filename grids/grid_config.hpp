@@ -84,6 +84,24 @@ struct LimitSettings {
   double p_im_max_bar = 3.2;  // boost limit
 };
 
+// Set-point management in the closed loop (not used by grid build; the study reads it from the
+// config a grid was built with, tools/sim/egr_smoke_guard.hpp). As an ECU lowers its EGR demand
+// when the air charge runs short, the x_egr set-point given to the FB MPC is the map's r_x_egr
+// times a scale that falls linearly from 1 at lambda_full to 0 at lambda_zero of the expected
+// lambda_O (the current charge with the fuel about to be injected), so the EGR valve closes
+// before the smoke limit rather than after. The scale falls at once and rises at most
+// recover_per_s per second, so the EGR does not come back while the turbo is still spooling.
+struct EgrSmokeGuardSettings {
+  bool enabled = false;
+  double lambda_full = 1.4;    // at or above it the map's r_x_egr
+  double lambda_zero = 1.2;    // at or below it r_x_egr = 0
+  double recover_per_s = 1.0;  // largest rise of the scale per second
+};
+
+struct SetpointSettings {
+  EgrSmokeGuardSettings egr_smoke_guard;
+};
+
 struct GridConfig {
   std::string source;  // file it came from (or "defaults")
   double dt_s = 0.02;
@@ -95,6 +113,7 @@ struct GridConfig {
   CalibrationSettings calibration;
   ExcitationSettings excitation;
   LimitSettings limits;
+  SetpointSettings setpoint;
   TuningConfig tuning;
 };
 

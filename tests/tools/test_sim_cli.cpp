@@ -56,11 +56,11 @@ TEST(SimCli, SimulateWritesTheCsvWithTheDocumentedColumns) {
   std::getline(csv, header);
   EXPECT_EQ(header,
             "t_s,n_e_rpm,u_delta_mg,r_p_im_Pa,r_x_egr,p_im_Pa,x_egr,u_egr_pct,u_vgt_pct,"
-            "u_ff_egr_pct,u_ff_vgt_pct,lambda_O,p_em_Pa,status");
+            "u_ff_egr_pct,u_ff_vgt_pct,lambda_O,p_em_Pa,status,r_x_egr_applied");
   int rows = 0;
   while (std::getline(csv, line)) {
     ++rows;
-    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 13) << line;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 14) << line;
   }
   EXPECT_EQ(rows, 45 * 50);  // the steps scenario: 45 s at 20 ms
   EXPECT_TRUE(fs::exists(j.at("png").get<std::string>()));

@@ -110,7 +110,27 @@ struct StudyCliOptions {
   double tune_range = 3;
   std::string write_config, config, write_grid, write_weights;
   std::vector<int> blocks;  // the online design's move blocks when there is no blob
+  // The EGR smoke guard: "config" (the grid config's setpoint.egr_smoke_guard), "on" or "off",
+  // with the config's band and rate unless these are given.
+  std::string egr_guard = "config";
+  std::vector<double> egr_guard_lambda;  // lambda_full, lambda_zero
+  double egr_guard_recover = 0;          // per second; 0: the config's
 };
+
+// The study's EGR smoke guard from the grid's config and the options that override it.
+grids::EgrSmokeGuardSettings resolve_egr_guard(const StudyCliOptions& o) {
+  grids::EgrSmokeGuardSettings g =
+      sim::grid_setpoint_settings(grids::load_grid(o.study.grid)).egr_smoke_guard;
+  if (o.egr_guard != "config") g.enabled = o.egr_guard == "on";
+  if (!o.egr_guard_lambda.empty()) {
+    if (o.egr_guard_lambda.size() != 2 || !(o.egr_guard_lambda[0] > o.egr_guard_lambda[1]))
+      throw Exit(kExitUsage, "empc study: --egr-guard-lambda: expected FULL,ZERO with FULL > ZERO");
+    g.lambda_full = o.egr_guard_lambda[0];
+    g.lambda_zero = o.egr_guard_lambda[1];
+  }
+  if (o.egr_guard_recover > 0) g.recover_per_s = o.egr_guard_recover;
+  return g;
+}
 
 // The online controllers' formulation: the blob's design, else --blocks, else the shipped one.
 expl::FormulationOptions online_formulation(const StudyCliOptions& o) {
@@ -193,11 +213,16 @@ void run_study_cli(StudyCliOptions o) {
   }
   o.study.impl = sim::parse_impl(o.impl, "--impl");
   o.study.plots = !o.no_plot;
+  if (!o.study.cycle.empty() && o.study.scenario != "whtc")
+    throw Exit(kExitUsage,
+               "empc study: --cycle replaces the WHTC's table: it needs --scenario whtc, got '" +
+                   o.study.scenario + "'");
   if (!o.tune && (o.study.impl == sim::Impl::Explicit || o.study.compare) && o.study.blob.empty())
     throw Exit(kExitUsage,
                "empc study: the explicit controllers (--impl explicit or --compare) "
                "need --blob FILE (from empc compile)");
   o.study.formulation = online_formulation(o);
+  o.study.egr_guard = resolve_egr_guard(o);
   const sim::StudyResult r = sim::run_study(o.study);
   out.text() << r.markdown() << "\n(" << Progress::format_duration(r.seconds) << "; written to "
              << o.study.out_dir.string() << ")\n";
@@ -305,7 +330,10 @@ void register_study(CLI::App& app) {
   sub->add_option("--impl", o->impl, "explicit, online or online-unblocked")
       ->check(CLI::IsMember({"explicit", "online", "online-unblocked"}));
   sub->add_option("--engine", o->study.engine, "Engine parameter file (default: the shipped one)");
-  sub->add_option("--cycle", o->study.cycle, "Normalised WHTC CSV (default: the shipped one)");
+  sub->add_option("--cycle", o->study.cycle,
+                  "A normalised cycle CSV in the WHTC's form (time_s, speed_norm_percent, "
+                  "torque_norm_percent, motoring) run as --scenario whtc (default: the shipped "
+                  "WHTC)");
   sub->add_option("-o,--out", o->study.out_dir, "Output folder")->required();
   sub->add_flag("--compare", o->study.compare,
                 "Also run the other implementation (explicit <-> online) and report the largest "
@@ -327,6 +355,18 @@ void register_study(CLI::App& app) {
                   "Limit the fuel to what gives this lambda_O at the current air charge, as an "
                   "ECU's smoke limiter does (0: off)")
       ->check(CLI::Range(0.0, 3.0));
+  sub->add_option("--egr-guard", o->egr_guard,
+                  "The x_egr set-point's smoke guard (r_x_egr lowered as lambda_O nears the smoke "
+                  "limit): config (the grid config's setpoint.egr_smoke_guard), on or off")
+      ->check(CLI::IsMember({"config", "on", "off"}));
+  sub->add_option("--egr-guard-lambda", o->egr_guard_lambda,
+                  "The guard's band FULL,ZERO: r_x_egr is the map's at lambda_O >= FULL, 0 at "
+                  "<= ZERO (default: the config's)")
+      ->delimiter(',');
+  sub->add_option("--egr-guard-recover", o->egr_guard_recover,
+                  "The guard's largest rise of the set-point's scale per second (default: the "
+                  "config's)")
+      ->check(CLI::Range(0.0, 1000.0));
   sub->add_option("--weights", o->study.weights,
                   "Weights file (from --tune --write-weights) for the online controllers, and "
                   "the start of --tune; default: the grid's");

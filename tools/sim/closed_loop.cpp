@@ -8,12 +8,13 @@
 #include "common/error.hpp"
 #include "common/progress.hpp"
 #include "grids/lpv.hpp"
+#include "tools/sim/egr_smoke_guard.hpp"
 
 namespace empc::sim {
 
 const char* const kTraceCsvHeader =
     "t_s,n_e_rpm,u_delta_mg,r_p_im_Pa,r_x_egr,p_im_Pa,x_egr,u_egr_pct,u_vgt_pct,u_ff_egr_pct,"
-    "u_ff_vgt_pct,lambda_O,p_em_Pa,status";
+    "u_ff_vgt_pct,lambda_O,p_em_Pa,status,r_x_egr_applied";
 
 double smoke_limited_fuel(double demand_mg, double last_mg, double lambda_O, double lambda_limit) {
   if (!(last_mg > 0) || !std::isfinite(lambda_O)) return demand_mg;
@@ -41,12 +42,14 @@ Trace run_closed_loop(const grids::Grid& grid, grids::Plant& plant, LoopControll
   const std::size_t per_tick = std::max<std::size_t>(1, std::lround(1.0 / s.dt_s));
   tr.rows.reserve(s.size());
   const bool limiter = o.smoke_limiter_lambda > 0;
+  EgrSmokeGuard guard(o.egr_guard, s.dt_s);
   double w_last = s.fuel_mg[0];
   for (std::size_t k = 0; k < s.size(); ++k) {
     const double n = s.n_e_rpm[k];
     const double w =
         limiter ? smoke_limited_fuel(s.fuel_mg[k], w_last, y.lambda_O, o.smoke_limiter_lambda)
                 : s.fuel_mg[k];
+    const double lambda_expected = expected_lambda(y.lambda_O, w_last, w);
     w_last = w;
     const grids::LpvPoint at = grids::interpolate(grid, n, w);
     Eigen::Vector2d r = s.hold_setpoint ? at0.r : at.r;
@@ -55,6 +58,7 @@ Trace run_closed_loop(const grids::Grid& grid, grids::Plant& plant, LoopControll
     ci.x = Eigen::Vector2d(y.p_im_Pa * 1e-5, y.x_egr);
     if (noisy) ci.x += Eigen::Vector2d(o.noise_sd[0] * gauss(rng), o.noise_sd[1] * gauss(rng));
     ci.r = r;
+    ci.r[1] *= guard.step(lambda_expected);
     ci.speed_rpm = n;
     ci.fuel_mg = w;
     const ControlOutput u = controller.step(ci, scheme);
@@ -64,7 +68,7 @@ Trace run_closed_loop(const grids::Grid& grid, grids::Plant& plant, LoopControll
     }
     tr.rows.push_back(TraceRow{s.dt_s * static_cast<double>(k), n, w, r[0] * 1e5, r[1], y.p_im_Pa,
                                y.x_egr, u.u[0], u.u[1], u.u_ff[0], u.u_ff[1], y.lambda_O, y.p_em_Pa,
-                               u.flags, at.u_ss[1], limiter ? s.fuel_mg[k] : NAN});
+                               u.flags, at.u_ss[1], limiter ? s.fuel_mg[k] : NAN, ci.r[1]});
     in = grids::PlantInputs{n, w, u.u[0], u.u[1]};
     y = plant.step(in, s.dt_s);
     if (o.progress && (k + 1) % per_tick == 0) o.progress->tick();
@@ -77,9 +81,10 @@ std::string trace_csv(const Trace& t) {
   char line[512];
   for (const TraceRow& r : t.rows) {
     std::snprintf(line, sizeof line,
-                  "%.2f,%.3f,%.4f,%.3f,%.6f,%.3f,%.6f,%.6f,%.6f,%.6f,%.6f,%.5f,%.3f,%u\n", r.t_s,
-                  r.n_e_rpm, r.u_delta_mg, r.r_p_im_Pa, r.r_x_egr, r.p_im_Pa, r.x_egr, r.u_egr_pct,
-                  r.u_vgt_pct, r.u_ff_egr_pct, r.u_ff_vgt_pct, r.lambda_O, r.p_em_Pa, r.status);
+                  "%.2f,%.3f,%.4f,%.3f,%.6f,%.3f,%.6f,%.6f,%.6f,%.6f,%.6f,%.5f,%.3f,%u,%.6f\n",
+                  r.t_s, r.n_e_rpm, r.u_delta_mg, r.r_p_im_Pa, r.r_x_egr, r.p_im_Pa, r.x_egr,
+                  r.u_egr_pct, r.u_vgt_pct, r.u_ff_egr_pct, r.u_ff_vgt_pct, r.lambda_O, r.p_em_Pa,
+                  r.status, std::isnan(r.r_x_egr_applied) ? r.r_x_egr : r.r_x_egr_applied);
     out += line;
   }
   return out;

@@ -10,6 +10,7 @@
 
 #include "common/progress.hpp"
 #include "grids/grid.hpp"
+#include "grids/grid_config.hpp"
 #include "grids/plant.hpp"
 #include "tools/sim/loop_controller.hpp"
 #include "tools/sim/scenario.hpp"
@@ -24,6 +25,9 @@ struct TraceRow {
   double u_ss_vgt_pct;  // the steady VGT position u_ss(rho) (not in the CSV; for the metrics)
   double u_delta_demand_mg = NAN;  // the driver's fuel demand, before the smoke limiter (not in
                                    // the CSV; NAN: no limiter, u_delta_mg is the demand)
+  // The x_egr set-point the controller was given: r_x_egr (the map's, what the errors are
+  // measured against) times the EGR smoke guard's scale (LoopOptions::egr_guard); NAN: as r_x_egr.
+  double r_x_egr_applied = NAN;
 };
 
 struct Trace {
@@ -48,6 +52,9 @@ struct LoopOptions {
   // the set-point see the fuel actually injected. After a fuel cut (no fuel to scale) the first
   // sample is unlimited.
   double smoke_limiter_lambda = 0;
+  // The x_egr set-point's smoke guard (tools/sim/egr_smoke_guard.hpp; disabled by default): the
+  // controller gets r_x_egr lowered as the expected lambda_O nears the smoke limit.
+  grids::EgrSmokeGuardSettings egr_guard;
 };
 
 // `plant`: the engine (tools/engine/engine_plant.hpp) or any other grids::Plant (tests run the
@@ -61,7 +68,8 @@ Trace run_closed_loop(const grids::Grid& grid, grids::Plant& plant, LoopControll
 double smoke_limited_fuel(double demand_mg, double last_mg, double lambda_O, double lambda_limit);
 
 // The CSV: header "t_s,n_e_rpm,u_delta_mg,r_p_im_Pa,r_x_egr,p_im_Pa,x_egr,u_egr_pct,u_vgt_pct,
-// u_ff_egr_pct,u_ff_vgt_pct,lambda_O,p_em_Pa,status" and one row per sample.
+// u_ff_egr_pct,u_ff_vgt_pct,lambda_O,p_em_Pa,status,r_x_egr_applied" and one row per sample
+// (r_x_egr_applied: the set-point the controller got, equal to r_x_egr without the guard).
 std::string trace_csv(const Trace& trace);
 extern const char* const kTraceCsvHeader;
 

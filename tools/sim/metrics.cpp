@@ -13,6 +13,9 @@ namespace {
 // A sample counts as fuel-limited when the limiter withholds more than this: well above the
 // rounding of the limiter's product, well below a torque a driver would notice.
 constexpr double kFuelLimitedMg = 0.01;
+// A sample counts as guarded when the guard lowers r_x_egr by more than this: far above the
+// rounding of a scale of 1, far below any x_egr error the tables show.
+constexpr double kGuardedXegr = 1e-6;
 }  // namespace
 
 RunMetrics run_metrics(const Trace& t, const EngineLimits& lim, double dt, double vgt_max,
@@ -26,6 +29,9 @@ RunMetrics run_metrics(const Trace& t, const EngineLimits& lim, double dt, doubl
     const TraceRow& r = t.rows[k];
     m.e_p_im_bar += std::abs(r.p_im_Pa - r.r_p_im_Pa) * 1e-5;
     m.e_x_egr += std::abs(r.x_egr - r.r_x_egr);
+    const double r_applied = std::isnan(r.r_x_egr_applied) ? r.r_x_egr : r.r_x_egr_applied;
+    m.e_x_egr_applied += std::abs(r.x_egr - r_applied);
+    if (r_applied < r.r_x_egr - kGuardedXegr) m.egr_guard_s += dt;
     if (r.u_delta_mg > 0) {
       ++fuelled;
       m.e_p_im_bar_fuelled += std::abs(r.p_im_Pa - r.r_p_im_Pa) * 1e-5;
@@ -53,6 +59,7 @@ RunMetrics run_metrics(const Trace& t, const EngineLimits& lim, double dt, doubl
   const double n = static_cast<double>(t.rows.size());
   m.e_p_im_bar /= n;
   m.e_x_egr /= n;
+  m.e_x_egr_applied /= n;
   m.e_p_im_bar_fuelled = fuelled ? m.e_p_im_bar_fuelled / static_cast<double>(fuelled) : NAN;
   m.e_x_egr_fuelled = fuelled ? m.e_x_egr_fuelled / static_cast<double>(fuelled) : NAN;
   m.seconds = n * dt;
@@ -81,6 +88,8 @@ nlohmann::json metrics_json(const RunMetrics& m) {
           {"vgt_open_s", m.vgt_open_s},
           {"fuel_limited_s", m.fuel_limited_s},
           {"fuel_deficit_pct", m.fuel_deficit_pct},
+          {"e_x_egr_applied", m.e_x_egr_applied},
+          {"egr_guard_s", m.egr_guard_s},
           {"travel_egr_pct", m.travel_egr_pct},
           {"travel_vgt_pct", m.travel_vgt_pct},
           {"theta_clamped_samples", m.theta_clamped},

@@ -35,6 +35,10 @@ struct RunMetrics {
   // With the smoke limiter (LoopOptions::smoke_limiter_lambda): seconds with less fuel than
   // demanded, and the fuel withheld in percent of the demand (the driver's lost torque).
   double fuel_limited_s = 0, fuel_deficit_pct = 0;
+  // With the EGR smoke guard (LoopOptions::egr_guard): e_x_egr is measured against the map's
+  // set-point (the driver's); this is the same against the lowered one the controller was
+  // given, and egr_guard_s the seconds it was lowered.
+  double e_x_egr_applied = 0, egr_guard_s = 0;
   double seconds = 0;
 };
 

@@ -104,8 +104,11 @@ std::vector<SchemeRow> scheme_rows(const std::vector<RunMetrics>& metrics) {
   return rows;
 }
 
-EngineLimits grid_limits(const grids::Grid& grid) {
-  EngineLimits lim;
+namespace {
+
+// The config a grid was built with, as recorded in its provenance when it can be read, else the
+// shipped config (data/config/grid.json); empty when neither loads.
+std::optional<grids::GridConfig> grid_config_of(const grids::Grid& grid) {
   std::vector<fs::path> candidates;
   if (grid.provenance.is_object() && grid.provenance.contains("config") &&
       grid.provenance["config"].is_string())
@@ -115,16 +118,29 @@ EngineLimits grid_limits(const grids::Grid& grid) {
     std::error_code ec;
     if (p.empty() || !fs::is_regular_file(p, ec)) continue;
     try {
-      const grids::GridConfig c = grids::load_grid_config(p);
-      lim.lambda_min = c.limits.lambda_min;
-      lim.p_im_max_bar = c.limits.p_im_max_bar;
-      lim.p_em_max_bar = c.calibration.p_em_max_bar;
-      return lim;
+      return grids::load_grid_config(p);
     } catch (const InputError&) {
       continue;  // a config that moved or changed: try the next
     }
   }
+  return std::nullopt;
+}
+
+}  // namespace
+
+EngineLimits grid_limits(const grids::Grid& grid) {
+  EngineLimits lim;
+  if (const std::optional<grids::GridConfig> c = grid_config_of(grid)) {
+    lim.lambda_min = c->limits.lambda_min;
+    lim.p_im_max_bar = c->limits.p_im_max_bar;
+    lim.p_em_max_bar = c->calibration.p_em_max_bar;
+  }
   return lim;
+}
+
+grids::SetpointSettings grid_setpoint_settings(const grids::Grid& grid) {
+  const std::optional<grids::GridConfig> c = grid_config_of(grid);
+  return c ? c->setpoint : grids::SetpointSettings{};
 }
 
 namespace {
@@ -136,6 +152,7 @@ struct StudySetup {
   engine::EngineParameters nominal;
   Scenario scenario;
   EngineLimits limits;
+  grids::EgrSmokeGuardSettings egr_guard;
   std::vector<std::uint8_t> blob;      // the explicit controllers (explicit impl or compare)
   std::unique_ptr<OnlineGrid> online;  // the online controllers (online impl or compare)
   Impl other = Impl::Online;           // the implementation the compare runs besides o.impl
@@ -154,6 +171,7 @@ void setup_study(const StudyOptions& o, StudySetup& s) {
   s.scenario = make_scenario(o.scenario, s.nominal, o.cycle, s.grid.dt_s, "--scenario",
                              ScenarioContext{&s.grid, o.seed});
   s.limits = o.limits ? *o.limits : grid_limits(s.grid);
+  s.egr_guard = o.egr_guard ? *o.egr_guard : grid_setpoint_settings(s.grid).egr_smoke_guard;
 
   if (o.impl == Impl::Explicit || o.compare) {
     if (o.blob.empty())
@@ -214,6 +232,7 @@ void run_jobs(const StudyOptions& o, const StudySetup& s, std::vector<Job>& jobs
         LoopOptions lo;
         if (!j.at_node) lo.progress = &progress;
         if (!j.at_node) lo.smoke_limiter_lambda = o.smoke_limiter_lambda;
+        if (!j.at_node) lo.egr_guard = s.egr_guard;
         if (j.shadowed) {
           shadow = controller(s.other);
           lo.shadow = shadow.get();
@@ -242,6 +261,7 @@ StudyResult collect_result(const StudyOptions& o, const StudySetup& s,
   r.scenario = o.scenario;
   r.impl = impl_name(o.impl);
   r.smoke_limiter_lambda = o.smoke_limiter_lambda;
+  r.egr_guard = s.egr_guard;
   if (o.smoke_floor) r.smoke_floor = smoke_floor(s.grid, s.nominal, s.scenario, s.limits);
   auto rows_of = [&](std::size_t c, Impl impl) {
     std::vector<RunMetrics> m;

@@ -29,7 +29,10 @@ struct StudyOptions {
   std::string scenario = "whtc";
   unsigned long seed = 1;           // of the random scenario
   double smoke_limiter_lambda = 0;  // LoopOptions::smoke_limiter_lambda (0: off)
-  bool smoke_floor = false;         // also the runs with no controller (tools/sim/smoke_floor.hpp)
+  // The x_egr set-point's smoke guard (LoopOptions::egr_guard); empty: the `setpoint` section
+  // of the grid's config (grid_setpoint_settings).
+  std::optional<grids::EgrSmokeGuardSettings> egr_guard;
+  bool smoke_floor = false;  // also the runs with no controller (tools/sim/smoke_floor.hpp)
   Impl impl = Impl::Explicit;
   // The online controllers' formulation: that of the blob they are compared with (the CLI reads
   // it from the blob's manifest); defaults: the shipped design.
@@ -69,6 +72,7 @@ struct CompareRow {
 struct StudyResult {
   std::string scenario, impl;
   double smoke_limiter_lambda = 0;
+  grids::EgrSmokeGuardSettings egr_guard;  // as the runs had it
   std::vector<SchemeRow> schemes;          // fb, lut-ff, mpc-ff
   std::vector<CompareRow> compare;         // with compare
   double node_rpm = 0, node_mg = 0;        // the node of the compare's held runs
@@ -91,5 +95,9 @@ std::vector<SchemeRow> scheme_rows(const std::vector<RunMetrics>& metrics);
 // The engine limits of a grid: from the config recorded in its provenance when it can be read,
 // else the shipped config's (data/config/grid.json), else the defaults.
 EngineLimits grid_limits(const grids::Grid& grid);
+
+// The closed-loop set-point management of a grid's config, found as grid_limits finds the limits
+// (the defaults, guard disabled, when no config can be read).
+grids::SetpointSettings grid_setpoint_settings(const grids::Grid& grid);
 
 }  // namespace empc::sim

@@ -59,20 +59,71 @@ std::string rows_csv(const std::string& case_name, const std::vector<SchemeRow>&
         "case,scheme,e_p_im_bar,d_e_p_im_pct,e_x_egr,d_e_x_egr_pct,smoke_s,p_im_over_s,"
         "p_em_over_s,lambda_min_seen,vgt_excursion_pct,vgt_open_s,travel_egr_pct,"
         "travel_vgt_pct,theta_clamped_samples,qp_failed_samples,travel_egr_pct_per_s,"
-        "travel_vgt_pct_per_s,osc_egr_pct,osc_vgt_pct\n";
+        "travel_vgt_pct_per_s,osc_egr_pct,osc_vgt_pct,e_x_egr_applied,egr_guard_s\n";
   char b[512];
   for (const SchemeRow& r : rows) {
     std::snprintf(b, sizeof b,
                   "\"%s\",%s,%.6f,%.3f,%.6f,%.3f,%.3f,%.3f,%.3f,%.4f,%.3f,%.3f,%.2f,"
-                  "%.2f,%ld,%ld,%.3f,%.3f,%.4f,%.4f\n",
+                  "%.2f,%ld,%ld,%.3f,%.3f,%.4f,%.4f,%.6f,%.2f\n",
                   case_name.c_str(), r.scheme.c_str(), r.m.e_p_im_bar, r.d_e_p_im_pct, r.m.e_x_egr,
                   r.d_e_x_egr_pct, r.m.smoke_s, r.m.p_im_over_s, r.m.p_em_over_s,
                   r.m.lambda_min_seen, r.m.vgt_excursion_pct, r.m.vgt_open_s, r.m.travel_egr_pct,
                   r.m.travel_vgt_pct, r.m.theta_clamped, r.m.qp_failed, r.m.travel_egr_pct_per_s,
-                  r.m.travel_vgt_pct_per_s, r.m.osc_egr_pct, r.m.osc_vgt_pct);
+                  r.m.travel_vgt_pct_per_s, r.m.osc_egr_pct, r.m.osc_vgt_pct, r.m.e_x_egr_applied,
+                  r.m.egr_guard_s);
     out += b;
   }
   return out;
+}
+
+nlohmann::json guard_json(const grids::EgrSmokeGuardSettings& g) {
+  return {{"enabled", g.enabled},
+          {"lambda_full", g.lambda_full},
+          {"lambda_zero", g.lambda_zero},
+          {"recover_per_s", g.recover_per_s}};
+}
+
+// The fuel the smoke limiter withheld and what the EGR smoke guard did, one sentence each.
+void limiter_markdown(std::ostringstream& o, const StudyResult& r) {
+  if (r.smoke_limiter_lambda > 0) {
+    o << "\nWith the smoke limiter (fuel at most what gives lambda_O = "
+      << fmt("%.2f", r.smoke_limiter_lambda) << "): ";
+    for (const SchemeRow& s : r.schemes)
+      o << s.scheme << " fuel limited " << fmt("%.1f", s.m.fuel_limited_s) << " s, "
+        << fmt("%.2f", s.m.fuel_deficit_pct) << " % of the fuel withheld"
+        << (s.scheme == "mpc-ff" ? ".\n" : "; ");
+  }
+  const grids::EgrSmokeGuardSettings& g = r.egr_guard;
+  if (!g.enabled) {
+    o << "\nEGR smoke guard: off (the controllers get the map's x_egr set-point).\n";
+    return;
+  }
+  o << "\nEGR smoke guard on: r_x_egr scaled from 1 at lambda " << fmt("%.2f", g.lambda_full)
+    << " to 0 at " << fmt("%.2f", g.lambda_zero) << " of the expected lambda_O, rising at most "
+    << fmt("%.2f", g.recover_per_s)
+    << " per second. e_x_egr above is against the map's set-point; against the lowered one the "
+       "controllers got: ";
+  for (const SchemeRow& s : r.schemes)
+    o << s.scheme << " " << fmt("%.4f", s.m.e_x_egr_applied) << " (lowered "
+      << fmt("%.1f", s.m.egr_guard_s) << " s)" << (s.scheme == "mpc-ff" ? ".\n" : "; ");
+}
+
+void robustness_markdown(std::ostringstream& o, const std::vector<RobustCase>& cases) {
+  o << "\n## Robustness\n\nControllers of the nominal grid on perturbed engines and with "
+       "measurement noise. Travel per second and the oscillation left after settling (percent "
+       "of the actuator's travel, where rho and r held still for 3 s) as in the main table.\n\n"
+       "| case | scheme | e_p_im [bar] | vs FB | e_x_egr [-] | vs FB | smoke [s] | "
+       "VGT excursion [%] | VGT open [s] | travel EGR [%/s] | travel VGT [%/s] | "
+       "osc. EGR [%] | osc. VGT [%] |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const RobustCase& c : cases)
+    for (const SchemeRow& r : c.schemes)
+      o << "| " << c.name << " | " << r.scheme << " | " << fmt("%.4f", r.m.e_p_im_bar) << " | "
+        << (r.scheme == "fb" ? "" : signed_pct(r.d_e_p_im_pct)) << " | " << fmt("%.4f", r.m.e_x_egr)
+        << " | " << (r.scheme == "fb" ? "" : signed_pct(r.d_e_x_egr_pct)) << " | "
+        << fmt("%.2f", r.m.smoke_s) << " | " << fmt("%.1f", r.m.vgt_excursion_pct) << " | "
+        << fmt("%.2f", r.m.vgt_open_s) << " | " << fmt("%.1f", r.m.travel_egr_pct_per_s) << " | "
+        << fmt("%.1f", r.m.travel_vgt_pct_per_s) << " | " << fmt("%.2f", r.m.osc_egr_pct) << " | "
+        << fmt("%.2f", r.m.osc_vgt_pct) << " |\n";
 }
 
 }  // namespace
@@ -81,6 +132,7 @@ nlohmann::json StudyResult::to_json() const {
   nlohmann::json j = {{"scenario", scenario},
                       {"impl", impl},
                       {"smoke_limiter_lambda", smoke_limiter_lambda},
+                      {"egr_guard", guard_json(egr_guard)},
                       {"schemes", rows_json(schemes)},
                       {"paper_ordering", {{"p_im", ordering_p_im}, {"x_egr", ordering_x_egr}}},
                       {"files", files},
@@ -134,14 +186,7 @@ std::string StudyResult::markdown() const {
   for (const SchemeRow& r : schemes)
     o << r.scheme << " e_p_im " << fmt("%.4f", r.m.e_p_im_bar_fuelled) << " bar, e_x_egr "
       << fmt("%.4f", r.m.e_x_egr_fuelled) << (r.scheme == "mpc-ff" ? ".\n" : "; ");
-  if (smoke_limiter_lambda > 0) {
-    o << "\nWith the smoke limiter (fuel at most what gives lambda_O = "
-      << fmt("%.2f", smoke_limiter_lambda) << "): ";
-    for (const SchemeRow& r : schemes)
-      o << r.scheme << " fuel limited " << fmt("%.1f", r.m.fuel_limited_s) << " s, "
-        << fmt("%.2f", r.m.fuel_deficit_pct) << " % of the fuel withheld"
-        << (r.scheme == "mpc-ff" ? ".\n" : "; ");
-  }
+  limiter_markdown(o, *this);
   o << "\nPaper's ordering (FF MPC + FB < LUT FF + FB < FB only): p_im "
     << (ordering_p_im ? "holds" : "does NOT hold") << ", x_egr "
     << (ordering_x_egr ? "holds" : "does NOT hold") << ".\n";
@@ -169,19 +214,7 @@ std::string StudyResult::markdown() const {
         << " | " << fmt("%.3g", r.d.u_egr_pct) << " | " << fmt("%.3g", r.d.u_vgt_pct) << " | "
         << fmt("%.3g", r.same_inputs_du_pct) << " | " << fmt("%.3g", r.node.max_any()) << " |\n";
   }
-  if (!robustness.empty()) {
-    o << "\n## Robustness\n\nControllers of the nominal grid on perturbed engines and with "
-         "measurement noise.\n\n| case | scheme | e_p_im [bar] | vs FB | e_x_egr [-] | vs FB | "
-         "smoke [s] | VGT excursion [%] | VGT open [s] |\n|---|---|---|---|---|---|---|---|---|\n";
-    for (const RobustCase& c : robustness)
-      for (const SchemeRow& r : c.schemes)
-        o << "| " << c.name << " | " << r.scheme << " | " << fmt("%.4f", r.m.e_p_im_bar) << " | "
-          << (r.scheme == "fb" ? "" : signed_pct(r.d_e_p_im_pct)) << " | "
-          << fmt("%.4f", r.m.e_x_egr) << " | "
-          << (r.scheme == "fb" ? "" : signed_pct(r.d_e_x_egr_pct)) << " | "
-          << fmt("%.2f", r.m.smoke_s) << " | " << fmt("%.1f", r.m.vgt_excursion_pct) << " | "
-          << fmt("%.2f", r.m.vgt_open_s) << " |\n";
-  }
+  if (!robustness.empty()) robustness_markdown(o, robustness);
   if (!files.empty()) {
     o << "\n## Files\n\n";
     for (const std::string& f : files) o << "- [" << f << "](" << f << ")\n";
