@@ -257,6 +257,23 @@ void run_verdict(const VerdictCliOptions& o) {
   if (o.strict && !v.all_met()) throw Exit(kExitFailure, "empc verdict: goals not met");
 }
 
+// The study's EGR smoke guard options (StudyCliOptions::egr_guard and its overrides).
+void add_egr_guard_options(CLI::App* sub, StudyCliOptions& opts) {
+  StudyCliOptions* o = &opts;
+  sub->add_option("--egr-guard", o->egr_guard,
+                  "The x_egr set-point's smoke guard (r_x_egr lowered as lambda_O nears the smoke "
+                  "limit): config (the grid config's setpoint.egr_smoke_guard), on or off")
+      ->check(CLI::IsMember({"config", "on", "off"}));
+  sub->add_option("--egr-guard-lambda", o->egr_guard_lambda,
+                  "The guard's band FULL,ZERO: r_x_egr is the map's at lambda_O >= FULL, 0 at "
+                  "<= ZERO (default: the config's)")
+      ->delimiter(',');
+  sub->add_option("--egr-guard-recover", o->egr_guard_recover,
+                  "The guard's largest rise of the set-point's scale per second (default: the "
+                  "config's)")
+      ->check(CLI::Range(0.0, 1000.0));
+}
+
 }  // namespace
 
 void register_verdict(CLI::App& app) {
@@ -355,18 +372,7 @@ void register_study(CLI::App& app) {
                   "Limit the fuel to what gives this lambda_O at the current air charge, as an "
                   "ECU's smoke limiter does (0: off)")
       ->check(CLI::Range(0.0, 3.0));
-  sub->add_option("--egr-guard", o->egr_guard,
-                  "The x_egr set-point's smoke guard (r_x_egr lowered as lambda_O nears the smoke "
-                  "limit): config (the grid config's setpoint.egr_smoke_guard), on or off")
-      ->check(CLI::IsMember({"config", "on", "off"}));
-  sub->add_option("--egr-guard-lambda", o->egr_guard_lambda,
-                  "The guard's band FULL,ZERO: r_x_egr is the map's at lambda_O >= FULL, 0 at "
-                  "<= ZERO (default: the config's)")
-      ->delimiter(',');
-  sub->add_option("--egr-guard-recover", o->egr_guard_recover,
-                  "The guard's largest rise of the set-point's scale per second (default: the "
-                  "config's)")
-      ->check(CLI::Range(0.0, 1000.0));
+  add_egr_guard_options(sub, *o);
   sub->add_option("--weights", o->study.weights,
                   "Weights file (from --tune --write-weights) for the online controllers, and "
                   "the start of --tune; default: the grid's");
