@@ -44,6 +44,7 @@ class TrainingRunner {
         set_(training_set(o.training.empty() ? default_training_names() : o.training, grid, params,
                           o.seed)),
         limits_(grid_limits(grid)),
+        guard_(grid_setpoint_settings(grid).egr_smoke_guard),
         options_(o) {}
 
   // Every scenario's figures; a failed run (formulation rejects the weights, the engine throws)
@@ -67,7 +68,9 @@ class TrainingRunner {
           try {
             engine::EnginePlant plant(params_);
             auto ctrl = make_online_controller(*online, options_.impl);
-            const Trace t = run_closed_loop(grid, plant, *ctrl, scheme, set_[i]);
+            LoopOptions lo;
+            lo.egr_guard = guard_;  // the set-point management the study runs with
+            const Trace t = run_closed_loop(grid, plant, *ctrl, scheme, set_[i], lo);
             f[i].m = run_metrics(t, limits_, set_[i].dt_s, online->skeleton.u_max[1],
                                  actuator_range(grid));
             f[i].cost = cost_terms(f[i].m);
@@ -91,6 +94,7 @@ class TrainingRunner {
   const engine::EngineParameters& params_;
   std::vector<Scenario> set_;
   EngineLimits limits_;
+  grids::EgrSmokeGuardSettings guard_;
   TuningOptions options_;
 };
 
