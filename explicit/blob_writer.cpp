@@ -5,6 +5,7 @@
 #include <cstring>
 #include <deque>
 #include <map>
+#include <stdexcept>
 #include <string>
 
 #include "common/error.hpp"
@@ -132,6 +133,7 @@ class ControllerEncoder {
       const TreeNode& t = c.nodes[static_cast<std::size_t>(i)];
       const std::string at = "tree node " + std::to_string(i);
       if (t.left < 0 && t.right < 0) {
+        if (t.lattice >= 0) throw std::invalid_argument("blob version 3 has no lattice leaves");
         if (t.law < 0 || t.law >= static_cast<int>(c.laws.size())) {
           fail(at, "a law index in [0, " + std::to_string(c.laws.size()) + ")");
         }

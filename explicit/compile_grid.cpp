@@ -112,6 +112,7 @@ nlohmann::json report_json(const ControllerReport& r) {
           {"nodes", r.nodes},
           {"depth", r.depth},
           {"unresolved_leaves", r.unresolved_leaves},
+          {"lattice_leaves", r.lattice_leaves},
           {"bytes_float64", r.bytes_float64},
           {"bytes_float32", r.bytes_float32},
           {"solve_seconds", r.solve_seconds},
@@ -130,6 +131,7 @@ void report_from_json(const nlohmann::json& j, ControllerReport& r) {
   r.nodes = j.at("nodes");
   r.depth = j.at("depth");
   r.unresolved_leaves = j.at("unresolved_leaves");
+  r.lattice_leaves = j.value("lattice_leaves", 0);
   r.bytes_float64 = j.at("bytes_float64");
   r.bytes_float32 = j.at("bytes_float32");
   r.solve_seconds = j.at("solve_seconds");
@@ -193,6 +195,7 @@ void solve_job(Job& job, const CompileOptions& o) {
   r.nodes = ts.nodes;
   r.depth = ts.depth;
   r.unresolved_leaves = ts.unresolved_leaves;
+  r.lattice_leaves = ts.lattice_leaves;
   r.bytes_float64 = ts.bytes_float64;
   r.bytes_float32 = ts.bytes_float32;
   r.solve_seconds = cc.stats.seconds;
@@ -290,6 +293,7 @@ std::string controller_key(const mpqp::Problem& q, const CompileOptions& o) {
   h.integer(static_cast<int>(o.tree.split_rule));
   h.integer(o.tree.exact_candidates);
   h.integer(o.tree.approx_sample);
+  h.integer(o.tree.lattice_max_laws);
   return h.hex();
 }
 

@@ -51,6 +51,7 @@ struct ControllerReport {
   long regions = 0;
   bool complete = true;  // false: the solver hit its time limit (the partition has holes)
   int unique_laws = 0, located_regions = 0, nodes = 0, depth = 0, unresolved_leaves = 0;
+  int lattice_leaves = 0;
   std::size_t bytes_float64 = 0, bytes_float32 = 0;
   double solve_seconds = 0, tree_seconds = 0;
   bool cached = false;  // taken from the cache (or from an identical job of this run)

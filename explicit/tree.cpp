@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -10,15 +11,18 @@
 #include <iterator>
 #include <map>
 #include <numeric>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "common/parallel.hpp"
 #include "common/progress.hpp"
+#include "empc/blob_format.h"
 #include "explicit/detail/dense_lp.hpp"
 #include "explicit/tree_cells.hpp"
 #include "explicit/tree_eval.hpp"
+#include "explicit/tree_lattice.hpp"
 #include "explicit/tree_slivers.hpp"
 #include "mpqp/exact_lp.hpp"
 
@@ -28,6 +32,9 @@ namespace {
 
 using detail::DenseLp;
 using detail::LpStatus;
+
+// The stats read off the finished controller: lattices, the location's cost, bytes.
+void finish_stats(const ExplicitController& ctl, TreeStats& st);
 
 // Which sides of a plane a region (restricted to a cell) reaches.
 enum Side : unsigned char { kNone = 0, kLeft = 1, kRight = 2, kBoth = 3 };
@@ -40,6 +47,7 @@ struct Cell {
   std::vector<double> lo, hi;           // outer bounding box
   std::vector<double> pts;  // points of the region (vertices found by the LPs), row-major
   int law = -1;
+  double radius = 1;  // unit-box Chebyshev radius (computed only for lattice leaves)
 };
 
 // Distinct laws on each side of a plane, counted with stamps (no clearing between planes).
@@ -125,6 +133,8 @@ struct Split {
   int plane = -1;  // -1: leaf
   int law = -1;
   bool unresolved = false;
+  bool has_lattice = false;  // a lattice leaf (law unused)
+  LatticeLeaf lattice;
   std::vector<int> left, right;
 };
 
@@ -144,6 +154,7 @@ class Builder {
   void normalize_regions();
   void bound_regions();
   Split process(const Work& work, bool inner_parallel);
+  bool try_lattice(const Work& work, Split& split);
   int majority_law(const std::vector<int>& regs) const;
   // Exactly: max objective'x over the region, the path's half-spaces and the box, against rhs.
   mpqp::ExactLpAnswer exact_side(const Cell& cell, const std::vector<PathStep>& path,
@@ -172,6 +183,8 @@ class Builder {
   std::vector<double> plane_a_, plane_b_;
   std::atomic<long> lp_calls_{0};
   std::atomic<long> exact_lp_calls_{0};  // LPs decided exactly after a floating-point failure
+  std::atomic<int> lattice_rejected_{0};
+  ExplicitController laws_only_;  // the box and the laws, for the lattices (no nodes)
 };
 
 void Builder::normalize_regions() {
@@ -276,6 +289,8 @@ void Builder::bound_regions() {
           }
           e[j] = 0.0;
         }
+        if (opt_.lattice_max_laws > 1)
+          cell.radius = unit_chebyshev({cell.rows.data(), cell.rhs.data(), m}, {}, {}, p_);
         // Their mean, an interior point when the region is full-dimensional.
         const std::size_t np = cell.pts.size() / p_;
         if (np > 0) {
@@ -466,6 +481,7 @@ Split Builder::process(const Work& work, bool inner_parallel) {
     split.law = n > 0 ? cells_[regs[0]].law : 0;
     return split;
   }
+  if (try_lattice(work, split)) return split;
 
   // Candidates: the facets of the remaining regions not used on the path.
   std::vector<int> cand;
@@ -548,6 +564,43 @@ Split Builder::process(const Work& work, bool inner_parallel) {
   return split;
 }
 
+// A cell of a few laws becomes a lattice leaf when the safeguard accepts it (tree_lattice.hpp).
+bool Builder::try_lattice(const Work& work, Split& split) {
+  if (opt_.lattice_max_laws < 2) return false;
+  std::vector<int> laws;
+  for (int r : work.regions) laws.push_back(cells_[r].law);
+  std::sort(laws.begin(), laws.end());
+  laws.erase(std::unique(laws.begin(), laws.end()), laws.end());
+  if (static_cast<int>(laws.size()) > std::min(opt_.lattice_max_laws, kMaxLatticeLaws))
+    return false;
+  LatticeCell cell;
+  for (const PathStep& step : work.path) {
+    const double* a = plane_a(step.plane);
+    for (int j = 0; j < p_; ++j) cell.rows.push_back(step.side * a[j]);
+    cell.rhs.push_back(step.side * plane_b_[step.plane]);
+  }
+  for (int r : work.regions) {
+    const Cell& c = cells_[r];
+    // Slivers are left to the patches (tree_slivers.hpp), which see lattice leaves too.
+    cell.regions.push_back({{c.rows.data(), c.rhs.data(), static_cast<int>(c.rhs.size())},
+                            c.law,
+                            c.radius >= opt_.sliver_radius});
+  }
+  LatticeOptions lo;
+  lo.band = opt_.side_tol;
+  lo.check_tol = opt_.sliver_tol;
+  LatticeResult res = build_lattice(laws_only_, cell, lo);
+  lp_calls_.fetch_add(res.lp_calls, std::memory_order_relaxed);
+  exact_lp_calls_.fetch_add(res.exact_lp_calls, std::memory_order_relaxed);
+  if (!res.made) {
+    lattice_rejected_.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+  split.has_lattice = true;
+  split.lattice = std::move(res.leaf);
+  return true;
+}
+
 int Builder::majority_law(const std::vector<int>& regs) const {
   std::map<int, int> count;
   for (int r : regs) ++count[cells_[r].law];
@@ -571,6 +624,9 @@ TreeBuild Builder::run() {
     ctl.laws.push_back(zero);
   }
 
+  laws_only_.theta_lb = ctl.theta_lb;
+  laws_only_.theta_ub = ctl.theta_ub;
+  laws_only_.laws = ctl.laws;
   normalize_regions();
   bound_regions();
   const unsigned threads = opt_.threads ? opt_.threads : default_threads();
@@ -606,6 +662,11 @@ TreeBuild Builder::run() {
       if (sp.plane < 0) {
         node.law = sp.law;
         node.a = Eigen::VectorXd::Zero(p_);
+        if (sp.has_lattice) {
+          node.law = -1;
+          node.lattice = static_cast<int>(ctl.lattices.size());
+          ctl.lattices.push_back(std::move(sp.lattice));
+        }
         ++st.leaves;
         if (sp.unresolved) ++st.unresolved_leaves;
         st.depth = std::max(st.depth, level[i].depth);
@@ -640,11 +701,27 @@ TreeBuild Builder::run() {
   st.candidate_planes = static_cast<int>(plane_b_.size());
   st.lp_calls = lp_calls_.load();
   st.exact_lp_calls = exact_lp_calls_.load();
-  st.bytes_float64 = controller_bytes(ctl, 8);
-  st.bytes_float32 = controller_bytes(ctl, 4);
+  st.lattice_rejected = lattice_rejected_.load();
+  finish_stats(ctl, st);
   st.build_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
+}
+
+void finish_stats(const ExplicitController& ctl, TreeStats& st) {
+  st.lattice_leaves = static_cast<int>(ctl.lattices.size());
+  st.lattice_most_laws = st.lattice_most_terms = 0;
+  for (const LatticeLeaf& leaf : ctl.lattices) {
+    st.lattice_most_laws = std::max(st.lattice_most_laws, static_cast<int>(leaf.laws.size()));
+    int terms = 0;
+    for (const auto& t : leaf.terms) terms += static_cast<int>(t.size());
+    st.lattice_most_terms = std::max(st.lattice_most_terms, terms);
+  }
+  const LocationCost cost = location_cost(ctl);
+  st.worst_multiply_adds = cost.multiply_adds;
+  st.worst_comparisons = cost.comparisons;
+  st.bytes_float64 = controller_bytes(ctl, 8);
+  st.bytes_float32 = controller_bytes(ctl, 4);
 }
 
 }  // namespace
@@ -672,19 +749,100 @@ TreeBuild compile_explicit(const mpqp::Partition& partition, int nu, const Reduc
   st.nodes = static_cast<int>(out.controller.nodes.size());
   st.leaves += patch.nodes_added / 2;
   st.depth = tree_depth(out.controller);
-  st.bytes_float64 = controller_bytes(out.controller, 8);
-  st.bytes_float32 = controller_bytes(out.controller, 4);
+  finish_stats(out.controller, st);
   return out;
 }
 
+namespace {
+
+double rounded(double v, int scalar_bytes) {
+  return scalar_bytes == 4 ? static_cast<double>(static_cast<float>(v)) : v;
+}
+
+// The blob's law values: EMPC_NU rows of [K_j, k_j] (blob_writer.cpp, law_values).
+std::vector<double> law_key(const ExplicitLaw& law, int scalar_bytes) {
+  std::vector<double> key;
+  for (Eigen::Index j = 0; j < law.K.rows(); ++j) {
+    for (Eigen::Index q = 0; q < law.K.cols(); ++q)
+      key.push_back(rounded(law.K(j, q), scalar_bytes));
+    key.push_back(rounded(law.k(j), scalar_bytes));
+  }
+  return key;
+}
+
+// A lattice leaf's words: header, 16-bit law indices, per output a 16-bit count and its masks.
+std::size_t lattice_bytes(const LatticeLeaf& leaf) {
+  std::size_t halves = leaf.laws.size();
+  for (const auto& t : leaf.terms) halves += 1 + t.size();
+  return sizeof(std::uint32_t) * (1 + (halves + 1) / 2);
+}
+
+}  // namespace
+
 std::size_t controller_bytes(const ExplicitController& controller, int scalar_bytes) {
+  return controller_storage(controller, scalar_bytes).bytes;
+}
+
+ControllerStorage controller_storage(const ExplicitController& controller, int scalar_bytes) {
   const std::size_t p = static_cast<std::size_t>(controller.p());
   const std::size_t s = static_cast<std::size_t>(scalar_bytes);
-  std::size_t bytes = 2 * p * s;
-  bytes += controller.nodes.size() * ((p + 1) * s + 2 * sizeof(std::int32_t));
-  for (const ExplicitLaw& law : controller.laws)
-    bytes += static_cast<std::size_t>(law.K.size() + law.k.size()) * s;
-  return bytes;
+  std::set<std::vector<double>> planes, laws;
+  std::size_t splits = 0, lattice_total = 0;
+  for (const TreeNode& n : controller.nodes) {
+    if (n.left >= 0 || n.right >= 0) {
+      ++splits;
+      std::vector<double> key;
+      for (Eigen::Index q = 0; q < n.a.size(); ++q) key.push_back(rounded(n.a(q), scalar_bytes));
+      key.push_back(rounded(n.b, scalar_bytes));
+      planes.insert(std::move(key));
+    } else if (n.lattice >= 0) {
+      for (int law : controller.lattices[static_cast<std::size_t>(n.lattice)].laws)
+        laws.insert(law_key(controller.laws[static_cast<std::size_t>(law)], scalar_bytes));
+    } else if (n.law >= 0) {
+      laws.insert(law_key(controller.laws[static_cast<std::size_t>(n.law)], scalar_bytes));
+    }
+  }
+  for (const LatticeLeaf& leaf : controller.lattices) lattice_total += lattice_bytes(leaf);
+  ControllerStorage out;
+  out.splits = static_cast<int>(splits);
+  out.hyperplanes = static_cast<int>(planes.size());
+  out.laws = static_cast<int>(laws.size());
+  out.lattice_bytes = lattice_total;
+  out.bytes = 2 * p * s + planes.size() * (p + 1) * s +
+              laws.size() * static_cast<std::size_t>(EMPC_NU) * (p + 1) * s +
+              (splits * EMPC_TREE_WORDS + EMPC_CTRL_WORDS) * sizeof(std::uint32_t) + lattice_total;
+  return out;
+}
+
+LocationCost location_cost(const ExplicitController& controller) {
+  LocationCost out;
+  if (controller.nodes.empty()) return out;
+  const long p = controller.p();
+  const long nu = controller.laws.empty() ? EMPC_NU : controller.laws[0].k.size();
+  std::vector<std::pair<int, int>> stack{{0, 0}};  // (node, depth)
+  while (!stack.empty()) {
+    const auto [i, d] = stack.back();
+    stack.pop_back();
+    const TreeNode& n = controller.nodes[static_cast<std::size_t>(i)];
+    if (n.left >= 0 && n.right >= 0) {
+      stack.push_back({n.left, d + 1});
+      stack.push_back({n.right, d + 1});
+      continue;
+    }
+    long laws = 1, comparisons = d;
+    if (n.lattice >= 0) {
+      const LatticeLeaf& leaf = controller.lattices[static_cast<std::size_t>(n.lattice)];
+      laws = static_cast<long>(leaf.laws.size());
+      for (const auto& t : leaf.terms) {
+        for (std::uint16_t m : t) comparisons += std::popcount(static_cast<unsigned>(m)) - 1;
+        comparisons += static_cast<long>(t.size()) - 1;
+      }
+    }
+    out.levels = std::max(out.levels, d);
+    out.multiply_adds = std::max(out.multiply_adds, d * p + laws * nu * (p + 1));
+    out.comparisons = std::max(out.comparisons, comparisons);
+  }
+  return out;
 }
 
 }  // namespace empc::expl

@@ -67,6 +67,10 @@ struct TreeOptions {
   // a leaf with its most frequent law (TreeStats::truncated, unresolved_leaves count them), so a
   // design whose tree cannot fit is reported instead of built for hours.
   long max_nodes = 0;
+  // Lattice leaves (tree_lattice.hpp): a cell holding 2..lattice_max_laws distinct laws (at most
+  // kMaxLatticeLaws) becomes a leaf evaluating their max-min form, when the safeguard accepts
+  // it. 0: none, the tree is the plain law tree.
+  int lattice_max_laws = 0;
   unsigned threads = 0;  // 0: empc::default_threads()
   bool quiet = true;     // no progress lines
 };
@@ -85,6 +89,13 @@ struct TreeStats {
   long exact_lp_calls = 0;  // side tests the floating-point LP could not answer, decided exactly
   int slivers = 0;          // slivers located by patches (tree_slivers.hpp)
   int sliver_nodes = 0;     // nodes the patches added (counted in nodes)
+  int lattice_leaves = 0;
+  int lattice_rejected = 0;    // cells whose lattice the safeguard refused (split further)
+  int lattice_most_laws = 0;   // most laws in one lattice leaf
+  int lattice_most_terms = 0;  // most min terms in one lattice leaf (over its outputs)
+  // Static worst case of one location (location_cost()).
+  long worst_multiply_adds = 0;
+  long worst_comparisons = 0;
   double build_seconds = 0;
   std::size_t bytes_float64 = 0, bytes_float32 = 0;  // controller_bytes() of the result
 };
@@ -100,9 +111,30 @@ TreeBuild build_tree(const ReducedPartition& reduced, const TreeOptions& options
 TreeBuild compile_explicit(const mpqp::Partition& partition, int nu,
                            const ReduceOptions& reduce = {}, const TreeOptions& tree = {});
 
-// Storage estimate of one controller: the box (2p scalars), per node (p + 1) scalars and two
-// 32-bit child indices (a leaf stores its law index in place of one), per law nu * (p + 1)
-// scalars; scalar_bytes is 8 for float64, 4 for float32.
+// Storage of one controller as blob version 3 stores it (docs/blob.md): the box (2p scalars), the
+// distinct hyperplanes the splits use ((p + 1) scalars each), the distinct laws the leaves and
+// lattices name (EMPC_NU * (p + 1) scalars each), a split record of EMPC_TREE_WORDS words per
+// split and the controller record; values deduplicated after rounding to the scalar type, as
+// the writer does. A lattice leaf is counted as the lattice blob is planned: a header word, a
+// 16-bit law index per law, per output a 16-bit term count and a 16-bit mask per term, rounded
+// up to whole 32-bit words. scalar_bytes is 8 for float64, 4 for float32.
 std::size_t controller_bytes(const ExplicitController& controller, int scalar_bytes);
+
+// controller_bytes() and what it counts.
+struct ControllerStorage {
+  std::size_t bytes = 0;
+  int splits = 0, hyperplanes = 0, laws = 0;  // distinct hyperplanes and laws stored
+  std::size_t lattice_bytes = 0;              // the lattice leaves' tables
+};
+ControllerStorage controller_storage(const ExplicitController& controller, int scalar_bytes);
+
+// The static worst case of one location, over every leaf: levels * p multiply-adds for the
+// planes, then the leaf's laws * nu * (p + 1) (a law leaf has one law); comparisons: one per
+// level, and at a lattice leaf one per min and max between its terms' values.
+struct LocationCost {
+  int levels = 0;  // the deepest leaf
+  long multiply_adds = 0, comparisons = 0;
+};
+LocationCost location_cost(const ExplicitController& controller);
 
 }  // namespace empc::expl

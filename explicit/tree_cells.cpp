@@ -124,21 +124,28 @@ double law_error_in_cell(const ExplicitController& ctl, const MetLeaf& leaf,
   lp.reset(p, lo.data(), hi.data());
   for (const HalfSpace& hs : rows) lp.add_row(hs.a.data(), hs.b);
   for (const HalfSpace& hs : leaf.path) lp.add_row(hs.a.data(), hs.b);
-  const ExplicitLaw& law = ctl.laws[static_cast<std::size_t>(ctl.nodes[leaf.node].law)];
-  const int nu = static_cast<int>(law.K.rows());
-  const Eigen::MatrixXd dK = law.K - K.topRows(nu);
+  // A lattice's value is one of its laws' at every point: the largest of their errors bounds it.
+  const TreeNode& node = ctl.nodes[leaf.node];
+  std::vector<int> leaf_laws{node.law};
+  if (node.lattice >= 0) leaf_laws = ctl.lattices[static_cast<std::size_t>(node.lattice)].laws;
   double out = 0;
-  for (int j = 0; j < nu; ++j)
-    for (double sign : {1.0, -1.0}) {
-      const Eigen::VectorXd obj = sign * dK.row(j).transpose().cwiseProduct(box.h);
-      if (lp.maximize(obj.data()).status != detail::LpStatus::optimal) continue;
-      const Eigen::VectorXd theta = box.theta(Eigen::Map<const Eigen::VectorXd>(lp.x().data(), p));
-      const Eigen::VectorXd u = K.topRows(nu) * theta + k.head(nu);
-      const double e = (law.K * theta + law.k - u).cwiseAbs().maxCoeff() /
-                       std::max(1.0, u.cwiseAbs().maxCoeff());
-      if (worst && (worst->size() == 0 || e > out)) *worst = theta;
-      out = std::max(out, e);
-    }
+  for (int index : leaf_laws) {
+    const ExplicitLaw& law = ctl.laws[static_cast<std::size_t>(index)];
+    const int nu = static_cast<int>(law.K.rows());
+    const Eigen::MatrixXd dK = law.K - K.topRows(nu);
+    for (int j = 0; j < nu; ++j)
+      for (double sign : {1.0, -1.0}) {
+        const Eigen::VectorXd obj = sign * dK.row(j).transpose().cwiseProduct(box.h);
+        if (lp.maximize(obj.data()).status != detail::LpStatus::optimal) continue;
+        const Eigen::VectorXd theta =
+            box.theta(Eigen::Map<const Eigen::VectorXd>(lp.x().data(), p));
+        const Eigen::VectorXd u = K.topRows(nu) * theta + k.head(nu);
+        const double e = (law.K * theta + law.k - u).cwiseAbs().maxCoeff() /
+                         std::max(1.0, u.cwiseAbs().maxCoeff());
+        if (worst && (worst->size() == 0 || e > out)) *worst = theta;
+        out = std::max(out, e);
+      }
+  }
   return out;
 }
 

@@ -48,7 +48,8 @@ std::vector<MetLeaf> leaves_meeting(const ExplicitController& controller,
 // The largest error of the leaf's law against the law (K, k) (first nu rows used) over
 // polytope ∩ the leaf's cell: an LP per output and sign, each maximizer measured as verify
 // measures an error, |u_leaf - u|_inf / max(1, |u|_inf). Returns the largest (0 when every LP
-// fails) and where it is reached (`worst`, left alone when no LP succeeds).
+// fails) and where it is reached (`worst`, left alone when no LP succeeds). At a lattice leaf,
+// the largest over its laws: an upper bound, the lattice's value being one of theirs.
 double law_error_in_cell(const ExplicitController& controller, const MetLeaf& leaf,
                          const std::vector<HalfSpace>& rows, const Eigen::MatrixXd& K,
                          const Eigen::VectorXd& k, Eigen::VectorXd* worst = nullptr);

@@ -5,6 +5,7 @@
 
 #include "explicit/detail/dense_lp.hpp"
 #include "explicit/tree_cells.hpp"
+#include "explicit/tree_eval.hpp"
 #include "mpqp/lp.hpp"
 
 namespace empc::expl {
@@ -26,6 +27,16 @@ bool is_box_face(const HalfSpace& hs) {
 }
 
 enum class Cut { Empty, Rows };
+
+// What a leaf gives at theta: its law, or its lattice's max-min (a lattice's law is found
+// without locating the sliver, so a lattice leaf is patched only where its value is wrong).
+Eigen::VectorXd leaf_value(const ExplicitController& c, const TreeNode& leaf,
+                           const Eigen::VectorXd& theta) {
+  if (leaf.lattice >= 0)
+    return evaluate_lattice(c, c.lattices[static_cast<std::size_t>(leaf.lattice)], theta);
+  const ExplicitLaw& law = c.laws[static_cast<std::size_t>(leaf.law)];
+  return law.K * theta + law.k;
+}
 
 // The sliver's rows that cut the leaf's cell (indices into rows); Empty when the LP finds
 // cell ∩ sliver empty after all.
@@ -121,11 +132,11 @@ CorePoint core_point(const std::vector<HalfSpace>& rows, const std::vector<HalfS
 bool wrong_in_core(const ExplicitController& c, const UnitBox& box, const MetLeaf& leaf,
                    const std::vector<HalfSpace>& rows, double sliver_radius, const ExplicitLaw& law,
                    double tol) {
-  const ExplicitLaw& leaf_law = c.laws[static_cast<std::size_t>(c.nodes[leaf.node].law)];
+  const TreeNode& node = c.nodes[static_cast<std::size_t>(leaf.node)];
   auto wrong_at = [&](const Eigen::VectorXd& s) {
     const Eigen::VectorXd theta = box.theta(s);
     const Eigen::VectorXd u = law.K * theta + law.k;
-    const double e = (leaf_law.K * theta + leaf_law.k - u).cwiseAbs().maxCoeff() /
+    const double e = (leaf_value(c, node, theta) - u).cwiseAbs().maxCoeff() /
                      std::max(1.0, u.cwiseAbs().maxCoeff());
     return e > tol;
   };
@@ -136,10 +147,12 @@ bool wrong_in_core(const ExplicitController& c, const UnitBox& box, const MetLea
   return core.found && core.depth >= kCore * sliver_radius && wrong_at(core.s);
 }
 
-int add_leaf(ExplicitController& c, int law) {
+// A leaf naming `law`, or (law -1) the lattice `lattice` (a patched lattice leaf's outside).
+int add_leaf(ExplicitController& c, int law, int lattice = -1) {
   TreeNode leaf;
   leaf.a = Eigen::VectorXd::Zero(c.p());
   leaf.law = law;
+  leaf.lattice = lattice;
   c.nodes.push_back(leaf);
   return static_cast<int>(c.nodes.size()) - 1;
 }
@@ -148,17 +161,19 @@ int add_leaf(ExplicitController& c, int law) {
 void chain(ExplicitController& c, const UnitBox& box, int node, const std::vector<HalfSpace>& rows,
            const std::vector<int>& cut, int sliver_law, SliverPatch& stats) {
   const int outside_law = c.nodes[static_cast<std::size_t>(node)].law;
+  const int outside_lattice = c.nodes[static_cast<std::size_t>(node)].lattice;
   int at = node;
   for (std::size_t i = 0; i < cut.size(); ++i) {
     const HalfSpace& hs = rows[static_cast<std::size_t>(cut[i])];
     const Eigen::VectorXd a = hs.a.cwiseQuotient(box.h);  // back to theta
     const double b = hs.b + a.dot(box.c);
     const int inside = i + 1 < cut.size() ? add_leaf(c, -1) : add_leaf(c, sliver_law);
-    const int outside = add_leaf(c, outside_law);
+    const int outside = add_leaf(c, outside_law, outside_lattice);
     TreeNode& n = c.nodes[static_cast<std::size_t>(at)];
     n.a = a;
     n.b = b;
     n.law = -1;
+    n.lattice = -1;
     n.left = inside;
     n.right = outside;
     stats.nodes_added += 2;
@@ -185,10 +200,12 @@ SliverPatch patch_slivers(ExplicitController& c, const std::vector<LocatedRegion
       if (cutting_rows(rows, leaf, c.p(), cut) == Cut::Empty) continue;
       patched = true;
       ++stats.leaves_patched;
-      if (cut.empty())  // the cell lies inside the sliver
+      if (cut.empty()) {  // the cell lies inside the sliver
         c.nodes[static_cast<std::size_t>(leaf.node)].law = s.law;
-      else
+        c.nodes[static_cast<std::size_t>(leaf.node)].lattice = -1;
+      } else {
         chain(c, box, leaf.node, rows, cut, s.law, stats);
+      }
     }
     stats.slivers += patched;
   }

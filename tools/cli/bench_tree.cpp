@@ -14,8 +14,6 @@
 #include <vector>
 
 #include "common/error.hpp"
-#include "empc/blob_format.h"
-#include "explicit/blob_writer.hpp"
 #include "explicit/synthetic_partition.hpp"
 #include "explicit/tree.hpp"
 #include "explicit/tree_eval.hpp"
@@ -31,6 +29,7 @@ constexpr int kFirstMoves = 2;  // nu: the first move's rows of a partition's la
 struct TreeBenchOptions {
   std::vector<std::string> partitions;
   std::vector<std::string> rules{"regions", "laws"};
+  std::vector<int> lattice_max_laws{8};  // one "lattice" row per entry
   int samples = 20000;
   expl::TreeOptions tree;  // split_rule set per row
   bool json = false;
@@ -40,6 +39,9 @@ struct TreeBenchRow {
   std::string partition, rule;
   int regions = 0, laws = 0, nodes = 0, splits = 0, hyperplanes = 0, blob_laws = 0;
   int depth = 0, slivers = 0, unresolved = 0;
+  int lattice_leaves = 0, lattice_max_laws = 0, lattice_most_laws = 0, lattice_most_terms = 0;
+  int lattice_rejected = 0;  // cells whose lattice the safeguard refused
+  long worst_mults = 0;      // the static worst case with the leaf's laws (location_cost)
   std::size_t bytes64 = 0, bytes32 = 0;
   std::size_t bytes32_v2 = 0;  // float32 in blob version 2's records (16-byte splits)
   long mults = 0, comparisons = 0;
@@ -48,10 +50,11 @@ struct TreeBenchRow {
   nlohmann::json worst;        // where the largest error is: theta, its region, the leaf
 };
 
+// "lattice" is the law rule with lattice leaves.
 expl::SplitRule parse_rule(const std::string& name) {
   if (name == "regions") return expl::SplitRule::Regions;
-  if (name == "laws") return expl::SplitRule::Laws;
-  throw InputError("--rules: expected 'regions' or 'laws', got '" + name + "'");
+  if (name == "laws" || name == "lattice") return expl::SplitRule::Laws;
+  throw InputError("--rules: expected 'regions', 'laws' or 'lattice', got '" + name + "'");
 }
 
 // verify's error of the tree at theta against the region's own first move.
@@ -101,37 +104,47 @@ void check_tree(const mpqp::Partition& part, const expl::ExplicitController& ctl
 }
 
 TreeBenchRow bench_one(const std::string& file, const mpqp::Partition& part,
-                       const std::string& rule, const TreeBenchOptions& o) {
+                       const std::string& rule, int lattice_max_laws, const TreeBenchOptions& o) {
   expl::TreeOptions to = o.tree;
   to.split_rule = parse_rule(rule);
+  to.lattice_max_laws = lattice_max_laws;
   const auto t0 = std::chrono::steady_clock::now();
   const expl::TreeBuild built = expl::compile_explicit(part, kFirstMoves, {}, to);
   TreeBenchRow row;
   row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   row.partition = file;
-  row.rule = rule;
+  row.rule = lattice_max_laws > 0 ? rule + " " + std::to_string(lattice_max_laws) : rule;
+  row.lattice_max_laws = lattice_max_laws;
+  row.lattice_leaves = built.stats.lattice_leaves;
+  row.lattice_most_laws = built.stats.lattice_most_laws;
+  row.lattice_most_terms = built.stats.lattice_most_terms;
+  row.lattice_rejected = built.stats.lattice_rejected;
   row.regions = built.stats.regions;
   row.laws = built.stats.unique_laws;
   row.nodes = built.stats.nodes;
   row.slivers = built.stats.slivers;
   row.unresolved = built.stats.unresolved_leaves;
   const int p = built.controller.p();
-  const expl::ControllerBlobSize b64 =
-      expl::controller_blob_size(built.controller, p, expl::BlobScalar::Float64);
-  const expl::ControllerBlobSize b32 =
-      expl::controller_blob_size(built.controller, p, expl::BlobScalar::Float32);
+  // The blob's own sizes (blob version 3 has no lattice leaves: controller_storage, which
+  // equals them on a plain tree, counts those as the lattice blob is planned).
+  const expl::ControllerStorage b64 = expl::controller_storage(built.controller, 8);
+  const expl::ControllerStorage b32 = expl::controller_storage(built.controller, 4);
+  const expl::LocationCost cost = expl::location_cost(built.controller);
   row.splits = b64.splits;
   row.hyperplanes = b64.hyperplanes;
   row.blob_laws = b64.laws;
-  row.depth = b64.depth;
+  row.depth = cost.levels;
   row.bytes64 = b64.bytes;
   row.bytes32 = b32.bytes;
   // Version 2 stored a split in 16 bytes and a controller record in 44 (docs/blob.md).
   constexpr std::size_t kV2ExtraPerSplit = 8, kV2ExtraPerController = 4;
-  row.bytes32_v2 = b32.bytes + kV2ExtraPerSplit * b32.splits + kV2ExtraPerController;
-  // Worst case of one location: a dot product and a comparison per level, then the law.
-  row.comparisons = row.depth;
+  row.bytes32_v2 =
+      b32.bytes + kV2ExtraPerSplit * static_cast<std::size_t>(b32.splits) + kV2ExtraPerController;
+  // Worst case of one location: a dot product and a comparison per level, then the law (the
+  // figures before lattices); worst_mults adds a lattice leaf's laws (location_cost).
+  row.comparisons = cost.comparisons;
   row.mults = static_cast<long>(row.depth) * p + static_cast<long>(kFirstMoves) * p;
+  row.worst_mults = cost.multiply_adds;
   check_tree(part, built.controller, o.samples, row);
   return row;
 }
@@ -145,6 +158,12 @@ nlohmann::json row_json(const TreeBenchRow& r) {
           {"splits", r.splits},
           {"hyperplanes", r.hyperplanes},
           {"blob_laws", r.blob_laws},
+          {"lattice_max_laws", r.lattice_max_laws},
+          {"lattice_leaves", r.lattice_leaves},
+          {"lattice_most_laws", r.lattice_most_laws},
+          {"lattice_most_terms", r.lattice_most_terms},
+          {"lattice_rejected", r.lattice_rejected},
+          {"worst_multiply_adds", r.worst_mults},
           {"depth", r.depth},
           {"multiply_adds", r.mults},
           {"comparisons", r.comparisons},
@@ -161,19 +180,20 @@ nlohmann::json row_json(const TreeBenchRow& r) {
 }
 
 void print_table(std::ostream& os, const std::vector<TreeBenchRow>& rows) {
-  os << "| partition | rule | regions | laws | splits | hyperplanes | laws stored | bytes f64 | "
-        "bytes f32 | f32 in v2 | levels | multiply-adds | comparisons | build s | checked | max "
-        "error |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  os << "| partition | rule | regions | laws | splits | hyperplanes | laws stored | lattice leaves "
+        "(most laws, terms) | bytes f64 | bytes f32 | f32 in v2 | levels | multiply-adds | "
+        "multiply-adds with leaf | comparisons | build s | checked | max error |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const TreeBenchRow& r : rows) {
     char line[512];
-    std::snprintf(
-        line, sizeof line,
-        "| %s | %s | %d | %d | %d | %d | %d | %zu | %zu | %zu | %d | %ld | %ld | %.2f | %d | "
-        "%.1e%s |\n",
-        r.partition.c_str(), r.rule.c_str(), r.regions, r.laws, r.splits, r.hyperplanes,
-        r.blob_laws, r.bytes64, r.bytes32, r.bytes32_v2, r.depth, r.mults, r.comparisons, r.seconds,
-        r.checked, r.max_error, r.wrong > 0 ? " (WRONG)" : "");
+    std::snprintf(line, sizeof line,
+                  "| %s | %s | %d | %d | %d | %d | %d | %d (%d, %d) | %zu | %zu | %zu | %d | %ld | "
+                  "%ld | %ld | "
+                  "%.2f | %d | %.1e%s |\n",
+                  r.partition.c_str(), r.rule.c_str(), r.regions, r.laws, r.splits, r.hyperplanes,
+                  r.blob_laws, r.lattice_leaves, r.lattice_most_laws, r.lattice_most_terms,
+                  r.bytes64, r.bytes32, r.bytes32_v2, r.depth, r.mults, r.worst_mults,
+                  r.comparisons, r.seconds, r.checked, r.max_error, r.wrong > 0 ? " (WRONG)" : "");
     os << line;
   }
 }
@@ -184,7 +204,13 @@ void run_tree_bench(const TreeBenchOptions& o) {
   for (const std::string& file : o.partitions) {
     const mpqp::Partition part = mpqp::load_partition(file);
     const std::string name = std::filesystem::path(file).filename().string();
-    for (const std::string& rule : o.rules) rows.push_back(bench_one(name, part, rule, o));
+    for (const std::string& rule : o.rules) {
+      if (rule != "lattice") {
+        rows.push_back(bench_one(name, part, rule, 0, o));
+        continue;
+      }
+      for (int n : o.lattice_max_laws) rows.push_back(bench_one(name, part, rule, n, o));
+    }
   }
   print_table(out.text(), rows);
   nlohmann::json report = {{"rows", nlohmann::json::array()}};
@@ -208,8 +234,15 @@ void register_bench_tree(CLI::App& bench) {
   sub->add_option("partitions", o->partitions, "partition files (from empc mpqp solve)")
       ->required()
       ->check(CLI::ExistingFile);
-  sub->add_option("--rules", o->rules, "split rules: regions (today's), laws (ParametricDAQP's)")
+  sub->add_option("--rules", o->rules,
+                  "split rules: regions (the older), laws (ParametricDAQP's, the compiler's), "
+                  "lattice (laws with lattice leaves)")
       ->delimiter(',')
+      ->capture_default_str();
+  sub->add_option("--lattice-max-laws", o->lattice_max_laws,
+                  "the lattice rule's most laws per lattice leaf, e.g. 4,8,16 (a row each)")
+      ->delimiter(',')
+      ->check(CLI::Range(2, expl::kMaxLatticeLaws))
       ->capture_default_str();
   sub->add_option("--samples", o->samples, "sampled points per tree checked")
       ->check(CLI::Range(0, 10000000))

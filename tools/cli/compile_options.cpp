@@ -32,6 +32,11 @@ void add_compile_settings(CLI::App& c, CompileSettings& s) {
       ->capture_default_str();
   c.add_option("--threads", s.threads, "worker threads (default: all cores)");
   c.add_flag("--merge", s.merge, "merge same-law neighbouring regions into convex unions");
+  c.add_option("--lattice-max-laws", s.lattice_max_laws,
+               "tree cells of 2 to N first-move laws become lattice (max-min) leaves, 0: none "
+               "(at most " +
+                   std::to_string(expl::kMaxLatticeLaws) + ")")
+      ->capture_default_str();
 }
 
 expl::CompileOptions compile_options(const CompileSettings& s) {
@@ -51,6 +56,8 @@ expl::CompileOptions compile_options(const CompileSettings& s) {
   if (!(s.envelope_margin >= 0 && s.envelope_margin <= 5)) throw bad("--theta-margin", "0..5");
   if (!(s.time_limit_s >= 0)) throw bad("--time-limit", "seconds >= 0");
   if (!(s.min_radius >= 0 && s.min_radius < 0.1)) throw bad("--min-radius", "0 <= r < 0.1");
+  if (s.lattice_max_laws < 0 || s.lattice_max_laws > expl::kMaxLatticeLaws)
+    throw bad("--lattice-max-laws", "0.." + std::to_string(expl::kMaxLatticeLaws));
   expl::CompileOptions o;
   o.formulation.design.N = s.horizon;
   o.formulation.design.blocking.lengths = s.blocks;
@@ -60,17 +67,21 @@ expl::CompileOptions compile_options(const CompileSettings& s) {
   o.min_radius = s.min_radius;
   o.threads = s.threads;
   o.reduce.merge = s.merge;
+  o.tree.lattice_max_laws = s.lattice_max_laws;
   return o;
 }
 
 nlohmann::json compile_settings_json(const CompileSettings& s) {
-  return {{"horizon", s.horizon},
-          {"blocks", s.blocks},
-          {"steps", s.steps},
-          {"theta_margin", s.envelope_margin},
-          {"time_limit_s", s.time_limit_s},
-          {"min_radius", s.min_radius},
-          {"merge", s.merge}};
+  nlohmann::json j = {{"horizon", s.horizon},
+                      {"blocks", s.blocks},
+                      {"steps", s.steps},
+                      {"theta_margin", s.envelope_margin},
+                      {"time_limit_s", s.time_limit_s},
+                      {"min_radius", s.min_radius},
+                      {"merge", s.merge}};
+  // Only when on: manifests of plain trees stay as they were.
+  if (s.lattice_max_laws > 0) j["lattice_max_laws"] = s.lattice_max_laws;
+  return j;
 }
 
 CompileSettings compile_settings_from_json(const nlohmann::json& j, const std::string& source) {
@@ -93,6 +104,7 @@ CompileSettings compile_settings_from_json(const nlohmann::json& j, const std::s
   s.time_limit_s = r.number("time_limit_s");
   s.merge = j.value("merge", false);
   if (j.contains("min_radius")) s.min_radius = r.number("min_radius");
+  if (j.contains("lattice_max_laws")) s.lattice_max_laws = r.integer("lattice_max_laws");
   compile_options(s);  // the same checks as the command line
   return s;
 }

@@ -20,6 +20,8 @@ struct CompileSettings {
   // tree; see docs/compile.md on slivers.
   double min_radius = expl::CompileOptions().min_radius;
   bool merge = false;  // merge same-law neighbours into convex unions before the tree
+  // Cells of at most this many laws become lattice leaves (TreeOptions; 0: none).
+  int lattice_max_laws = expl::TreeOptions().lattice_max_laws;
   unsigned threads = 0;
 };
 
