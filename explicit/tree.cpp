@@ -584,7 +584,8 @@ bool Builder::try_lattice(const Work& work, Split& split) {
     // Slivers are left to the patches (tree_slivers.hpp), which see lattice leaves too.
     cell.regions.push_back({{c.rows.data(), c.rhs.data(), static_cast<int>(c.rhs.size())},
                             c.law,
-                            c.radius >= opt_.sliver_radius});
+                            c.radius >= opt_.sliver_radius,
+                            &c.pts});
   }
   LatticeOptions lo;
   lo.band = opt_.side_tol;

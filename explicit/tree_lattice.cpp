@@ -25,6 +25,10 @@ constexpr double kFlat = 1e-12;
 // of the threshold is confirmed by a second LP, as the tree's side tests are (tree.cpp).
 constexpr double kConfirmBand = 1e-7;
 
+// The overshoot LPs' bound on z (outputs' units, % of travel): wider than any difference of
+// two laws' moves that matters; a term that stays this far below the region's law is no risk.
+constexpr double kOvershootRange = 1e4;
+
 // A law in s: u = K s + k.
 struct UnitLaw {
   Eigen::MatrixXd K;
@@ -54,6 +58,9 @@ class LatticeBuilder {
   std::vector<std::uint16_t> masks(int j);
   void compact();
   void check();
+  void add_known_points(const std::vector<double>& known,
+                        std::vector<std::vector<double>>& points) const;
+  bool overshoot_points(int region, std::vector<std::vector<double>>& points);
   double error_at(int region, const std::vector<double>& s) const;
 
   const ExplicitController& ctl_;
@@ -220,6 +227,73 @@ double LatticeBuilder::error_at(int i, const std::vector<double>& s) const {
   return (v - u).lpNorm<Eigen::Infinity>() / std::max(1.0, u.lpNorm<Eigen::Infinity>());
 }
 
+// Where each term exceeds region i's law the most on region i (band) ∩ cell, one LP per term:
+// maximize z subject to z <= l_k,j(s) - l_i,j(s) for the term's laws k (a min of affine
+// functions is concave). A term above the region's law anywhere there is above it at that point
+// (the lattice is at least the term), so checking these points checks the whole region for a
+// value too high; too low is ruled out by the order LPs (kOrderTol). False when an LP fails.
+bool LatticeBuilder::overshoot_points(int i, std::vector<std::vector<double>>& points) {
+  const LatticeRegion& region = cell_.regions[static_cast<std::size_t>(i)];
+  const UnitLaw& own = unit_[static_cast<std::size_t>(bit_.at(region.law))];
+  const std::size_t n = static_cast<std::size_t>(p_) + 1;
+  std::vector<double> lo(lo_), hi(hi_), row(n), objective(n, 0.0);
+  lo.push_back(-kOvershootRange);
+  hi.push_back(kOvershootRange);
+  objective[n - 1] = 1.0;
+  const int path = static_cast<int>(cell_.rhs.size());
+  const auto add = [&](DenseLp& lp, const double* a, double b) {
+    std::copy(a, a + p_, row.begin());
+    row[n - 1] = 0.0;
+    lp.add_row(row.data(), b);
+  };
+  for (std::size_t j = 0; j < out_.leaf.terms.size(); ++j)
+    for (const std::uint16_t mask : out_.leaf.terms[j]) {
+      lp_.reset(p_ + 1, lo.data(), hi.data());
+      for (int r = 0; r < region.poly.m; ++r)
+        add(lp_, region.poly.rows + static_cast<std::size_t>(r) * p_,
+            region.poly.rhs[r] - opt_.band);
+      for (int r = 0; r < path; ++r)
+        add(lp_, &cell_.rows[static_cast<std::size_t>(r) * p_], cell_.rhs[r]);
+      for (std::size_t b = 0; b < out_.leaf.laws.size(); ++b) {
+        if (!(mask & (1u << b))) continue;
+        // z - (K_k - K_i)_j s <= (k_k - k_i)_j, scaled to a unit row.
+        const UnitLaw& other = unit_[static_cast<std::size_t>(bit_.at(out_.leaf.laws[b]))];
+        const Eigen::VectorXd d =
+            (other.K.row(static_cast<Eigen::Index>(j)) - own.K.row(static_cast<Eigen::Index>(j)))
+                .transpose();
+        const double norm = std::sqrt(d.squaredNorm() + 1.0);
+        for (int q = 0; q < p_; ++q) row[static_cast<std::size_t>(q)] = -d(q) / norm;
+        row[n - 1] = 1.0 / norm;
+        lp_.add_row(
+            row.data(),
+            (other.k(static_cast<Eigen::Index>(j)) - own.k(static_cast<Eigen::Index>(j))) / norm);
+      }
+      ++out_.lp_calls;
+      const auto res = lp_.maximize(objective.data());
+      if (res.status == LpStatus::infeasible) continue;  // below -kOvershootRange everywhere
+      if (res.status == LpStatus::failed) return false;
+      points.emplace_back(lp_.x().begin(), lp_.x().begin() + p_);
+    }
+  return true;
+}
+
+// The region's points that lie in the cell (they lie in the region already).
+void LatticeBuilder::add_known_points(const std::vector<double>& known,
+                                      std::vector<std::vector<double>>& points) const {
+  const std::size_t p = static_cast<std::size_t>(p_);
+  for (std::size_t k = 0; k + p <= known.size(); k += p) {
+    bool inside = true;
+    for (std::size_t r = 0; r < cell_.rhs.size() && inside; ++r) {
+      double v = 0;
+      for (std::size_t q = 0; q < p; ++q) v += cell_.rows[r * p + q] * known[k + q];
+      inside = v <= cell_.rhs[r];
+    }
+    if (inside)
+      points.emplace_back(known.begin() + static_cast<std::ptrdiff_t>(k),
+                          known.begin() + static_cast<std::ptrdiff_t>(k + p));
+  }
+}
+
 // The safeguard: every checked region's Chebyshev centre within the cell (when deeper than the
 // band: nearer its facets the tree itself does not tell neighbours apart) and the order LPs'
 // vertices.
@@ -235,9 +309,18 @@ void LatticeBuilder::check() {
     if (unit_chebyshev(region.poly, cell_.rows, cell_.rhs, p_, &centre) > opt_.band)
       points.push_back(centre);
     const std::vector<double>& v = vertices_[static_cast<std::size_t>(i)];
-    for (std::size_t k = 0; k + p_ <= v.size(); k += static_cast<std::size_t>(p_))
+    for (std::size_t k = 0; k + p_ <= v.size(); k += static_cast<std::size_t>(p_)) {
       points.emplace_back(v.begin() + static_cast<std::ptrdiff_t>(k),
                           v.begin() + static_cast<std::ptrdiff_t>(k + p_));
+      if (centre.empty()) continue;
+      // region ∩ cell is convex: the midpoint of a vertex and the centre lies in it.
+      std::vector<double> mid(centre);
+      for (int q = 0; q < p_; ++q) mid[static_cast<std::size_t>(q)] += v[k + q];
+      for (double& x : mid) x *= 0.5;
+      points.push_back(std::move(mid));
+    }
+    if (region.points) add_known_points(*region.points, points);
+    if (!overshoot_points(i, points)) out_.made = false;
     for (const std::vector<double>& point : points) {
       const double e = error_at(i, point);
       ++out_.points_checked;

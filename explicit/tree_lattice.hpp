@@ -16,8 +16,9 @@
 // there, as a law leaf gives one of them: neither is checked (verify skips infeasible samples).
 //
 // Safeguard: the lattice is accepted only if it gives each region's own law, within
-// LatticeOptions::check_tol (verify's error measure), at the Chebyshev centre of region ∩ cell
-// and at the vertices the order LPs found; otherwise the tree splits the cell further.
+// LatticeOptions::check_tol (verify's error measure), at the Chebyshev centre of region ∩ cell,
+// at the vertices the order LPs found, at the midpoints between those and the centre, and at
+// the region's known points that lie in the cell; otherwise the tree splits the cell further.
 #include <vector>
 
 #include "explicit/controller_table.hpp"
@@ -36,6 +37,9 @@ struct LatticeRegion {
   UnitPolytope poly;
   int law = -1;       // index into the controller's laws
   bool check = true;  // checked by the safeguard (false: a sliver, patched after the tree)
+  // Points of the region known before (row-major, in s; may be empty): those in the cell are
+  // checked too.
+  const std::vector<double>* points = nullptr;
 };
 
 // A cell of the tree: the half-spaces of its path (in s) and the regions that meet it.
