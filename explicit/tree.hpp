@@ -10,11 +10,12 @@
 // side's regions; SplitRule::Regions minimizes max(regions left, regions right) + cut_weight *
 // (regions left + regions right), regions cut by the plane counted on both sides: TJB's balance
 // plus a penalty on duplication (ties: fewer distinct laws on the larger side).
-// docs/point_location.md compares the two (`empc bench tree`). Which side a region is on comes
-// from an exact test on region ∩ cell (a small LP, skipped when the region's bounding box or its
-// own facet list already decides it). Because a plane is chosen only if it leaves regions on both
-// sides, it cuts the cell, so no plane repeats on a path: the depth is at most the number of
-// distinct candidate planes.
+// With TreeOptions::lattice_max_laws, a cell of a few laws becomes a lattice leaf instead
+// (tree_lattice.hpp). docs/point_location.md compares the schemes (`empc bench tree`). Which side a
+// region is on comes from an exact test on region ∩ cell (a small LP, skipped when the region's
+// bounding box or its own facet list already decides it). Because a plane is chosen only if it
+// leaves regions on both sides, it cuts the cell, so no plane repeats on a path: the depth is at
+// most the number of distinct candidate planes.
 //
 // Correctness: every region meeting a cell (beyond TreeOptions::side_tol in box-normalized units)
 // stays in that cell's set, so every theta of the box reaches a leaf whose law is the law of the

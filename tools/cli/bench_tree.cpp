@@ -1,9 +1,10 @@
 // `empc bench tree`: the point-location schemes side by side on the same partitions (files from
-// `empc mpqp solve`). Per partition and split rule: the tree's size as the blob stores it (split
-// records, deduplicated hyperplanes and laws, in float64 and float32), the static worst case of a
-// step's location (levels, multiply-adds, comparisons), the build time, and a check of the located
-// law against the partition's own at sampled points and at every region's Chebyshev centre, with
-// the error measured as verify measures it: |u_tree - u| / max(1, |u|), inf-norms.
+// `empc mpqp solve`). Per partition and split rule (the lattice rule once per lattice_max_laws):
+// the tree's size as the blob stores it (split records, deduplicated hyperplanes and laws, the
+// planned lattice tables, in float64 and float32), the static worst case of a step's location
+// (levels, multiply-adds, comparisons), the build time, and a check of the located law against
+// the partition's own at sampled points and at every region's Chebyshev centre, with the error
+// measured as verify measures it: |u_tree - u| / max(1, |u|), inf-norms.
 #include <Eigen/Dense>
 #include <chrono>
 #include <cstdio>
