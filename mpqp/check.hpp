@@ -5,8 +5,11 @@
 //  - optimality: the region's law equals the QP solution within `tol` (relative to max(1,|z|))
 //    at every sample and at every region's Chebyshev centre (the float QP's answer, or CGAL's
 //    exact one where the float one disagrees);
-//  - overlaps: no two regions share interior (pairwise LPs on bounding-box candidates, except
-//    pairs one of whose rows leaves the other's box only a slab thinner than the LP's margin);
+//  - overlaps: no two regions share interior. By default a proof from the regions' facets
+//    (overlap_proof.hpp) clears every pair; the pairs it cannot clear (those holding a region with
+//    an unmatched far facet) go to LPs, and all pairs do when those hold an overlap. With
+//    OverlapMethod::Lp, pairwise LPs on bounding-box candidates, except pairs one of whose rows
+//    leaves the other's box only a slab thinner than the LP's margin;
 //  - continuity: at each facet's Chebyshev centre, the laws on both sides agree. The region on the
 //    other side is found by stepping across at 1e-6, 1e-7, ... 1e-9 (unit-box coordinates) until
 //    the region there also holds the facet centre, so that both laws are compared at a point both
@@ -24,6 +27,11 @@
 
 namespace empc::mpqp {
 
+// How the overlap check proves that no two regions share interior: by the facet-matching proof
+// of overlap_proof.hpp, with LPs only on the pairs it cannot clear (Adjacency), or by an LP on
+// every pair of regions whose bounding boxes meet (Lp). Both give the same figures.
+enum class OverlapMethod { Adjacency, Lp };
+
 struct CheckOptions {
   long samples = 100000;
   double tol = 1e-8;
@@ -34,6 +42,7 @@ struct CheckOptions {
   // 4.3e7, about 13 minutes on 2 threads.
   long max_overlap_pairs = 100000000;
   bool overlaps = true, continuity = true;
+  OverlapMethod overlap_method = OverlapMethod::Adjacency;
   bool index = true;  // false: searches scan all regions (same answers, slower; for tests)
   bool overlap_prefilter = true;  // false: every candidate pair goes to an LP (for tests)
   bool progress = false;          // print each phase's time to stderr
@@ -56,6 +65,10 @@ struct CheckReport {
   long overlap_pairs_separated = 0;  // of those, pairs a row of one separates from the other's box
   long overlap_pairs_tested = 0;     // pairs tested by LP (the rest)
   bool overlap_check_complete = true;
+  std::string overlap_method;  // "adjacency" or "lp"
+  // The proof's figures (adjacency): complete, reference_region, far_facets, unmatched_far_facets,
+  // unmatched_regions, containment_lps; all_pairs_tested when an overlap sent every pair to LPs.
+  nlohmann::json overlap_proof = nlohmann::json::object();
   long facets_tested = 0, discontinuities = 0;
   long facets_without_neighbour = 0;  // feasible across, but no region there meets the facet
   double max_jump = 0.0;              // largest law difference at a facet point (relative)

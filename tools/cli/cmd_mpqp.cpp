@@ -75,8 +75,8 @@ void run_solve(const fs::path& in, const fs::path& out, double time_limit, unsig
 }
 
 void run_check(const fs::path& part_file, const fs::path& prob_file, long samples,
-               std::uint64_t seed, double tol, unsigned threads, long max_lps, bool quiet,
-               const Output& o) {
+               std::uint64_t seed, double tol, unsigned threads, long max_lps,
+               OverlapMethod overlap, bool quiet, const Output& o) {
   const Partition part = load_partition(part_file);
   const Problem P = load_problem(prob_file);
   if (part.theta_lb.size() != P.theta_lb.size() || part.theta_lb != P.theta_lb ||
@@ -93,6 +93,7 @@ void run_check(const fs::path& part_file, const fs::path& prob_file, long sample
   opt.tol = tol;
   opt.threads = threads;
   opt.max_overlap_pairs = max_lps;
+  opt.overlap_method = overlap;
   opt.progress = !quiet;  // phase times on stderr
   const CheckReport rep = check_partition(part, P, opt);
   std::ostream& t = o.text();
@@ -100,9 +101,13 @@ void run_check(const fs::path& part_file, const fs::path& prob_file, long sample
     << rep.infeasible << " infeasible), " << rep.uncovered << " uncovered, max error "
     << fmt("%.2e", rep.max_error) << " (centres " << fmt("%.2e", rep.max_center_error) << "), "
     << rep.overlaps << " overlaps in " << rep.overlap_candidate_pairs << " candidate pairs ("
-    << rep.overlap_pairs_separated << " separated, " << rep.overlap_pairs_tested << " by LP)"
-    << (rep.overlap_check_complete ? "" : " (pair budget reached)") << ", " << rep.discontinuities
-    << " discontinuities in " << rep.facets_tested << " facets (max jump "
+    << rep.overlap_pairs_separated << " separated, " << rep.overlap_pairs_tested << " by LP"
+    << (rep.overlap_proof.contains("far_facets")
+            ? ", " + rep.overlap_proof["unmatched_far_facets"].dump() + " of " +
+                  rep.overlap_proof["far_facets"].dump() + " far facets unmatched by the proof"
+            : "")
+    << ")" << (rep.overlap_check_complete ? "" : " (pair budget reached)") << ", "
+    << rep.discontinuities << " discontinuities in " << rep.facets_tested << " facets (max jump "
     << fmt("%.2e", rep.max_jump) << ", " << fmt("%.2e", rep.max_unexplained_jump)
     << " beyond the facets' misfit), " << fmt("%.1f", rep.seconds) << " s\n";
   for (const auto& f : rep.failures) t << "FAIL: " << f << "\n";
@@ -321,6 +326,7 @@ void register_mpqp(CLI::App& app) {
     auto tol = std::make_shared<double>(CheckOptions{}.tol);
     auto threads = std::make_shared<unsigned>(0);
     auto max_lps = std::make_shared<long>(CheckOptions{}.max_overlap_pairs);
+    auto overlap = std::make_shared<std::string>("adjacency");
     auto quiet = std::make_shared<bool>(false);
     auto json = std::make_shared<bool>(false);
     c->add_option("partition", *part, "partition file")->required()->check(CLI::ExistingFile);
@@ -333,10 +339,18 @@ void register_mpqp(CLI::App& app) {
                   "pairs of regions tested by LP for overlap at most (a safety limit; beyond it "
                   "the overlap check is reported incomplete)")
         ->capture_default_str();
+    c->add_option("--overlap", *overlap,
+                  "how overlaps are ruled out: 'adjacency' (a proof from the regions' facets, LPs "
+                  "only on the pairs it cannot clear) or 'lp' (an LP per pair of regions whose "
+                  "bounding boxes meet); both give the same figures")
+        ->check(CLI::IsMember({"adjacency", "lp"}))
+        ->capture_default_str();
     c->add_flag("--quiet", *quiet, "no phase times on stderr");
     c->add_flag("--json", *json, "print a JSON report on stdout");
     c->callback([=] {
-      run_check(*part, *prob, *samples, *seed, *tol, *threads, *max_lps, *quiet, Output(*json));
+      run_check(*part, *prob, *samples, *seed, *tol, *threads, *max_lps,
+                *overlap == "lp" ? OverlapMethod::Lp : OverlapMethod::Adjacency, *quiet,
+                Output(*json));
     });
   }
   {

@@ -1,0 +1,54 @@
+#pragma once
+// A proof that the regions of a partition do not overlap, from their facets alone (no LP per pair
+// of regions). Used by the partition check (check.hpp) in place of its pairwise LPs.
+//
+// The condition proved (unit-box coordinates, unit rows; full-dimensional convex regions):
+//  (R) a reference point x0 lies inside exactly one region, and on no facet's hyperplane;
+//  (F) every "far" facet G (one whose row x0 violates: the region lies on the side of G away
+//      from x0) is "matched": some other region i has the opposite row (same hyperplane, normal
+//      reversed) and holds all of G, so G lies inside i's facet N on that hyperplane;
+//  (D) far facets matched to the same facet N pairwise have disjoint relative interiors (their
+//      regions hold opposite rows: they are separated by a hyperplane across them).
+// Then no two regions share an interior point. Why: let m(x) count the regions whose interior holds
+// x. On a generic segment from x0 to any point y, m changes only where the segment crosses a
+// facet hyperplane H, at a point z inside every facet of H that holds it, and it changes by
+// (far facets holding z) - (near facets holding z): the regions entered minus the regions left,
+// since the segment crosses H once, from x0's side. By (F) and (D), each far facet holding z lies
+// in a near facet holding z, at most one per near facet, so m never grows along the segment:
+// m(y) <= m(x0) = 1 by (R). Facets on the boundary of the feasible set or of the box are near
+// facets (x0 lies inside the convex set they bound), and need nothing.
+//
+// Far facets that fail (F) or (D) are "unmatched"; the regions owning them are returned. The same
+// argument then shows that an overlap, if any, involves one of them: at the first point of the
+// segment where m reaches 2, an unmatched far facet is crossed, and its region overlaps another
+// one just beyond. The check tests by LP only the pairs that hold such a region.
+//
+// Tolerances: rows are taken as opposite, rows as equal and a point as inside within kPlaneTol,
+// two decades below the LP pass's overlap margin (1e-7): rounding of that size can only hide a
+// slab of that width, which the LP pass does not count as an overlap either.
+#include <Eigen/Dense>
+#include <vector>
+
+#include "mpqp/region_locator.hpp"
+
+namespace empc::mpqp {
+
+struct OverlapProof {
+  bool complete = false;  // (R), (F) and (D) hold: no two regions overlap
+  int reference = -1;     // the region holding x0 (-1: no reference point found, nothing proved)
+  long far_facets = 0;
+  long unmatched_far_facets = 0;  // fail (F) or (D)
+  long containment_lps = 0;       // LPs of the containment tests of (F)
+  std::vector<char> unmatched;    // per region: owns an unmatched far facet (all 1 without x0)
+  long unmatched_regions = 0;
+};
+
+// `boxes`: the regions' bounding boxes; `loc`: the check's region search (its candidates());
+// `centres`: a point inside each region (its Chebyshev centre, unit-box coordinates).
+OverlapProof prove_no_overlap(const ScaledRegions& S, const RegionBoxes& boxes, const Locator& loc,
+                              const std::vector<Eigen::VectorXd>& centres, unsigned threads);
+
+// The tolerance of the proof's comparisons (see above).
+inline constexpr double kPlaneTol = 1e-9;
+
+}  // namespace empc::mpqp

@@ -1,0 +1,176 @@
+// The overlap proof of the partition check (mpqp/overlap_proof.hpp) must never clear a partition
+// whose regions overlap: planted overlaps (a duplicated region, a region shifted into its
+// neighbour, a region inside another) are left to LPs and reported as the LP pass reports them.
+// On valid partitions it clears every pair without an LP, and the check's figures are the LP
+// pass's on every partition, including a solver output with overlapping pairs.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "mpqp/airpath_mpc.hpp"
+#include "mpqp/benchmarks.hpp"
+#include "mpqp/check.hpp"
+#include "mpqp/overlap_proof.hpp"
+#include "mpqp/partition_io.hpp"
+#include "mpqp/solver.hpp"
+
+using namespace empc::mpqp;
+
+namespace {
+
+CheckOptions options(OverlapMethod method, long samples = 2000, bool continuity = true) {
+  CheckOptions o;
+  o.samples = samples;
+  o.threads = 2;
+  o.overlap_method = method;
+  o.continuity = continuity;
+  return o;
+}
+
+// The report's figures, less the times and what only one method computes (how the LP pass split
+// its candidates, and the proof's own figures).
+nlohmann::json figures(const CheckReport& r) {
+  nlohmann::json j = r.to_json();
+  for (const char* key : {"seconds", "phase_seconds", "overlap_pairs_separated",
+                          "overlap_pairs_tested", "overlap_method", "overlap_proof"})
+    j.erase(key);
+  return j;
+}
+
+// Checks `part` both ways; expects the same figures, and returns the proof's report.
+CheckReport check_both(const Partition& part, const Problem& P, long samples = 2000,
+                       bool continuity = true) {
+  const CheckReport proof =
+      check_partition(part, P, options(OverlapMethod::Adjacency, samples, continuity));
+  const CheckReport lp = check_partition(part, P, options(OverlapMethod::Lp, samples, continuity));
+  EXPECT_EQ(figures(proof).dump(), figures(lp).dump());
+  EXPECT_EQ(proof.overlap_method, "adjacency");
+  EXPECT_EQ(lp.overlap_method, "lp");
+  return proof;
+}
+
+const std::pair<Problem, Partition>& mpc3() {
+  static const std::pair<Problem, Partition> solved = [] {
+    Problem P = random_stable_mpc(3, 1, 4, 11);
+    Partition part = solve_mpqp(P);
+    return std::make_pair(std::move(P), std::move(part));
+  }();
+  return solved;
+}
+
+int region_at(const Partition& part, const Eigen::VectorXd& th) {
+  for (std::size_t r = 0; r < part.regions.size(); ++r)
+    if ((part.regions[r].Ath * th - part.regions[r].bth).maxCoeff() <= 0)
+      return static_cast<int>(r);
+  return -1;
+}
+
+// The region at the middle of the box (inside the feasible set of these problems).
+int middle_region(const Problem& P, const Partition& part) {
+  return region_at(part, 0.5 * (P.theta_lb + P.theta_ub));
+}
+
+void expect_caught(const CheckReport& r) {
+  EXPECT_FALSE(r.overlap_proof.at("complete").get<bool>()) << r.to_json().dump();
+  EXPECT_GT(r.overlap_proof.at("unmatched_far_facets").get<long>(), 0);
+  EXPECT_GE(r.overlaps, 1) << r.to_json().dump();
+  EXPECT_FALSE(r.ok());
+}
+
+}  // namespace
+
+TEST(OverlapProof, ClearsAValidPartitionWithoutLps) {
+  const auto& [P, part] = mpc3();
+  ASSERT_GT(part.regions.size(), 30u);
+  const CheckReport r = check_both(part, P);
+  EXPECT_TRUE(r.ok()) << r.to_json().dump();
+  EXPECT_TRUE(r.overlap_proof.at("complete").get<bool>()) << r.to_json().dump();
+  EXPECT_GE(r.overlap_proof.at("reference_region").get<int>(), 0);
+  EXPECT_GT(r.overlap_proof.at("far_facets").get<long>(), static_cast<long>(part.regions.size()));
+  EXPECT_EQ(r.overlap_pairs_tested, 0);
+  EXPECT_GT(r.overlap_candidate_pairs, 0);
+}
+
+TEST(OverlapProof, CatchesADuplicatedRegion) {
+  const auto& [P, part] = mpc3();
+  const int r0 = middle_region(P, part);
+  ASSERT_GE(r0, 0);
+  Partition dup = part;
+  dup.regions.push_back(part.regions[static_cast<std::size_t>(r0)]);
+  expect_caught(check_both(dup, P));
+}
+
+TEST(OverlapProof, CatchesARegionShiftedIntoItsNeighbour) {
+  const auto& [P, part] = mpc3();
+  const int r0 = middle_region(P, part);
+  ASSERT_GE(r0, 0);
+  Partition shifted = part;
+  Region& R = shifted.regions[static_cast<std::size_t>(r0)];
+  Eigen::VectorXd delta = Eigen::VectorXd::Zero(P.p());
+  delta(0) = 0.2 * R.radius;
+  R.bth += R.Ath * delta;
+  R.center += delta;
+  expect_caught(check_both(shifted, P));
+}
+
+TEST(OverlapProof, CatchesARegionInsideAnother) {
+  const auto& [P, part] = mpc3();
+  const int r0 = middle_region(P, part);
+  ASSERT_GE(r0, 0);
+  const Region& R0 = part.regions[static_cast<std::size_t>(r0)];
+  // A box around R0's centre, well inside R0, with R0's law.
+  const Eigen::Index p = P.p();
+  const double h = 0.3 * R0.radius;
+  Region inner = R0;
+  inner.Ath.resize(2 * p, p);
+  inner.Ath << Eigen::MatrixXd::Identity(p, p), -Eigen::MatrixXd::Identity(p, p);
+  inner.bth.resize(2 * p);
+  inner.bth << (R0.center.array() + h).matrix(), (h - R0.center.array()).matrix();
+  inner.radius = h;
+  inner.active.push_back(P.m());  // a set of its own for the locator
+  Partition nested = part;
+  nested.regions.push_back(inner);
+  expect_caught(check_both(nested, P));
+}
+
+// Without a point inside exactly one region (here every region is duplicated), nothing is
+// proved: every pair goes to LPs.
+TEST(OverlapProof, NeedsAReferencePoint) {
+  const auto& [P, part] = mpc3();
+  Partition twice = part;
+  twice.regions.insert(twice.regions.end(), part.regions.begin(), part.regions.end());
+  const ScaledRegions S = scale_regions(twice);
+  const RegionBoxes boxes = region_boxes(twice, S, 2);
+  const Locator loc(twice, S, &boxes, true);
+  std::vector<Eigen::VectorXd> centres;
+  for (const Region& r : twice.regions) centres.push_back(S.to_s(r.center));
+  const OverlapProof proof = prove_no_overlap(S, boxes, loc, centres, 2);
+  EXPECT_FALSE(proof.complete);
+  EXPECT_EQ(proof.reference, -1);
+  EXPECT_EQ(proof.unmatched_regions, static_cast<long>(twice.regions.size()));
+}
+
+// Random air-path problems (mpqp/airpath_mpc.hpp): the proof's figures are the LP pass's.
+TEST(OverlapProof, SameFiguresAsTheLpPassOnRandomAirpathProblems) {
+  for (const std::uint64_t seed : {1u, 7u, 9u}) {
+    RandomAirpathOptions o;
+    o.max_blocks = 2;
+    o.max_horizon = 15;
+    const Problem P = condense_airpath(random_airpath(seed, o));
+    const Partition part = solve_mpqp(P);
+    const CheckReport r = check_both(part, P, 500, false);
+    EXPECT_EQ(r.overlaps, 0) << P.name;
+    EXPECT_TRUE(r.overlap_proof.at("complete").get<bool>()) << P.name << r.to_json().dump();
+  }
+}
+
+// A solver output that overlaps (issue 19, generator seed 6: open): the proof does not clear it,
+// and the check reports the LP pass's overlapping pairs.
+TEST(OverlapProof, SameOverlapsAsTheLpPassOnAnOverlappingSolverOutput) {
+  const Problem P =
+      load_problem(std::filesystem::path(EMPC_SOURCE_DIR) / "tests/mpqp/data/airpath_seed6.json");
+  const Partition part = solve_mpqp(P);
+  const CheckReport r = check_both(part, P, 500, false);
+  EXPECT_GT(r.overlaps, 0) << r.to_json().dump();
+  EXPECT_FALSE(r.overlap_proof.at("complete").get<bool>());
+}
