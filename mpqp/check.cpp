@@ -381,6 +381,9 @@ class Checker {
                           {"reference_region", proof.reference},
                           {"far_facets", proof.far_facets},
                           {"unmatched_far_facets", proof.unmatched_far_facets},
+                          {"no_opposite_row", proof.no_opposite},
+                          {"not_held", proof.not_held},
+                          {"unseparated", proof.unseparated},
                           {"unmatched_regions", proof.unmatched_regions},
                           {"containment_lps", proof.containment_lps}};
     phase_.done("overlap proof", std::to_string(proof.far_facets) + " far facets, " +

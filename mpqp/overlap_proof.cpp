@@ -1,6 +1,8 @@
 #include "mpqp/overlap_proof.hpp"
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <numeric>
 #include <utility>
 
@@ -16,6 +18,14 @@ constexpr int kReferenceTries = 8;
 // Facet rows parallel to the facet's own normal, within this (unit rows): they bound nothing
 // inside the facet's hyperplane.
 constexpr double kParallelRow = 1e-12;
+// Pieces a far facet may be split into among the near facets that hold it.
+constexpr int kMaxPieces = 16;
+// A piece of a far facet whose Chebyshev radius (inside the facet's hyperplane) is at most this
+// counts as empty: what two cuts along the same rows leave of their rounding (radius ~1e-14 was
+// seen), three decades below kPlaneTol.
+constexpr double kThinPiece = 1e-12;
+// Radius cap of the Chebyshev LPs (the unit box's inradius is 1).
+constexpr double kRadiusCap = 10.0;
 
 // Whether x0 lies inside region r0 and outside all others, at distance > kPlaneTol from every
 // region's every row (on no facet hyperplane: the segments of the argument are generic).
@@ -87,9 +97,29 @@ bool opposite(const ScaledRegions& S, int i, Eigen::Index f, int j, Eigen::Index
          std::abs(S.b[i](f) + S.b[j](g)) <= kPlaneTol;
 }
 
-// Whether the halfspace a x <= beta holds G: a row of G's region implies it (same normal, an
-// offset as large), or G's region's box lies in it, or an LP over G says so.
-bool holds(const ScaledRegions& S, const RegionBoxes& boxes, const Facet& F,
+// A convex piece of a far facet G, in G's coordinates y: {y : C y <= d}, with an interior point.
+struct Piece {
+  Eigen::MatrixXd C;
+  Eigen::VectorXd d, y0;
+  double radius = 0.0;          // its Chebyshev radius (<= kThinPiece: empty, or rounding)
+  std::vector<int> outside_of;  // regions whose rows cut it off (they hold none of it)
+};
+
+Piece make_piece(Eigen::MatrixXd C, Eigen::VectorXd d, const Eigen::VectorXd& hint) {
+  Piece P{std::move(C), std::move(d), hint, 0.0, {}};
+  if (P.C.cols() == 0) {  // p = 1: the facet is a point
+    P.radius = P.d.size() == 0 || P.d.minCoeff() >= 0 ? 1.0 : -1.0;
+    return P;
+  }
+  const Ball ball = chebyshev_ball(P.C, P.d, hint, kRadiusCap);
+  P.y0 = ball.center;
+  P.radius = ball.radius;
+  return P;
+}
+
+// Whether the halfspace a x <= beta holds the piece: a row of G's region implies it (same
+// normal, an offset as large), or G's region's box lies in it, or an LP over the piece says so.
+bool holds(const ScaledRegions& S, const RegionBoxes& boxes, const Facet& F, const Piece& P,
            const Eigen::RowVectorXd& a, double beta, long& lps) {
   const Eigen::MatrixXd& Aj = S.A[F.region];
   for (Eigen::Index k = 0; k < Aj.rows(); ++k)
@@ -99,66 +129,145 @@ bool holds(const ScaledRegions& S, const RegionBoxes& boxes, const Facet& F,
   double m = 0.0;  // max of a x over the box
   for (Eigen::Index q = 0; q < a.size(); ++q) m += a(q) * (a(q) > 0 ? hi(q) : lo(q));
   if (m <= beta + kPlaneTol) return true;
+  if (P.C.cols() == 0) return a.dot(F.xf) <= beta + kPlaneTol;
   ++lps;
-  const Eigen::VectorXd c = -(a * F.N).transpose();
-  const LpResult r = solve_lp(c, F.C, F.d, Eigen::VectorXd::Zero(F.C.cols()));
+  const Eigen::RowVectorXd aN = a * F.N;
+  const LpResult r = solve_lp(-aN.transpose(), P.C, P.d, P.y0);
   return r.status == LpStatus::Optimal && a.dot(F.xf) - r.value <= beta + kPlaneTol;
 }
 
-// Whether region i holds all of G (every row of i but the matched one f holds it).
-bool region_holds(const ScaledRegions& S, const RegionBoxes& boxes, const Facet& F, int i,
-                  Eigen::Index f, long& lps) {
+// The rows of region i but f that do not hold the piece.
+std::vector<int> failing_rows(const ScaledRegions& S, const RegionBoxes& boxes, const Facet& F,
+                              const Piece& P, int i, Eigen::Index f, long& lps) {
+  std::vector<int> out;
   for (Eigen::Index l = 0; l < S.A[i].rows(); ++l)
-    if (l != f && !holds(S, boxes, F, S.A[i].row(l), S.b[i](l), lps)) return false;
-  return true;
+    if (l != f && !holds(S, boxes, F, P, S.A[i].row(l), S.b[i](l), lps))
+      out.push_back(static_cast<int>(l));
+  return out;
 }
 
-// The near facet (region, row) that holds the far facet G, or (-1, -1).
-std::pair<int, int> match(const ScaledRegions& S, const RegionBoxes& boxes, const Locator& loc,
-                          const Facet& F, std::vector<int>& near, long& lps) {
-  loc.candidates(F.xf, kPlaneTol, near);
-  for (const int i : near) {
-    if (i == F.region) continue;
-    for (Eigen::Index f = 0; f < S.A[i].rows(); ++f)
-      if (opposite(S, i, f, F.region, F.row) && region_holds(S, boxes, F, i, f, lps))
-        return {i, static_cast<int>(f)};
+// P with one more row c x <= d (in x coordinates), in G's coordinates.
+Piece cut(const Facet& F, const Piece& P, const Eigen::RowVectorXd& c, double d) {
+  const Eigen::RowVectorXd cy = c * F.N;
+  const double dy = d - c.dot(F.xf);
+  const double nc = cy.norm();
+  if (nc < kParallelRow) {  // constant on G's hyperplane: P or nothing
+    Piece Q = P;
+    if (dy < 0) Q.radius = -1.0;
+    return Q;
   }
-  return {-1, -1};
+  Eigen::MatrixXd C(P.C.rows() + 1, P.C.cols());
+  Eigen::VectorXd dd(P.d.size() + 1);
+  C << P.C, cy / nc;
+  dd << P.d, dy / nc;
+  return make_piece(std::move(C), std::move(dd), P.y0);
 }
 
-bool separated(const ScaledRegions& S, int i, int j) {
-  for (Eigen::Index k = 0; k < S.A[i].rows(); ++k)
-    for (Eigen::Index l = 0; l < S.A[j].rows(); ++l)
-      if (opposite(S, i, k, j, l)) return true;
-  return false;
-}
-
-// One far facet's match: (far region, far row) -> (near region, near row).
-struct Match {
-  int j, g, i, f;
-};
-
-// (D): far facets matched to the same near facet must have regions separated by opposite rows.
-// Returns the far facets that fail it.
-std::vector<Match> unseparated(const ScaledRegions& S, std::vector<Match> m) {
-  std::sort(m.begin(), m.end(), [](const Match& a, const Match& b) {
-    return std::make_pair(a.i, a.f) < std::make_pair(b.i, b.f);
-  });
-  std::vector<Match> out;
-  for (std::size_t a = 0; a < m.size();) {
-    std::size_t e = a;
-    while (e < m.size() && m[e].i == m[a].i && m[e].f == m[a].f) ++e;
-    for (std::size_t u = a; u < e; ++u)
-      for (std::size_t v = a; v < e; ++v)
-        if (u != v && !separated(S, m[u].j, m[v].j)) {
-          out.push_back(m[u]);
-          break;
-        }
-    a = e;
+// What is left of P outside region i's rows `rows` (the rest of i's rows hold P): the disjoint
+// pieces P n {row 1 ok} n ... n {row t-1 ok} n {row t violated}, t = 1..k.
+std::vector<Piece> outside(const ScaledRegions& S, const Facet& F, Piece P, int i,
+                           const std::vector<int>& rows) {
+  std::vector<Piece> out;
+  P.outside_of.push_back(i);
+  for (const int l : rows) {
+    if (!(P.radius > kThinPiece)) break;
+    Piece beyond = cut(F, P, -S.A[i].row(l), -S.b[i](l));
+    beyond.outside_of = P.outside_of;
+    if (beyond.radius > kThinPiece) out.push_back(std::move(beyond));
+    P = cut(F, P, S.A[i].row(l), S.b[i](l));
+    P.outside_of = beyond.outside_of;
   }
   return out;
 }
 
+// A near facet (region i, row f) that holds a piece of G.
+struct Cover {
+  int i, f;
+};
+
+// Near facets that hold G piece by piece (as where several regions across a facet meet it, not
+// facet to facet): a region with the opposite row holding a piece's centre holds the part of the
+// piece inside its rows; what is left of the piece outside them is split into disjoint convex
+// pieces, each covered in turn. Empty when G is not covered in at most kMaxPieces pieces.
+// `no_opposite`: no region had the opposite row.
+std::vector<Cover> cover(const ScaledRegions& S, const RegionBoxes& boxes, const Locator& loc,
+                         const Facet& F, bool& no_opposite, long& lps) {
+  std::vector<Cover> out;
+  std::vector<Piece> work{make_piece(F.C, F.d, Eigen::VectorXd::Zero(F.C.cols()))};
+  no_opposite = true;
+  std::vector<int> near;
+  while (!work.empty()) {
+    const Piece P = std::move(work.back());
+    work.pop_back();
+    if (!(P.radius > kThinPiece)) continue;  // empty, or a sliver of the cuts' rounding
+    if (static_cast<int>(out.size()) >= kMaxPieces) return {};
+    const Eigen::VectorXd xc = F.xf + F.N * P.y0;
+    loc.candidates(xc, kPlaneTol, near);
+    bool found = false;
+    for (std::size_t c = 0; c < near.size() && !found; ++c) {
+      const int i = near[c];
+      if (i == F.region || !loc.contains(i, xc, Locator::kTol)) continue;
+      if (std::find(P.outside_of.begin(), P.outside_of.end(), i) != P.outside_of.end()) continue;
+      for (Eigen::Index f = 0; f < S.A[i].rows() && !found; ++f) {
+        if (!opposite(S, i, f, F.region, F.row)) continue;
+        no_opposite = false;
+        found = true;
+        out.push_back({i, static_cast<int>(f)});
+        for (Piece& q : outside(S, F, P, i, failing_rows(S, boxes, F, P, i, f, lps)))
+          work.push_back(std::move(q));
+      }
+    }
+    if (!found) return {};
+  }
+  return out;
+}
+
+// Whether regions i and j share no interior: opposite rows, or else an LP (the Chebyshev ball
+// of their intersection is no larger than the tolerance).
+bool disjoint(const ScaledRegions& S, const std::vector<Eigen::VectorXd>& centres, int i, int j,
+              long& lps) {
+  for (Eigen::Index k = 0; k < S.A[i].rows(); ++k)
+    for (Eigen::Index l = 0; l < S.A[j].rows(); ++l)
+      if (opposite(S, i, k, j, l)) return true;
+  ++lps;
+  Eigen::MatrixXd A(S.A[i].rows() + S.A[j].rows(), S.A[i].cols());
+  Eigen::VectorXd b(A.rows());
+  A << S.A[i], S.A[j];
+  b << S.b[i], S.b[j];
+  return chebyshev_ball(A, b, centres[i], kRadiusCap).radius <= kPlaneTol;
+}
+
+// One piece of a far facet (far region j, row g) held by the near facet (region i, row f).
+struct Match {
+  int j, g, i, f;
+};
+
+// (D): pieces of far facets of different regions held by the same near facet must come from
+// regions that share no interior. Returns the far facets (j, g) that fail it.
+std::vector<std::pair<int, int>> unseparated(const ScaledRegions& S,
+                                             const std::vector<Eigen::VectorXd>& centres,
+                                             std::vector<Match> m, long& lps) {
+  std::sort(m.begin(), m.end(), [](const Match& a, const Match& b) {
+    return std::make_pair(a.i, a.f) < std::make_pair(b.i, b.f);
+  });
+  std::vector<std::pair<int, int>> out;
+  for (std::size_t a = 0; a < m.size();) {
+    std::size_t e = a;
+    while (e < m.size() && m[e].i == m[a].i && m[e].f == m[a].f) ++e;
+    for (std::size_t u = a; u < e; ++u)
+      for (std::size_t v = u + 1; v < e; ++v)
+        if (m[u].j != m[v].j && !disjoint(S, centres, m[u].j, m[v].j, lps)) {
+          out.emplace_back(m[u].j, m[u].g);
+          out.emplace_back(m[v].j, m[v].g);
+        }
+    a = e;
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+// The region holding the reference point x0 (its Chebyshev centre), or -1.
 int reference_region(const ScaledRegions& S, const RegionBoxes& boxes, Eigen::VectorXd& x0) {
   const std::size_t nr = S.A.size();
   std::vector<int> order(nr);
@@ -168,7 +277,7 @@ int reference_region(const ScaledRegions& S, const RegionBoxes& boxes, Eigen::Ve
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return width(a) > width(b); });
   for (std::size_t t = 0; t < std::min<std::size_t>(nr, kReferenceTries); ++t) {
     const int r = order[t];
-    const Ball ball = chebyshev_ball(S.A[r], S.b[r], 0.5 * (boxes.lo[r] + boxes.hi[r]), 10.0);
+    const Ball ball = chebyshev_ball(S.A[r], S.b[r], 0.5 * (boxes.lo[r] + boxes.hi[r]), kRadiusCap);
     if (!(ball.radius > 2 * kPlaneTol)) continue;
     if (valid_reference(S, r, ball.center)) {
       x0 = ball.center;
@@ -176,6 +285,27 @@ int reference_region(const ScaledRegions& S, const RegionBoxes& boxes, Eigen::Ve
     }
   }
   return -1;
+}
+
+// Far facets of region r (rows x0 violates), each covered by near facets (F): the pieces into
+// `matched`, the figures into `out` (far_facets, unmatched per cause, LPs).
+void match_far_facets(const ScaledRegions& S, const RegionBoxes& boxes, const Locator& loc,
+                      const Eigen::VectorXd& start, const Eigen::VectorXd& x0, int j,
+                      std::vector<Match>& matched, OverlapProof& out) {
+  const Eigen::VectorXd v = S.A[j] * x0 - S.b[j];
+  for (Eigen::Index g = 0; g < v.size(); ++g) {
+    if (v(g) < 0) continue;  // a near facet
+    ++out.far_facets;
+    Facet F;
+    bool no_opposite = false;
+    std::vector<Cover> c;
+    if (facet_rows(S, j, static_cast<int>(g), start, F))
+      c = cover(S, boxes, loc, F, no_opposite, out.containment_lps);
+    for (const Cover& k : c) matched.push_back({j, static_cast<int>(g), k.i, k.f});
+    if (!c.empty()) continue;
+    ++out.unmatched_far_facets;
+    ++(no_opposite ? out.no_opposite : out.not_held);
+  }
 }
 
 }  // namespace
@@ -192,39 +322,30 @@ OverlapProof prove_no_overlap(const ScaledRegions& S, const RegionBoxes& boxes, 
     return out;
   }
   std::vector<std::vector<Match>> matched(nr);
-  std::vector<long> far(nr, 0), failed(nr, 0), lps(nr, 0);
+  std::vector<OverlapProof> per(nr);
   parallel_for(
       nr,
       [&](std::size_t r) {
-        const int j = static_cast<int>(r);
-        std::vector<int> near;
-        const Eigen::VectorXd v = S.A[r] * x0 - S.b[r];
-        for (Eigen::Index g = 0; g < v.size(); ++g) {
-          if (v(g) < 0) continue;  // a near facet
-          ++far[r];
-          Facet F;
-          std::pair<int, int> m{-1, -1};
-          if (facet_rows(S, j, static_cast<int>(g), centres[r], F))
-            m = match(S, boxes, loc, F, near, lps[r]);
-          if (m.first < 0)
-            ++failed[r];
-          else
-            matched[r].push_back({j, static_cast<int>(g), m.first, m.second});
-        }
+        match_far_facets(S, boxes, loc, centres[r], x0, static_cast<int>(r), matched[r], per[r]);
       },
       threads);
   std::vector<Match> all;
   for (std::size_t r = 0; r < nr; ++r) {
-    out.far_facets += far[r];
-    out.containment_lps += lps[r];
+    out.far_facets += per[r].far_facets;
+    out.containment_lps += per[r].containment_lps;
+    out.no_opposite += per[r].no_opposite;
+    out.not_held += per[r].not_held;
+    out.unmatched_far_facets += per[r].unmatched_far_facets;
+    out.unmatched[r] = per[r].unmatched_far_facets > 0;
     all.insert(all.end(), matched[r].begin(), matched[r].end());
   }
-  for (const Match& m : unseparated(S, std::move(all))) ++failed[static_cast<std::size_t>(m.j)];
-  for (std::size_t r = 0; r < nr; ++r) {
-    out.unmatched[r] = failed[r] > 0;
-    out.unmatched_far_facets += failed[r];
-    out.unmatched_regions += failed[r] > 0;
+  for (const auto& [j, g] : unseparated(S, centres, std::move(all), out.containment_lps)) {
+    (void)g;
+    out.unmatched[static_cast<std::size_t>(j)] = 1;
+    ++out.unseparated;
+    ++out.unmatched_far_facets;
   }
+  for (std::size_t r = 0; r < nr; ++r) out.unmatched_regions += out.unmatched[r];
   out.complete = out.unmatched_far_facets == 0;
   return out;
 }

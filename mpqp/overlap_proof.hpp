@@ -37,7 +37,10 @@ struct OverlapProof {
   bool complete = false;  // (R), (F) and (D) hold: no two regions overlap
   int reference = -1;     // the region holding x0 (-1: no reference point found, nothing proved)
   long far_facets = 0;
-  long unmatched_far_facets = 0;  // fail (F) or (D)
+  long unmatched_far_facets = 0;  // fail (F) or (D):
+  long no_opposite = 0;           // no other region has the opposite row (F)
+  long not_held = 0;              // regions with the opposite row do not hold all of G (F)
+  long unseparated = 0;           // (D)
   long containment_lps = 0;       // LPs of the containment tests of (F)
   std::vector<char> unmatched;    // per region: owns an unmatched far facet (all 1 without x0)
   long unmatched_regions = 0;

@@ -44,6 +44,7 @@ CheckOptions options(bool index, bool prefilter = true) {
   o.threads = 2;
   o.index = index;
   o.overlap_prefilter = prefilter;
+  o.overlap_method = OverlapMethod::Lp;  // the LP pass's prefilter is under test
   return o;
 }
 
