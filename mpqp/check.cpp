@@ -171,26 +171,17 @@ Eigen::MatrixXd separating_directions(const ScaledRegions& S,
 
 // The interval of u'x over each region, for each column u of U (by LP from the centre); where an
 // LP fails, the interval is unbounded on that side.
-void region_extents(const ScaledRegions& S, const std::vector<Eigen::VectorXd>& x0,
-                    const Eigen::MatrixXd& U, std::vector<Eigen::VectorXd>& lo,
-                    std::vector<Eigen::VectorXd>& hi, unsigned threads) {
-  const std::size_t nr = S.A.size();
-  lo.assign(nr, Eigen::VectorXd());
-  hi.assign(nr, Eigen::VectorXd());
-  parallel_for(
-      nr,
-      [&](std::size_t r) {
-        lo[r] = Eigen::VectorXd::Constant(U.cols(), -kUnbounded);
-        hi[r] = Eigen::VectorXd::Constant(U.cols(), kUnbounded);
-        for (Eigen::Index d = 0; d < U.cols(); ++d) {
-          const Eigen::VectorXd u = U.col(d);
-          const LpResult a = solve_lp(-u, S.A[r], S.b[r], x0[r]);
-          if (a.status == LpStatus::Optimal) hi[r](d) = u.dot(a.x);
-          const LpResult b = solve_lp(u, S.A[r], S.b[r], x0[r]);
-          if (b.status == LpStatus::Optimal) lo[r](d) = u.dot(b.x);
-        }
-      },
-      threads);
+void region_extent(const ScaledRegions& S, const Eigen::VectorXd& x0, const Eigen::MatrixXd& U,
+                   std::size_t r, Eigen::VectorXd& lo, Eigen::VectorXd& hi) {
+  lo = Eigen::VectorXd::Constant(U.cols(), -kUnbounded);
+  hi = Eigen::VectorXd::Constant(U.cols(), kUnbounded);
+  for (Eigen::Index d = 0; d < U.cols(); ++d) {
+    const Eigen::VectorXd u = U.col(d);
+    const LpResult a = solve_lp(-u, S.A[r], S.b[r], x0);
+    if (a.status == LpStatus::Optimal) hi(d) = u.dot(a.x);
+    const LpResult b = solve_lp(u, S.A[r], S.b[r], x0);
+    if (b.status == LpStatus::Optimal) lo(d) = u.dot(b.x);
+  }
 }
 
 // Whether a row a'x <= b of region i and a nearly opposite row a_l'x <= b_l of region j (a shared
@@ -409,8 +400,12 @@ class Checker {
     x0_.resize(nr_);
     for (std::size_t r = 0; r < nr_; ++r) x0_[r] = S_.to_s(part_.regions[r].center);
     U_ = opt_.overlap_prefilter && lps ? separating_directions(S_, x0_) : Eigen::MatrixXd(p_, 0);
-    if (lps) {
-      region_extents(S_, x0_, U_, elo_, ehi_, threads_);
+    elo_.assign(nr_, Eigen::VectorXd());
+    ehi_.assign(nr_, Eigen::VectorXd());
+    extents_once_ = std::make_unique<std::once_flag[]>(nr_);
+    if (!only) {  // every region's, at once (with `only`, those of the pairs tested, when needed)
+      parallel_for(
+          nr_, [&](std::size_t r) { extent(static_cast<int>(r)); }, threads_);
       phase_.done("extents", std::to_string(U_.cols()) + " directions");
     }
     std::atomic<long> lp_pairs{0};
@@ -434,6 +429,8 @@ class Checker {
   // <= margin / 2: extents along a direction u that overlap by at most the margin, or a row (or a
   // pair of opposite rows) over the intersection of the two boxes, which holds the regions'.
   bool prefilter_separates(int i, int j) const {
+    extent(i);
+    extent(j);
     for (Eigen::Index d = 0; d < U_.cols(); ++d)
       if (elo_[j](d) >= ehi_[i](d) - kOverlapMargin || elo_[i](d) >= ehi_[j](d) - kOverlapMargin)
         return true;
@@ -443,6 +440,11 @@ class Checker {
     return separated_by_row(S_, i, blo, bhi, kOverlapMargin) ||
            separated_by_row(S_, j, blo, bhi, kOverlapMargin) ||
            separated_by_facet(S_, i, j, blo, bhi, kOverlapMargin);
+  }
+
+  // Region r's extents along the prefilter's directions, computed once.
+  void extent(int r) const {
+    std::call_once(extents_once_[r], [&] { region_extent(S_, x0_[r], U_, r, elo_[r], ehi_[r]); });
   }
 
   // The LP's verdict: the intersection holds a ball of radius above the margin.
@@ -632,7 +634,9 @@ class Checker {
   std::unique_ptr<Locator> loc_;
   std::mutex mu_;
   // The overlap sweep's start points (the centres), prefilter directions and extents along them.
-  std::vector<Eigen::VectorXd> x0_, elo_, ehi_;
+  std::vector<Eigen::VectorXd> x0_;
+  mutable std::vector<Eigen::VectorXd> elo_, ehi_;
+  std::unique_ptr<std::once_flag[]> extents_once_;
   Eigen::MatrixXd U_;
 };
 

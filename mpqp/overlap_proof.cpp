@@ -19,11 +19,17 @@ constexpr int kReferenceTries = 8;
 // inside the facet's hyperplane.
 constexpr double kParallelRow = 1e-12;
 // Pieces a far facet may be split into among the near facets that hold it.
-constexpr int kMaxPieces = 16;
+constexpr int kMaxPieces = 64;
 // A piece of a far facet whose Chebyshev radius (inside the facet's hyperplane) is at most this
 // counts as empty: what two cuts along the same rows leave of their rounding (radius ~1e-14 was
-// seen), three decades below kPlaneTol.
-constexpr double kThinPiece = 1e-12;
+// seen), or the facet of a sliver, three decades below kPlaneTol. Only where the facet's
+// hyperplane is at least kThinShadow from x0: the points behind such a piece, seen from x0 (where
+// an overlap it hides could lie), then stay within kThinPiece * 2 sqrt(p) / kThinShadow
+// < kPlaneTol of the line through x0 and the piece, across the whole box.
+constexpr double kThinPiece = 1e-12, kThinShadow = 1e-2;
+// How far (unit-box coordinates) a region may miss a piece's centre and still be tried as the
+// one across: a choice only (the rows decide what it holds), generous for thin pieces.
+constexpr double kCandidateReach = 1e-8;
 // Radius cap of the Chebyshev LPs (the unit box's inradius is 1).
 constexpr double kRadiusCap = 10.0;
 
@@ -43,7 +49,8 @@ bool valid_reference(const ScaledRegions& S, int r0, const Eigen::VectorXd& x0) 
 // x = xf + N y, G = {y : C y <= d}.
 struct Facet {
   int region = -1, row = -1;
-  Eigen::VectorXd xf;  // a point of G (y = 0)
+  bool thin_is_empty = false;  // x0 lies at least kThinShadow from G's hyperplane
+  Eigen::VectorXd xf;          // a point of G (y = 0)
   Eigen::MatrixXd N, C;
   Eigen::VectorXd d;
 };
@@ -170,10 +177,10 @@ std::vector<Piece> outside(const ScaledRegions& S, const Facet& F, Piece P, int 
   std::vector<Piece> out;
   P.outside_of.push_back(i);
   for (const int l : rows) {
-    if (!(P.radius > kThinPiece)) break;
+    if (P.radius < 0) break;
     Piece beyond = cut(F, P, -S.A[i].row(l), -S.b[i](l));
     beyond.outside_of = P.outside_of;
-    if (beyond.radius > kThinPiece) out.push_back(std::move(beyond));
+    if (beyond.radius >= 0) out.push_back(std::move(beyond));
     P = cut(F, P, S.A[i].row(l), S.b[i](l));
     P.outside_of = beyond.outside_of;
   }
@@ -188,25 +195,28 @@ struct Cover {
 // Near facets that hold G piece by piece (as where several regions across a facet meet it, not
 // facet to facet): a region with the opposite row holding a piece's centre holds the part of the
 // piece inside its rows; what is left of the piece outside them is split into disjoint convex
-// pieces, each covered in turn. Empty when G is not covered in at most kMaxPieces pieces.
+// pieces, each covered in turn. False when G is not covered in at most kMaxPieces pieces.
 // `no_opposite`: no region had the opposite row.
-std::vector<Cover> cover(const ScaledRegions& S, const RegionBoxes& boxes, const Locator& loc,
-                         const Facet& F, bool& no_opposite, long& lps) {
-  std::vector<Cover> out;
+bool cover(const ScaledRegions& S, const RegionBoxes& boxes, const Locator& loc, const Facet& F,
+           std::vector<Cover>& out, bool& no_opposite, long& lps) {
   std::vector<Piece> work{make_piece(F.C, F.d, Eigen::VectorXd::Zero(F.C.cols()))};
   no_opposite = true;
   std::vector<int> near;
   while (!work.empty()) {
     const Piece P = std::move(work.back());
     work.pop_back();
-    if (!(P.radius > kThinPiece)) continue;  // empty, or a sliver of the cuts' rounding
-    if (static_cast<int>(out.size()) >= kMaxPieces) return {};
+    if (P.radius < 0) continue;  // empty
+    if (!(P.radius > kThinPiece)) {
+      if (F.thin_is_empty) continue;  // a sliver of the cuts' rounding
+      return false;
+    }
+    if (static_cast<int>(out.size()) >= kMaxPieces) return false;
     const Eigen::VectorXd xc = F.xf + F.N * P.y0;
-    loc.candidates(xc, kPlaneTol, near);
+    loc.candidates(xc, kCandidateReach, near);
     bool found = false;
     for (std::size_t c = 0; c < near.size() && !found; ++c) {
       const int i = near[c];
-      if (i == F.region || !loc.contains(i, xc, Locator::kTol)) continue;
+      if (i == F.region || !loc.contains(i, xc, kCandidateReach)) continue;
       if (std::find(P.outside_of.begin(), P.outside_of.end(), i) != P.outside_of.end()) continue;
       for (Eigen::Index f = 0; f < S.A[i].rows() && !found; ++f) {
         if (!opposite(S, i, f, F.region, F.row)) continue;
@@ -217,9 +227,9 @@ std::vector<Cover> cover(const ScaledRegions& S, const RegionBoxes& boxes, const
           work.push_back(std::move(q));
       }
     }
-    if (!found) return {};
+    if (!found) return false;
   }
-  return out;
+  return true;
 }
 
 // Whether regions i and j share no interior: opposite rows, or else an LP (the Chebyshev ball
@@ -299,10 +309,12 @@ void match_far_facets(const ScaledRegions& S, const RegionBoxes& boxes, const Lo
     Facet F;
     bool no_opposite = false;
     std::vector<Cover> c;
-    if (facet_rows(S, j, static_cast<int>(g), start, F))
-      c = cover(S, boxes, loc, F, no_opposite, out.containment_lps);
-    for (const Cover& k : c) matched.push_back({j, static_cast<int>(g), k.i, k.f});
-    if (!c.empty()) continue;
+    F.thin_is_empty = v(g) >= kThinShadow;
+    if (facet_rows(S, j, static_cast<int>(g), start, F) &&
+        cover(S, boxes, loc, F, c, no_opposite, out.containment_lps)) {
+      for (const Cover& k : c) matched.push_back({j, static_cast<int>(g), k.i, k.f});
+      continue;
+    }
     ++out.unmatched_far_facets;
     ++(no_opposite ? out.no_opposite : out.not_held);
   }

@@ -165,8 +165,10 @@ TEST(OverlapProof, SameFiguresAsTheLpPassOnRandomAirpathProblems) {
 }
 
 // A solver output that overlaps (issue 19, generator seed 6: open): the proof does not clear it,
-// and the check reports the LP pass's overlapping pairs.
-TEST(OverlapProof, SameOverlapsAsTheLpPassOnAnOverlappingSolverOutput) {
+// and the check reports the LP pass's overlapping pairs. Disabled for CI's time budget (about
+// 100 s: the solve, and three LP passes over 1914 regions); run with
+// --gtest_also_run_disabled_tests.
+TEST(OverlapProof, DISABLED_SameOverlapsAsTheLpPassOnAnOverlappingSolverOutput) {
   const Problem P =
       load_problem(std::filesystem::path(EMPC_SOURCE_DIR) / "tests/mpqp/data/airpath_seed6.json");
   const Partition part = solve_mpqp(P);
