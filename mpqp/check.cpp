@@ -379,19 +379,23 @@ class Checker {
                           {"containment_lps", proof.containment_lps}};
     phase_.done("overlap proof", std::to_string(proof.far_facets) + " far facets, " +
                                      std::to_string(proof.unmatched_far_facets) + " unmatched");
-    overlap_sweep(&proof.unmatched);
+    overlap_sweep(&proof);
     if (rep_.overlaps > 0) {
       rep_.overlap_candidate_pairs = rep_.overlap_pairs_separated = rep_.overlap_pairs_tested = 0;
       rep_.overlaps = 0;
       rep_.overlap_check_complete = true;
       rep_.overlap_proof["all_pairs_tested"] = true;
+      proof_ = nullptr;
       overlap_sweep(nullptr);
     }
   }
 
   // A sweep over the first coordinate of the bounding boxes gives the candidate pairs; with
-  // `only`, just the pairs holding a flagged region go on to the prefilter and the LP.
-  void overlap_sweep(const std::vector<char>* only) {
+  // `proof`, just the pairs it leaves go on to the prefilter and the LP: a region owning an
+  // unmatched far facet and one whose box meets those facets' box.
+  void overlap_sweep(const OverlapProof* proof) {
+    const std::vector<char>* only = proof ? &proof->unmatched : nullptr;
+    proof_ = proof;
     std::vector<int> order(nr_);
     for (std::size_t r = 0; r < nr_; ++r) order[r] = static_cast<int>(r);
     const auto& lo = boxes_.lo;
@@ -410,7 +414,7 @@ class Checker {
     }
     std::atomic<long> lp_pairs{0};
     parallel_for(
-        nr_, [&](std::size_t a) { sweep_from(order, a, only, lp_pairs); }, threads_);
+        nr_, [&](std::size_t a) { sweep_from(order, a, lp_pairs); }, threads_);
     phase_.done("overlaps", std::to_string(rep_.overlap_candidate_pairs) + " candidate pairs, " +
                                 std::to_string(rep_.overlap_pairs_separated) + " separated, " +
                                 std::to_string(rep_.overlap_pairs_tested) + " LPs");
@@ -456,9 +460,18 @@ class Checker {
     return chebyshev_ball(A, bb, x0_[i], kRadiusCap).radius > kOverlapMargin;
   }
 
+  // Whether the proof leaves the pair (i, j) to the LPs (see overlap_proof.hpp).
+  bool left_by_proof(int i, int j) const {
+    auto meets = [&](int u, int v) {
+      return proof_->unmatched[u] &&
+             (boxes_.lo[v].array() <= proof_->unmatched_hi[u].array()).all() &&
+             (proof_->unmatched_lo[u].array() <= boxes_.hi[v].array()).all();
+    };
+    return meets(i, j) || meets(j, i);
+  }
+
   // The pairs of the a-th region of the sweep order with the later ones whose boxes meet it.
-  void sweep_from(const std::vector<int>& order, std::size_t a, const std::vector<char>* only,
-                  std::atomic<long>& lp_pairs) {
+  void sweep_from(const std::vector<int>& order, std::size_t a, std::atomic<long>& lp_pairs) {
     long candidates = 0, separated = 0, lps = 0, overlaps = 0;
     bool budget = false;
     const int i = order[a];
@@ -467,7 +480,7 @@ class Checker {
       if (boxes_.lo[j](0) >= boxes_.hi[i](0) - kOverlapMargin) break;
       if (!boxes_meet(i, j)) continue;
       ++candidates;
-      if (only && !(*only)[i] && !(*only)[j]) continue;  // cleared by the proof
+      if (proof_ && !left_by_proof(i, j)) continue;
       if (prefilter_separates(i, j)) {
         ++separated;
         continue;
@@ -637,6 +650,7 @@ class Checker {
   std::vector<Eigen::VectorXd> x0_;
   mutable std::vector<Eigen::VectorXd> elo_, ehi_;
   std::unique_ptr<std::once_flag[]> extents_once_;
+  const OverlapProof* proof_ = nullptr;  // during a sweep after the proof
   Eigen::MatrixXd U_;
 };
 

@@ -137,8 +137,17 @@ bool holds(const ScaledRegions& S, const RegionBoxes& boxes, const Facet& F, con
   for (Eigen::Index q = 0; q < a.size(); ++q) m += a(q) * (a(q) > 0 ? hi(q) : lo(q));
   if (m <= beta + kPlaneTol) return true;
   if (P.C.cols() == 0) return a.dot(F.xf) <= beta + kPlaneTol;
-  ++lps;
+  // Inside G's hyperplane the row is a x = a xf + (a N) y: a row of the piece with the same
+  // direction bounds it (as where two regions meet facet to facet: their other rows agree on the
+  // facet's hyperplane).
   const Eigen::RowVectorXd aN = a * F.N;
+  const double na = aN.norm();
+  if (na < kParallelRow) return a.dot(F.xf) <= beta + kPlaneTol;  // constant on the hyperplane
+  for (Eigen::Index k = 0; k < P.C.rows(); ++k)
+    if ((aN / na - P.C.row(k)).cwiseAbs().maxCoeff() <= kPlaneTol &&
+        a.dot(F.xf) + na * P.d(k) <= beta + kPlaneTol)
+      return true;
+  ++lps;
   const LpResult r = solve_lp(-aN.transpose(), P.C, P.d, P.y0);
   return r.status == LpStatus::Optimal && a.dot(F.xf) - r.value <= beta + kPlaneTol;
 }
@@ -299,6 +308,35 @@ int reference_region(const ScaledRegions& S, const RegionBoxes& boxes, Eigen::Ve
 
 // Far facets of region r (rows x0 violates), each covered by near facets (F): the pieces into
 // `matched`, the figures into `out` (far_facets, unmatched per cause, LPs).
+// The bounding box of G (by LPs inside its hyperplane), grown by kCandidateReach; the region's
+// box where an LP fails or G's rows are unknown (`known` false).
+void facet_box(const RegionBoxes& boxes, const Facet& F, bool known, Eigen::VectorXd& lo,
+               Eigen::VectorXd& hi) {
+  lo = boxes.lo[F.region];
+  hi = boxes.hi[F.region];
+  if (!known || F.C.cols() == 0) return;
+  const Eigen::VectorXd y0 = make_piece(F.C, F.d, Eigen::VectorXd::Zero(F.C.cols())).y0;
+  for (Eigen::Index q = 0; q < lo.size(); ++q) {
+    const Eigen::VectorXd c = F.N.row(q).transpose();
+    const LpResult up = solve_lp(-c, F.C, F.d, y0), down = solve_lp(c, F.C, F.d, y0);
+    if (up.status == LpStatus::Optimal)
+      hi(q) = std::min(hi(q), F.xf(q) - up.value + kCandidateReach);
+    if (down.status == LpStatus::Optimal)
+      lo(q) = std::max(lo(q), F.xf(q) + down.value - kCandidateReach);
+  }
+}
+
+void grow_box(Eigen::VectorXd& lo, Eigen::VectorXd& hi, const Eigen::VectorXd& l,
+              const Eigen::VectorXd& h) {
+  if (lo.size() == 0) {
+    lo = l;
+    hi = h;
+    return;
+  }
+  lo = lo.cwiseMin(l);
+  hi = hi.cwiseMax(h);
+}
+
 void match_far_facets(const ScaledRegions& S, const RegionBoxes& boxes, const Locator& loc,
                       const Eigen::VectorXd& start, const Eigen::VectorXd& x0, int j,
                       std::vector<Match>& matched, OverlapProof& out) {
@@ -310,13 +348,19 @@ void match_far_facets(const ScaledRegions& S, const RegionBoxes& boxes, const Lo
     bool no_opposite = false;
     std::vector<Cover> c;
     F.thin_is_empty = v(g) >= kThinShadow;
-    if (facet_rows(S, j, static_cast<int>(g), start, F) &&
-        cover(S, boxes, loc, F, c, no_opposite, out.containment_lps)) {
+    const bool known = facet_rows(S, j, static_cast<int>(g), start, F);
+    if (known && cover(S, boxes, loc, F, c, no_opposite, out.containment_lps)) {
       for (const Cover& k : c) matched.push_back({j, static_cast<int>(g), k.i, k.f});
       continue;
     }
     ++out.unmatched_far_facets;
     ++(no_opposite ? out.no_opposite : out.not_held);
+    F.region = j;
+    Eigen::VectorXd lo, hi;
+    facet_box(boxes, F, known, lo, hi);
+    out.unmatched_lo.resize(1);
+    out.unmatched_hi.resize(1);
+    grow_box(out.unmatched_lo[0], out.unmatched_hi[0], lo, hi);
   }
 }
 
@@ -327,6 +371,8 @@ OverlapProof prove_no_overlap(const ScaledRegions& S, const RegionBoxes& boxes, 
   OverlapProof out;
   const std::size_t nr = S.A.size();
   out.unmatched.assign(nr, 1);
+  out.unmatched_lo = boxes.lo;
+  out.unmatched_hi = boxes.hi;
   Eigen::VectorXd x0;
   out.reference = reference_region(S, boxes, x0);
   if (out.reference < 0) {
@@ -349,11 +395,17 @@ OverlapProof prove_no_overlap(const ScaledRegions& S, const RegionBoxes& boxes, 
     out.not_held += per[r].not_held;
     out.unmatched_far_facets += per[r].unmatched_far_facets;
     out.unmatched[r] = per[r].unmatched_far_facets > 0;
+    if (out.unmatched[r]) {
+      out.unmatched_lo[r] = per[r].unmatched_lo[0];
+      out.unmatched_hi[r] = per[r].unmatched_hi[0];
+    }
     all.insert(all.end(), matched[r].begin(), matched[r].end());
   }
   for (const auto& [j, g] : unseparated(S, centres, std::move(all), out.containment_lps)) {
     (void)g;
     out.unmatched[static_cast<std::size_t>(j)] = 1;
+    out.unmatched_lo[j] = boxes.lo[j];  // the facet's box is not kept: the region's
+    out.unmatched_hi[j] = boxes.hi[j];
     ++out.unseparated;
     ++out.unmatched_far_facets;
   }

@@ -5,23 +5,26 @@
 // The condition proved (unit-box coordinates, unit rows; full-dimensional convex regions):
 //  (R) a reference point x0 lies inside exactly one region, and on no facet's hyperplane;
 //  (F) every "far" facet G (one whose row x0 violates: the region lies on the side of G away
-//      from x0) is "matched": some other region i has the opposite row (same hyperplane, normal
-//      reversed) and holds all of G, so G lies inside i's facet N on that hyperplane;
-//  (D) far facets matched to the same facet N pairwise have disjoint relative interiors (their
-//      regions hold opposite rows: they are separated by a hyperplane across them).
+//      from x0) is covered by "near" facets: G is split into disjoint convex pieces, each held by
+//      another region that has the opposite row (the same hyperplane, the normal reversed), so
+//      each piece lies inside that region's facet N on the hyperplane (several pieces where
+//      neighbours do not meet facet to facet);
+//  (D) pieces of far facets of different regions held by the same facet N come from regions that
+//      share no interior (opposite rows, or an LP).
 // Then no two regions share an interior point. Why: let m(x) count the regions whose interior holds
 // x. On a generic segment from x0 to any point y, m changes only where the segment crosses a
 // facet hyperplane H, at a point z inside every facet of H that holds it, and it changes by
 // (far facets holding z) - (near facets holding z): the regions entered minus the regions left,
-// since the segment crosses H once, from x0's side. By (F) and (D), each far facet holding z lies
-// in a near facet holding z, at most one per near facet, so m never grows along the segment:
+// since the segment crosses H once, from x0's side. By (F) and (D), each far facet holding z has a
+// piece holding z inside a near facet holding z, at most one per near facet, so m never grows:
 // m(y) <= m(x0) = 1 by (R). Facets on the boundary of the feasible set or of the box are near
 // facets (x0 lies inside the convex set they bound), and need nothing.
 //
 // Far facets that fail (F) or (D) are "unmatched"; the regions owning them are returned. The same
 // argument then shows that an overlap, if any, involves one of them: at the first point of the
 // segment where m reaches 2, an unmatched far facet is crossed, and its region overlaps another
-// one just beyond. The check tests by LP only the pairs that hold such a region.
+// one just beyond, which therefore meets that facet. The check tests by LP only those pairs: a
+// region owning an unmatched far facet, and a region whose box meets the facet's box.
 //
 // Tolerances: rows are taken as opposite, rows as equal and a point as inside within kPlaneTol,
 // two decades below the LP pass's overlap margin (1e-7): rounding of that size can only hide a
@@ -44,6 +47,9 @@ struct OverlapProof {
   long containment_lps = 0;       // LPs of the containment tests of (F)
   std::vector<char> unmatched;    // per region: owns an unmatched far facet (all 1 without x0)
   long unmatched_regions = 0;
+  // Per region owning unmatched far facets: a box holding all of them (the region's box where no
+  // better one is known). An overlap, if any, is between such a region and one meeting this box.
+  std::vector<Eigen::VectorXd> unmatched_lo, unmatched_hi;
 };
 
 // `boxes`: the regions' bounding boxes; `loc`: the check's region search (its candidates());

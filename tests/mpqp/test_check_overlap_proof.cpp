@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "mpqp/airpath_mpc.hpp"
 #include "mpqp/benchmarks.hpp"
@@ -13,6 +14,7 @@
 #include "mpqp/overlap_proof.hpp"
 #include "mpqp/partition_io.hpp"
 #include "mpqp/solver.hpp"
+#include "tests/support/run_command.hpp"
 
 using namespace empc::mpqp;
 
@@ -175,4 +177,38 @@ TEST(OverlapProof, DISABLED_SameOverlapsAsTheLpPassOnAnOverlappingSolverOutput) 
   const CheckReport r = check_both(part, P, 500, false);
   EXPECT_GT(r.overlaps, 0) << r.to_json().dump();
   EXPECT_FALSE(r.overlap_proof.at("complete").get<bool>());
+}
+
+// `empc mpqp check --overlap adjacency|lp`: the same figures both ways, the method and the proof's
+// figures in the JSON, and a usage error for any other value.
+TEST(OverlapProof, CliOption) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "empc_overlap_proof_cli";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const auto& [P, part] = mpc3();
+  save_problem(P, dir / "p.json");
+  save_partition(part, dir / "part.json");
+  const std::string base = std::string(EMPC_BINARY) + " mpqp check " +
+                           (dir / "part.json").string() + " " + (dir / "p.json").string() +
+                           " --samples 500 --quiet --json";
+  nlohmann::json got[2];
+  int k = 0;
+  for (const char* m : {"adjacency", "lp"}) {
+    const auto r = empc::test::run_command(base + " --overlap " + m);
+    ASSERT_EQ(r.code, 0) << r.out;
+    got[k] = nlohmann::json::parse(r.out);
+    EXPECT_EQ(got[k]["overlap_method"], m);
+    ++k;
+  }
+  EXPECT_TRUE(got[0]["overlap_proof"]["complete"].get<bool>());
+  EXPECT_EQ(got[0]["overlap_pairs_tested"], 0);
+  EXPECT_GT(got[1]["overlap_pairs_tested"].get<long>(), 0);
+  EXPECT_EQ(got[0]["overlaps"], got[1]["overlaps"]);
+  EXPECT_EQ(got[0]["overlap_candidate_pairs"], got[1]["overlap_candidate_pairs"]);
+  EXPECT_NE(empc::test::run_command(base + " --overlap sometimes 2>/dev/null").code, 0);
+  // The default is the proof.
+  const auto d = empc::test::run_command(base);
+  EXPECT_EQ(nlohmann::json::parse(d.out)["overlap_method"], "adjacency");
+  fs::remove_all(dir);
 }
