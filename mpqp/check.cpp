@@ -367,7 +367,7 @@ class Checker {
     }
     x0_.resize(nr_);
     for (std::size_t r = 0; r < nr_; ++r) x0_[r] = S_.to_s(part_.regions[r].center);
-    const OverlapProof proof = prove_no_overlap(S_, boxes_, *loc_, x0_, threads_);
+    const OverlapProof proof = prove_no_overlap(S_, boxes_, x0_, threads_);
     rep_.overlap_proof = {{"complete", proof.complete},
                           {"reference_region", proof.reference},
                           {"far_facets", proof.far_facets},

@@ -38,8 +38,8 @@ struct CheckOptions {
   std::uint64_t seed = 1;
   unsigned threads = 0;
   long infeasible_scans = 2000;
-  // Pairs tested by LP at most (a safety limit). The 4-block tracking MPC (35 554 regions) needs
-  // 4.3e7, about 13 minutes on 2 threads.
+  // Pairs tested by LP at most (a safety limit). With OverlapMethod::Lp the 4-block tracking MPC
+  // (35 554 regions) needs 4.3e7, about 13 minutes on 2 threads (docs/mpqp_check.md).
   long max_overlap_pairs = 100000000;
   bool overlaps = true, continuity = true;
   OverlapMethod overlap_method = OverlapMethod::Adjacency;

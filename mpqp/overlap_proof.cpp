@@ -1,9 +1,11 @@
 #include "mpqp/overlap_proof.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <numeric>
+#include <unordered_map>
 #include <utility>
 
 #include "common/parallel.hpp"
@@ -19,14 +21,15 @@ constexpr int kReferenceTries = 8;
 // inside the facet's hyperplane.
 constexpr double kParallelRow = 1e-12;
 // Pieces a far facet may be split into among the near facets that hold it.
-constexpr int kMaxPieces = 64;
-// A piece of a far facet whose Chebyshev radius (inside the facet's hyperplane) is at most this
-// counts as empty: what two cuts along the same rows leave of their rounding (radius ~1e-14 was
-// seen), or the facet of a sliver, three decades below kPlaneTol. Only where the facet's
-// hyperplane is at least kThinShadow from x0: the points behind such a piece, seen from x0 (where
-// an overlap it hides could lie), then stay within kThinPiece * 2 sqrt(p) / kThinShadow
-// < kPlaneTol of the line through x0 and the piece, across the whole box.
-constexpr double kThinPiece = 1e-12, kThinShadow = 1e-2;
+constexpr int kMaxPieces = 256;
+// A piece of a far facet counts as empty when its Chebyshev radius r (inside the facet's
+// hyperplane, at distance h from x0) has 4 p r <= kHiddenWidth h: what cuts along nearly equal
+// rows of neighbours leave of their rounding (r ~ 1e-14 .. 2e-9 was seen), or the facet of a
+// sliver. Why that bound: the piece is no wider than 2 sqrt(p) r in its thinnest direction, and
+// everything behind it seen from x0 (where an overlap it hid could lie) at most 2 sqrt(p) / h
+// times that within the box, so such an overlap lies in a slab of width <= kHiddenWidth: its
+// Chebyshev radius is at most the LP pass's overlap margin (1e-7), which counts no overlap either.
+constexpr double kHiddenWidth = 2e-7;
 // How far (unit-box coordinates) a region may miss a piece's centre and still be tried as the
 // one across: a choice only (the rows decide what it holds), generous for thin pieces.
 constexpr double kCandidateReach = 1e-8;
@@ -38,8 +41,8 @@ constexpr double kRadiusCap = 10.0;
 bool valid_reference(const ScaledRegions& S, int r0, const Eigen::VectorXd& x0) {
   for (std::size_t r = 0; r < S.A.size(); ++r) {
     const Eigen::VectorXd v = S.A[r] * x0 - S.b[r];
-    if (v.cwiseAbs().minCoeff() <= kPlaneTol) return false;
-    const bool inside = v.maxCoeff() < 0;
+    if (v.size() > 0 && v.cwiseAbs().minCoeff() <= kPlaneTol) return false;
+    const bool inside = v.size() == 0 || v.maxCoeff() < 0;  // no rows: the whole space
     if (inside != (static_cast<int>(r) == r0)) return false;
   }
   return true;
@@ -49,8 +52,8 @@ bool valid_reference(const ScaledRegions& S, int r0, const Eigen::VectorXd& x0) 
 // x = xf + N y, G = {y : C y <= d}.
 struct Facet {
   int region = -1, row = -1;
-  bool thin_is_empty = false;  // x0 lies at least kThinShadow from G's hyperplane
-  Eigen::VectorXd xf;          // a point of G (y = 0)
+  double distance = 0.0;  // of x0 from G's hyperplane
+  Eigen::VectorXd xf;     // a point of G (y = 0)
   Eigen::MatrixXd N, C;
   Eigen::VectorXd d;
 };
@@ -108,7 +111,7 @@ bool opposite(const ScaledRegions& S, int i, Eigen::Index f, int j, Eigen::Index
 struct Piece {
   Eigen::MatrixXd C;
   Eigen::VectorXd d, y0;
-  double radius = 0.0;          // its Chebyshev radius (<= kThinPiece: empty, or rounding)
+  double radius = 0.0;          // its Chebyshev radius (negative: empty)
   std::vector<int> outside_of;  // regions whose rows cut it off (they hold none of it)
 };
 
@@ -196,6 +199,46 @@ std::vector<Piece> outside(const ScaledRegions& S, const Facet& F, Piece P, int 
   return out;
 }
 
+// A row (region i, row f) opposite to a far facet's: the same hyperplane, the normal reversed.
+struct Opposite {
+  int i, f;
+};
+
+// The rows of all regions by hyperplane: buckets of kBucket in the offset and in the first normal
+// component; a query looks in the neighbouring buckets too, then compares within kPlaneTol.
+class PlaneIndex {
+ public:
+  explicit PlaneIndex(const ScaledRegions& S) : S_(S) {
+    for (std::size_t r = 0; r < S.A.size(); ++r)
+      for (Eigen::Index f = 0; f < S.A[r].rows(); ++f)
+        map_[key(bucket(S.b[r](f)), bucket(S.A[r](f, 0)))].push_back(
+            {static_cast<int>(r), static_cast<int>(f)});
+  }
+  // The rows opposite to row g of region j, of other regions.
+  std::vector<Opposite> opposite_to(int j, int g) const {
+    std::vector<Opposite> out;
+    const long kb = bucket(-S_.b[j](g)), ka = bucket(-S_.A[j](g, 0));
+    for (long db = -1; db <= 1; ++db)
+      for (long da = -1; da <= 1; ++da) {
+        const auto it = map_.find(key(kb + db, ka + da));
+        if (it == map_.end()) continue;
+        for (const Opposite& o : it->second)
+          if (o.i != j && opposite(S_, o.i, o.f, j, g)) out.push_back(o);
+      }
+    std::sort(out.begin(), out.end(), [](const Opposite& a, const Opposite& b) {
+      return std::make_pair(a.i, a.f) < std::make_pair(b.i, b.f);
+    });
+    return out;
+  }
+
+ private:
+  static constexpr double kBucket = 1e-6;  // far above kPlaneTol: neighbours differ by one bucket
+  static long bucket(double v) { return std::lround(v / kBucket); }
+  static long key(long kb, long ka) { return kb * 4000003L + ka; }
+  const ScaledRegions& S_;
+  std::unordered_map<long, std::vector<Opposite>> map_;
+};
+
 // A near facet (region i, row f) that holds a piece of G.
 struct Cover {
   int i, f;
@@ -204,39 +247,28 @@ struct Cover {
 // Near facets that hold G piece by piece (as where several regions across a facet meet it, not
 // facet to facet): a region with the opposite row holding a piece's centre holds the part of the
 // piece inside its rows; what is left of the piece outside them is split into disjoint convex
-// pieces, each covered in turn. False when G is not covered in at most kMaxPieces pieces.
-// `no_opposite`: no region had the opposite row.
-bool cover(const ScaledRegions& S, const RegionBoxes& boxes, const Locator& loc, const Facet& F,
-           std::vector<Cover>& out, bool& no_opposite, long& lps) {
+// pieces, each covered in turn. `across`: the rows opposite to G's. False when G is not covered
+// in at most kMaxPieces pieces.
+bool cover(const ScaledRegions& S, const RegionBoxes& boxes, const std::vector<Opposite>& across,
+           const Facet& F, std::vector<Cover>& out, long& lps) {
   std::vector<Piece> work{make_piece(F.C, F.d, Eigen::VectorXd::Zero(F.C.cols()))};
-  no_opposite = true;
-  std::vector<int> near;
   while (!work.empty()) {
     const Piece P = std::move(work.back());
     work.pop_back();
     if (P.radius < 0) continue;  // empty
-    if (!(P.radius > kThinPiece)) {
-      if (F.thin_is_empty) continue;  // a sliver of the cuts' rounding
-      return false;
-    }
+    if (4.0 * static_cast<double>(F.xf.size()) * P.radius <= kHiddenWidth * F.distance)
+      continue;  // a sliver of the cuts' rounding
     if (static_cast<int>(out.size()) >= kMaxPieces) return false;
     const Eigen::VectorXd xc = F.xf + F.N * P.y0;
-    loc.candidates(xc, kCandidateReach, near);
-    bool found = false;
-    for (std::size_t c = 0; c < near.size() && !found; ++c) {
-      const int i = near[c];
-      if (i == F.region || !loc.contains(i, xc, kCandidateReach)) continue;
-      if (std::find(P.outside_of.begin(), P.outside_of.end(), i) != P.outside_of.end()) continue;
-      for (Eigen::Index f = 0; f < S.A[i].rows() && !found; ++f) {
-        if (!opposite(S, i, f, F.region, F.row)) continue;
-        no_opposite = false;
-        found = true;
-        out.push_back({i, static_cast<int>(f)});
-        for (Piece& q : outside(S, F, P, i, failing_rows(S, boxes, F, P, i, f, lps)))
-          work.push_back(std::move(q));
-      }
-    }
-    if (!found) return false;
+    auto holds_centre = [&](const Opposite& o) {
+      return (S.A[o.i] * xc - S.b[o.i]).maxCoeff() <= kCandidateReach &&
+             std::find(P.outside_of.begin(), P.outside_of.end(), o.i) == P.outside_of.end();
+    };
+    const auto it = std::find_if(across.begin(), across.end(), holds_centre);
+    if (it == across.end()) return false;
+    out.push_back({it->i, it->f});
+    for (Piece& q : outside(S, F, P, it->i, failing_rows(S, boxes, F, P, it->i, it->f, lps)))
+      work.push_back(std::move(q));
   }
   return true;
 }
@@ -337,7 +369,7 @@ void grow_box(Eigen::VectorXd& lo, Eigen::VectorXd& hi, const Eigen::VectorXd& l
   hi = hi.cwiseMax(h);
 }
 
-void match_far_facets(const ScaledRegions& S, const RegionBoxes& boxes, const Locator& loc,
+void match_far_facets(const ScaledRegions& S, const RegionBoxes& boxes, const PlaneIndex& planes,
                       const Eigen::VectorXd& start, const Eigen::VectorXd& x0, int j,
                       std::vector<Match>& matched, OverlapProof& out) {
   const Eigen::VectorXd v = S.A[j] * x0 - S.b[j];
@@ -345,16 +377,16 @@ void match_far_facets(const ScaledRegions& S, const RegionBoxes& boxes, const Lo
     if (v(g) < 0) continue;  // a near facet
     ++out.far_facets;
     Facet F;
-    bool no_opposite = false;
     std::vector<Cover> c;
-    F.thin_is_empty = v(g) >= kThinShadow;
+    F.distance = v(g);
     const bool known = facet_rows(S, j, static_cast<int>(g), start, F);
-    if (known && cover(S, boxes, loc, F, c, no_opposite, out.containment_lps)) {
+    const std::vector<Opposite> across = planes.opposite_to(j, static_cast<int>(g));
+    if (known && cover(S, boxes, across, F, c, out.containment_lps)) {
       for (const Cover& k : c) matched.push_back({j, static_cast<int>(g), k.i, k.f});
       continue;
     }
     ++out.unmatched_far_facets;
-    ++(no_opposite ? out.no_opposite : out.not_held);
+    ++(across.empty() ? out.no_opposite : out.not_held);
     F.region = j;
     Eigen::VectorXd lo, hi;
     facet_box(boxes, F, known, lo, hi);
@@ -366,7 +398,7 @@ void match_far_facets(const ScaledRegions& S, const RegionBoxes& boxes, const Lo
 
 }  // namespace
 
-OverlapProof prove_no_overlap(const ScaledRegions& S, const RegionBoxes& boxes, const Locator& loc,
+OverlapProof prove_no_overlap(const ScaledRegions& S, const RegionBoxes& boxes,
                               const std::vector<Eigen::VectorXd>& centres, unsigned threads) {
   OverlapProof out;
   const std::size_t nr = S.A.size();
@@ -379,12 +411,13 @@ OverlapProof prove_no_overlap(const ScaledRegions& S, const RegionBoxes& boxes, 
     out.unmatched_regions = static_cast<long>(nr);
     return out;
   }
+  const PlaneIndex planes(S);
   std::vector<std::vector<Match>> matched(nr);
   std::vector<OverlapProof> per(nr);
   parallel_for(
       nr,
       [&](std::size_t r) {
-        match_far_facets(S, boxes, loc, centres[r], x0, static_cast<int>(r), matched[r], per[r]);
+        match_far_facets(S, boxes, planes, centres[r], x0, static_cast<int>(r), matched[r], per[r]);
       },
       threads);
   std::vector<Match> all;

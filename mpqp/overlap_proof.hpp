@@ -52,9 +52,9 @@ struct OverlapProof {
   std::vector<Eigen::VectorXd> unmatched_lo, unmatched_hi;
 };
 
-// `boxes`: the regions' bounding boxes; `loc`: the check's region search (its candidates());
-// `centres`: a point inside each region (its Chebyshev centre, unit-box coordinates).
-OverlapProof prove_no_overlap(const ScaledRegions& S, const RegionBoxes& boxes, const Locator& loc,
+// `boxes`: the regions' bounding boxes; `centres`: a point inside each region (its Chebyshev
+// centre, unit-box coordinates).
+OverlapProof prove_no_overlap(const ScaledRegions& S, const RegionBoxes& boxes,
                               const std::vector<Eigen::VectorXd>& centres, unsigned threads);
 
 // The tolerance of the proof's comparisons (see above).

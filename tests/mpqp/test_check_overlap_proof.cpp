@@ -11,6 +11,7 @@
 #include "mpqp/airpath_mpc.hpp"
 #include "mpqp/benchmarks.hpp"
 #include "mpqp/check.hpp"
+#include "mpqp/lp.hpp"
 #include "mpqp/overlap_proof.hpp"
 #include "mpqp/partition_io.hpp"
 #include "mpqp/solver.hpp"
@@ -135,6 +136,37 @@ TEST(OverlapProof, CatchesARegionInsideAnother) {
   expect_caught(check_both(nested, P));
 }
 
+// A region split in two across its centre: its neighbours now meet two regions across one facet
+// (not facet to facet). The proof covers their far facets piece by piece and stays complete.
+TEST(OverlapProof, CoversAFacetThatMeetsTwoRegions) {
+  const auto& [P, part] = mpc3();
+  const int r0 = middle_region(P, part);
+  ASSERT_GE(r0, 0);
+  const Region& R0 = part.regions[static_cast<std::size_t>(r0)];
+  Partition split = part;
+  Region lower = R0, upper = R0;
+  const Eigen::Index p = P.p(), k = R0.Ath.rows();
+  lower.Ath.conservativeResize(k + 1, p);
+  lower.bth.conservativeResize(k + 1);
+  lower.Ath.row(k) = Eigen::RowVectorXd::Unit(p, 0);
+  lower.bth(k) = R0.center(0);
+  upper.Ath.conservativeResize(k + 1, p);
+  upper.bth.conservativeResize(k + 1);
+  upper.Ath.row(k) = -Eigen::RowVectorXd::Unit(p, 0);
+  upper.bth(k) = -R0.center(0);
+  upper.active.push_back(P.m());  // a set of its own for the locator
+  for (Region* h : {&lower, &upper}) {
+    const Ball b = chebyshev_ball(h->Ath, h->bth, R0.center, 10.0);
+    h->center = b.center;
+    h->radius = b.radius;
+  }
+  split.regions[static_cast<std::size_t>(r0)] = lower;
+  split.regions.push_back(upper);
+  const CheckReport r = check_both(split, P);
+  EXPECT_EQ(r.overlaps, 0) << r.to_json().dump();
+  EXPECT_TRUE(r.overlap_proof.at("complete").get<bool>()) << r.to_json().dump();
+}
+
 // Without a point inside exactly one region (here every region is duplicated), nothing is
 // proved: every pair goes to LPs.
 TEST(OverlapProof, NeedsAReferencePoint) {
@@ -143,10 +175,9 @@ TEST(OverlapProof, NeedsAReferencePoint) {
   twice.regions.insert(twice.regions.end(), part.regions.begin(), part.regions.end());
   const ScaledRegions S = scale_regions(twice);
   const RegionBoxes boxes = region_boxes(twice, S, 2);
-  const Locator loc(twice, S, &boxes, true);
   std::vector<Eigen::VectorXd> centres;
   for (const Region& r : twice.regions) centres.push_back(S.to_s(r.center));
-  const OverlapProof proof = prove_no_overlap(S, boxes, loc, centres, 2);
+  const OverlapProof proof = prove_no_overlap(S, boxes, centres, 2);
   EXPECT_FALSE(proof.complete);
   EXPECT_EQ(proof.reference, -1);
   EXPECT_EQ(proof.unmatched_regions, static_cast<long>(twice.regions.size()));

@@ -294,6 +294,44 @@ void run_generate(std::uint64_t seed, const RandomAirpathOptions& ro, const fs::
   o.emit({{"file", out.string()}, {"name", P.name}, {"n", P.n()}, {"m", P.m()}, {"p", P.p()}});
 }
 
+// `empc mpqp check`.
+void register_check(CLI::App* mp) {
+  CLI::App* c = mp->add_subcommand("check", "Check a partition against its problem");
+  auto part = std::make_shared<std::string>();
+  auto prob = std::make_shared<std::string>();
+  auto samples = std::make_shared<long>(100000);
+  auto seed = std::make_shared<std::uint64_t>(1);
+  auto tol = std::make_shared<double>(CheckOptions{}.tol);
+  auto threads = std::make_shared<unsigned>(0);
+  auto max_lps = std::make_shared<long>(CheckOptions{}.max_overlap_pairs);
+  auto overlap = std::make_shared<std::string>("adjacency");
+  auto quiet = std::make_shared<bool>(false);
+  auto json = std::make_shared<bool>(false);
+  c->add_option("partition", *part, "partition file")->required()->check(CLI::ExistingFile);
+  c->add_option("problem", *prob, "problem file")->required()->check(CLI::ExistingFile);
+  c->add_option("--samples", *samples, "sampled parameters")->capture_default_str();
+  c->add_option("--seed", *seed, "sampling seed")->capture_default_str();
+  c->add_option("--tol", *tol, "optimality tolerance (relative)")->capture_default_str();
+  c->add_option("--threads", *threads, "worker threads (default: all cores)");
+  c->add_option("--max-overlap-lps", *max_lps,
+                "pairs of regions tested by LP for overlap at most (a safety limit; beyond it "
+                "the overlap check is reported incomplete)")
+      ->capture_default_str();
+  c->add_option("--overlap", *overlap,
+                "how overlaps are ruled out: 'adjacency' (a proof from the regions' facets, LPs "
+                "only on the pairs it cannot clear) or 'lp' (an LP per pair of regions whose "
+                "bounding boxes meet); both give the same figures")
+      ->check(CLI::IsMember({"adjacency", "lp"}))
+      ->capture_default_str();
+  c->add_flag("--quiet", *quiet, "no phase times on stderr");
+  c->add_flag("--json", *json, "print a JSON report on stdout");
+  c->callback([=] {
+    run_check(*part, *prob, *samples, *seed, *tol, *threads, *max_lps,
+              *overlap == "lp" ? OverlapMethod::Lp : OverlapMethod::Adjacency, *quiet,
+              Output(*json));
+  });
+}
+
 }  // namespace
 
 void register_mpqp(CLI::App& app) {
@@ -317,42 +355,7 @@ void register_mpqp(CLI::App& app) {
     s->add_flag("--json", *json, "print a JSON report on stdout");
     s->callback([=] { run_solve(*in, *out, *limit, *threads, *quiet, Output(*json)); });
   }
-  {
-    CLI::App* c = mp->add_subcommand("check", "Check a partition against its problem");
-    auto part = std::make_shared<std::string>();
-    auto prob = std::make_shared<std::string>();
-    auto samples = std::make_shared<long>(100000);
-    auto seed = std::make_shared<std::uint64_t>(1);
-    auto tol = std::make_shared<double>(CheckOptions{}.tol);
-    auto threads = std::make_shared<unsigned>(0);
-    auto max_lps = std::make_shared<long>(CheckOptions{}.max_overlap_pairs);
-    auto overlap = std::make_shared<std::string>("adjacency");
-    auto quiet = std::make_shared<bool>(false);
-    auto json = std::make_shared<bool>(false);
-    c->add_option("partition", *part, "partition file")->required()->check(CLI::ExistingFile);
-    c->add_option("problem", *prob, "problem file")->required()->check(CLI::ExistingFile);
-    c->add_option("--samples", *samples, "sampled parameters")->capture_default_str();
-    c->add_option("--seed", *seed, "sampling seed")->capture_default_str();
-    c->add_option("--tol", *tol, "optimality tolerance (relative)")->capture_default_str();
-    c->add_option("--threads", *threads, "worker threads (default: all cores)");
-    c->add_option("--max-overlap-lps", *max_lps,
-                  "pairs of regions tested by LP for overlap at most (a safety limit; beyond it "
-                  "the overlap check is reported incomplete)")
-        ->capture_default_str();
-    c->add_option("--overlap", *overlap,
-                  "how overlaps are ruled out: 'adjacency' (a proof from the regions' facets, LPs "
-                  "only on the pairs it cannot clear) or 'lp' (an LP per pair of regions whose "
-                  "bounding boxes meet); both give the same figures")
-        ->check(CLI::IsMember({"adjacency", "lp"}))
-        ->capture_default_str();
-    c->add_flag("--quiet", *quiet, "no phase times on stderr");
-    c->add_flag("--json", *json, "print a JSON report on stdout");
-    c->callback([=] {
-      run_check(*part, *prob, *samples, *seed, *tol, *threads, *max_lps,
-                *overlap == "lp" ? OverlapMethod::Lp : OverlapMethod::Adjacency, *quiet,
-                Output(*json));
-    });
-  }
+  register_check(mp);
   {
     CLI::App* pl = mp->add_subcommand("plot", "PNG of a 2-D slice of a partition");
     auto part = std::make_shared<std::string>();
