@@ -772,10 +772,12 @@ std::vector<double> law_key(const ExplicitLaw& law, int scalar_bytes) {
 }
 
 // A lattice leaf's words: header, 16-bit law indices, per output a 16-bit count and its masks.
+// A lattice record of blob version 4 (docs/blob.md): a header word with the counts, then the
+// 16-bit law indices two to a word, then the masks two to a word.
 std::size_t lattice_bytes(const LatticeLeaf& leaf) {
-  std::size_t halves = leaf.laws.size();
-  for (const auto& t : leaf.terms) halves += 1 + t.size();
-  return sizeof(std::uint32_t) * (1 + (halves + 1) / 2);
+  std::size_t masks = 0;
+  for (const auto& t : leaf.terms) masks += t.size();
+  return sizeof(std::uint32_t) * (1 + (leaf.laws.size() + 1) / 2 + (masks + 1) / 2);
 }
 
 }  // namespace
@@ -803,7 +805,10 @@ ControllerStorage controller_storage(const ExplicitController& controller, int s
       laws.insert(law_key(controller.laws[static_cast<std::size_t>(n.law)], scalar_bytes));
     }
   }
-  for (const LatticeLeaf& leaf : controller.lattices) lattice_total += lattice_bytes(leaf);
+  // The writer stores each distinct record once per controller.
+  std::set<std::pair<std::vector<int>, std::vector<std::vector<std::uint16_t>>>> records;
+  for (const LatticeLeaf& leaf : controller.lattices)
+    if (records.insert({leaf.laws, leaf.terms}).second) lattice_total += lattice_bytes(leaf);
   ControllerStorage out;
   out.splits = static_cast<int>(splits);
   out.hyperplanes = static_cast<int>(planes.size());

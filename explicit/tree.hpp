@@ -112,13 +112,13 @@ TreeBuild build_tree(const ReducedPartition& reduced, const TreeOptions& options
 TreeBuild compile_explicit(const mpqp::Partition& partition, int nu,
                            const ReduceOptions& reduce = {}, const TreeOptions& tree = {});
 
-// Storage of one controller as blob version 3 stores it (docs/blob.md): the box (2p scalars), the
+// Storage of one controller as blob version 4 stores it (docs/blob.md): the box (2p scalars), the
 // distinct hyperplanes the splits use ((p + 1) scalars each), the distinct laws the leaves and
 // lattices name (EMPC_NU * (p + 1) scalars each), a split record of EMPC_TREE_WORDS words per
 // split and the controller record; values deduplicated after rounding to the scalar type, as
-// the writer does. A lattice leaf is counted as the lattice blob is planned: a header word, a
-// 16-bit law index per law, per output a 16-bit term count and a 16-bit mask per term, rounded
-// up to whole 32-bit words. scalar_bytes is 8 for float64, 4 for float32.
+// the writer does. A distinct lattice record is a header word, then a 16-bit law index per law and
+// a 16-bit mask per term, rounded up to whole 32-bit words. scalar_bytes is 8 for float64, 4 for
+// float32. Computed without writing the blob, so it also sizes trees no blob can hold.
 std::size_t controller_bytes(const ExplicitController& controller, int scalar_bytes);
 
 // controller_bytes() and what it counts.

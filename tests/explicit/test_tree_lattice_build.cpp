@@ -142,7 +142,8 @@ TEST(TreeLatticeBuild, CacheFormRoundTripsAndIsValidated) {
   j.erase("lattices");  // the nodes name lattices that are not there
   EXPECT_NE(message(j).find("nodes[0]"), std::string::npos) << message(j);
 
-  EXPECT_THROW(controller_blob_size(c, c.p(), BlobScalar::Float32), std::invalid_argument);
+  // Blob version 4 stores lattice leaves: the size estimate the tree reports is the writer's.
+  EXPECT_EQ(controller_blob_size(c, c.p(), BlobScalar::Float32).bytes, controller_bytes(c, 4));
 }
 
 }  // namespace

@@ -126,8 +126,7 @@ TreeBenchRow bench_one(const std::string& file, const mpqp::Partition& part,
   row.slivers = built.stats.slivers;
   row.unresolved = built.stats.unresolved_leaves;
   const int p = built.controller.p();
-  // The blob's own sizes (blob version 3 has no lattice leaves: controller_storage, which
-  // equals them on a plain tree, counts those as the lattice blob is planned).
+  // The blob's own sizes (controller_storage equals the writer's, tests/explicit).
   const expl::ControllerStorage b64 = expl::controller_storage(built.controller, 8);
   const expl::ControllerStorage b32 = expl::controller_storage(built.controller, 4);
   const expl::LocationCost cost = expl::location_cost(built.controller);

@@ -79,8 +79,7 @@ nlohmann::json compile_settings_json(const CompileSettings& s) {
                       {"time_limit_s", s.time_limit_s},
                       {"min_radius", s.min_radius},
                       {"merge", s.merge}};
-  // Only when on: manifests of plain trees stay as they were.
-  if (s.lattice_max_laws > 0) j["lattice_max_laws"] = s.lattice_max_laws;
+  j["lattice_max_laws"] = s.lattice_max_laws;
   return j;
 }
 
@@ -104,7 +103,8 @@ CompileSettings compile_settings_from_json(const nlohmann::json& j, const std::s
   s.time_limit_s = r.number("time_limit_s");
   s.merge = j.value("merge", false);
   if (j.contains("min_radius")) s.min_radius = r.number("min_radius");
-  if (j.contains("lattice_max_laws")) s.lattice_max_laws = r.integer("lattice_max_laws");
+  // A manifest without the key is of a tree from before lattice leaves.
+  s.lattice_max_laws = j.contains("lattice_max_laws") ? r.integer("lattice_max_laws") : 0;
   compile_options(s);  // the same checks as the command line
   return s;
 }
