@@ -46,4 +46,9 @@ heavy+='|^CompileShard\.|^CompileShardCli\.TwoShards'
 # The generated air-path mpQPs are solved and checked whole (0.5-6 s each optimised), their exact
 # centres too; `bench tree` builds trees with both split rules: numeric kernels again.
 heavy+='|^(Seeds|Data)/RandomAirpath|^SolverExactCentres\.|^BenchTree\.'
+# Lattice leaves are built with an LP per region, law and output; the overlap proof solves the
+# generated air-path problems and checks them whole: numeric kernels (the lattice leaf's
+# evaluation, its blob records and the runtime's reading of them stay, in TreeLatticeEval,
+# LatticeLeaves and BlobRejects).
+heavy+='|^TreeLatticeBuild\.|^OverlapProof\.'
 ctest --test-dir "$dir" --output-on-failure -j"$(nproc)" -E "$heavy"
