@@ -20,10 +20,10 @@ struct CompileSettings {
   // tree; see docs/compile.md on slivers.
   double min_radius = expl::CompileOptions().min_radius;
   bool merge = false;  // merge same-law neighbours into convex unions before the tree
-  // Cells of at most this many laws become lattice leaves (TreeOptions; 0: none). 12 halves the
-  // shipped grid's float32 blob against plain law leaves for 60 % more worst-case multiply-adds
-  // (docs/point_location.md); 8 does less work for 10-20 % more bytes per partition.
-  int lattice_max_laws = 12;
+  // Cells of at most this many laws become lattice leaves (TreeOptions; 0: none). 8 is the
+  // smallest that keeps the shipped grid's float32 blob under 1 MB; each law more in a leaf costs
+  // the step its evaluation (docs/point_location.md, "Lattice leaves": bytes against step time).
+  int lattice_max_laws = 8;
   unsigned threads = 0;
 };
 
