@@ -6,6 +6,7 @@
 
 #include <random>
 
+#include "mpc3_fixture.hpp"
 #include "mpqp/benchmarks.hpp"
 #include "mpqp/box_index.hpp"
 #include "mpqp/check.hpp"
@@ -13,6 +14,8 @@
 #include "mpqp/solver.hpp"
 
 using namespace empc::mpqp;
+using empc::mpqp::test::mpc3;
+using empc::mpqp::test::region_at;
 
 namespace {
 
@@ -46,24 +49,6 @@ CheckOptions options(bool index, bool prefilter = true) {
   o.overlap_prefilter = prefilter;
   o.overlap_method = OverlapMethod::Lp;  // the LP pass's prefilter is under test
   return o;
-}
-
-// The partition of a 3-parameter MPC, solved once for the tests below.
-const std::pair<Problem, Partition>& mpc3() {
-  static const std::pair<Problem, Partition> solved = [] {
-    Problem P = random_stable_mpc(3, 1, 4, 11);
-    Partition part = solve_mpqp(P);
-    return std::make_pair(std::move(P), std::move(part));
-  }();
-  return solved;
-}
-
-// Index of the region holding theta (-1: none), by a scan.
-int region_at(const Partition& part, const Eigen::VectorXd& th) {
-  for (std::size_t r = 0; r < part.regions.size(); ++r)
-    if ((part.regions[r].Ath * th - part.regions[r].bth).maxCoeff() <= 0)
-      return static_cast<int>(r);
-  return -1;
 }
 
 Region box_region(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi, const Region& law) {

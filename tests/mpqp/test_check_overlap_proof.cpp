@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "mpc3_fixture.hpp"
 #include "mpqp/airpath_mpc.hpp"
 #include "mpqp/benchmarks.hpp"
 #include "mpqp/check.hpp"
@@ -18,6 +19,8 @@
 #include "tests/support/run_command.hpp"
 
 using namespace empc::mpqp;
+using empc::mpqp::test::mpc3;
+using empc::mpqp::test::region_at;
 
 namespace {
 
@@ -50,22 +53,6 @@ CheckReport check_both(const Partition& part, const Problem& P, long samples = 2
   EXPECT_EQ(proof.overlap_method, "adjacency");
   EXPECT_EQ(lp.overlap_method, "lp");
   return proof;
-}
-
-const std::pair<Problem, Partition>& mpc3() {
-  static const std::pair<Problem, Partition> solved = [] {
-    Problem P = random_stable_mpc(3, 1, 4, 11);
-    Partition part = solve_mpqp(P);
-    return std::make_pair(std::move(P), std::move(part));
-  }();
-  return solved;
-}
-
-int region_at(const Partition& part, const Eigen::VectorXd& th) {
-  for (std::size_t r = 0; r < part.regions.size(); ++r)
-    if ((part.regions[r].Ath * th - part.regions[r].bth).maxCoeff() <= 0)
-      return static_cast<int>(r);
-  return -1;
 }
 
 // The region at the middle of the box (inside the feasible set of these problems).

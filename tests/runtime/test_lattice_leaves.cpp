@@ -12,6 +12,7 @@
 #include "empc/blob_format.h"
 #include "explicit/tree_eval.hpp"
 #include "lattice_tables.hpp"
+#include "rounded_table.hpp"
 #include "runtime_fixture.hpp"
 
 namespace empc::test {
@@ -27,34 +28,10 @@ std::uint32_t word(const std::vector<std::uint8_t>& b, std::size_t at) {
   return v;
 }
 
-// The table with every number rounded to float: what a float32 blob holds.
-expl::ControllerTable rounded(expl::ControllerTable t) {
-  const auto r = [](auto& m) {
-    for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = static_cast<float>(m.data()[i]);
-  };
-  for (auto& g : t.nodes) {
-    for (auto* set : {&g.fb, &g.ff}) {
-      for (auto& c : *set) {
-        r(c.theta_lb);
-        r(c.theta_ub);
-        for (auto& n : c.nodes) {
-          r(n.a);
-          n.b = static_cast<float>(n.b);
-        }
-        for (auto& l : c.laws) {
-          r(l.K);
-          r(l.k);
-        }
-      }
-    }
-  }
-  return t;
-}
-
 TEST(LatticeLeaves, SaturationMatchesTheReferenceInFloat64AndFloat32) {
   const expl::ControllerTable table = saturation_table();
   for (const BlobScalar s : {BlobScalar::Float64, BlobScalar::Float32}) {
-    const expl::ControllerTable ref = s == BlobScalar::Float32 ? rounded(table) : table;
+    const expl::ControllerTable ref = s == BlobScalar::Float32 ? rounded_to_float(table) : table;
     expl::BlobStats st;
     const std::vector<std::uint8_t> blob = expl::write_blob(table, s, &st);
     EXPECT_EQ(st.max_lattice_laws, 3);
