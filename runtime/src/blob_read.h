@@ -61,20 +61,6 @@ static inline double empc_scalar(const empc_ctrl* c, uint32_t index) {
   return c->scalar_type == EMPC_SCALAR_FLOAT32 ? empc_rd_f32(p) : empc_rd_f64(p);
 }
 
-/* sum_m s[index + m] * v[m] for m < n, with the scalar type decided once, not per element: the
- * inner loop of the tree descent and of the laws. */
-static inline double empc_dot(const empc_ctrl* c, uint32_t index, const double* v, uint32_t n) {
-  const unsigned char* p = c->blob + c->scalars_offset + (size_t)c->scalar_size * index;
-  double s = 0.0;
-  uint32_t m;
-  if (c->scalar_type == EMPC_SCALAR_FLOAT32) {
-    for (m = 0; m < n; ++m) s += empc_rd_f32(p + 4u * m) * v[m];
-  } else {
-    for (m = 0; m < n; ++m) s += empc_rd_f64(p + 8u * m) * v[m];
-  }
-  return s;
-}
-
 /* True for finite numbers; NaN and infinities fail x - x == 0 (no libm isfinite needed). */
 static inline int empc_finite(double x) {
   return x - x == 0.0;

@@ -4,8 +4,9 @@
  * in the four corner controllers of the operating point's grid cell, evaluates their first-move
  * laws, blends them bilinearly and combines feedforward and feedback as the paper does:
  *   ubar_(k-1) = u_(k-1) + u_ff,k - u_ff,(k-1),   u_k = clamp(ubar_(k-1) + du_0, u_min, u_max).
- * No heap, no global state, no libm: all memory is the caller's empc_ctrl (fixed size) and the
- * blob, which is read in place (any alignment) and must stay valid while it is used.
+ * No heap, no global state, no libm beyond fabs and sqrt: all memory is the caller's empc_ctrl
+ * (fixed size) and the blob, which is read in place (any alignment) and must stay valid while it
+ * is used.
  * Units are the model's (docs/conventions.md): p_im in bar, x_egr a fraction, u in percent. */
 #include <stddef.h>
 #include <stdint.h>
