@@ -348,59 +348,71 @@ ControllerBlobSize controller_blob_size(const ExplicitController& controller, in
   return out;
 }
 
-std::vector<std::uint8_t> write_blob(const ControllerTable& table, BlobScalar scalar,
-                                     BlobStats* stats) {
-  check_axis(table.speed_rpm, "speed_rpm");
-  check_axis(table.fuel_mg, "fuel_mg");
-  const std::size_t ns = table.speed_rpm.size(), nf = table.fuel_mg.size();
-  if (table.nodes.size() != ns * nf) {
-    throw InputError("controller table: nodes: expected " + std::to_string(ns * nf) +
-                     " (speed x fuel), got " + std::to_string(table.nodes.size()));
-  }
+namespace {
+
+// The blob's scalar section as it is filled, and where its grid-wide tables start.
+struct ScalarSection {
+  std::vector<double> values;  // rounded values, in section order
+  std::uint32_t speed_axis = 0, fuel_axis = 0, limits = 0, node_scalars = 0;
+};
+
+// The axes and the limits, checked as the runtime reads them (strictly increasing when rounded).
+ScalarSection grid_scalars(const ControllerTable& table, BlobScalar scalar) {
   ControllerEncoder top(scalar, "limits");
-  std::vector<double> scalars;  // rounded values, in section order
-  const std::uint32_t speed_axis = 0;
-  for (double v : table.speed_rpm) scalars.push_back(top.value(v, "speed_rpm"));
-  const auto fuel_axis = static_cast<std::uint32_t>(scalars.size());
-  for (double v : table.fuel_mg) scalars.push_back(top.value(v, "fuel_mg"));
-  for (std::size_t i = 1; i < scalars.size(); ++i) {
-    if (i != fuel_axis && !(scalars[i - 1] < scalars[i])) {
+  ScalarSection sc;
+  std::vector<double>& v = sc.values;
+  for (double x : table.speed_rpm) v.push_back(top.value(x, "speed_rpm"));
+  sc.fuel_axis = static_cast<std::uint32_t>(v.size());
+  for (double x : table.fuel_mg) v.push_back(top.value(x, "fuel_mg"));
+  for (std::size_t i = 1; i < v.size(); ++i) {
+    if (i != sc.fuel_axis && !(v[i - 1] < v[i])) {
       throw InputError(
           "controller table: grid axes: expected values that stay strictly "
           "increasing when rounded to " +
           std::string(blob_scalar_name(scalar)));
     }
   }
-  const auto limits = static_cast<std::uint32_t>(scalars.size());
-  for (int i = 0; i < 2; ++i) scalars.push_back(top.value(table.u_min[i], "u_min"));
-  for (int i = 0; i < 2; ++i) scalars.push_back(top.value(table.u_max[i], "u_max"));
-  scalars.push_back(top.value(table.dt_s, "dt_s"));
+  sc.limits = static_cast<std::uint32_t>(v.size());
+  for (int i = 0; i < 2; ++i) v.push_back(top.value(table.u_min[i], "u_min"));
+  for (int i = 0; i < 2; ++i) v.push_back(top.value(table.u_max[i], "u_max"));
+  v.push_back(top.value(table.dt_s, "dt_s"));
   for (int i = 0; i < 2; ++i) {
-    if (!(scalars[limits + i] <= scalars[limits + 2 + i]) || !(table.dt_s > 0)) {
+    if (!(v[sc.limits + i] <= v[sc.limits + 2 + i]) || !(table.dt_s > 0)) {
       throw InputError("controller table: limits: expected u_min <= u_max and dt_s > 0");
     }
   }
-  const auto node_scalars = static_cast<std::uint32_t>(scalars.size());
+  sc.node_scalars = static_cast<std::uint32_t>(v.size());
+  return sc;
+}
 
+// The grid nodes: their scalar records into the section, their word records, and their
+// controllers encoded, identical ones once.
+struct NodeSection {
   std::vector<Encoded> ctrls;
-  std::map<std::string, std::uint32_t> ctrl_index;
   std::vector<std::uint32_t> node_words;
-  BlobStats st;
+};
+
+NodeSection encode_nodes(const ControllerTable& table, BlobScalar scalar, ScalarSection& sc,
+                         BlobStats& st) {
+  const std::size_t nf = table.fuel_mg.size();
+  NodeSection out;
+  std::map<std::string, std::uint32_t> ctrl_index;
+  std::vector<double>& v = sc.values;
   for (std::size_t n = 0; n < table.nodes.size(); ++n) {
     const GridNodeTables& g = table.nodes[n];
     const std::string where = node_name(n, nf);
     ControllerEncoder enc(scalar, where);
-    for (int i = 0; i < 2; ++i) scalars.push_back(enc.value(g.x_ss[i], "x_ss"));
-    for (int i = 0; i < 2; ++i) scalars.push_back(enc.value(g.u_ss[i], "u_ss"));
+    for (int i = 0; i < 2; ++i) v.push_back(enc.value(g.x_ss[i], "x_ss"));
+    for (int i = 0; i < 2; ++i) v.push_back(enc.value(g.u_ss[i], "u_ss"));
     for (int i = 0; i < 2; ++i) {
-      for (int j = 0; j < 2; ++j) scalars.push_back(enc.value(g.A(i, j), "A"));
+      for (int j = 0; j < 2; ++j) v.push_back(enc.value(g.A(i, j), "A"));
     }
     for (int i = 0; i < 2; ++i) {
-      for (int j = 0; j < 2; ++j) scalars.push_back(enc.value(g.B(i, j), "B"));
+      for (int j = 0; j < 2; ++j) v.push_back(enc.value(g.B(i, j), "B"));
     }
-    for (int i = 0; i < 2; ++i) scalars.push_back(enc.value(g.Bf[i], "Bf"));
-    scalars.push_back(enc.value(g.x_egr_split, "x_egr_split"));
-    node_words.push_back(g.feasible ? EMPC_NODE_FEASIBLE : 0u);
+    for (int i = 0; i < 2; ++i) v.push_back(enc.value(g.Bf[i], "Bf"));
+    v.push_back(enc.value(g.x_egr_split, "x_egr_split"));
+    out.node_words.push_back(g.feasible ? EMPC_NODE_FEASIBLE : 0u);
     for (const auto* set : {&g.fb, &g.ff}) {
       const bool fb = set == &g.fb;
       if (set->empty() || set->size() > 2) {
@@ -408,41 +420,51 @@ std::vector<std::uint8_t> write_blob(const ControllerTable& table, BlobScalar sc
                          ": expected 1 or 2 tuning variants, got " + std::to_string(set->size()));
       }
       std::uint32_t slot[2];
-      for (std::size_t v = 0; v < set->size(); ++v) {
+      for (std::size_t k = 0; k < set->size(); ++k) {
         ControllerEncoder venc(scalar,
-                               where + " " + (fb ? "fb" : "ff") + " variant " + std::to_string(v));
-        Encoded e = venc.encode((*set)[v], fb ? EMPC_P_FB : EMPC_P_FF);
+                               where + " " + (fb ? "fb" : "ff") + " variant " + std::to_string(k));
+        Encoded e = venc.encode((*set)[k], fb ? EMPC_P_FB : EMPC_P_FF);
         const auto [it, added] =
-            ctrl_index.emplace(e.key(), static_cast<std::uint32_t>(ctrls.size()));
+            ctrl_index.emplace(e.key(), static_cast<std::uint32_t>(out.ctrls.size()));
         if (added) {
-          ctrls.push_back(std::move(e));
+          out.ctrls.push_back(std::move(e));
         } else {
           ++st.controllers_shared;
         }
-        slot[v] = it->second;
+        slot[k] = it->second;
       }
       if (set->size() == 1) slot[1] = slot[0];
-      node_words.push_back(slot[0]);
-      node_words.push_back(slot[1]);
+      out.node_words.push_back(slot[0]);
+      out.node_words.push_back(slot[1]);
     }
   }
+  return out;
+}
 
-  // Controllers: box, hyperplanes and laws into the scalars; records and trees into the words.
+// The controllers' tables: box, hyperplanes and laws into the scalars; records, split records
+// and lattice records into their word tables.
+struct ControllerSections {
   std::vector<std::uint32_t> ctrl_words, tree_words, lat_words;
+};
+
+ControllerSections lay_out_controllers(const std::vector<Encoded>& ctrls, ScalarSection& sc,
+                                       BlobStats& st) {
+  ControllerSections out;
+  std::vector<double>& v = sc.values;
   for (const Encoded& e : ctrls) {
-    const auto box = static_cast<std::uint32_t>(scalars.size());
-    scalars.insert(scalars.end(), e.box.begin(), e.box.end());
-    const auto hp_first = static_cast<std::uint32_t>(scalars.size());
-    scalars.insert(scalars.end(), e.hp.begin(), e.hp.end());
-    const auto law_first = static_cast<std::uint32_t>(scalars.size());
-    scalars.insert(scalars.end(), e.laws.begin(), e.laws.end());
+    const auto box = static_cast<std::uint32_t>(v.size());
+    v.insert(v.end(), e.box.begin(), e.box.end());
+    const auto hp_first = static_cast<std::uint32_t>(v.size());
+    v.insert(v.end(), e.hp.begin(), e.hp.end());
+    const auto law_first = static_cast<std::uint32_t>(v.size());
+    v.insert(v.end(), e.laws.begin(), e.laws.end());
     const auto n_splits = static_cast<std::uint32_t>(e.tree.size() / EMPC_TREE_WORDS);
     const auto n_hp = static_cast<std::uint32_t>(e.hp.size() / (e.p + 1));
     const auto n_laws = static_cast<std::uint32_t>(e.laws.size() / (EMPC_NU * (e.p + 1)));
     std::uint32_t rec[EMPC_CTRL_WORDS];
     rec[EMPC_C_P] = e.p;
     rec[EMPC_C_N_SPLITS] = n_splits;
-    rec[EMPC_C_SPLIT_FIRST] = static_cast<std::uint32_t>(tree_words.size() / EMPC_TREE_WORDS);
+    rec[EMPC_C_SPLIT_FIRST] = static_cast<std::uint32_t>(out.tree_words.size() / EMPC_TREE_WORDS);
     rec[EMPC_C_N_HP] = n_hp;
     rec[EMPC_C_HP_FIRST] = hp_first;
     rec[EMPC_C_N_LAWS] = n_laws;
@@ -450,13 +472,13 @@ std::vector<std::uint8_t> write_blob(const ControllerTable& table, BlobScalar sc
     rec[EMPC_C_BOX] = box;
     rec[EMPC_C_DEPTH] = e.depth;
     rec[EMPC_C_ROOT] = e.root;
-    // for now from the lattice table's start; made relative to the record below. A controller
-    // without lattice leaves has all-zero lattice fields, as a blob without any has.
-    rec[EMPC_C_LAT_FIRST] = e.lat.empty() ? 0u : static_cast<std::uint32_t>(lat_words.size());
+    // for now from the lattice table's start; made relative to the record by assemble_words. A
+    // controller without lattice leaves has all-zero lattice fields, as a blob without any has.
+    rec[EMPC_C_LAT_FIRST] = e.lat.empty() ? 0u : static_cast<std::uint32_t>(out.lat_words.size());
     rec[EMPC_C_N_LAT_WORDS] = static_cast<std::uint32_t>(e.lat.size());
-    ctrl_words.insert(ctrl_words.end(), rec, rec + EMPC_CTRL_WORDS);
-    tree_words.insert(tree_words.end(), e.tree.begin(), e.tree.end());
-    lat_words.insert(lat_words.end(), e.lat.begin(), e.lat.end());
+    out.ctrl_words.insert(out.ctrl_words.end(), rec, rec + EMPC_CTRL_WORDS);
+    out.tree_words.insert(out.tree_words.end(), e.tree.begin(), e.tree.end());
+    out.lat_words.insert(out.lat_words.end(), e.lat.begin(), e.lat.end());
     st.lattices += static_cast<int>(e.lattices);
     st.max_lattice_laws = std::max(st.max_lattice_laws, static_cast<int>(e.max_lat_laws));
     st.max_lattice_terms = std::max(st.max_lattice_terms, static_cast<int>(e.max_lat_terms));
@@ -467,33 +489,39 @@ std::vector<std::uint8_t> write_blob(const ControllerTable& table, BlobScalar sc
     st.hyperplanes_deduped += e.hp_reused;
     st.max_depth = std::max(st.max_depth, static_cast<int>(e.depth));
   }
-  std::vector<std::uint32_t> words = node_words;
-  const std::uint32_t node_words_at = 0;
-  const auto ctrl_words_at = static_cast<std::uint32_t>(words.size());
-  words.insert(words.end(), ctrl_words.begin(), ctrl_words.end());
-  const auto tree_words_at = static_cast<std::uint32_t>(words.size());
-  words.insert(words.end(), tree_words.begin(), tree_words.end());
-  const auto lat_words_at = lat_words.empty() ? 0u : static_cast<std::uint32_t>(words.size());
-  words.insert(words.end(), lat_words.begin(), lat_words.end());
+  return out;
+}
+
+// The word section, node words first, and where each of its tables starts.
+struct WordSection {
+  std::vector<std::uint32_t> words;
+  std::uint32_t node_words = 0, ctrl_words = 0, tree_words = 0, lat_words = 0;
+};
+
+WordSection assemble_words(const NodeSection& nodes, const ControllerSections& c) {
+  WordSection w;
+  std::vector<std::uint32_t>& words = w.words;
+  words = nodes.node_words;
+  w.ctrl_words = static_cast<std::uint32_t>(words.size());
+  words.insert(words.end(), c.ctrl_words.begin(), c.ctrl_words.end());
+  w.tree_words = static_cast<std::uint32_t>(words.size());
+  words.insert(words.end(), c.tree_words.begin(), c.tree_words.end());
+  w.lat_words = c.lat_words.empty() ? 0u : static_cast<std::uint32_t>(words.size());
+  words.insert(words.end(), c.lat_words.begin(), c.lat_words.end());
   // EMPC_C_LAT_FIRST counts from the controller's own record (blob_format.h)
-  for (std::size_t k = 0; k < ctrls.size(); ++k) {
-    const std::size_t at = ctrl_words_at + k * EMPC_CTRL_WORDS;
+  for (std::size_t k = 0; k < nodes.ctrls.size(); ++k) {
+    const std::size_t at = w.ctrl_words + k * EMPC_CTRL_WORDS;
     if (words[at + EMPC_C_N_LAT_WORDS] != 0)
-      words[at + EMPC_C_LAT_FIRST] += lat_words_at - static_cast<std::uint32_t>(at);
+      words[at + EMPC_C_LAT_FIRST] += w.lat_words - static_cast<std::uint32_t>(at);
   }
+  return w;
+}
 
-  const std::size_t ssize = scalar == BlobScalar::Float32 ? 4 : 8;
-  const std::size_t scalars_offset = EMPC_BLOB_HEADER_SIZE;
-  const std::size_t words_offset = (scalars_offset + scalars.size() * ssize + 7) / 8 * 8;
-  const std::size_t total = words_offset + words.size() * 4;
-  if (total > 0xFFFFFFF0u) throw InputError("controller table: expected a blob below 4 GB");
-
-  std::vector<std::uint8_t> out(EMPC_BLOB_HEADER_SIZE, 0);
-  for (double v : scalars) append_scalar(out, v, scalar);
-  out.resize(words_offset, 0);
-  for (std::uint32_t w : words) {
-    for (int i = 0; i < 4; ++i) out.push_back(static_cast<std::uint8_t>(w >> (8 * i)));
-  }
+// The header's fields (blob_format.h), the CRC last.
+void write_header(std::vector<std::uint8_t>& out, const ControllerTable& table, BlobScalar scalar,
+                  const ScalarSection& sc, const WordSection& w, const ControllerSections& c,
+                  std::size_t n_ctrl, std::size_t words_offset, std::size_t total,
+                  const BlobStats& st) {
   const auto u32 = [](std::size_t v) { return static_cast<std::uint32_t>(v); };
   put_u32(out, EMPC_H_MAGIC, EMPC_BLOB_MAGIC);
   put_u32(out, EMPC_H_VERSION, EMPC_BLOB_VERSION);
@@ -505,35 +533,66 @@ std::vector<std::uint8_t> write_blob(const ControllerTable& table, BlobScalar sc
   put_u32(out, EMPC_H_NU, EMPC_NU);
   put_u32(out, EMPC_H_P_FB, EMPC_P_FB);
   put_u32(out, EMPC_H_P_FF, EMPC_P_FF);
-  put_u32(out, EMPC_H_N_SPEED, u32(ns));
-  put_u32(out, EMPC_H_N_FUEL, u32(nf));
-  put_u32(out, EMPC_H_N_CTRL, u32(ctrls.size()));
-  put_u32(out, EMPC_H_N_TREE_NODES, u32(tree_words.size() / EMPC_TREE_WORDS));
-  put_u32(out, EMPC_H_N_SCALARS, u32(scalars.size()));
-  put_u32(out, EMPC_H_N_WORDS, u32(words.size()));
-  put_u32(out, EMPC_H_SCALARS_OFFSET, u32(scalars_offset));
+  put_u32(out, EMPC_H_N_SPEED, u32(table.speed_rpm.size()));
+  put_u32(out, EMPC_H_N_FUEL, u32(table.fuel_mg.size()));
+  put_u32(out, EMPC_H_N_CTRL, u32(n_ctrl));
+  put_u32(out, EMPC_H_N_TREE_NODES, u32(c.tree_words.size() / EMPC_TREE_WORDS));
+  put_u32(out, EMPC_H_N_SCALARS, u32(sc.values.size()));
+  put_u32(out, EMPC_H_N_WORDS, u32(w.words.size()));
+  put_u32(out, EMPC_H_SCALARS_OFFSET, EMPC_BLOB_HEADER_SIZE);
   put_u32(out, EMPC_H_WORDS_OFFSET, u32(words_offset));
-  put_u32(out, EMPC_H_SPEED_AXIS, speed_axis);
-  put_u32(out, EMPC_H_FUEL_AXIS, fuel_axis);
-  put_u32(out, EMPC_H_LIMITS, limits);
-  put_u32(out, EMPC_H_NODE_SCALARS, node_scalars);
-  put_u32(out, EMPC_H_NODE_WORDS, node_words_at);
-  put_u32(out, EMPC_H_CTRL_WORDS, ctrl_words_at);
-  put_u32(out, EMPC_H_TREE_WORDS, tree_words_at);
+  put_u32(out, EMPC_H_SPEED_AXIS, sc.speed_axis);
+  put_u32(out, EMPC_H_FUEL_AXIS, sc.fuel_axis);
+  put_u32(out, EMPC_H_LIMITS, sc.limits);
+  put_u32(out, EMPC_H_NODE_SCALARS, sc.node_scalars);
+  put_u32(out, EMPC_H_NODE_WORDS, w.node_words);
+  put_u32(out, EMPC_H_CTRL_WORDS, w.ctrl_words);
+  put_u32(out, EMPC_H_TREE_WORDS, w.tree_words);
   put_u32(out, EMPC_H_MAX_DEPTH, u32(st.max_depth));
-  put_u32(out, EMPC_H_N_LAT_WORDS, u32(lat_words.size()));
-  put_u32(out, EMPC_H_LAT_WORDS, lat_words_at);
+  put_u32(out, EMPC_H_N_LAT_WORDS, u32(c.lat_words.size()));
+  put_u32(out, EMPC_H_LAT_WORDS, w.lat_words);
   put_u32(out, EMPC_H_MAX_LAT_LAWS, u32(st.max_lattice_laws));
   put_u32(out, EMPC_H_MAX_LAT_TERMS, u32(st.max_lattice_terms));
   put_u32(out, EMPC_H_CRC32,
           empc_crc32(0, out.data() + EMPC_H_CRC_START, total - EMPC_H_CRC_START));
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> write_blob(const ControllerTable& table, BlobScalar scalar,
+                                     BlobStats* stats) {
+  check_axis(table.speed_rpm, "speed_rpm");
+  check_axis(table.fuel_mg, "fuel_mg");
+  const std::size_t ns = table.speed_rpm.size(), nf = table.fuel_mg.size();
+  if (table.nodes.size() != ns * nf) {
+    throw InputError("controller table: nodes: expected " + std::to_string(ns * nf) +
+                     " (speed x fuel), got " + std::to_string(table.nodes.size()));
+  }
+  BlobStats st;
+  ScalarSection sc = grid_scalars(table, scalar);
+  const NodeSection nodes = encode_nodes(table, scalar, sc, st);
+  const ControllerSections c = lay_out_controllers(nodes.ctrls, sc, st);
+  const WordSection w = assemble_words(nodes, c);
+
+  const std::size_t ssize = scalar == BlobScalar::Float32 ? 4 : 8;
+  const std::size_t words_offset = (EMPC_BLOB_HEADER_SIZE + sc.values.size() * ssize + 7) / 8 * 8;
+  const std::size_t total = words_offset + w.words.size() * 4;
+  if (total > 0xFFFFFFF0u) throw InputError("controller table: expected a blob below 4 GB");
+
+  std::vector<std::uint8_t> out(EMPC_BLOB_HEADER_SIZE, 0);
+  for (double v : sc.values) append_scalar(out, v, scalar);
+  out.resize(words_offset, 0);
+  for (std::uint32_t x : w.words) {
+    for (int i = 0; i < 4; ++i) out.push_back(static_cast<std::uint8_t>(x >> (8 * i)));
+  }
+  write_header(out, table, scalar, sc, w, c, nodes.ctrls.size(), words_offset, total, st);
 
   if (stats) {
     st.bytes = total;
-    st.scalar_bytes = scalars.size() * ssize;
-    st.word_bytes = words.size() * 4;
-    st.lattice_words = static_cast<int>(lat_words.size());
-    st.controllers = static_cast<int>(ctrls.size());
+    st.scalar_bytes = sc.values.size() * ssize;
+    st.word_bytes = w.words.size() * 4;
+    st.lattice_words = static_cast<int>(c.lat_words.size());
+    st.controllers = static_cast<int>(nodes.ctrls.size());
     st.split_bytes = EMPC_TREE_WORDS * 4;
     st.hyperplane_fb_bytes = (EMPC_P_FB + 1) * ssize;
     st.hyperplane_ff_bytes = (EMPC_P_FF + 1) * ssize;
