@@ -47,9 +47,7 @@ Eigen::Vector2d evaluate_explicit(const ExplicitController& c, Eigen::VectorXd t
     throw InputError(std::string("explicit controller: tree: ") + e.what());
   }
   if (levels) *levels += hit.depth;
-  if (hit.lattice >= 0) return evaluate_lattice(c, c.lattices[hit.lattice], inside);
-  const ExplicitLaw& law = c.laws[static_cast<std::size_t>(hit.law)];
-  return law.K * inside + law.k;
+  return evaluate_leaf(c, hit, inside);
 }
 
 void TableLaws::moves(MpcKind kind, const Corners& corners, CornerMoves& move,

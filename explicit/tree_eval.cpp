@@ -83,9 +83,14 @@ Eigen::VectorXd evaluate_lattice(const ExplicitController& controller, const Lat
 
 Eigen::VectorXd evaluate(const ExplicitController& controller, const Eigen::VectorXd& theta) {
   const TreeLookup hit = locate(controller, theta);
-  const Eigen::VectorXd t = theta.cwiseMax(controller.theta_lb).cwiseMin(controller.theta_ub);
+  return evaluate_leaf(controller, hit,
+                       theta.cwiseMax(controller.theta_lb).cwiseMin(controller.theta_ub));
+}
+
+Eigen::VectorXd evaluate_leaf(const ExplicitController& controller, const TreeLookup& hit,
+                              const Eigen::VectorXd& t) {
   if (hit.lattice >= 0) return evaluate_lattice(controller, controller.lattices[hit.lattice], t);
-  const ExplicitLaw& law = controller.laws[hit.law];
+  const ExplicitLaw& law = controller.laws[static_cast<std::size_t>(hit.law)];
   return law.K * t + law.k;
 }
 

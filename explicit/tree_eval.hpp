@@ -23,6 +23,11 @@ TreeLookup locate(const ExplicitController& controller, const Eigen::VectorXd& t
 // rows (controller_table.hpp, LatticeLeaf).
 Eigen::VectorXd evaluate(const ExplicitController& controller, const Eigen::VectorXd& theta);
 
+// The first move at the leaf `hit` (from locate) for t already clamped onto the box: its law, or
+// its lattice's max-min.
+Eigen::VectorXd evaluate_leaf(const ExplicitController& controller, const TreeLookup& hit,
+                              const Eigen::VectorXd& t);
+
 // A lattice leaf's value at t (already clamped onto the box). Throws std::invalid_argument on a
 // malformed lattice (law index out of range, a mask naming no law or a bit beyond its laws).
 Eigen::VectorXd evaluate_lattice(const ExplicitController& controller, const LatticeLeaf& lattice,
