@@ -24,8 +24,8 @@
 
 #include "common/atomic_file.hpp"
 #include "empc/empc.h"
-#include "explicit/blob_writer.hpp"
-#include "explicit/synthetic_table.hpp"
+#include "explicit/blob/blob_writer.hpp"
+#include "explicit/synthetic/synthetic_table.hpp"
 #include "grids/grid.hpp"
 #include "tools/cli/bench_runtime_online.hpp"
 #include "tools/cli/bench_runtime_sequence.hpp"

@@ -15,11 +15,11 @@
 #include <vector>
 
 #include "explicit/controller_table.hpp"
-#include "explicit/left_out.hpp"
-#include "explicit/mpc_mpqp.hpp"
-#include "explicit/point_from_grid.hpp"
-#include "explicit/reduce.hpp"
-#include "explicit/tree.hpp"
+#include "explicit/formulate/mpc_mpqp.hpp"
+#include "explicit/formulate/point_from_grid.hpp"
+#include "explicit/locate/left_out.hpp"
+#include "explicit/locate/tree.hpp"
+#include "explicit/reduce/reduce.hpp"
 #include "grids/grid.hpp"
 #include "mpqp/solver.hpp"
 

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "common/atomic_file.hpp"
-#include "explicit/blob_writer.hpp"
-#include "explicit/synthetic_table.hpp"
+#include "explicit/blob/blob_writer.hpp"
+#include "explicit/synthetic/synthetic_table.hpp"
 
 namespace {
 

@@ -15,7 +15,7 @@ if [[ "${1:-}" == "--seeds" ]]; then
   trap 'rm -rf "$out"' EXIT
   "$CC" -std=c99 -O1 -Iruntime/include -c runtime/src/crc32.c -o "$out/crc32.o"
   "$CXX" -std=c++20 -O1 -I. -Iruntime/include -isystem /usr/include/eigen3 \
-    fuzz/make_seeds.cpp explicit/blob_writer.cpp explicit/synthetic_table.cpp \
+    fuzz/make_seeds.cpp explicit/blob/blob_writer.cpp explicit/synthetic/synthetic_table.cpp \
     common/atomic_file.cpp "$out/crc32.o" -o "$out/make_seeds"
   "$out/make_seeds" fuzz/corpus
   exit 0

@@ -2,8 +2,8 @@
 // Generated test problems of the air-path family: the 8-parameter rate-based 2x2 tracking MPC
 // shaped like the FB MPC (DESIGN.md), condensed into the canonical mpQP, and a seeded generator of
 // random members (issue 19: problems the solver has never seen). Self-contained on purpose: this
-// is not the project's MPC formulation (explicit/mpc_mpqp.hpp), only problems of the same kind,
-// with what explicit/ does not pose (hard state limits) so that the solver meets it anyway.
+// is not the project's MPC formulation (explicit/formulate/mpc_mpqp.hpp), only problems of the same
+// kind, with what explicit/ does not pose (hard state limits) so that the solver meets it anyway.
 //
 // theta = [dx_k (2), e_k (2), x_(k-1) (2), u_(k-1) (2)], z = [du at each block start (2 each),
 // eps]. dx_(j+1) = A dx_j + B du_j, e_(j+1) = e_j + dx_(j+1), x_(j+1) = x_j + dx_(j+1), x_0 =

@@ -1,7 +1,7 @@
 #pragma once
 // A grid point shaped like the engine's (p_im in bar, x_egr fraction, inputs in percent) for the
 // formulation tests: a stable, coupled 2 x 2 LPV model with a non-singular DC gain.
-#include "explicit/point_model.hpp"
+#include "explicit/formulate/point_model.hpp"
 
 namespace empc::test {
 

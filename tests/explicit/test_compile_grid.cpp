@@ -7,9 +7,9 @@
 #include <fstream>
 
 #include "common/error.hpp"
-#include "explicit/blob_writer.hpp"
+#include "explicit/blob/blob_writer.hpp"
 #include "explicit/compile_grid.hpp"
-#include "explicit/verify_grid.hpp"
+#include "explicit/verify/verify_grid.hpp"
 #include "small_grid.hpp"
 
 using namespace empc::expl;

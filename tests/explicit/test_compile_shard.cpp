@@ -13,7 +13,7 @@
 
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
-#include "explicit/blob_writer.hpp"
+#include "explicit/blob/blob_writer.hpp"
 #include "explicit/compile_grid.hpp"
 #include "small_grid.hpp"
 #include "tests/support/run_command.hpp"

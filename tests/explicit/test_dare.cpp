@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "explicit/dare.hpp"
+#include "explicit/formulate/dare.hpp"
 
 using empc::expl::solve_dare;
 

@@ -7,10 +7,10 @@
 #include <random>
 
 #include "common/error.hpp"
-#include "explicit/export_mpqp.hpp"
-#include "explicit/move_blocking.hpp"
-#include "explicit/mpc_mpqp.hpp"
-#include "explicit/theta_box.hpp"
+#include "explicit/formulate/export_mpqp.hpp"
+#include "explicit/formulate/move_blocking.hpp"
+#include "explicit/formulate/mpc_mpqp.hpp"
+#include "explicit/formulate/theta_box.hpp"
 #include "point_fixture.hpp"
 
 using namespace empc::expl;

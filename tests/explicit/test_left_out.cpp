@@ -12,7 +12,7 @@
 #include <filesystem>
 
 #include "explicit/compile_grid.hpp"
-#include "explicit/tree_eval.hpp"
+#include "explicit/locate/tree_eval.hpp"
 #include "mpqp/brute_force.hpp"
 #include "mpqp/exact_qp.hpp"
 

@@ -3,9 +3,9 @@
 #include <gtest/gtest.h>
 
 #include "common/error.hpp"
-#include "explicit/mpc_mpqp.hpp"
-#include "explicit/point_from_grid.hpp"
-#include "explicit/theta_box.hpp"
+#include "explicit/formulate/mpc_mpqp.hpp"
+#include "explicit/formulate/point_from_grid.hpp"
+#include "explicit/formulate/theta_box.hpp"
 #include "point_fixture.hpp"
 
 using namespace empc::expl;

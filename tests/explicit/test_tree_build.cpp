@@ -4,10 +4,10 @@
 
 #include <random>
 
-#include "explicit/synthetic_partition.hpp"
-#include "explicit/tree.hpp"
-#include "explicit/tree_eval.hpp"
-#include "explicit/tree_stats_json.hpp"
+#include "explicit/locate/tree.hpp"
+#include "explicit/locate/tree_eval.hpp"
+#include "explicit/locate/tree_stats_json.hpp"
+#include "explicit/synthetic/synthetic_partition.hpp"
 
 using namespace empc::expl;
 

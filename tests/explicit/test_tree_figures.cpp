@@ -14,9 +14,9 @@
 #include <sstream>
 #include <string>
 
-#include "explicit/synthetic_partition.hpp"
-#include "explicit/tree.hpp"
-#include "explicit/tree_eval.hpp"
+#include "explicit/locate/tree.hpp"
+#include "explicit/locate/tree_eval.hpp"
+#include "explicit/synthetic/synthetic_partition.hpp"
 #include "mpqp/partition_io.hpp"
 
 using namespace empc::expl;

@@ -12,11 +12,11 @@
 #include <stdexcept>
 
 #include "common/error.hpp"
-#include "explicit/blob_writer.hpp"
+#include "explicit/blob/blob_writer.hpp"
 #include "explicit/controller_json.hpp"
-#include "explicit/synthetic_partition.hpp"
-#include "explicit/tree.hpp"
-#include "explicit/tree_eval.hpp"
+#include "explicit/locate/tree.hpp"
+#include "explicit/locate/tree_eval.hpp"
+#include "explicit/synthetic/synthetic_partition.hpp"
 #include "mpqp/problem.hpp"
 #include "mpqp/solver.hpp"
 

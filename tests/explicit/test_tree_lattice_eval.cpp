@@ -4,7 +4,7 @@
 
 #include <stdexcept>
 
-#include "explicit/tree_eval.hpp"
+#include "explicit/locate/tree_eval.hpp"
 
 namespace empc::expl {
 namespace {

@@ -9,9 +9,9 @@
 #include <filesystem>
 #include <random>
 
-#include "explicit/synthetic_partition.hpp"
-#include "explicit/tree.hpp"
-#include "explicit/tree_eval.hpp"
+#include "explicit/locate/tree.hpp"
+#include "explicit/locate/tree_eval.hpp"
+#include "explicit/synthetic/synthetic_partition.hpp"
 #include "mpqp/benchmarks.hpp"
 #include "mpqp/problem.hpp"
 #include "mpqp/qp_dense.hpp"

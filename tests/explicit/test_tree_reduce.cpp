@@ -2,7 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "common/error.hpp"
-#include "explicit/reduce.hpp"
+#include "explicit/reduce/reduce.hpp"
 
 using namespace empc::expl;
 

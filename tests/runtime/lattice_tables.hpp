@@ -5,7 +5,7 @@
 #include <cstdint>
 
 #include "explicit/controller_table.hpp"
-#include "explicit/synthetic_table.hpp"
+#include "explicit/synthetic/synthetic_table.hpp"
 
 namespace empc::test {
 

@@ -8,8 +8,8 @@
 
 #include "../tools/sim_test_support.hpp"
 #include "common/atomic_file.hpp"
-#include "explicit/blob_writer.hpp"
-#include "explicit/tree.hpp"
+#include "explicit/blob/blob_writer.hpp"
+#include "explicit/locate/tree.hpp"
 #include "mpqp/solver.hpp"
 #include "tools/cli/compile_options.hpp"
 #include "tools/sim/online_grid.hpp"

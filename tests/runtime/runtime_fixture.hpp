@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "empc/empc.h"
-#include "explicit/blob_writer.hpp"
-#include "explicit/table_eval.hpp"
+#include "explicit/blob/blob_writer.hpp"
+#include "explicit/verify/table_eval.hpp"
 
 namespace empc::test {
 

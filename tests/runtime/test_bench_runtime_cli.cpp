@@ -11,8 +11,8 @@
 #include <string>
 
 #include "empc/blob_format.h"
-#include "explicit/blob_writer.hpp"
-#include "explicit/synthetic_table.hpp"
+#include "explicit/blob/blob_writer.hpp"
+#include "explicit/synthetic/synthetic_table.hpp"
 #include "real_grid_blob.hpp"
 
 namespace {

@@ -8,8 +8,8 @@
 
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
-#include "explicit/blob_export.hpp"
-#include "explicit/synthetic_table.hpp"
+#include "explicit/blob/blob_export.hpp"
+#include "explicit/synthetic/synthetic_table.hpp"
 #include "runtime_fixture.hpp"
 
 namespace empc::test {

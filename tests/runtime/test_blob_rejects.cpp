@@ -8,7 +8,7 @@
 #include "common/error.hpp"
 #include "empc/blob_format.h"
 #include "empc/crc32.h"
-#include "explicit/synthetic_table.hpp"
+#include "explicit/synthetic/synthetic_table.hpp"
 #include "lattice_tables.hpp"
 #include "runtime_fixture.hpp"
 

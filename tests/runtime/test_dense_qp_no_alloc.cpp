@@ -17,7 +17,7 @@
 
 #include "../mpqp/qp_mpc_like.hpp"
 #include "empc/empc.h"
-#include "explicit/online_mpc.hpp"
+#include "explicit/formulate/online_mpc.hpp"
 #include "mpqp/qp_dense.hpp"
 #include "real_grid_blob.hpp"
 #include "tools/cli/bench_runtime_lean_qp.hpp"

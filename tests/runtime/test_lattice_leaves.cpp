@@ -1,7 +1,7 @@
 // Lattice leaves in blob version 4: a saturation u = clamp(K theta + k, lo, hi) as a lattice leaf
 // next to a law leaf, written in float64 and float32, read by empc_init and evaluated by the
-// runtime as the C++ reference (explicit/tree_eval.cpp) evaluates it; a non-finite law value at a
-// lattice leaf holds the command; a blob without lattice leaves keeps version 3's layout with
+// runtime as the C++ reference (explicit/locate/tree_eval.cpp) evaluates it; a non-finite law value
+// at a lattice leaf holds the command; a blob without lattice leaves keeps version 3's layout with
 // the new fields zero.
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include <random>
 
 #include "empc/blob_format.h"
-#include "explicit/tree_eval.hpp"
+#include "explicit/locate/tree_eval.hpp"
 #include "lattice_tables.hpp"
 #include "rounded_table.hpp"
 #include "runtime_fixture.hpp"

@@ -8,7 +8,7 @@
 #include <algorithm>
 
 #include "empc/empc.h"
-#include "explicit/online_mpc.hpp"
+#include "explicit/formulate/online_mpc.hpp"
 #include "real_grid_blob.hpp"
 
 namespace {

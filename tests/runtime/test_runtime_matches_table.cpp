@@ -7,7 +7,7 @@
 #include <cmath>
 
 #include "empc/blob_format.h"
-#include "explicit/synthetic_table.hpp"
+#include "explicit/synthetic/synthetic_table.hpp"
 #include "rounded_table.hpp"
 #include "runtime_fixture.hpp"
 

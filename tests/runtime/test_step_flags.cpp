@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-#include "explicit/synthetic_table.hpp"
+#include "explicit/synthetic/synthetic_table.hpp"
 #include "runtime_fixture.hpp"
 
 namespace empc::test {

@@ -7,7 +7,7 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "explicit/synthetic_table.hpp"
+#include "explicit/synthetic/synthetic_table.hpp"
 #include "runtime_fixture.hpp"
 
 namespace empc::test {

@@ -14,7 +14,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "explicit/online_mpc.hpp"
+#include "explicit/formulate/online_mpc.hpp"
 #include "grids/grid.hpp"
 #include "tests/support/run_command.hpp"
 #include "tools/sim/online_grid.hpp"

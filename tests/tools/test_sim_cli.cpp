@@ -10,7 +10,7 @@
 
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
-#include "explicit/blob_writer.hpp"
+#include "explicit/blob/blob_writer.hpp"
 #include "grids/grid_config.hpp"
 #include "sim_test_support.hpp"
 #include "tools/engine/engine_parameters.hpp"

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "explicit/blob_writer.hpp"
-#include "explicit/point_loop.hpp"
+#include "explicit/blob/blob_writer.hpp"
+#include "explicit/formulate/point_loop.hpp"
 #include "grids/lpv.hpp"
 #include "sim_test_support.hpp"
 #include "tools/engine/engine_plant.hpp"
@@ -178,10 +178,10 @@ class LpvNodePlant : public empc::grids::Plant {
 }  // namespace
 
 TEST(SimLoop, OnANodesOwnModelTheLoopIsThePointLoopOfExplicit) {
-  // Independent reference: explicit/point_loop.cpp runs the paper's combination around the same
-  // QP on the node's LPV model. The closed loop here (set-points from the grid, units, timing,
-  // the runtime's step semantics in the online controller) must give the same trajectory, FB
-  // only and with the LUT feedforward (constant u_ss at a node), and track without error.
+  // Independent reference: explicit/formulate/point_loop.cpp runs the paper's combination around
+  // the same QP on the node's LPV model. The closed loop here (set-points from the grid, units,
+  // timing, the runtime's step semantics in the online controller) must give the same trajectory,
+  // FB only and with the LUT feedforward (constant u_ss at a node), and track without error.
   const s::OnlineGrid& g = online_grid();
   const int i = 8, j = 8;
   const std::size_t node = static_cast<std::size_t>(i * empc::grids::kFuels + j);

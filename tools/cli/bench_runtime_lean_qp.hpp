@@ -14,8 +14,8 @@
 #include <chrono>
 #include <vector>
 
-#include "explicit/mpc_mpqp.hpp"
-#include "explicit/point_from_grid.hpp"
+#include "explicit/formulate/mpc_mpqp.hpp"
+#include "explicit/formulate/point_from_grid.hpp"
 #include "mpqp/qp_dense.hpp"
 
 namespace empc::cli::benchrt {

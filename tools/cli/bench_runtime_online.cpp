@@ -4,8 +4,8 @@
 #include <chrono>
 #include <optional>
 
-#include "explicit/mpc_mpqp.hpp"
-#include "explicit/table_eval.hpp"
+#include "explicit/formulate/mpc_mpqp.hpp"
+#include "explicit/verify/table_eval.hpp"
 #include "grids/lpv.hpp"
 #include "mpqp/qp_dense.hpp"
 

@@ -20,8 +20,8 @@
 #include <vector>
 
 #include "empc/empc.h"
-#include "explicit/online_mpc.hpp"
-#include "explicit/point_from_grid.hpp"
+#include "explicit/formulate/online_mpc.hpp"
+#include "explicit/formulate/point_from_grid.hpp"
 #include "grids/grid.hpp"
 #include "tools/cli/bench_runtime_lean_qp.hpp"
 #include "tools/sim/online_grid.hpp"

@@ -15,9 +15,9 @@
 #include <vector>
 
 #include "common/error.hpp"
-#include "explicit/synthetic_partition.hpp"
-#include "explicit/tree.hpp"
-#include "explicit/tree_eval.hpp"
+#include "explicit/locate/tree.hpp"
+#include "explicit/locate/tree_eval.hpp"
+#include "explicit/synthetic/synthetic_partition.hpp"
 #include "mpqp/partition_io.hpp"
 #include "tools/cli/app.hpp"
 

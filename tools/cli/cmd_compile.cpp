@@ -8,9 +8,9 @@
 #include <ostream>
 
 #include "common/error.hpp"
-#include "explicit/blob_writer.hpp"
+#include "explicit/blob/blob_writer.hpp"
 #include "explicit/compile_grid.hpp"
-#include "explicit/export_mpqp.hpp"
+#include "explicit/formulate/export_mpqp.hpp"
 #include "grids/grid.hpp"
 #include "tools/cli/app.hpp"
 #include "tools/cli/compile_options.hpp"

@@ -12,8 +12,8 @@
 
 #include "common/error.hpp"
 #include "common/progress.hpp"
-#include "explicit/mpc_mpqp.hpp"
-#include "explicit/point_from_grid.hpp"
+#include "explicit/formulate/mpc_mpqp.hpp"
+#include "explicit/formulate/point_from_grid.hpp"
 #include "grids/grid.hpp"
 #include "mpqp/airpath_mpc.hpp"
 #include "mpqp/benchmarks.hpp"

@@ -1,6 +1,7 @@
 // `empc verify GRID BLOB`: the blob's first moves against the online QP at sampled parameters
-// and at every region's Chebyshev centre (explicit/verify_grid.hpp). The design is read from the
-// compile's manifest next to the blob, so the same mpQPs are rebuilt; exit 1 if any check fails.
+// and at every region's Chebyshev centre (explicit/verify/verify_grid.hpp). The design is read from
+// the compile's manifest next to the blob, so the same mpQPs are rebuilt; exit 1 if any check
+// fails.
 #include <cstdio>
 #include <filesystem>
 #include <iomanip>
@@ -8,7 +9,7 @@
 
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
-#include "explicit/verify_grid.hpp"
+#include "explicit/verify/verify_grid.hpp"
 #include "grids/grid.hpp"
 #include "tools/cli/app.hpp"
 #include "tools/cli/compile_options.hpp"

@@ -10,7 +10,8 @@
 namespace empc::cli {
 
 struct CompileSettings {
-  // Defaults: the shipped design of expl::FormulationOptions (explicit/point_from_grid.hpp).
+  // Defaults: the shipped design of expl::FormulationOptions
+  // (explicit/formulate/point_from_grid.hpp).
   int horizon = expl::FormulationOptions().design.N;
   std::vector<int> blocks = expl::FormulationOptions().design.blocking.lengths;
   std::vector<int> steps = expl::FormulationOptions().design.constrained_steps;

@@ -6,8 +6,8 @@
 #include <ostream>
 
 #include "common/atomic_file.hpp"
-#include "explicit/blob_export.hpp"
-#include "explicit/blob_writer.hpp"
+#include "explicit/blob/blob_export.hpp"
+#include "explicit/blob/blob_writer.hpp"
 
 namespace empc::cli {
 namespace {

@@ -9,9 +9,9 @@
 
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
-#include "explicit/blocking_study.hpp"
-#include "explicit/mpc_mpqp.hpp"
-#include "explicit/tree.hpp"
+#include "explicit/formulate/blocking_study.hpp"
+#include "explicit/formulate/mpc_mpqp.hpp"
+#include "explicit/locate/tree.hpp"
 #include "mpqp/solver.hpp"
 #include "tools/engine/engine_plant.hpp"
 #include "tools/sim/closed_loop.hpp"

@@ -3,7 +3,7 @@
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
 #include "empc/empc.h"
-#include "explicit/table_eval.hpp"
+#include "explicit/verify/table_eval.hpp"
 #include "tools/sim/online_laws.hpp"
 
 namespace empc::sim {

@@ -1,7 +1,7 @@
 #pragma once
 // The controller side of the closed loop: one interface, three implementations.
 //   explicit          the C runtime (empc_init / empc_step) on a controller blob;
-//   online            the runtime's same step (empc_step_with, explicit/table_eval.hpp) with
+//   online            the runtime's same step (empc_step_with, explicit/verify/table_eval.hpp) with
 //                     every corner's law solved as a QP with the explicit build's design (move
 //                     blocking): equal to explicit up to the solver's accuracy and the blob's
 //                     scalar type;

@@ -4,7 +4,7 @@
 
 #include "common/error.hpp"
 #include "explicit/compile_grid.hpp"
-#include "explicit/theta_box.hpp"
+#include "explicit/formulate/theta_box.hpp"
 
 namespace empc::sim {
 

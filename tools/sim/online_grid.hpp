@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "explicit/controller_table.hpp"
-#include "explicit/point_from_grid.hpp"
-#include "explicit/point_model.hpp"
+#include "explicit/formulate/point_from_grid.hpp"
+#include "explicit/formulate/point_model.hpp"
 #include "grids/grid.hpp"
 
 namespace empc::sim {

@@ -1,16 +1,16 @@
 #pragma once
 // The corner laws of the online controllers: each corner's FB (and FF) MPC solved as a QP at
-// every step (explicit/online_mpc.hpp), plugged into the runtime's step through TableController
-// (explicit/table_eval.hpp) on an OnlineGrid's skeleton. The QPs are built on first use (a run
-// visits few cells) and keep their own warm starts. With the explicit build's design the result is
-// what the compiled controllers compute, to the solver's accuracy; MpcDesign::unblocked() gives the
-// paper's N = 50 free moves.
+// every step (explicit/formulate/online_mpc.hpp), plugged into the runtime's step through
+// TableController (explicit/verify/table_eval.hpp) on an OnlineGrid's skeleton. The QPs are built
+// on first use (a run visits few cells) and keep their own warm starts. With the explicit build's
+// design the result is what the compiled controllers compute, to the solver's accuracy;
+// MpcDesign::unblocked() gives the paper's N = 50 free moves.
 #include <memory>
 #include <optional>
 #include <vector>
 
-#include "explicit/online_mpc.hpp"
-#include "explicit/table_eval.hpp"
+#include "explicit/formulate/online_mpc.hpp"
+#include "explicit/verify/table_eval.hpp"
 #include "tools/sim/online_grid.hpp"
 
 namespace empc::sim {

@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "explicit/point_from_grid.hpp"
+#include "explicit/formulate/point_from_grid.hpp"
 #include "grids/grid.hpp"
 #include "tools/engine/engine_parameters.hpp"
 #include "tools/sim/loop_controller.hpp"

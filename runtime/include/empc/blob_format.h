@@ -1,7 +1,8 @@
 #ifndef EMPC_BLOB_FORMAT_H
 #define EMPC_BLOB_FORMAT_H
 /* The controller blob: the binary form of explicit::ControllerTable, written by
- * explicit/blob_writer.cpp and read in place by the runtime. docs/blob.md explains the choices.
+ * explicit/blob/blob_writer.cpp and read in place by the runtime. docs/blob.md explains the
+ * choices.
  *
  * Everything is little-endian. The blob has three parts:
  *
