@@ -10,6 +10,7 @@
 #include <mutex>
 
 #include "common/parallel.hpp"
+#include "mpqp/exact_lp.hpp"
 #include "mpqp/exact_qp.hpp"
 #include "mpqp/lp.hpp"
 #include "mpqp/overlap_proof.hpp"
@@ -383,6 +384,7 @@ class Checker {
     if (rep_.overlaps > 0) {
       rep_.overlap_candidate_pairs = rep_.overlap_pairs_separated = rep_.overlap_pairs_tested = 0;
       rep_.overlaps = 0;
+      rep_.overlap_details.clear();
       rep_.overlap_check_complete = true;
       rep_.overlap_proof["all_pairs_tested"] = true;
       proof_ = nullptr;
@@ -415,6 +417,10 @@ class Checker {
     std::atomic<long> lp_pairs{0};
     parallel_for(
         nr_, [&](std::size_t a) { sweep_from(order, a, lp_pairs); }, threads_);
+    std::sort(rep_.overlap_details.begin(), rep_.overlap_details.end(),
+              [](const nlohmann::json& a, const nlohmann::json& b) {
+                return a["regions"] < b["regions"];
+              });
     phase_.done("overlaps", std::to_string(rep_.overlap_candidate_pairs) + " candidate pairs, " +
                                 std::to_string(rep_.overlap_pairs_separated) + " separated, " +
                                 std::to_string(rep_.overlap_pairs_tested) + " LPs");
@@ -451,13 +457,45 @@ class Checker {
     std::call_once(extents_once_[r], [&] { region_extent(S_, x0_[r], U_, r, elo_[r], ehi_[r]); });
   }
 
-  // The LP's verdict: the intersection holds a ball of radius above the margin.
-  bool overlap_lp(int i, int j) const {
+  // The LP's verdict: the intersection holds a ball of radius above the margin. An overlap is
+  // recorded with what names it (both regions and the shared ball), so it can be analysed.
+  bool overlap_lp(int i, int j) {
     Eigen::MatrixXd A(S_.A[i].rows() + S_.A[j].rows(), p_);
     Eigen::VectorXd bb(A.rows());
     A << S_.A[i], S_.A[j];
     bb << S_.b[i], S_.b[j];
-    return chebyshev_ball(A, bb, x0_[i], kRadiusCap).radius > kOverlapMargin;
+    const Ball ball = chebyshev_ball(A, bb, x0_[i], kRadiusCap);
+    const bool overlap = ball.held ? ball.radius > kOverlapMargin : exact_overlap(A, bb);
+    if (overlap) record_overlap(i, j, ball);
+    return overlap;
+  }
+
+  // Whether {A s <= b} holds a ball of radius above the margin, decided exactly on the doubles:
+  // for the pairs where the float Chebyshev LP could not hold its answer (rows parallel to
+  // 1e-12 around a sliver).
+  static bool exact_overlap(const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
+    const Eigen::Index m = A.rows(), d = A.cols();
+    Eigen::MatrixXd Ar(m + 1, d + 1);
+    Eigen::VectorXd br(m + 1), c = Eigen::VectorXd::Zero(d + 1);
+    Ar << A, Eigen::VectorXd::Ones(m), Eigen::RowVectorXd::Zero(d), 1.0;
+    br << b, kRadiusCap;
+    c(d) = 1.0;
+    std::vector<int> rows(static_cast<std::size_t>(m + 1));
+    for (std::size_t r = 0; r < rows.size(); ++r) rows[r] = static_cast<int>(r);
+    return exact_max_compare(Ar, br, rows, c, kOverlapMargin) == ExactLpAnswer::Above;
+  }
+
+  void record_overlap(int i, int j, const Ball& ball) {
+    const Region& a = part_.regions[std::min(i, j)];
+    const Region& b = part_.regions[std::max(i, j)];
+    const Eigen::VectorXd c = S_.to_theta(ball.center);
+    std::lock_guard<std::mutex> lock(mu_);
+    if (rep_.overlap_details.size() >= kMaxDetails) return;
+    rep_.overlap_details.push_back({{"regions", {std::min(i, j), std::max(i, j)}},
+                                    {"active", {a.active, b.active}},
+                                    {"radius", {a.radius, b.radius}},
+                                    {"shared_radius", ball.radius},
+                                    {"theta", std::vector<double>(c.data(), c.data() + c.size())}});
   }
 
   // Whether the proof leaves the pair (i, j) to the LPs (see overlap_proof.hpp).
@@ -688,7 +726,8 @@ nlohmann::json CheckReport::to_json() const {
           {"phase_seconds", phases},
           {"ok", ok()},
           {"failures", failures},
-          {"discontinuity_details", discontinuity_details}};
+          {"discontinuity_details", discontinuity_details},
+          {"overlap_details", overlap_details}};
 }
 
 CheckReport check_partition(const Partition& part, const Problem& P, const CheckOptions& opt) {

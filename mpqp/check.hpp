@@ -83,6 +83,9 @@ struct CheckReport {
   // The first discontinuities found (at most 20): regions, facet row, jump, the facet point
   // theta, both regions' Chebyshev radii, Frobenius norms of K and active sets.
   std::vector<nlohmann::json> discontinuity_details;
+  // The overlapping pairs (at most kMaxDetails): both regions' active sets and Chebyshev radii,
+  // and the radius and centre of the largest ball they share, in theta.
+  std::vector<nlohmann::json> overlap_details;
   std::vector<std::string> failures;  // human-readable, empty when everything passed
   bool ok() const { return failures.empty(); }
   nlohmann::json to_json() const;

@@ -181,8 +181,17 @@ LpResult solve_lp(const Eigen::VectorXd& c, const Eigen::MatrixXd& A, const Eige
   return solve_lp_impl<Eigen::Dynamic>(c, A, b, x0, opt);
 }
 
-Ball chebyshev_ball(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::VectorXd& hint,
-                    double radius_cap) {
+namespace {
+
+// The largest radius, up to `cap`, of a ball at x inside {A x <= b} (unit rows): the least slack.
+double held_radius(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::VectorXd& x,
+                   double cap) {
+  return std::min(cap, (b - A * x).minCoeff());
+}
+
+// max r s.t. A x + r <= b, r <= cap, from the point (x, r) (which must satisfy it).
+Ball chebyshev_lp(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::VectorXd& x,
+                  double r, double cap) {
   const int d = static_cast<int>(A.cols());
   const int m = static_cast<int>(A.rows());
   Eigen::MatrixXd Ar(m + 1, d + 1);
@@ -192,19 +201,32 @@ Ball chebyshev_ball(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Ei
   Ar.row(m).setZero();
   Ar(m, d) = 1.0;
   br.head(m) = b;
-  br(m) = radius_cap;
+  br(m) = cap;
   Eigen::VectorXd x0(d + 1);
-  x0.head(d) = hint;
-  double r0 = radius_cap;
-  for (int i = 0; i < m; ++i) r0 = std::min(r0, b(i) - A.row(i).dot(hint));
-  x0(d) = r0;
+  x0.head(d) = x;
+  x0(d) = r;
   Eigen::VectorXd c = Eigen::VectorXd::Zero(d + 1);
   c(d) = -1.0;
   const LpResult lp = solve_lp(c, Ar, br, x0);
   Ball ball;
   ball.center = lp.x.head(d);
   ball.radius = lp.x(d);
+  const double held = held_radius(A, b, ball.center, cap);
+  ball.held = lp.status == LpStatus::Optimal && held >= ball.radius - tol::kBallHeld;
+  if (!ball.held) ball.radius = held;
   return ball;
+}
+
+}  // namespace
+
+Ball chebyshev_ball(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::VectorXd& hint,
+                    double radius_cap) {
+  const Ball first = chebyshev_lp(A, b, hint, held_radius(A, b, hint, radius_cap), radius_cap);
+  if (first.held) return first;
+  // The steps lost feasibility (a nearly singular working set): once more from the point the
+  // first run reached, with the radius it holds; it starts feasible and near the optimum.
+  const Ball second = chebyshev_lp(A, b, first.center, first.radius, radius_cap);
+  return second.held || second.radius > first.radius ? second : first;
 }
 
 bool normalize_rows(Eigen::MatrixXd& A, Eigen::VectorXd& b, std::vector<int>& tags,

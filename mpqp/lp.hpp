@@ -35,11 +35,17 @@ LpResult solve_lp(const Eigen::VectorXd& c, const Eigen::MatrixXd& A, const Eige
 struct Ball {
   Eigen::VectorXd center;
   double radius = 0.0;  // negative: the polytope is empty
+  // false: the LP's steps lost feasibility even from a second start, and `radius` is only what
+  // the centre is known to hold (a lower bound); callers that decide on it ask an exact LP.
+  bool held = true;
 };
 
 // Chebyshev ball of {x : A x <= b}: the largest ball inside it. Rows must have unit norm (zero
 // rows are not allowed). `hint` is any point (the LP starts from it with a negative radius);
 // the polytope must be bounded. `radius_cap` bounds the radius so the LP is always bounded.
+// The answer is checked: the centre must hold the radius (every row's slack at least it); when
+// it does not, the LP is run again from the centre with the radius it holds, and the better
+// checked answer is returned.
 Ball chebyshev_ball(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::VectorXd& hint,
                     double radius_cap = 1e3);
 

@@ -106,6 +106,10 @@ inline constexpr double kZeroLpRow = 1e-12;
 
 // A direction or a ratio-test pivot counts as zero below this, relative to its scale.
 inline constexpr double kLpPivot = 1e-12;
+// A Chebyshev LP's answer is taken as it is when its centre holds its radius to within this
+// (unit rows): a thousand times the rounding of a slack. Beyond it the active-set steps lost
+// feasibility (a nearly singular working set) and the ball is recomputed (lp.cpp).
+inline constexpr double kBallHeld = 1e-12;
 // The ray shooting's pivot (relative to |u|): rows nearly parallel to the ray are never hit.
 inline constexpr double kRayPivot = 1e-13;
 // Two hits of a ray are a tie (the first row is not known to be the one hit) within this,

@@ -184,16 +184,17 @@ TEST(OverlapProof, SameFiguresAsTheLpPassOnRandomAirpathProblems) {
   }
 }
 
-// A solver output that overlaps (issue 19, generator seed 6: open): the proof does not clear it,
-// and the check reports the LP pass's overlapping pairs. Disabled for CI's time budget (about
-// 100 s: the solve, and three LP passes over 1914 regions); run with
-// --gtest_also_run_disabled_tests.
-TEST(OverlapProof, DISABLED_SameOverlapsAsTheLpPassOnAnOverlappingSolverOutput) {
+// A solver output the proof cannot clear (issue 19, generator seed 6: 166 far facets unmatched):
+// the pairs it leaves go to LPs, and both methods give the same figures, no overlap. (The 4
+// overlaps once reported here were the float Chebyshev LP's, which lost feasibility next to
+// slivers of radius 1e-12: test_lp_chebyshev.cpp.) Disabled for CI's time budget (about 60 s:
+// the solve and two checks of 1914 regions); run with --gtest_also_run_disabled_tests.
+TEST(OverlapProof, DISABLED_SameFiguresAsTheLpPassWhereTheProofLeavesPairs) {
   const Problem P =
       load_problem(std::filesystem::path(EMPC_SOURCE_DIR) / "tests/mpqp/data/airpath_seed6.json");
   const Partition part = solve_mpqp(P);
   const CheckReport r = check_both(part, P, 500, false);
-  EXPECT_GT(r.overlaps, 0) << r.to_json().dump();
+  EXPECT_EQ(r.overlaps, 0) << r.to_json().dump();
   EXPECT_FALSE(r.overlap_proof.at("complete").get<bool>());
 }
 

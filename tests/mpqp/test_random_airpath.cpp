@@ -78,8 +78,8 @@ INSTANTIATE_TEST_SUITE_P(Data, RandomAirpathRegression,
                          });
 
 // Open (issue 19): generator seed 6 (`empc mpqp generate --seed 6 --max-blocks 2`, 1914 regions)
-// still shows 4 overlapping pairs and 2 jumps between slivers of five active rows (radius ~1e-8,
-// |K| ~ 8e6) after the exact rebuild of slivers.
+// still shows 2 jumps at facets of slivers (radius 1e-11 to 1e-12, |K| ~ 2e4); its 4 overlaps
+// were the float Chebyshev LP's (test_lp_chebyshev.cpp).
 TEST(RandomAirpathOpen, DISABLED_Seed6PassesEveryCheck) {
   const Problem P =
       load_problem(std::filesystem::path(EMPC_SOURCE_DIR) / "tests/mpqp/data/airpath_seed6.json");
