@@ -29,6 +29,17 @@ static inline uint32_t empc_rd_u32(const unsigned char* p) {
 #endif
 }
 
+/* A 16-bit field: the low half of a little-endian word is its first two bytes. */
+static inline uint32_t empc_rd_u16(const unsigned char* p) {
+#if EMPC_HOST_LE
+  uint16_t v;
+  memcpy(&v, p, sizeof v);
+  return v;
+#else
+  return (uint32_t)p[0] | ((uint32_t)p[1] << 8);
+#endif
+}
+
 static inline double empc_rd_f32(const unsigned char* p) {
   float f;
 #if EMPC_HOST_LE

@@ -152,9 +152,11 @@ EMPC_HOT void eval_law(const ctrl_view* v, uint32_t law, const double* theta, do
   out[1] = dot(k + z * p, theta, p, f32) + rd_at(k + z * (EMPC_NU * p + 1), f32);
 }
 
-/* 16-bit entry i of a lattice record's run of halves at `w` (two per word, the first low). */
+/* 16-bit entry i of a lattice record's run of halves at `w` (two per word, the first low: so
+ * entry i is the two bytes at 2 i, one 16-bit load; a shift and mask of the word cost 15 % of
+ * a lattice leaf's instructions). */
 EMPC_HOT uint32_t lattice_half(const unsigned char* w, uint32_t i) {
-  return (empc_rd_u32(w + 4u * (i / 2u)) >> (16u * (i & 1u))) & 0xFFFFu;
+  return empc_rd_u16(w + 2u * (size_t)i);
 }
 
 /* Requests the laws of the lattice record at `rec`: both ends of each (a law may straddle a

@@ -25,12 +25,32 @@ static const lattice_pads empc_lattice_pads = {{EMPC_INF_BITS, EMPC_INF_BITS, 0u
 /* min over the laws that mask m names of val[0 .. 2 pairs - 1] (val's lanes past the record's n
  * finite, so that a pad makes them +inf). */
 #if defined(__SSE2__) && EMPC_HOST_LE
+/* Pair k of val with mask m's pads. */
+EMPC_HOT __m128d padded_pair(const double* val, uint32_t m, const uint32_t k) {
+  const __m128d pad = _mm_loadu_pd(empc_lattice_pads.d + 2u * ((m >> (2u * k)) & 3u));
+  return _mm_add_pd(_mm_loadu_pd(val + 2u * k), pad);
+}
+/* The pairs past the first by a jump into straight code (init proved pairs <= 8): a loop's
+ * test per pair cost more than the pairs' own work. */
 EMPC_HOT double mask_min(const double* val, uint32_t m, const uint32_t pairs) {
-  __m128d lo = _mm_add_pd(_mm_loadu_pd(val), _mm_loadu_pd(empc_lattice_pads.d + 2u * (m & 3u)));
-  uint32_t k;
-  for (k = 1; k < pairs && k < EMPC_MAX_LATTICE_LAWS / 2; ++k) {
-    const __m128d pad = _mm_loadu_pd(empc_lattice_pads.d + 2u * ((m >> (2u * k)) & 3u));
-    lo = _mm_min_pd(_mm_add_pd(_mm_loadu_pd(val + 2u * k), pad), lo);
+  __m128d lo = padded_pair(val, m, 0);
+  switch (pairs) {
+    case 8:
+      lo = _mm_min_pd(padded_pair(val, m, 7), lo); /* fall through */
+    case 7:
+      lo = _mm_min_pd(padded_pair(val, m, 6), lo); /* fall through */
+    case 6:
+      lo = _mm_min_pd(padded_pair(val, m, 5), lo); /* fall through */
+    case 5:
+      lo = _mm_min_pd(padded_pair(val, m, 4), lo); /* fall through */
+    case 4:
+      lo = _mm_min_pd(padded_pair(val, m, 3), lo); /* fall through */
+    case 3:
+      lo = _mm_min_pd(padded_pair(val, m, 2), lo); /* fall through */
+    case 2:
+      lo = _mm_min_pd(padded_pair(val, m, 1), lo); /* fall through */
+    default:
+      break;
   }
   return _mm_cvtsd_f64(_mm_min_sd(_mm_unpackhi_pd(lo, lo), lo));
 }
