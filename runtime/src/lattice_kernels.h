@@ -19,8 +19,8 @@ typedef union lattice_pads {
   double d[8];
 } lattice_pads;
 #define EMPC_INF_BITS 0x7FF0000000000000ull
-static const lattice_pads empc_lattice_pads = {{EMPC_INF_BITS, EMPC_INF_BITS, 0ull, EMPC_INF_BITS,
-                                                EMPC_INF_BITS, 0ull, 0ull, 0ull}};
+static const lattice_pads empc_lattice_pads = {
+    {EMPC_INF_BITS, EMPC_INF_BITS, 0ull, EMPC_INF_BITS, EMPC_INF_BITS, 0ull, 0ull, 0ull}};
 
 /* min over the laws that mask m names of val[0 .. 2 pairs - 1] (val's lanes past the record's n
  * finite, so that a pad makes them +inf). */
