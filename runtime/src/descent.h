@@ -146,10 +146,7 @@ EMPC_HOT void prefetch_child(const ctrl_view* v, const tree_pos c) {
 /* out = K theta + k of law `law`. */
 EMPC_HOT void eval_law(const ctrl_view* v, uint32_t law, const double* theta, double out[2],
                        const uint32_t p, const int f32) {
-  const size_t z = f32 ? 4u : 8u;
-  const unsigned char* const k = law_at(v, law);
-  out[0] = dot(k, theta, p, f32) + rd_at(k + z * EMPC_NU * p, f32);
-  out[1] = dot(k + z * p, theta, p, f32) + rd_at(k + z * (EMPC_NU * p + 1), f32);
+  law_rows(law_at(v, law), theta, p, f32, out);
 }
 
 /* 16-bit entry i of a lattice record's run of halves at `w` (two per word, the first low: so
@@ -177,13 +174,13 @@ EMPC_HOT void prefetch_lattice_laws(const ctrl_view* v, const unsigned char* rec
 EMPC_HOT void lattice_values(const ctrl_view* v, const unsigned char* rec, const uint32_t n,
                              const double* theta, double val[EMPC_NU][EMPC_MAX_LATTICE_LAWS],
                              double sum[EMPC_NU], const uint32_t p, const int f32) {
-  const size_t z = f32 ? 4u : 8u;
   uint32_t i;
   sum[0] = sum[1] = 0.0;
   for (i = 0; i < n && i < EMPC_MAX_LATTICE_LAWS; ++i) {
-    const unsigned char* const k = law_at(v, lattice_half(rec + 4u, i));
-    val[0][i] = dot(k, theta, p, f32) + rd_at(k + z * EMPC_NU * p, f32);
-    val[1][i] = dot(k + z * p, theta, p, f32) + rd_at(k + z * (EMPC_NU * p + 1), f32);
+    double rows[EMPC_NU];
+    law_rows(law_at(v, lattice_half(rec + 4u, i)), theta, p, f32, rows);
+    val[0][i] = rows[0];
+    val[1][i] = rows[1];
     sum[0] += val[0][i];
     sum[1] += val[1][i];
   }

@@ -54,7 +54,9 @@ EMPC_HOT double rd_scalar(const unsigned char* s, uint32_t i, const int f32) {
 EMPC_HOT __m128d mul2_f32(const __m128 f, const double* x) {
   return _mm_mul_pd(_mm_cvtps_pd(f), _mm_loadu_pd(x));
 }
-EMPC_HOT double dot(const unsigned char* p, const double* x, const uint32_t n, const int f32) {
+/* The dot products two lanes before their sum. */
+EMPC_HOT __m128d dot_lanes(const unsigned char* p, const double* x, const uint32_t n,
+                          const int f32) {
   __m128d s;
   if (f32) {
     const __m128 f0 = _mm_loadu_ps((const float*)(const void*)p);
@@ -78,7 +80,25 @@ EMPC_HOT double dot(const unsigned char* p, const double* x, const uint32_t n, c
       s = _mm_add_pd(_mm_add_pd(a01, a45), _mm_add_pd(a23, a67));
     }
   }
+  return s;
+}
+EMPC_HOT double dot(const unsigned char* p, const double* x, const uint32_t n, const int f32) {
+  const __m128d s = dot_lanes(p, x, n, f32);
   return _mm_cvtsd_f64(s) + _mm_cvtsd_f64(_mm_unpackhi_pd(s, s));
+}
+/* out = K x + k of the law at `k` (K nu x n row by row, then k): both rows' lane sums in one
+ * addition and both offsets in one load, the same operations as dot per row and so the same
+ * bits. */
+EMPC_HOT void law_rows(const unsigned char* k, const double* x, const uint32_t n, const int f32,
+                       double out[2]) {
+  const size_t z = f32 ? 4u : 8u;
+  const __m128d s0 = dot_lanes(k, x, n, f32), s1 = dot_lanes(k + z * n, x, n, f32);
+  const __m128d r = _mm_add_pd(_mm_unpacklo_pd(s0, s1), _mm_unpackhi_pd(s0, s1));
+  const unsigned char* const off = k + z * EMPC_NU * n;
+  const __m128d o =
+      f32 ? _mm_cvtps_pd(_mm_castsi128_ps(_mm_loadl_epi64((const __m128i*)(const void*)off)))
+          : _mm_loadu_pd((const double*)(const void*)off);
+  _mm_storeu_pd(out, _mm_add_pd(r, o));
 }
 #else
 EMPC_HOT double dot(const unsigned char* p, const double* x, const uint32_t n, const int f32) {
@@ -87,6 +107,12 @@ EMPC_HOT double dot(const unsigned char* p, const double* x, const uint32_t n, c
   for (m = 0; m < n; ++m) a[m] = rd_at(p + (f32 ? 4u : 8u) * m, f32) * x[m];
   if (n == 4) return (a[0] + a[2]) + (a[1] + a[3]);
   return ((a[0] + a[4]) + (a[2] + a[6])) + ((a[1] + a[5]) + (a[3] + a[7]));
+}
+EMPC_HOT void law_rows(const unsigned char* k, const double* x, const uint32_t n, const int f32,
+                       double out[2]) {
+  const size_t z = f32 ? 4u : 8u;
+  out[0] = dot(k, x, n, f32) + rd_at(k + z * EMPC_NU * n, f32);
+  out[1] = dot(k + z * n, x, n, f32) + rd_at(k + z * (EMPC_NU * n + 1), f32);
 }
 #endif
 
