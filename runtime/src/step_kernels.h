@@ -56,7 +56,7 @@ EMPC_HOT __m128d mul2_f32(const __m128 f, const double* x) {
 }
 /* The dot products two lanes before their sum. */
 EMPC_HOT __m128d dot_lanes(const unsigned char* p, const double* x, const uint32_t n,
-                          const int f32) {
+                           const int f32) {
   __m128d s;
   if (f32) {
     const __m128 f0 = _mm_loadu_ps((const float*)(const void*)p);
