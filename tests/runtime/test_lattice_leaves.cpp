@@ -1,6 +1,7 @@
 // Lattice leaves in blob version 4: a saturation u = clamp(K theta + k, lo, hi) as a lattice leaf
 // next to a law leaf, written in float64 and float32, read by empc_init and evaluated by the
-// runtime as the C++ reference (explicit/locate/tree_eval.cpp) evaluates it; a non-finite law value
+// runtime as the C++ reference (explicit/locate/tree_eval.cpp) evaluates it; so are leaves of 2 to
+// 16 laws with random masks (every case of the runtime's mask kernel); a non-finite law value
 // at a lattice leaf holds the command; a blob without lattice leaves keeps version 3's layout with
 // the new fields zero.
 #include <gtest/gtest.h>
@@ -118,6 +119,70 @@ TEST(LatticeLeaves, NonFiniteLawValueHoldsTheCommand) {
   EXPECT_EQ(out.flags, EMPC_F_BAD_INPUT);
   EXPECT_EQ(out.laws, 0u);
   EXPECT_EQ(out.u_egr, 40.0);
+}
+
+// Lattice leaves of 2 to 16 laws (1 to 8 pairs of the runtime's mask kernel, odd counts with a
+// padded last pair) and random masks, as whole trees: the runtime's max-min is the reference's at
+// random points, in float64 (the laws' values differ only by the order of a dot product's sums).
+expl::ExplicitController random_lattice(const expl::ExplicitController& base, int n,
+                                        std::mt19937_64& rng) {
+  expl::ExplicitController c;
+  c.theta_lb = base.theta_lb;
+  c.theta_ub = base.theta_ub;
+  const int p = base.p();
+  std::uniform_real_distribution<double> coef(-1.0, 1.0);
+  expl::LatticeLeaf leaf;
+  for (int i = 0; i < n; ++i) {
+    expl::ExplicitLaw l;
+    l.K = Eigen::MatrixXd::NullaryExpr(2, p, [&] { return coef(rng); });
+    l.k = Eigen::Vector2d(coef(rng), coef(rng));
+    c.laws.push_back(l);
+    leaf.laws.push_back(i);
+  }
+  std::uniform_int_distribution<int> mask(1, (1 << n) - 1), count(1, 6);
+  leaf.terms.resize(2);
+  for (auto& t : leaf.terms) {
+    const int terms = count(rng);
+    for (int k = 0; k < terms; ++k) t.push_back(static_cast<std::uint16_t>(mask(rng)));
+  }
+  c.lattices = {leaf};
+  c.nodes.resize(1);
+  c.nodes[0].lattice = 0;
+  return c;
+}
+
+TEST(LatticeLeaves, WideLatticesMatchTheReference) {
+  std::mt19937_64 rng(11);
+  for (const int n : {2, 3, 8, 9, 15, 16}) {
+    expl::ControllerTable table = saturation_table(true);
+    for (auto& g : table.nodes) {
+      for (auto* set : {&g.fb, &g.ff}) {
+        for (auto& c : *set) c = random_lattice(c, n, rng);
+      }
+    }
+    const std::vector<std::uint8_t> blob = expl::write_blob(table, BlobScalar::Float64);
+    ASSERT_EQ(word(blob, EMPC_H_MAX_LAT_LAWS), static_cast<std::uint32_t>(n));
+    const empc_ctrl c = init_or_fail(blob);
+    for (std::size_t node = 0; node < table.nodes.size(); ++node) {
+      for (const std::uint32_t kind : {0u, 1u}) {
+        const expl::ExplicitController& ctl =
+            kind == 0 ? table.nodes[node].fb[0] : table.nodes[node].ff[0];
+        for (int k = 0; k < 200; ++k) {
+          Eigen::VectorXd theta(ctl.p());
+          for (int m = 0; m < ctl.p(); ++m)
+            theta[m] =
+                std::uniform_real_distribution<double>(ctl.theta_lb[m], ctl.theta_ub[m])(rng);
+          double move[2];
+          ASSERT_EQ(empc_eval_node(&c, static_cast<std::uint32_t>(node), kind, 0, theta.data(),
+                                   move, nullptr),
+                    EMPC_OK);
+          const Eigen::VectorXd want = expl::evaluate(ctl, theta);
+          EXPECT_NEAR(move[0], want[0], kSameMove * (1 + std::abs(want[0]))) << n;
+          EXPECT_NEAR(move[1], want[1], kSameMove * (1 + std::abs(want[1]))) << n;
+        }
+      }
+    }
+  }
 }
 
 // Without lattice leaves a version 4 blob is version 3's layout with the new fields zero (and
