@@ -12,7 +12,9 @@ namespace empc::grids {
 
 namespace {
 
-constexpr int kConstraints = 6;
+constexpr int kConstraints = 7;
+constexpr int kDrivingPressure = 5;  // the EGR driving-pressure bound, given only when on
+constexpr int kBoost = 6;            // the boost bound, likewise
 // The margin penalty's unit: a shortfall of 10 % of travel costs margin_weight.
 constexpr double kMarginScale2 = 10.0 * 10.0;
 
@@ -23,7 +25,8 @@ const char* const kConstraintNames[kConstraints] = {
     "the turbo speed bound",
     "the exhaust pressure bound",
     "the EGR-rate cap",
-    "the EGR driving pressure p_em - p_im >= dp_egr_min"};
+    "the EGR driving pressure p_em - p_im >= dp_egr_min",
+    "the boost limit p_im <= p_im_max - p_im_margin"};
 
 // One calibration problem: evaluates the steady state once per decision point and serves the
 // objective and all constraints from that evaluation (COBYLA asks for them at the same point).
@@ -122,12 +125,13 @@ void run_start(Problem& p, const Eigen::Vector2d& u0) {
   opt.set_upper_bounds(std::vector<double>{1.0, 1.0});
   opt.set_min_objective(objective, &p);
   std::vector<ConstraintRef> refs;
-  // The EGR driving-pressure bound (the last) is given to COBYLA only when it is on: a constant
-  // constraint still changes COBYLA's path, and with the bound off the calibration must be the
-  // one it was without it.
-  const int active = s.dp_egr_min_bar > 0 ? kConstraints : kConstraints - 1;
-  refs.reserve(static_cast<std::size_t>(active));
-  for (int k = 0; k < active; ++k) refs.push_back({&p, k});
+  // The EGR driving-pressure and boost bounds are given to COBYLA only when they are on: a
+  // constant constraint still changes COBYLA's path, and with a bound off the calibration must
+  // be the one it was without it.
+  refs.reserve(static_cast<std::size_t>(kConstraints));
+  for (int k = 0; k < kConstraints; ++k)
+    if ((k != kDrivingPressure || s.dp_egr_min_bar > 0) && (k != kBoost || s.p_im_max_bar > 0))
+      refs.push_back({&p, k});
   for (auto& r : refs) opt.add_inequality_constraint(constraint, &r, tol::kCobylaConstraint);
   opt.set_maxeval(s.max_evals);
   opt.set_xtol_abs(tol::kCobylaStep);
@@ -163,6 +167,8 @@ Eigen::VectorXd calibration_constraints(const PlantOutputs& y, double u_egr_pct,
   // valve (no EGR, dp irrelevant) always meets it. Normalised like g(1), in bar.
   const double open = std::clamp(u_egr_pct / kEgrOpenPct, 0.0, 1.0);
   g(5) = s.dp_egr_min_bar > 0 ? open * (s.dp_egr_min_bar - (y.p_em_Pa - y.p_im_Pa) / 1e5) : -1.0;
+  // boost in bar, like g(1)
+  g(6) = s.p_im_max_bar > 0 ? y.p_im_Pa / 1e5 - (s.p_im_max_bar - s.p_im_margin_bar) : -1.0;
   return g;
 }
 
@@ -221,7 +227,12 @@ struct Attempt {
   double lambda_target;
   Eigen::Vector2d margin;  // the box is [u_min + margin, u_max - margin]
   bool soft;
+  bool egr_shut = false;  // the EGR valve held at its lower stop (the box's EGR side closed)
 };
+
+// The width of the EGR side of an egr_shut box (% of valve travel): far below any flow the
+// steady state resolves, and nonzero so the box maps onto COBYLA's unit square.
+constexpr double kShutBoxPct = 1e-9;
 
 Problem run_attempt(const SteadyStateModel& model, double n_e, double fuel,
                     const CalibrationSettings& s, const Attempt& a, const Eigen::Vector2d* warm,
@@ -235,6 +246,10 @@ Problem run_attempt(const SteadyStateModel& model, double n_e, double fuel,
   p.hi = s.u_max - a.margin;
   p.soft_margin = a.soft;
   p.anchor = anchor;
+  if (a.egr_shut) {
+    p.lo(0) = s.u_min(0);
+    p.hi(0) = s.u_min(0) + kShutBoxPct;
+  }
   // Starts: the neighbour's solution, the best point of a coarse lattice, the configured guess,
   // and EGR closed with the VGT half way (the point most likely to meet the smoke limit).
   std::vector<Eigen::Vector2d> starts;
@@ -260,6 +275,33 @@ std::string margin_note(const CalibrationResult& r, const CalibrationSettings& s
   return "margin from the stops below " + fmt1(s.margin(0)) + " / " + fmt1(s.margin(1)) +
          " %: EGR " + fmt1(r.margin(0)) + ", VGT " + fmt1(r.margin(1)) +
          " %; with the full margin " + cause;
+}
+
+// calibration.x_egr_min: a feasible point r whose EGR rate is below it is calibrated again with
+// the valve shut, first with the VGT's full margin, then with the margin as a penalty; the first
+// feasible one replaces r. Returns whether it did.
+bool shut_egr(const SteadyStateModel& model, double n_e, double fuel, const CalibrationSettings& s,
+              const Eigen::Vector2d* anchor, CalibrationResult& r) {
+  if (!(s.x_egr_min > 0) || !(r.steady.y.x_egr < s.x_egr_min) || !(r.u(0) > s.u_min(0)))
+    return false;
+  CalibrationSettings sk = s;
+  sk.lambda_target = r.lambda_target;
+  for (const bool soft : {false, true}) {
+    const Attempt a{r.lambda_target, soft ? s.margin_min : s.margin, soft, true};
+    const Problem p = run_attempt(model, n_e, fuel, sk, a, nullptr, anchor);
+    r.evaluations += p.evals;
+    if (!p.have_feasible) continue;
+    const double x_egr_was = r.steady.y.x_egr;
+    r.u = p.best_u;
+    r.steady = p.best_ss;
+    r.max_violation = calibration_constraints(p.best_ss.y, p.best_u(0), sk).maxCoeff();
+    r.margin = stop_margin(r.u, s);
+    r.margin_forced = (r.margin.array() < s.margin.array() - tol::kMarginForced).any();
+    r.note = "EGR shut: the best steady state had x_egr " + fmt_digits(x_egr_was, 3) +
+             ", below calibration.x_egr_min " + fmt_digits(s.x_egr_min, 3);
+    return true;
+  }
+  return false;
 }
 
 }  // namespace
@@ -303,6 +345,7 @@ CalibrationResult calibrate_point(const SteadyStateModel& model, double n_e_rpm,
     if (k >= 1 && r.steady.y.lambda_O < s.lambda_target - tol::kCalibrationFeasible)
       r.note = "lambda margin reduced to " + fmt2(sk.lambda_target) + " (near full load)";
     if (r.margin_forced) r.note += (r.note.empty() ? "" : "; ") + margin_note(r, s, cause);
+    shut_egr(model, n_e_rpm, fuel_mg, s, anchor, r);
     return r;
   }
   // Nothing meets the constraints within margin_min. With margin_min > 0, ask whether none

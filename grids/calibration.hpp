@@ -62,8 +62,9 @@ CalibrationResult calibrate_point(const SteadyStateModel& model, double n_e_rpm,
 double calibration_objective(const PlantOutputs& y, const Eigen::Vector2d& u,
                              const CalibrationSettings& s);
 
-// The normalised constraint values g(y) <= 0 of the calibration, in the order above (6 entries;
-// the last is the EGR driving pressure, -1 when dp_egr_min_bar is 0).
+// The normalised constraint values g(y) <= 0 of the calibration, in the order above (7 entries;
+// entry 5 is the EGR driving pressure, -1 when dp_egr_min_bar is 0; entry 6 the boost bound
+// p_im <= p_im_max_bar - p_im_margin_bar in bar, -1 when p_im_max_bar is 0).
 Eigen::VectorXd calibration_constraints(const PlantOutputs& y, double u_egr_pct,
                                         const CalibrationSettings& s);
 

@@ -30,6 +30,10 @@ void read_calibration(const JsonReader& cal, GridConfig& c) {
   cs.omega_t_max_rad_s = cal.number_in("omega_t_max_rad_s", 100.0, 1e5);
   cs.p_em_max_bar = cal.number_in("p_em_max_bar", 1.0, 30.0);
   cs.x_egr_max = cal.number_in("x_egr_max", 0.0, 0.9);
+  cs.x_egr_min = cal.number_in("x_egr_min", 0.0, 0.9);
+  if (cs.x_egr_min >= cs.x_egr_max && cs.x_egr_min > 0)
+    cal.fail("x_egr_min", "a value below x_egr_max (0 = never shut the EGR valve)");
+  cs.p_im_margin_bar = cal.number_in("p_im_margin_bar", 0.0, 2.0);
   cs.lambda_target_full_load = cal.number_in("lambda_target_full_load", 1.0, 5.0);
   cs.pump_weight = cal.number_in("pump_weight", 0.0, 10.0);
   cs.valve_weight = cal.number_in("valve_weight", 0.0, 10.0);
@@ -96,7 +100,7 @@ GridConfig load_grid_config(const std::filesystem::path& path) {
 
   const JsonReader cal = root.object("calibration");
   read_calibration(cal, c);
-  const auto& cs = c.calibration;
+  auto& cs = c.calibration;
 
   const JsonReader ex = root.object("excitation");
   auto& es = c.excitation;
@@ -115,6 +119,10 @@ GridConfig load_grid_config(const std::filesystem::path& path) {
   const JsonReader lim = root.object("limits");
   c.limits.lambda_min = lim.number_in("lambda_min", 0.5, 5.0);
   c.limits.p_im_max_bar = lim.number_in("p_im_max_bar", 1.0, 10.0);
+  cs.p_im_max_bar = c.limits.p_im_max_bar;
+  if (cs.p_im_margin_bar >= cs.p_im_max_bar - 1.0)
+    cal.fail("p_im_margin_bar",
+             "a value leaving a set-point above ambient below limits.p_im_max_bar");
   if (cs.lambda_target <= c.limits.lambda_min)
     cal.fail("lambda_target", "a value above limits.lambda_min (the margin must be positive)");
   if (cs.lambda_target_full_load <= c.limits.lambda_min ||

@@ -35,7 +35,18 @@ struct CalibrationSettings {
   double omega_t_max_rad_s = 20000;  // turbo speed bound (about 191 000 rpm)
   double p_em_max_bar = 3.5;         // exhaust manifold pressure bound
   double x_egr_max = 0.35;           // EGR-rate cap of the calibration
-  double pump_weight = 0.05;         // objective: -x_egr + pump_weight (p_em - p_im)[bar] ...
+  // Boost: the set-point keeps p_im_margin_bar below the MPC's own state limit p_im_max_bar
+  // (limits.p_im_max_bar, copied by the loader; 0 = no bound). A set-point on or above the
+  // limit the MPC enforces leaves the loop between tracking and the constraint, and it
+  // limit-cycles there (the full-load nodes at 1438-1812 rpm had p_im set-points of 3.26-3.33
+  // bar against a 3.2 bar limit).
+  double p_im_max_bar = 0, p_im_margin_bar = 0.1;
+  // EGR worth controlling: where the best steady state within the constraints has x_egr below
+  // this, the point is calibrated with the EGR valve shut (at its lower stop, x_egr = 0) and the
+  // VGT alone keeps its margin. A few per cent of EGR at a valve a point or two from its stop
+  // buys nothing and leaves the feedback a valve it cannot close (0 = never).
+  double x_egr_min = 0;
+  double pump_weight = 0.05;   // objective: -x_egr + pump_weight (p_em - p_im)[bar] ...
   double valve_weight = 0.01;  // ... + valve_weight u_egr/100: the least valve for the same EGR
   // The actuators' stops (actuators.u_min_pct / u_max_pct, copied by the loader) and the
   // distance the steady positions keep from each of them, in % of travel: a set-point at a stop

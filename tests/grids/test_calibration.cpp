@@ -243,3 +243,46 @@ TEST(Calibration, SmoothnessPullsTowardsTheAnchorOnlyAsFarAsItIsCheap) {
   EXPECT_LE(objective(free.steady.y, free.u, s) - objective(pulled.steady.y, pulled.u, s),
             saved + 1e-3);
 }
+
+TEST(Calibration, BoostBoundKeepsTheSetPointBelowTheMpcsLimit) {
+  g::PlantOutputs y;
+  y.p_im_Pa = 3.15e5;
+  y.p_em_Pa = 3.4e5;
+  y.lambda_O = 2;
+  auto s = settings();
+  EXPECT_EQ(g::calibration_constraints(y, 50, s)(6), -1.0);  // p_im_max_bar 0: off
+  s.p_im_max_bar = 3.2;
+  s.p_im_margin_bar = 0.1;
+  EXPECT_NEAR(g::calibration_constraints(y, 50, s)(6), 0.05, 1e-12);  // 3.15 against 3.1
+  // a point whose unconstrained optimum has the most boost: bounded, it stays below the limit
+  const SyntheticSteady m;
+  auto free_s = settings();
+  const auto free = g::calibrate_point(m, 1500, 40, free_s);
+  ASSERT_TRUE(free.feasible) << free.note;
+  auto bounded = settings();
+  bounded.p_im_margin_bar = 0.05;
+  // the bound p_im <= p_im_max - margin 0.02 bar below the free optimum's boost
+  bounded.p_im_max_bar = free.steady.y.p_im_Pa / 1e5 + 0.03;
+  const auto r = g::calibrate_point(m, 1500, 40, bounded);
+  ASSERT_TRUE(r.feasible) << r.note;
+  EXPECT_LE(r.steady.y.p_im_Pa / 1e5, bounded.p_im_max_bar - bounded.p_im_margin_bar + 1e-3);
+}
+
+TEST(Calibration, TooLittleEgrToControlShutsTheValve) {
+  const SyntheticSteady m;
+  auto s = settings();
+  const auto free = g::calibrate_point(m, 1500, 40, s);
+  ASSERT_TRUE(free.feasible) << free.note;
+  ASSERT_GT(free.u(0), 1.0) << "the test needs a point that uses EGR";
+  // below the threshold: the valve is shut and the note says why
+  s.x_egr_min = free.steady.y.x_egr + 0.01;
+  const auto r = g::calibrate_point(m, 1500, 40, s);
+  ASSERT_TRUE(r.feasible) << r.note;
+  EXPECT_LT(r.u(0), 1e-6);
+  EXPECT_NE(r.note.find("EGR shut"), std::string::npos) << r.note;
+  EXPECT_NE(r.note.find("x_egr_min"), std::string::npos) << r.note;
+  // above it: the calibration is the one without the rule
+  s.x_egr_min = free.steady.y.x_egr - 0.01;
+  const auto same = g::calibrate_point(m, 1500, 40, s);
+  EXPECT_EQ(same.u, free.u);
+}

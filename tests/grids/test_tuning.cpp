@@ -1,5 +1,6 @@
 // Tuning regions: the default config, region lookup, boundary variants, and rejected configs.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -157,4 +158,39 @@ TEST(WeightsFile, RoundTripsAndRejectsAnotherGridsRegionsOrABadWeight) {
   d = good;
   d["regions"][1]["R"] = {{1, 0}, {0, -1}};  // not definite
   expect_error(d, "R");
+}
+
+TEST(GridConfig, BoostMarginAndEgrMinimumAreValidated) {
+  const nlohmann::json base = empc::JsonReader::from_file(kDefault).doc();
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("empc_test_boost_margin_" + std::to_string(::getpid()) + ".json");
+  const auto rejected = [&](const nlohmann::json& doc) -> std::string {
+    {
+      std::ofstream out(path);
+      out << doc.dump(1);
+    }
+    try {
+      (void)g::load_grid_config(path);
+    } catch (const empc::InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const g::GridConfig c = g::load_grid_config(kDefault);
+  // the boost bound is the MPC's own limit, copied from limits
+  EXPECT_DOUBLE_EQ(c.calibration.p_im_max_bar, c.limits.p_im_max_bar);
+  nlohmann::json doc = base;
+  doc["calibration"]["x_egr_min"] = doc["calibration"]["x_egr_max"];
+  std::string msg = rejected(doc);
+  EXPECT_NE(msg.find("x_egr_min"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(path.string()), std::string::npos) << msg;
+  doc = base;
+  doc["calibration"]["p_im_margin_bar"] = -0.1;
+  msg = rejected(doc);
+  EXPECT_NE(msg.find("p_im_margin_bar"), std::string::npos) << msg;
+  doc = base;
+  doc["calibration"].erase("x_egr_min");
+  msg = rejected(doc);
+  EXPECT_NE(msg.find("x_egr_min"), std::string::npos) << msg;
+  std::filesystem::remove(path);
 }
