@@ -8,6 +8,7 @@
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
 #include "explicit/blob_writer.hpp"
+#include "grids/grid_config.hpp"
 #include "sim_test_support.hpp"
 #include "tools/engine/engine_parameters.hpp"
 #include "tools/sim/limit_cycles.hpp"
@@ -227,4 +228,30 @@ TEST(LimitCycles, CommandExitsOneOnlyWhenANodeOscillatesAndWritesTheReport) {
   EXPECT_EQ(bad.code, 1);
   EXPECT_NE(bad.out.find("--nodes"), std::string::npos) << bad.out;
   fs::remove_all(dir);
+}
+
+TEST(LimitCycles, ShippedCalibrationKeepsTheSetPointsOffTheMpcsOwnLimits) {
+  // The two causes of the full-load limit cycles (docs/tuning.md): a p_im set-point on or above
+  // the p_im limit the MPC enforces, and a valve a point or two off its stop for a negligible
+  // EGR rate. Every feasible point of the real grid keeps p_im_margin_bar below the limit, and
+  // no point asks for an EGR rate in (0, x_egr_min) from an open valve.
+  const empc::grids::GridConfig c = empc::grids::load_grid_config(
+      std::filesystem::path(EMPC_SOURCE_DIR) / "data" / "config" / "grid.json");
+  ASSERT_GT(c.calibration.x_egr_min, 0);
+  const double p_cap = c.limits.p_im_max_bar - c.calibration.p_im_margin_bar;
+  constexpr double kSolverSlackBar = 1e-3;  // COBYLA's feasibility tolerance, in bar
+  int shut = 0;
+  for (const empc::grids::GridPoint& p : s::test::real_grid().points) {
+    if (!p.feasible) continue;
+    EXPECT_LE(p.r[0], p_cap + kSolverSlackBar) << "point (" << p.i << "," << p.j << ")";
+    if (p.r[1] < c.calibration.x_egr_min) {
+      EXPECT_LT(p.u_ss[0], p.u_min[0] + 0.5) << "point (" << p.i << "," << p.j << ")";
+      ++shut;
+    }
+  }
+  // (1,10), 688 rpm 250 mg, is one of them (it limit-cycled with its valve at 1.8 %)
+  EXPECT_GT(shut, 0);
+  const empc::grids::GridPoint& q = s::test::real_grid().at(1, 10);
+  ASSERT_TRUE(q.feasible);
+  EXPECT_LT(q.u_ss[0], 1e-3);
 }
