@@ -229,7 +229,7 @@ TEST(SimTuning, TrainingSetRefusesTheTestCycleAndRepeats) {
   EXPECT_THROW(s::training_set({"steps", "whtc"}, grid, p, 1), empc::InputError);
   EXPECT_THROW(s::training_set({"steps", "steps"}, grid, p, 1), empc::InputError);
   EXPECT_THROW(s::training_set({"nope"}, grid, p, 1), empc::InputError);
-  EXPECT_EQ(s::training_set(s::default_training_names(), grid, p, 1).size(), 5u);
+  EXPECT_EQ(s::training_set(s::default_training_names(), grid, p, 1).size(), 6u);
 }
 
 TEST(SimScenario, RandomDriveIsSeededAndStaysOnTheFeasibleMap) {

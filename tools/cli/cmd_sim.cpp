@@ -18,6 +18,7 @@
 #include "tools/sim/metrics.hpp"
 #include "tools/sim/sim_plots.hpp"
 #include "tools/sim/study.hpp"
+#include "tools/sim/training.hpp"
 #include "tools/sim/tuning.hpp"
 #include "tools/sim/verdict.hpp"
 
@@ -100,12 +101,19 @@ void run_simulate(const SimOptions& o) {
   out.emit(j);
 }
 
+// The tuning's default training set as --train takes it (one list: tools/sim/training.cpp).
+std::string default_training_list() {
+  std::string list;
+  for (const std::string& n : sim::default_training_names()) list += (list.empty() ? "" : ",") + n;
+  return list;
+}
+
 struct StudyCliOptions {
   sim::StudyOptions study;
   std::string impl = "explicit";
   bool json = false, no_plot = false;
   bool tune = false;
-  std::string train = "steps,mismatch,idle,random,setpoints", phases = "fb,ff";
+  std::string train = default_training_list(), phases = "fb,ff";
   int tune_evals = 40, tune_region_evals = 12;
   double tune_range = 3;
   std::string write_config, config, write_grid, write_weights;

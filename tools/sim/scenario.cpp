@@ -5,6 +5,7 @@
 
 #include "common/error.hpp"
 #include "tools/engine/whtc.hpp"
+#include "tools/sim/full_load_holds.hpp"
 #include "tools/sim/random_drive.hpp"
 #include "tools/sim/setpoint_steps.hpp"
 
@@ -41,8 +42,8 @@ void step_to(std::vector<std::pair<double, double>>& k, double t, double v) {
 }  // namespace
 
 const std::vector<std::string>& scenario_names() {
-  static const std::vector<std::string> names = {"steps", "mismatch", "whtc",
-                                                 "idle",  "random",   "setpoints"};
+  static const std::vector<std::string> names = {"steps",  "mismatch",  "whtc",    "idle",
+                                                 "random", "setpoints", "fullload"};
   return names;
 }
 
@@ -85,6 +86,9 @@ Scenario make_scenario(const std::string& name, const engine::EngineParameters& 
   } else if (name == "setpoints") {
     if (context.grid == nullptr) throw InputError(where + ": 'setpoints' needs the grid");
     s = setpoint_steps(*context.grid, dt);
+  } else if (name == "fullload") {
+    if (context.grid == nullptr) throw InputError(where + ": 'fullload' needs the grid");
+    s = full_load_holds(*context.grid, dt);
   } else if (name == "whtc") {
     const engine::DriveCycle c = engine::make_whtc(params, cycle_csv, 600, dt);
     s.n_e_rpm = c.n_e_rpm;

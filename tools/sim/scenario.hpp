@@ -11,6 +11,8 @@
 //             60 s); needs the grid
 //   setpoints set-point steps held at four nodes spread over the map (setpoint_steps.hpp, 72 s);
 //             needs the grid
+//   fullload  every speed's full-load node held with small set-point steps (full_load_holds.hpp,
+//             279 s on the shipped grid); needs the grid
 //   node      held at one operating point with set-point offsets (tests, explicit vs online)
 #include <Eigen/Dense>
 #include <filesystem>

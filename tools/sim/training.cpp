@@ -7,8 +7,8 @@
 namespace empc::sim {
 
 const std::vector<std::string>& default_training_names() {
-  static const std::vector<std::string> names = {"steps", "mismatch", "idle", "random",
-                                                 "setpoints"};
+  static const std::vector<std::string> names = {"steps",  "mismatch",  "idle",
+                                                 "random", "setpoints", "fullload"};
   return names;
 }
 

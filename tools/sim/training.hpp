@@ -1,7 +1,8 @@
 #pragma once
 // The training set of the weight tuning: closed-loop scenarios the tuning may look at. The WHTC is
 // the test cycle and is refused, so the figures reported on it come from a scenario the weights
-// never saw. Default: steps, mismatch, idle and the seeded random drive over the whole map.
+// never saw. Default: steps, mismatch, idle, the seeded random drive over the whole map, the
+// set-point steps at four nodes and the full-load holds.
 #include <string>
 #include <vector>
 

@@ -1,6 +1,8 @@
 // The tuning's result as JSON and Markdown, and the grid config with the tuned weights.
+#include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <string>
 
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
@@ -38,22 +40,31 @@ nlohmann::json figures_json(const std::vector<ScenarioFigures>& fs) {
   return a;
 }
 
+// The larger actuator's oscillation after settling, % of travel ("-" where nothing was judged).
+std::string osc_text(const RunMetrics& m) {
+  const double v = std::fmax(m.osc_egr_pct, m.osc_vgt_pct);
+  if (std::isnan(v)) return "-";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f", v);
+  return b;
+}
+
 void figures_table(std::ostringstream& o, const std::vector<ScenarioFigures>& before,
                    const std::vector<ScenarioFigures>& after) {
   o << "| scheme | scenario | J before | J after | e_p_im [bar] | e_x_egr | travel [%/s] | "
-       "smoke [s] |\n|---|---|---|---|---|---|---|---|\n";
+       "smoke [s] | oscillation [%] |\n|---|---|---|---|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < before.size() && i < after.size(); ++i) {
     const ScenarioFigures &b = before[i], &a = after[i];
     const double s = a.m.seconds > 0 ? a.m.seconds : 1, sb = b.m.seconds > 0 ? b.m.seconds : 1;
     char line[320];
     std::snprintf(line, sizeof line,
                   "| %s | %s | %.3f | %.3f | %.4f -> %.4f | %.4f -> %.4f | %.1f -> %.1f | "
-                  "%.1f -> %.1f |\n",
+                  "%.1f -> %.1f | ",
                   a.scheme.c_str(), a.scenario.c_str(), b.cost.total(), a.cost.total(),
                   b.m.e_p_im_bar, a.m.e_p_im_bar, b.m.e_x_egr, a.m.e_x_egr,
                   (b.m.travel_egr_pct + b.m.travel_vgt_pct) / sb,
                   (a.m.travel_egr_pct + a.m.travel_vgt_pct) / s, b.m.smoke_s, a.m.smoke_s);
-    o << line;
+    o << line << osc_text(b.m) << " -> " << osc_text(a.m) << " |\n";
   }
 }
 
