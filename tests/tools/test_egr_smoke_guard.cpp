@@ -130,13 +130,16 @@ TEST(EgrSmokeGuard, ClosedLoopGivesTheControllerTheLoweredSetPointAndMeasuresThe
   EXPECT_GT(m_on.egr_guard_s, 0);
   EXPECT_EQ(m_off.egr_guard_s, 0);
   EXPECT_DOUBLE_EQ(m_off.e_x_egr_applied, m_off.e_x_egr);
-  // the EGR valve over the second after the tip-in
+  // the EGR valve over the second after the tip-in is more closed with the guard, and 2 s after
+  // it x_egr is lower by 15 % at least (the tuned EGR rate weight, docs/tuning.md, moves the
+  // valve gently: 3 % less opening in that second, 0.065 against 0.085 of x_egr after 2 s)
   double egr_on = 0, egr_off = 0;
   for (std::size_t k = 100; k < 150; ++k) {
     egr_on += on.rows[k].u_egr_pct;
     egr_off += off.rows[k].u_egr_pct;
   }
-  EXPECT_LT(egr_on, 0.8 * egr_off);
+  EXPECT_LT(egr_on, egr_off);
+  EXPECT_LT(on.rows[200].x_egr, 0.85 * off.rows[200].x_egr);
 }
 
 TEST(SimStudyCycle, AUserCycleRunsAndABadOneNamesTheFileAndTheColumn) {

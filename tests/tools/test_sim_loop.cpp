@@ -53,15 +53,16 @@ TEST(SimLoop, OnlineFbRemovesTheSteadyErrorOfASetPointStep) {
   // At a grid node the set-point steps by -0.05 bar p_im and -0.02 x_egr; with the integral
   // action of the rate-based FB MPC the error must vanish, though the LPV model is only an
   // approximation of the engine (no actuator dead times, for one). The node is one where the
-  // shipped tuning gives a stable loop on the engine (2000 rpm, 202 mg: the VGT mid-range); at
-  // many others it limit-cycles (see the report of the study).
+  // shipped tuning gives a stable loop on the engine (2000 rpm, 202 mg: the VGT mid-range).
   const empc::grids::GridPoint& p = s::test::real_grid().at(8, 8);
   ASSERT_TRUE(p.feasible);
   ASSERT_GT(p.r[1], 0.05) << "the test needs EGR at this point to step x_egr down";
   ASSERT_GT(p.u_ss[1], p.u_min[1] + 20) << "the test needs VGT authority at this point";
-  // 20 s before and after the step: the tuned weights (docs/tuning.md) move the VGT gently, and
-  // the integral action takes about 15 s to remove the last millibar
-  const s::Scenario sc = s::node_scenario(p.n_e_rpm, p.fuel_mg, 40, {{-0.05, -0.02}});
+  // 50 s before and after the step: the tuned weights (docs/tuning.md) move the EGR valve gently
+  // (the retune with the full-load holds raised its rate weight 7.9 times), so p_im, pulled
+  // 0.05 bar below its new set-point by the step, comes back with a time constant of about 15 s
+  // and the integral action takes about 40 s to remove the last millibars
+  const s::Scenario sc = s::node_scenario(p.n_e_rpm, p.fuel_mg, 100, {{-0.05, -0.02}});
   auto ctrl = s::make_online_controller(online_grid_three_blocks(), s::Impl::Online);
   const s::Trace t = run(*ctrl, s::Scheme::Fb, sc);
   ASSERT_EQ(t.rows.size(), sc.size());
@@ -221,11 +222,11 @@ TEST(SimLoop, OnANodesOwnModelTheLoopIsThePointLoopOfExplicit) {
     EXPECT_LT(dx, 1e-9) << s::scheme_name(scheme);
     EXPECT_LT(du, 1e-7) << s::scheme_name(scheme);
     // the error of the last offset (0.05 bar, 0.01) decays: 20 s later it is a small part of it
-    // (the tuned weights, docs/tuning.md, buy a calm VGT with a slow p_im: 8 % of the step is
-    // left after 20 s on this node's model), and it keeps falling
+    // (the tuned weights, docs/tuning.md, buy a calm EGR valve and VGT with a slow p_im: 21 % of
+    // the step is left after 20 s on this node's model), and it keeps falling
     const Eigen::Vector2d e = mean_error(t, sc.size() - 25, sc.size());
     const Eigen::Vector2d e_before = mean_error(t, sc.size() - 275, sc.size() - 250);
-    EXPECT_LT(e[0] / 0.05 + e[1] / 0.01, 0.2) << s::scheme_name(scheme) << " e " << e.transpose();
+    EXPECT_LT(e[0] / 0.05 + e[1] / 0.01, 0.3) << s::scheme_name(scheme) << " e " << e.transpose();
     EXPECT_LT(e[0] / 0.05 + e[1] / 0.01, e_before[0] / 0.05 + e_before[1] / 0.01)
         << s::scheme_name(scheme) << " e " << e.transpose() << " u " << t.rows.back().u_egr_pct
         << " " << t.rows.back().u_vgt_pct;

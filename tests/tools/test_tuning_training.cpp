@@ -23,8 +23,8 @@ TEST(FullLoadHolds, HoldEverySpeedsFullLoadNodeWithReachableStepsLongEnoughToJud
   std::set<std::pair<double, double>> held;
   std::size_t run = 1;
   for (std::size_t k = 1; k <= sc.size(); ++k) {
-    const bool same = k < sc.size() && sc.n_e_rpm[k] == sc.n_e_rpm[k - 1] &&
-                      sc.fuel_mg[k] == sc.fuel_mg[k - 1];
+    const bool same =
+        k < sc.size() && sc.n_e_rpm[k] == sc.n_e_rpm[k - 1] && sc.fuel_mg[k] == sc.fuel_mg[k - 1];
     if (same) {
       ++run;
       continue;
