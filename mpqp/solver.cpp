@@ -18,6 +18,7 @@
 #include "mpqp/polytope.hpp"
 #include "mpqp/qp_primal.hpp"
 #include "mpqp/redundancy_tolerance.hpp"
+#include "mpqp/subset_screen.hpp"
 #include "mpqp/tolerances.hpp"
 
 namespace empc::mpqp {
@@ -52,7 +53,13 @@ struct Explored {
 class Explorer {
  public:
   Explorer(const ScaledProblem& S, const SolverOptions& opt)
-      : S_(S), builder_(S.P), qp_(S.P.H, S.P.A), opt_(opt) {}
+      : S_(S), builder_(S.P), qp_(S.P.H, S.P.A), opt_(opt), unit_cols_(S.P.n(), S.P.m()) {
+    for (int i = 0; i < S.P.m(); ++i) {
+      const double w = S.P.A.row(i).norm();
+      unit_cols_.col(i) =
+          w > 0 ? Eigen::VectorXd(S.P.A.row(i).transpose() / w) : Eigen::VectorXd::Zero(S.P.n());
+    }
+  }
 
   // The builder's answer for `active`, from `cache` when it was built before.
   BuiltPtr built(const std::vector<int>& active, BuildCache& cache) const {
@@ -131,12 +138,13 @@ class Explorer {
     const int free = S_.P.n() - static_cast<int>(base.size());
     if (loose.size() > tol::kMaxLooseTight || free <= 0) return {};
     long tried = 0;
-    // The search runs up to tol::kMaxSubsetCandidates small QRs per call, the solver's largest
-    // cost on the tracking MPC (docs/mpqp_degeneracy.md): the work arrays are kept across the
-    // candidates of one size (the same factorisation, without an allocation per candidate).
-    std::vector<int> c;
+    // The search tries up to tol::kMaxSubsetCandidates sets per call, once the solver's largest
+    // cost on the tracking MPC: the screen decides most of them without a QR
+    // (subset_screen.hpp), and the QR's work arrays are kept across the candidates of one size.
+    std::vector<int> c, order;  // the candidate ascending, and in the screen's order
     Eigen::MatrixXd At;
     Eigen::VectorXd lam;
+    SubsetScreen screen(unit_cols_, r, sign_tol);
     for (int size = 1; size <= std::min<int>(free, static_cast<int>(loose.size())); ++size) {
       std::vector<char> pick(loose.size(), 0);
       std::fill(pick.begin(), pick.begin() + size, 1);
@@ -145,23 +153,36 @@ class Explorer {
       Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(P.n(), cols);
       do {
         if (++tried > tol::kMaxSubsetCandidates) return {};
-        c.assign(base.begin(), base.end());
+        order.assign(base.begin(), base.end());
         for (std::size_t j = 0; j < loose.size(); ++j)
-          if (pick[j]) c.push_back(loose[j]);
+          if (pick[j]) order.push_back(loose[j]);
+        c = order;
         std::sort(c.begin(), c.end());
         if (known_failed && c.size() > known_failed->size() &&
             std::includes(c.begin(), c.end(), known_failed->begin(), known_failed->end()))
           continue;
-        for (int j = 0; j < cols; ++j) At.col(j) = P.A.row(c[j]).transpose() / P.A.row(c[j]).norm();
-        qr.compute(At);
-        if (qr.rank() < cols) continue;
-        lam = qr.solve(r);
-        if ((At * lam - r).norm() > sign_tol || lam.minCoeff() < -sign_tol) continue;
+        const SubsetScreen::Verdict v = screen.test(order);
+        if (v == SubsetScreen::Verdict::Reject) continue;
+        if (v == SubsetScreen::Verdict::Unsure && !qr_test(c, r, sign_tol, At, qr, lam)) continue;
         if (optimal_at(c, s, cache)) return c;
       } while (std::prev_permutation(pick.begin(), pick.end()));
     }
     if (complete) *complete = true;
     return {};
+  }
+
+  // The search's test of candidate c (ascending) by a column-pivoted QR of its unit rows: they
+  // are independent and r = A_c' lam with lam >= 0, by least squares within sign_tol. At, qr
+  // and lam are work arrays (At and qr sized for c).
+  bool qr_test(const std::vector<int>& c, const Eigen::VectorXd& r, double sign_tol,
+               Eigen::MatrixXd& At, Eigen::ColPivHouseholderQR<Eigen::MatrixXd>& qr,
+               Eigen::VectorXd& lam) const {
+    for (std::size_t j = 0; j < c.size(); ++j)
+      At.col(static_cast<Eigen::Index>(j)) = unit_cols_.col(c[j]);
+    qr.compute(At);
+    if (qr.rank() < static_cast<Eigen::Index>(c.size())) return false;
+    lam = qr.solve(r);
+    return !((At * lam - r).norm() > sign_tol || lam.minCoeff() < -sign_tol);
   }
 
   // `prebuilt`: the builder's answer for `active` when an earlier exploration computed it.
@@ -347,6 +368,7 @@ class Explorer {
   RegionBuilder builder_;
   PrimalQp qp_;
   const SolverOptions& opt_;
+  Eigen::MatrixXd unit_cols_;  // column i: the unit row i of A (zero for a zero row)
 };
 
 // Back from unit-box coordinates s to theta = c + D s, with the value function and the Chebyshev

@@ -83,6 +83,13 @@ inline constexpr double kSubsetResidual = 1e-7;
 // MPC (docs/mpqp_degeneracy.md), and a degenerate point that needs more is left to the QP's sets.
 inline constexpr std::size_t kMaxLooseTight = 16;
 inline constexpr long kMaxSubsetCandidates = 20000;
+// The search's screen (subset_screen.hpp) decides a candidate without the QR only when each of its
+// unit columns is at least kScreenGap from the span of the earlier ones (the condition number is
+// then at most ~2^n / kScreenGap, and the residual and multipliers it computes are the QR's to
+// far below the tolerance), and only when the residual and the smallest multiplier are a factor
+// kScreenMargin away from the tolerance on the side they fall; otherwise the QR decides.
+inline constexpr double kScreenGap = 1e-6;
+inline constexpr double kScreenMargin = 2.0;
 // A row of [A, -B] shorter than this is zero (a row on theta alone, or none at all).
 inline constexpr double kZeroRowNorm = 1e-14;
 
