@@ -11,6 +11,7 @@
 
 #include "common/parallel.hpp"
 #include "mpqp/active_set.hpp"
+#include "mpqp/build_cache.hpp"
 #include "mpqp/critical_region.hpp"
 #include "mpqp/duplicate_rows.hpp"
 #include "mpqp/exact_region.hpp"
@@ -24,16 +25,8 @@
 namespace empc::mpqp {
 namespace {
 
-// The builder's answer for one active set: its rows when `ok` (LICQ and the lexicographic rule
-// hold), nothing otherwise. The builder is a pure function of the set, so an answer can be reused
-// wherever the same set is built again: the decisions are those of a fresh build, bit for bit.
-struct Built {
-  bool ok = false;
-  RegionRows rows;
-};
-using BuiltPtr = std::shared_ptr<const Built>;
-
-// The sets built while exploring one region, by active set. Building is a large share of the
+// The sets built while exploring one region, by active set (in front of the solve's shared
+// cache, build_cache.hpp, without its locks). Building is a large share of the
 // solver's time (docs/mpqp_degeneracy.md), and the same sets come back: the QP's answers at each
 // shrinking step across a facet and across several facets, and every neighbour guess built for
 // its facet test is needed again when its own turn comes.
@@ -65,8 +58,13 @@ class Explorer {
   BuiltPtr built(const std::vector<int>& active, BuildCache& cache) const {
     auto it = cache.find(active);
     if (it != cache.end()) return it->second;
-    auto b = std::make_shared<Built>();
-    b->ok = builder_.build(active, b->rows);
+    BuiltPtr b = shared_.find(active);
+    if (!b) {
+      auto fresh = std::make_shared<Built>();
+      fresh->ok = builder_.build(active, fresh->rows);
+      b = std::move(fresh);
+      shared_.insert(active, b);
+    }
     return cache.emplace(active, std::move(b)).first->second;
   }
 
@@ -368,7 +366,8 @@ class Explorer {
   RegionBuilder builder_;
   PrimalQp qp_;
   const SolverOptions& opt_;
-  Eigen::MatrixXd unit_cols_;  // column i: the unit row i of A (zero for a zero row)
+  Eigen::MatrixXd unit_cols_;        // column i: the unit row i of A (zero for a zero row)
+  mutable SharedBuildCache shared_;  // every exploration's builds
 };
 
 // Back from unit-box coordinates s to theta = c + D s, with the value function and the Chebyshev
