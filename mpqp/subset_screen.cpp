@@ -21,27 +21,39 @@ SubsetScreen::SubsetScreen(const Eigen::MatrixXd& U, const Eigen::VectorXd& r, d
 
 void SubsetScreen::push(int id) {
   const int j = depth_;
-  auto q = Q_.col(j);
-  q = U_.col(id);
+  const Eigen::Index n = Q_.rows();
+  double* q = Q_.col(j).data();  // columns are contiguous: plain loops, no expression overhead
+  const double* u = U_.col(id).data();
+  std::copy(u, u + n, q);
   R_.col(j).setZero();
   // Modified Gram-Schmidt, twice: one pass loses orthogonality in proportion to the columns'
   // dependence; the second restores it to rounding (Giraud, Langou and Rozloznik, "twice is
   // enough").
   for (int pass = 0; pass < 2; ++pass)
     for (int i = 0; i < j; ++i) {
-      const double c = Q_.col(i).dot(q);
-      q -= c * Q_.col(i);
+      const double* qi = Q_.col(i).data();
+      double c = 0.0;
+      for (Eigen::Index l = 0; l < n; ++l) c += qi[l] * q[l];
+      for (Eigen::Index l = 0; l < n; ++l) q[l] -= c * qi[l];
       R_(i, j) += c;
     }
-  const double g = q.norm();
+  double g2 = 0.0;
+  for (Eigen::Index l = 0; l < n; ++l) g2 += q[l] * q[l];
+  const double g = std::sqrt(g2);
   gap_(j) = g;
   R_(j, j) = g;
   if (!(g > tol::kScreenGap)) {
     bad_ = j;
   } else {
-    q /= g;
-    y_(j) = q.dot(res_.col(j));
-    res_.col(j + 1) = res_.col(j) - y_(j) * q;
+    const double* rj = res_.col(j).data();
+    double* rn = res_.col(j + 1).data();
+    double y = 0.0;
+    for (Eigen::Index l = 0; l < n; ++l) {
+      q[l] /= g;
+      y += q[l] * rj[l];
+    }
+    for (Eigen::Index l = 0; l < n; ++l) rn[l] = rj[l] - y * q[l];
+    y_(j) = y;
   }
   ids_.resize(static_cast<std::size_t>(j));
   ids_.push_back(id);
