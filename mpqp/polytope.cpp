@@ -374,24 +374,24 @@ Ball facet_ball(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::v
   const Eigen::MatrixXd N = Q.rightCols(d - 1);
   // Project the facet point exactly onto the hyperplane.
   const Eigen::VectorXd x0 = on_facet - (a.dot(on_facet) - b(f)) * a;
-  std::vector<Eigen::RowVectorXd> Ar;
-  std::vector<double> br;
+  // The other rows restricted to the hyperplane, unit-norm, written in place (no row is
+  // allocated on its own: this runs once per facet of every region).
+  Eigen::MatrixXd M(static_cast<Eigen::Index>(rows.size()), d - 1);
+  Eigen::VectorXd v(static_cast<Eigen::Index>(rows.size()));
+  Eigen::RowVectorXd an(d - 1);
+  Eigen::Index kept = 0;
   for (int j : rows) {
     if (j == f) continue;
-    const Eigen::RowVectorXd an = A.row(j) * N;
+    an.noalias() = A.row(j) * N;
     const double nrm = an.norm();
     const double rhs = b(j) - A.row(j).dot(x0);
     if (nrm < tol::kParallelToFacet)
       continue;  // parallel to the facet: constant on it (holds at on_facet)
-    Ar.push_back(an / nrm);
-    br.push_back(rhs / nrm);
+    M.row(kept) = an / nrm;
+    v(kept++) = rhs / nrm;
   }
-  Eigen::MatrixXd M(static_cast<Eigen::Index>(Ar.size()), d - 1);
-  Eigen::VectorXd v(static_cast<Eigen::Index>(Ar.size()));
-  for (std::size_t r = 0; r < Ar.size(); ++r) {
-    M.row(static_cast<Eigen::Index>(r)) = Ar[r];
-    v(static_cast<Eigen::Index>(r)) = br[r];
-  }
+  M.conservativeResize(kept, Eigen::NoChange);
+  v.conservativeResize(kept);
   const Ball w = chebyshev_ball(M, v, Eigen::VectorXd::Zero(d - 1), 10.0);
   ball.center = x0 + N * w.center;
   ball.radius = w.radius;
