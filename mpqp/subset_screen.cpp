@@ -8,7 +8,7 @@
 namespace empc::mpqp {
 
 SubsetScreen::SubsetScreen(const Eigen::MatrixXd& U, const Eigen::VectorXd& r, double tol)
-    : U_(U), r_(r), tol_(tol) {
+    : U_(U), tol_(tol) {
   const Eigen::Index n = U.rows();
   Q_.resize(n, n);
   R_.setZero(n, n);

@@ -26,8 +26,8 @@ class SubsetScreen {
  public:
   enum class Verdict { Reject, Pass, Unsure };
   // U: n x m, column i the unit row i (all columns a candidate may use must be non-zero);
-  // r: the vector to represent; tol: the search's residual and sign tolerance. U and r must
-  // outlive the screen.
+  // r: the vector to represent; tol: the search's residual and sign tolerance. U must outlive
+  // the screen.
   SubsetScreen(const Eigen::MatrixXd& U, const Eigen::VectorXd& r, double tol);
   // `cols`: the candidate's column indices (distinct), in an order whose prefix is shared with
   // earlier calls (e.g. the base rows, then the picked rows ascending).
@@ -39,7 +39,6 @@ class SubsetScreen {
   void push(int id);
 
   const Eigen::MatrixXd& U_;
-  const Eigen::VectorXd& r_;
   const double tol_;
   std::vector<int> ids_;     // the columns in the basis, in order
   int depth_ = 0;            // how many of them are valid
