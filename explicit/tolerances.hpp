@@ -27,7 +27,7 @@ inline constexpr double kTinyScale = 1e-300;
 // ------------------------------------------------
 
 // A row holds on a piece when the LP's maximum exceeds its right-hand side by at most this: the
-// dense LP's own feasibility tolerance (detail/dense_lp.cpp, kLpFeasibility).
+// dense LP's own feasibility tolerance (mpqp/dense_lp.cpp, mpqp::tol::kDenseLpFeasibility).
 inline constexpr double kMergeHolds = 1e-9;
 // A region row shorter than this after box normalization is zero (no facet).
 inline constexpr double kZeroRow = 1e-12;
@@ -35,19 +35,6 @@ inline constexpr double kZeroRow = 1e-12;
 // 1 / kFacetKeyScale: copies of a shared facet that agree to well within 1e-8 meet in one key
 // (unless an entry straddles a rounding boundary, when the match is missed).
 inline constexpr double kFacetKeyScale = 1e8;
-
-// ---- The tree's dense LP (detail/dense_lp.cpp)
-// ---------------------------------------------------
-
-inline constexpr double kLpPivot = 1e-10;       // smallest usable pivot
-inline constexpr double kLpOptimality = 1e-11;  // reduced cost counted as improving
-inline constexpr double kLpFeasibility = 1e-9;  // phase-1 infeasibility threshold
-inline constexpr int kLpDegenerateRunForBland = 20;
-inline constexpr double kLpResultFeasibility = 1e-8;  // an optimum's rows checked as given
-// Ratios within this are ties (the lower basic index leaves: Bland-like, no cycling on ties
-// rounding alone would break), and a ratio below kLpDegenerateStep is a degenerate pivot.
-inline constexpr double kLpRatioTie = 1e-15;
-inline constexpr double kLpDegenerateStep = 1e-14;
 
 // ---- Synthetic partitions for tests and benchmarks (synthetic_partition.cpp)
 // ----------------------

@@ -153,4 +153,26 @@ inline constexpr int kDareMaxIterations = 100000;
 // unless an entry lies that close to a rounding boundary.
 inline constexpr double kDuplicateBucket = 1e6;
 
+// ---- The dense LP over a box (dense_lp.cpp): explicit/'s tree, lattice leaves and merging ----
+// Absolute: its rows are unit-norm over a box of unit size (the tree's coordinates).
+
+// Smallest usable pivot: a column entry below this is rounding of a zero, and a ratio through it
+// would be a huge, meaningless step.
+inline constexpr double kDenseLpPivot = 1e-10;
+// A reduced cost above this improves the objective; below it, it is the rounding of a zero one.
+inline constexpr double kDenseLpOptimality = 1e-11;
+// Phase 1 ends infeasible when the artificial variable stays above this: a cell thinner than it
+// in unit coordinates is empty for the tree (its side tolerance is 1e-7, a hundred times more).
+inline constexpr double kDenseLpFeasibility = 1e-9;
+// After this many degenerate pivots in a row, pricing switches to Bland's rule, which cannot
+// cycle; Dantzig's rule before it is faster on the common non-degenerate cells.
+inline constexpr int kDenseLpDegenerateRunForBland = 20;
+// An optimum is checked against the rows as given (not the updated dictionary) to this: looser
+// than kDenseLpFeasibility, since the point carries the rounding of every pivot.
+inline constexpr double kDenseLpResultFeasibility = 1e-8;
+// Ratios within this are ties (the lower basic index leaves: Bland-like, no cycling on ties
+// rounding alone would break), and a ratio below kDenseLpDegenerateStep is a degenerate pivot.
+inline constexpr double kDenseLpRatioTie = 1e-15;
+inline constexpr double kDenseLpDegenerateStep = 1e-14;
+
 }  // namespace empc::mpqp::tol

@@ -19,19 +19,19 @@
 #include "common/parallel.hpp"
 #include "common/progress.hpp"
 #include "empc/blob_format.h"
-#include "explicit/detail/dense_lp.hpp"
 #include "explicit/locate/tree_cells.hpp"
 #include "explicit/locate/tree_eval.hpp"
 #include "explicit/locate/tree_lattice.hpp"
 #include "explicit/locate/tree_slivers.hpp"
+#include "mpqp/dense_lp.hpp"
 #include "mpqp/exact_lp.hpp"
 
 namespace empc::expl {
 
 namespace {
 
-using detail::DenseLp;
-using detail::LpStatus;
+using mpqp::DenseLp;
+using mpqp::DenseLpStatus;
 
 // The stats read off the finished controller: lattices, the location's cost, bytes.
 void finish_stats(const ExplicitController& ctl, TreeStats& st);
@@ -280,7 +280,7 @@ void Builder::bound_regions() {
             const auto res = lp.maximize(e.data());
             lp_calls_.fetch_add(1, std::memory_order_relaxed);
             // An LP failure keeps the box bound: the bounding box stays an outer bound.
-            if (res.status != LpStatus::optimal) continue;
+            if (res.status != DenseLpStatus::optimal) continue;
             cell.pts.insert(cell.pts.end(), lp.x().begin(), lp.x().end());
             if (sign > 0)
               cell.hi[j] = std::min(1.0, res.value + 1e-9);
@@ -379,7 +379,7 @@ void Builder::classify(int region, const std::vector<int>& planes,
       const auto res = lp.maximize(probe_max ? a : c.data());
       lp_calls_.fetch_add(1, std::memory_order_relaxed);
       bool reaches = false;
-      if (res.status == LpStatus::failed) {
+      if (res.status == DenseLpStatus::failed) {
         // The floating-point LP could not answer (it checks its optimum against the rows):
         // decide exactly, as the guide has it for decisions floating point is unsure of.
         const mpqp::ExactLpAnswer ans =
@@ -390,7 +390,7 @@ void Builder::classify(int region, const std::vector<int>& planes,
           break;
         }
         reaches = ans != mpqp::ExactLpAnswer::AtMost;
-      } else if (res.status == LpStatus::infeasible) {
+      } else if (res.status == DenseLpStatus::infeasible) {
         empty = true;
         break;
       } else {
@@ -438,9 +438,9 @@ bool Builder::reaches_beyond(const Cell& cell, const std::vector<PathStep>& path
     check.add_row(&cell.rows[static_cast<std::size_t>(r) * p_], cell.rhs[r]);
   lp_calls_.fetch_add(1, std::memory_order_relaxed);
   const auto res = check.maximize(objective);
-  if (res.status == LpStatus::failed)
+  if (res.status == DenseLpStatus::failed)
     return exact_side(cell, path, objective, rhs) == mpqp::ExactLpAnswer::Above;
-  return res.status == LpStatus::optimal;
+  return res.status == DenseLpStatus::optimal;
 }
 
 mpqp::ExactLpAnswer Builder::exact_side(const Cell& cell, const std::vector<PathStep>& path,

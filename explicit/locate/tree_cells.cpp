@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "explicit/detail/dense_lp.hpp"
+#include "mpqp/dense_lp.hpp"
 #include "mpqp/lp.hpp"
 
 namespace empc::expl {
@@ -43,7 +43,7 @@ class Descent {
     for (const HalfSpace& hs : rows_) lp_.add_row(hs.a.data(), hs.b);
     for (const HalfSpace& hs : path) lp_.add_row(hs.a.data(), hs.b);
     const Eigen::VectorXd zero = Eigen::VectorXd::Zero(p_);
-    return lp_.maximize(zero.data()).status != detail::LpStatus::infeasible;
+    return lp_.maximize(zero.data()).status != mpqp::DenseLpStatus::infeasible;
   }
 
   const ExplicitController& ctl_;
@@ -51,7 +51,7 @@ class Descent {
   const std::vector<HalfSpace>& rows_;
   int p_;
   std::vector<double> lo_, hi_;
-  detail::DenseLp lp_;
+  mpqp::DenseLp lp_;
 };
 
 }  // namespace
@@ -120,7 +120,7 @@ double law_error_in_cell(const ExplicitController& ctl, const MetLeaf& leaf,
   const UnitBox box(ctl);
   const int p = ctl.p();
   const std::vector<double> lo(static_cast<std::size_t>(p), -1.0), hi(lo.size(), 1.0);
-  detail::DenseLp lp;
+  mpqp::DenseLp lp;
   lp.reset(p, lo.data(), hi.data());
   for (const HalfSpace& hs : rows) lp.add_row(hs.a.data(), hs.b);
   for (const HalfSpace& hs : leaf.path) lp.add_row(hs.a.data(), hs.b);
@@ -136,7 +136,7 @@ double law_error_in_cell(const ExplicitController& ctl, const MetLeaf& leaf,
     for (int j = 0; j < nu; ++j)
       for (double sign : {1.0, -1.0}) {
         const Eigen::VectorXd obj = sign * dK.row(j).transpose().cwiseProduct(box.h);
-        if (lp.maximize(obj.data()).status != detail::LpStatus::optimal) continue;
+        if (lp.maximize(obj.data()).status != mpqp::DenseLpStatus::optimal) continue;
         const Eigen::VectorXd theta =
             box.theta(Eigen::Map<const Eigen::VectorXd>(lp.x().data(), p));
         const Eigen::VectorXd u = K.topRows(nu) * theta + k.head(nu);

@@ -3,7 +3,7 @@
 // with its cell (the half-spaces on its path), found by descending the tree with one LP per side
 // test. Everything is in the tree's box-normalized coordinates s = (theta - c) ./ h, s in
 // [-1, 1]^p, rows of unit norm: the polytopes met here are critical regions a few 1e-8 wide, and
-// the LP's absolute tolerances (explicit/detail/dense_lp.hpp) assume that scale.
+// the LP's absolute tolerances (mpqp/dense_lp.hpp) assume that scale.
 // Used to measure what a tree does inside a region it does not locate (left_out.hpp) and to
 // locate slivers exactly (tree_slivers.hpp).
 #include <Eigen/Dense>

@@ -5,15 +5,15 @@
 #include <cstdint>
 #include <map>
 
-#include "explicit/detail/dense_lp.hpp"
 #include "explicit/locate/tree_eval.hpp"
+#include "mpqp/dense_lp.hpp"
 #include "mpqp/exact_lp.hpp"
 
 namespace empc::expl {
 namespace {
 
-using detail::DenseLp;
-using detail::LpStatus;
+using mpqp::DenseLp;
+using mpqp::DenseLpStatus;
 
 // A law k belongs to S_ij when l_k,j >= l_i,j - kOrderTol on region_i (pulled in by the band):
 // an absolute slack in the outputs' units (% of travel), a tenth of verify's 1e-8, so a law
@@ -128,8 +128,9 @@ bool LatticeBuilder::below_somewhere(const LatticeRegion& region, const Eigen::V
   ++out_.lp_calls;
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(p_);
   const auto res = check.maximize(zero.data());
-  if (res.status == LpStatus::failed) return exact(region, -d, -rhs) == mpqp::ExactLpAnswer::Above;
-  return res.status == LpStatus::optimal;
+  if (res.status == DenseLpStatus::failed)
+    return exact(region, -d, -rhs) == mpqp::ExactLpAnswer::Above;
+  return res.status == DenseLpStatus::optimal;
 }
 
 // Whether law `law` (an index into laws_) is >= region i's law on output j over region i ∩ cell
@@ -145,8 +146,8 @@ Order LatticeBuilder::order(int i, int j, int law) {
   const Eigen::VectorXd objective = -d / norm;
   const auto res = lp_.maximize(objective.data());
   ++out_.lp_calls;
-  if (res.status == LpStatus::infeasible) return Order::Empty;
-  if (res.status == LpStatus::failed) {
+  if (res.status == DenseLpStatus::infeasible) return Order::Empty;
+  if (res.status == DenseLpStatus::failed) {
     // min d's + e >= -tol  <=>  max (-d)'s <= e + tol.
     const mpqp::ExactLpAnswer ans = exact(region, -d, e + kOrderTol);
     if (ans == mpqp::ExactLpAnswer::Infeasible) return Order::Empty;
@@ -270,8 +271,8 @@ bool LatticeBuilder::overshoot_points(int i, std::vector<std::vector<double>>& p
       }
       ++out_.lp_calls;
       const auto res = lp_.maximize(objective.data());
-      if (res.status == LpStatus::infeasible) continue;  // below -kOvershootRange everywhere
-      if (res.status == LpStatus::failed) return false;
+      if (res.status == DenseLpStatus::infeasible) continue;  // below -kOvershootRange everywhere
+      if (res.status == DenseLpStatus::failed) return false;
       points.emplace_back(lp_.x().begin(), lp_.x().begin() + p_);
     }
   return true;
@@ -349,7 +350,7 @@ LatticeResult LatticeBuilder::run() {
   for (std::size_t i = 0; i < n; ++i) {
     load(lp_, cell_.regions[i]);
     ++out_.lp_calls;
-    empty_[i] = lp_.maximize(zero.data()).status == LpStatus::infeasible;
+    empty_[i] = lp_.maximize(zero.data()).status == DenseLpStatus::infeasible;
   }
   const auto all_masks = [&] {
     out_.leaf.terms.clear();
@@ -401,7 +402,7 @@ double unit_chebyshev(const UnitPolytope& poly, const std::vector<double>& extra
   std::vector<double> objective(static_cast<std::size_t>(p) + 1, 0.0);
   objective[static_cast<std::size_t>(p)] = 1.0;
   const auto res = lp.maximize(objective.data());
-  if (res.status != LpStatus::optimal) return -1.0;
+  if (res.status != DenseLpStatus::optimal) return -1.0;
   if (centre) centre->assign(lp.x().begin(), lp.x().begin() + p);
   return res.value;
 }

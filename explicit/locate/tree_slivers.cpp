@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "explicit/detail/dense_lp.hpp"
 #include "explicit/locate/tree_cells.hpp"
 #include "explicit/locate/tree_eval.hpp"
+#include "mpqp/dense_lp.hpp"
 #include "mpqp/lp.hpp"
 
 namespace empc::expl {
@@ -43,7 +43,7 @@ Eigen::VectorXd leaf_value(const ExplicitController& c, const TreeNode& leaf,
 Cut cutting_rows(const std::vector<HalfSpace>& rows, const MetLeaf& leaf, int p,
                  std::vector<int>& out) {
   const std::vector<double> lo(static_cast<std::size_t>(p), -1.0), hi(lo.size(), 1.0);
-  detail::DenseLp lp;
+  mpqp::DenseLp lp;
   out.clear();
   for (std::size_t r = 0; r < rows.size(); ++r) {
     if (is_box_face(rows[r])) continue;
@@ -51,9 +51,9 @@ Cut cutting_rows(const std::vector<HalfSpace>& rows, const MetLeaf& leaf, int p,
     for (const HalfSpace& hs : leaf.path) lp.add_row(hs.a.data(), hs.b);
     for (std::size_t q = 0; q < rows.size(); ++q)
       if (q != r) lp.add_row(rows[q].a.data(), rows[q].b);
-    const detail::LpResult res = lp.maximize(rows[r].a.data());
-    if (res.status == detail::LpStatus::infeasible) return Cut::Empty;
-    if (res.status != detail::LpStatus::optimal || res.value > rows[r].b - kRowMargin)
+    const mpqp::DenseLpResult res = lp.maximize(rows[r].a.data());
+    if (res.status == mpqp::DenseLpStatus::infeasible) return Cut::Empty;
+    if (res.status != mpqp::DenseLpStatus::optimal || res.value > rows[r].b - kRowMargin)
       out.push_back(static_cast<int>(r));
   }
   return Cut::Rows;

@@ -5,15 +5,15 @@
 #include <map>
 #include <utility>
 
-#include "explicit/detail/dense_lp.hpp"
 #include "explicit/tolerances.hpp"
+#include "mpqp/dense_lp.hpp"
 
 namespace empc::expl {
 
 namespace {
 
-using detail::DenseLp;
-using detail::LpStatus;
+using mpqp::DenseLp;
+using mpqp::DenseLpStatus;
 
 // A piece in box-normalized coordinates s = (theta - c) / r, rows of unit norm.
 struct Piece {
@@ -123,7 +123,7 @@ class Merger {
     std::vector<char> valid(from.b.size(), 0);
     for (std::size_t i = 0; i < from.b.size(); ++i) {
       const auto res = lp_.maximize(from.a[i].data());
-      valid[i] = res.status == LpStatus::optimal && res.value <= from.b[i] + tol::kMergeHolds;
+      valid[i] = res.status == DenseLpStatus::optimal && res.value <= from.b[i] + tol::kMergeHolds;
     }
     return valid;
   }
@@ -151,15 +151,16 @@ class Merger {
       for (std::size_t j = 0; j < Q.b.size(); ++j) {
         if (vq[j]) continue;
         const auto res = lp_.maximize(Q.a[j].data());
-        if (res.status == LpStatus::infeasible) break;  // that part of env \ P is empty
-        if (res.status != LpStatus::optimal || res.value > Q.b[j] + tol::kMergeHolds) return false;
+        if (res.status == DenseLpStatus::infeasible) break;  // that part of env \ P is empty
+        if (res.status != DenseLpStatus::optimal || res.value > Q.b[j] + tol::kMergeHolds)
+          return false;
       }
     }
     // Drop redundant rows of the envelope.
     for (int i = static_cast<int>(env.b.size()) - 1; i >= 0; --i) {
       load(env, i, true);
       const auto res = lp_.maximize(env.a[i].data());
-      if (res.status == LpStatus::optimal && res.value <= env.b[i] + tol::kMergeHolds) {
+      if (res.status == DenseLpStatus::optimal && res.value <= env.b[i] + tol::kMergeHolds) {
         env.a.erase(env.a.begin() + i);
         env.b.erase(env.b.begin() + i);
       }

@@ -6,15 +6,15 @@
 #include <vector>
 
 #include "common/parallel.hpp"
-#include "explicit/detail/dense_lp.hpp"
 #include "explicit/tolerances.hpp"
+#include "mpqp/dense_lp.hpp"
 
 namespace empc::expl {
 
 namespace {
 
-using detail::DenseLp;
-using detail::LpStatus;
+using mpqp::DenseLp;
+using mpqp::DenseLpStatus;
 
 struct RawCell {
   std::vector<Eigen::VectorXd> a;
@@ -51,7 +51,7 @@ void arrange(std::vector<RawCell>& cells, int planes, const Eigen::VectorXd& lb,
           const Eigen::VectorXd neg = -a;
           const auto hi = lp.maximize(a.data());
           const auto lo = lp.maximize(neg.data());
-          cut[i] = hi.status == LpStatus::optimal && lo.status == LpStatus::optimal &&
+          cut[i] = hi.status == DenseLpStatus::optimal && lo.status == DenseLpStatus::optimal &&
                    hi.value > b + tol::kSyntheticCut && -lo.value < b - tol::kSyntheticCut;
         },
         threads);
@@ -82,7 +82,7 @@ double chebyshev(DenseLp& lp, const RawCell& cell, const Eigen::VectorXd& lb,
   }
   obj(p) = 1;
   const auto res = lp.maximize(obj.data());
-  if (res.status != LpStatus::optimal) return 0;
+  if (res.status != DenseLpStatus::optimal) return 0;
   *centre = Eigen::Map<const Eigen::VectorXd>(lp.x().data(), p);
   return res.value;
 }
@@ -180,7 +180,7 @@ mpqp::Partition arrangement_partition(const SyntheticSpec& spec) {
           // Row r is redundant if the others already keep a'theta <= b.
           load(lp, cell, lb, ub, r);
           const auto res = lp.maximize(cell.a[r].data());
-          if (res.status == LpStatus::optimal &&
+          if (res.status == DenseLpStatus::optimal &&
               res.value <= cell.b[r] + tol::kSyntheticRedundant) {
             cell.a.erase(cell.a.begin() + r);
             cell.b.erase(cell.b.begin() + r);

@@ -7,10 +7,10 @@
 #include <Eigen/Dense>
 #include <random>
 
-#include "explicit/detail/dense_lp.hpp"
+#include "mpqp/dense_lp.hpp"
 
-using empc::expl::detail::DenseLp;
-using empc::expl::detail::LpStatus;
+using empc::mpqp::DenseLp;
+using empc::mpqp::DenseLpStatus;
 
 namespace {
 
@@ -68,8 +68,8 @@ TEST(TreeLp, MatchesCgalOnRandomProblems) {
     }
     const auto got = lp.maximize(c.data());
     const Reference ref = cgal_maximize(G, h, c, lb, ub);
-    ASSERT_NE(got.status, LpStatus::failed) << "trial " << trial;
-    ASSERT_EQ(got.status == LpStatus::optimal, ref.feasible) << "trial " << trial;
+    ASSERT_NE(got.status, DenseLpStatus::failed) << "trial " << trial;
+    ASSERT_EQ(got.status == DenseLpStatus::optimal, ref.feasible) << "trial " << trial;
     if (!ref.feasible) {
       ++infeasible;
       continue;
@@ -105,5 +105,5 @@ TEST(TreeLp, ReusesRowsForSeveralObjectives) {
   EXPECT_NEAR(lp.maximize(c3).value, 1.0, 1e-12);
   const double r4[2] = {1, 1};
   lp.add_row(r4, -0.5);  // now empty
-  EXPECT_EQ(lp.maximize(c1).status, LpStatus::infeasible);
+  EXPECT_EQ(lp.maximize(c1).status, DenseLpStatus::infeasible);
 }

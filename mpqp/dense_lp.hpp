@@ -1,20 +1,25 @@
 #pragma once
-// A small dense linear program for the point-location tree and the synthetic partitions:
+// A small dense linear program over a box, for explicit/'s point-location tree, its lattice
+// leaves, same-law merging and the synthetic partitions:
 //   maximize c'x  subject to  G x <= h,  lb <= x <= ub   (lb, ub finite).
 // Sizes are those of one critical region: a few to ~10 variables, tens of rows. It is a
 // two-phase dictionary simplex (Chvatal's form, Dantzig pricing with Bland's rule after a run of
 // degenerate pivots), allocation-free once warmed up, so one object per thread can be reused for
-// millions of calls. Tolerances are absolute and assume the rows are scaled to unit norm over a
-// box of unit size (the tree works in such coordinates).
-// Private to explicit/: candidates for sharing with mpqp/ polytope operations later.
+// millions of calls. Tolerances are absolute (mpqp/tolerances.hpp, kDenseLp*) and assume the rows
+// are scaled to unit norm over a box of unit size (the tree works in such coordinates).
+// When to use it: many cold LPs over small boxed cells, each starting from no feasible point.
+// \sa solve_lp (mpqp/lp.hpp): the solver's LP, an active-set simplex on the inequality form
+//      without bounds, started from a feasible point and warm-started from a working set;
+//      exact_max_compare (mpqp/exact_lp.hpp): CGAL's exact LP, the referee when double
+//      rounding is in doubt.
 #include <vector>
 
-namespace empc::expl::detail {
+namespace empc::mpqp {
 
-enum class LpStatus { optimal, infeasible, failed };
+enum class DenseLpStatus { optimal, infeasible, failed };
 
-struct LpResult {
-  LpStatus status = LpStatus::failed;
+struct DenseLpResult {
+  DenseLpStatus status = DenseLpStatus::failed;
   double value = 0;  // c'x at the optimum
 };
 
@@ -26,7 +31,7 @@ class DenseLp {
   void add_row(const double* a, double b);
   int rows() const { return m_; }
   // Maximizes c'x; the optimal point is available from x() afterwards.
-  LpResult maximize(const double* c);
+  DenseLpResult maximize(const double* c);
   const std::vector<double>& x() const { return x_; }
 
  private:
@@ -44,4 +49,4 @@ class DenseLp {
   std::vector<double> x_;
 };
 
-}  // namespace empc::expl::detail
+}  // namespace empc::mpqp

@@ -1,11 +1,11 @@
-#include "explicit/detail/dense_lp.hpp"
+#include "mpqp/dense_lp.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "explicit/tolerances.hpp"
+#include "mpqp/tolerances.hpp"
 
-namespace empc::expl::detail {
+namespace empc::mpqp {
 
 void DenseLp::reset(int n, const double* lb, const double* ub) {
   n_ = n;
@@ -64,11 +64,11 @@ bool DenseLp::iterate() {
   int degenerate_run = 0;
   const int max_iterations = 50 * (m_ + c) + 100;
   for (int it = 0; it < max_iterations; ++it) {
-    const bool bland = degenerate_run >= tol::kLpDegenerateRunForBland;
+    const bool bland = degenerate_run >= tol::kDenseLpDegenerateRunForBland;
     int q = -1;
-    double best = tol::kLpOptimality;
+    double best = tol::kDenseLpOptimality;
     for (int k = 0; k < c; ++k) {
-      if (obj_[k] > tol::kLpOptimality) {
+      if (obj_[k] > tol::kDenseLpOptimality) {
         if (bland) {
           if (q < 0 || nonbasic_[k] < nonbasic_[q]) q = k;
         } else if (obj_[k] > best) {
@@ -82,23 +82,23 @@ bool DenseLp::iterate() {
     double ratio = 0;
     for (int i = 0; i < m_; ++i) {
       const double d = D_[static_cast<std::size_t>(i) * c + q];
-      if (d <= tol::kLpPivot) continue;
+      if (d <= tol::kDenseLpPivot) continue;
       const double t = std::max(rhs_[i], 0.0) / d;
-      if (r < 0 || t < ratio - tol::kLpRatioTie ||
-          (t <= ratio + tol::kLpRatioTie && basic_[i] < basic_[r])) {
+      if (r < 0 || t < ratio - tol::kDenseLpRatioTie ||
+          (t <= ratio + tol::kDenseLpRatioTie && basic_[i] < basic_[r])) {
         r = i;
         ratio = t;
       }
     }
     if (r < 0) return false;  // unbounded: impossible with finite bounds, so numerical trouble
-    degenerate_run = ratio <= tol::kLpDegenerateStep ? degenerate_run + 1 : 0;
+    degenerate_run = ratio <= tol::kDenseLpDegenerateStep ? degenerate_run + 1 : 0;
     pivot(r, q);
   }
   return false;
 }
 
-LpResult DenseLp::maximize(const double* c) {
-  LpResult result;
+DenseLpResult DenseLp::maximize(const double* c) {
+  DenseLpResult result;
   // Phase 1 needs one extra column (the artificial x0, variable index n + m).
   cols_ = n_ + 1;
   D_.assign(static_cast<std::size_t>(m_) * cols_, 0.0);
@@ -124,8 +124,8 @@ LpResult DenseLp::maximize(const double* c) {
     obj_[n_] = -1.0;
     pivot(worst, n_);
     if (!iterate()) return result;
-    if (z0_ < -tol::kLpFeasibility) {
-      result.status = LpStatus::infeasible;
+    if (z0_ < -tol::kDenseLpFeasibility) {
+      result.status = DenseLpStatus::infeasible;
       return result;
     }
     // Drive x0 out of the basis if it stayed there (at zero).
@@ -134,7 +134,7 @@ LpResult DenseLp::maximize(const double* c) {
       int q = -1;
       for (int k = 0; k < cols_; ++k) {
         const double d = std::abs(D_[static_cast<std::size_t>(i) * cols_ + k]);
-        if (nonbasic_[k] != artificial && d > tol::kLpPivot &&
+        if (nonbasic_[k] != artificial && d > tol::kDenseLpPivot &&
             (q < 0 || d > std::abs(D_[i * cols_ + q])))
           q = k;
       }
@@ -182,14 +182,14 @@ LpResult DenseLp::maximize(const double* c) {
     double v = -rhs0_[static_cast<std::size_t>(i)];
     for (int j = 0; j < n_; ++j)
       v += rows_[static_cast<std::size_t>(i) * n_ + j] * (x_[j] - lb_[j]);
-    if (!(v <= tol::kLpResultFeasibility)) return result;
+    if (!(v <= tol::kDenseLpResultFeasibility)) return result;
   }
   for (int j = 0; j < n_; ++j)
-    if (!(x_[j] >= lb_[j] - tol::kLpResultFeasibility)) return result;
-  result.status = LpStatus::optimal;
+    if (!(x_[j] >= lb_[j] - tol::kDenseLpResultFeasibility)) return result;
+  result.status = DenseLpStatus::optimal;
   result.value = 0;
   for (int j = 0; j < n_; ++j) result.value += c[j] * x_[j];
   return result;
 }
 
-}  // namespace empc::expl::detail
+}  // namespace empc::mpqp
