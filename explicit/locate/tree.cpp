@@ -23,6 +23,7 @@
 #include "explicit/locate/tree_eval.hpp"
 #include "explicit/locate/tree_lattice.hpp"
 #include "explicit/locate/tree_slivers.hpp"
+#include "explicit/tolerances.hpp"
 #include "mpqp/dense_lp.hpp"
 #include "mpqp/exact_lp.hpp"
 
@@ -98,7 +99,7 @@ Score score(const SideCounts& c, const TreeOptions& opt) {
             static_cast<double>(std::max(c.left, c.right)),
             static_cast<double>(std::min(c.laws_left, c.laws_right))};
   return {std::max(c.left, c.right) + opt.cut_weight * (c.left + c.right) +
-              1e-6 * std::max(c.laws_left, c.laws_right),
+              tol::kTreeLawTieWeight * std::max(c.laws_left, c.laws_right),
           0, 0, 0};
 }
 
@@ -206,7 +207,7 @@ void Builder::normalize_regions() {
         norm += a[j] * a[j];
       }
       norm = std::sqrt(norm);
-      if (!(norm > 1e-12)) continue;  // a zero row says nothing about theta
+      if (!(norm > tol::kTreeZeroRow)) continue;  // a zero row says nothing about theta
       double l1 = 0;
       int big = 0;
       for (int j = 0; j < p_; ++j) {
@@ -218,10 +219,10 @@ void Builder::normalize_regions() {
       cell.rows.insert(cell.rows.end(), a.begin(), a.end());
       cell.rhs.push_back(b);
       // Planes that do not cross the open box (its faces among them) never split anything.
-      if (std::abs(b) >= l1 - 1e-9) continue;
+      if (std::abs(b) >= l1 - tol::kTreeOpenBox) continue;
       const signed char side = a[big] > 0 ? 1 : -1;
       // Neighbours compute their shared facet from different active sets, so its two copies
-      // differ by rounding (up to ~1e-6 on real partitions): planes within side_tol of each
+      // differ by rounding (docs/point_location.md, "Tolerances"): planes within side_tol of each
       // other over the box (|da|_1 + |db|) are one candidate, so the neighbour's own facet list
       // settles its side exactly instead of an LP that sees a sliver crossing.
       // The nearest such plane, and never one this region already has: a sliver's two long
@@ -283,9 +284,9 @@ void Builder::bound_regions() {
             if (res.status != DenseLpStatus::optimal) continue;
             cell.pts.insert(cell.pts.end(), lp.x().begin(), lp.x().end());
             if (sign > 0)
-              cell.hi[j] = std::min(1.0, res.value + 1e-9);
+              cell.hi[j] = std::min(1.0, res.value + tol::kTreeBoxPad);
             else
-              cell.lo[j] = std::max(-1.0, -res.value - 1e-9);
+              cell.lo[j] = std::max(-1.0, -res.value - tol::kTreeBoxPad);
           }
           e[j] = 0.0;
         }
@@ -338,9 +339,6 @@ Side Builder::estimated_side(const Cell& cell, int plane) const {
   if (!left && !right) return kLeft;
   return static_cast<Side>((left ? kLeft : 0) | (right ? kRight : 0));
 }
-
-// Band around a plane within which a floating-point "not this side" is checked exactly.
-constexpr double kConfirmBand = 1e-7;
 
 void Builder::classify(int region, const std::vector<int>& planes,
                        const std::vector<PathStep>& path, DenseLp& lp, Side* out) {
@@ -396,11 +394,9 @@ void Builder::classify(int region, const std::vector<int>& planes,
       } else {
         reaches = probe_max ? res.value > b + opt_.side_tol : -res.value < b - opt_.side_tol;
         // An optimum within kConfirmBand of the plane that says "not this side" is confirmed by a
-        // second LP: the dictionary simplex can stop at a vertex on the plane that is not optimal
-        // (at (3, 2) of the shipped grid, 2e-8 from the plane, while the region reached 0.016
-        // beyond it, and its centre got a neighbour's law, 0.29 off).
+        // second LP: the dictionary simplex can stop at a vertex on the plane that is not optimal.
         const double gap = probe_max ? res.value - b : -res.value - b;
-        if (!reaches && std::abs(gap) < kConfirmBand)
+        if (!reaches && std::abs(gap) < tol::kConfirmBand)
           reaches = reaches_beyond(cell, path, probe_max ? a : c.data(),
                                    probe_max ? b + opt_.side_tol : -(b - opt_.side_tol));
       }
@@ -517,9 +513,8 @@ Split Builder::process(const Work& work, bool inner_parallel) {
   // Exact scoring of the best-ranked candidates, batch after batch until one is usable.
   // The ranking is an inner estimate (it misses crossings), and misjudged planes near the root
   // are repeated in every subtree below, so a large cell scores more of its best-ranked planes
-  // exactly: n / 2 of them, between kMinExact and exact_candidates. On the largest FB partition
-  // of the shipped grid (77 regions) a fixed 4 gave 8 863 nodes and depth 21; this gives 5 443
-  // and 20 with the same number of LPs (the smaller tree has fewer cells to process).
+  // exactly: n / 2 of them, between kMinExact and exact_candidates (a smaller tree for the same
+  // number of LPs, since it has fewer cells to process: docs/point_location.md, "Tolerances").
   constexpr int kMinExact = 4;
   const int exact =
       std::max(std::min(kMinExact, opt_.exact_candidates), std::min(opt_.exact_candidates, n / 2));

@@ -48,17 +48,16 @@ struct TreeOptions {
   // Box-normalized distance below which a region does not cross a plane, and below which two
   // facet planes are one. Real mpQP partitions compute a shared facet twice (once per
   // neighbour, from different active sets) with differences of 1e-9..1e-6; a tolerance below
-  // that sees slivers crossing every plane near the facet and duplicates the region without end.
-  // On a real 269-region FB partition: 1e-9 gives 47 000 nodes and 19 unresolved leaves; 1e-7
-  // 16 000 nodes, 2 unresolved, no wrong law in 20 000 samples; 1e-6 10 500 nodes but merges
-  // distinct planes (6 of 20 000 samples get a wrong law, off by up to 19 %).
+  // that sees slivers crossing every plane near the facet and duplicates the region without end;
+  // one far above it merges distinct planes and hands points a wrong law (the figures that chose
+  // 1e-7: docs/point_location.md, "Tolerances").
   double side_tol = 1e-7;
   // Regions with a unit-box Chebyshev radius below this are slivers: where the tree's laws are
   // wrong inside one by more than sliver_tol (verify's error measure), the leaves are patched to
   // locate it exactly (tree_slivers.hpp; compile_explicit only, and not when merging). Thinner
   // than side_tol, a sliver's facets lie within the tolerance of its neighbours'; a few times
-  // thicker, the tree's merged planes can still hand it a neighbour's law (a region of radius
-  // 2.7e-7 at (1, 6) on the tuned grid, 8e-4 off at its centre with 1e-7 here).
+  // thicker, the tree's merged planes can still hand it a neighbour's law (docs/point_location.md,
+  // "Tolerances").
   double sliver_radius = 1e-6;
   double sliver_tol = 1e-9;   // a tenth of verify's tolerance
   double cut_weight = 0.3;    // 0: TJB's pure balance; larger: fewer cut regions, deeper trees

@@ -2,14 +2,14 @@
 
 #include <algorithm>
 
+#include "explicit/tolerances.hpp"
 #include "mpqp/dense_lp.hpp"
 #include "mpqp/lp.hpp"
 
 namespace empc::expl {
 namespace {
 
-// A row whose norm is below this says nothing about theta.
-constexpr double kZeroRow = 1e-14;
+constexpr double kZeroRow = tol::kCellZeroRow;  // explicit/tolerances.hpp
 
 class Descent {
  public:

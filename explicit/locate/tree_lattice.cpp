@@ -6,6 +6,7 @@
 #include <map>
 
 #include "explicit/locate/tree_eval.hpp"
+#include "explicit/tolerances.hpp"
 #include "mpqp/dense_lp.hpp"
 #include "mpqp/exact_lp.hpp"
 
@@ -15,19 +16,12 @@ namespace {
 using mpqp::DenseLp;
 using mpqp::DenseLpStatus;
 
-// A law k belongs to S_ij when l_k,j >= l_i,j - kOrderTol on region_i (pulled in by the band):
-// an absolute slack in the outputs' units (% of travel), a tenth of verify's 1e-8, so a law
-// included by it lowers a min term by at most that inside the region.
-constexpr double kOrderTol = 1e-9;
-// A difference whose gradient over the unit box is below this is a constant.
-constexpr double kFlat = 1e-12;
-// A floating-point "member" whose minimum lies within this (unit-box units, the LP's scale)
-// of the threshold is confirmed by a second LP, as the tree's side tests are (tree.cpp).
-constexpr double kConfirmBand = 1e-7;
-
-// The overshoot LPs' bound on z (outputs' units, % of travel): wider than any difference of
-// two laws' moves that matters; a term that stays this far below the region's law is no risk.
-constexpr double kOvershootRange = 1e4;
+// Its tolerances (kLatticeOrder, kLatticeFlat, kConfirmBand, kLatticeOvershootRange) are in
+// explicit/tolerances.hpp.
+using tol::kConfirmBand;
+constexpr double kOrderTol = tol::kLatticeOrder;
+constexpr double kFlat = tol::kLatticeFlat;
+constexpr double kOvershootRange = tol::kLatticeOvershootRange;
 
 // A law in s: u = K s + k.
 struct UnitLaw {

@@ -5,17 +5,14 @@
 
 #include "explicit/locate/tree_cells.hpp"
 #include "explicit/locate/tree_eval.hpp"
+#include "explicit/tolerances.hpp"
 #include "mpqp/dense_lp.hpp"
 #include "mpqp/lp.hpp"
 
 namespace empc::expl {
 namespace {
 
-// A row of the sliver is kept in a leaf's chain unless it holds on all of cell ∩ (the other
-// rows) by more than this (unit-box units): a row that nearly touches is kept, since dropping a
-// row the sliver needs would hand its law to points outside it, where it is steep (a slope of
-// 1e7 turns 1e-10 outside into an error of 1e-3).
-constexpr double kRowMargin = 1e-12;
+constexpr double kRowMargin = tol::kSliverRowMargin;  // explicit/tolerances.hpp
 // A leaf is patched when its cell holds a ball of this fraction of the sliver's radius.
 constexpr double kCore = 0.5;
 
