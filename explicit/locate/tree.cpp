@@ -152,9 +152,28 @@ class Builder {
   TreeBuild run();
 
  private:
+  // The controller's box and laws (one zero law for an empty partition), before any node.
+  void start_controller(ExplicitController& ctl);
+  // Node budget reached: the open cells of `level` become leaves with their most frequent law.
+  void close_over_budget(const std::vector<Work>& level, ExplicitController& ctl,
+                         TreeStats& st) const;
+  // Node w.node becomes the leaf or the split sp; a split's two children are queued on next.
+  void attach(const Work& w, Split& sp, ExplicitController& ctl, TreeStats& st,
+              std::vector<Work>& next) const;
+  // The build's counts into st (finish_stats adds what the finished controller shows).
+  void count_stats(const ExplicitController& ctl, TreeStats& st) const;
   void normalize_regions();
   void bound_regions();
+  // One node: a leaf (one law, a lattice, or unresolved) or the best plane and its two sides.
   Split process(const Work& work, bool inner_parallel);
+  // The split's candidate planes: the cell's regions' facets not yet on the path.
+  std::vector<int> candidates(const Work& work) const;
+  // The candidates ranked by their estimated score, best first.
+  std::vector<std::pair<Score, int>> rank(const Work& work, const std::vector<int>& cand,
+                                          bool inner_parallel) const;
+  // The best of `planes` scored exactly into split; false if none separates the cell's regions.
+  bool split_by_best(const Work& work, const std::vector<int>& planes, bool inner_parallel,
+                     Split& split);
   bool try_lattice(const Work& work, Split& split);
   int majority_law(const std::vector<int>& regs) const;
   // Exactly: max objective'x over the region, the path's half-spaces and the box, against rhs.
@@ -478,37 +497,7 @@ Split Builder::process(const Work& work, bool inner_parallel) {
     return split;
   }
   if (try_lattice(work, split)) return split;
-
-  // Candidates: the facets of the remaining regions not used on the path.
-  std::vector<int> cand;
-  for (int r : regs)
-    cand.insert(cand.end(), cells_[r].facet_plane.begin(), cells_[r].facet_plane.end());
-  std::sort(cand.begin(), cand.end());
-  cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
-  {
-    std::vector<int> used;
-    for (const PathStep& s : work.path) used.push_back(s.plane);
-    std::sort(used.begin(), used.end());
-    std::vector<int> keep;
-    std::set_difference(cand.begin(), cand.end(), used.begin(), used.end(),
-                        std::back_inserter(keep));
-    cand.swap(keep);
-  }
-
-  // Cheap ranking on a sample of the regions (bounding boxes and own facets only).
-  std::vector<int> sample;
-  const int ns = std::min(n, std::max(1, opt_.approx_sample));
-  for (int i = 0; i < ns; ++i) sample.push_back(regs[static_cast<std::size_t>(i) * n / ns]);
-  std::vector<std::pair<Score, int>> ranked(cand.size());
-  for_each(cand.size(), inner_parallel, [&](std::size_t q) {
-    LawCounter& laws = law_counter();
-    laws.start();
-    SideCounts counts;
-    for (int r : sample)
-      count_side(counts, laws, cells_[r].law, estimated_side(cells_[r], cand[q]));
-    ranked[q] = {score(counts, opt_), cand[q]};
-  });
-  std::sort(ranked.begin(), ranked.end());
+  const std::vector<std::pair<Score, int>> ranked = rank(work, candidates(work), inner_parallel);
 
   // Exact scoring of the best-ranked candidates, batch after batch until one is usable.
   // The ranking is an inner estimate (it misses crossings), and misjudged planes near the root
@@ -523,40 +512,84 @@ Split Builder::process(const Work& work, bool inner_parallel) {
     std::vector<int> planes;
     for (std::size_t q = first; q < std::min(ranked.size(), first + batch); ++q)
       planes.push_back(ranked[q].second);
-    const std::size_t np = planes.size();
-    std::vector<Side> sides(static_cast<std::size_t>(n) * np);
-    for_each(static_cast<std::size_t>(n), inner_parallel && n >= 32, [&](std::size_t i) {
-      thread_local DenseLp lp;
-      classify(regs[i], planes, work.path, lp, &sides[i * np]);
-    });
-    int best = -1;
-    Score best_score = kUseless;
-    for (std::size_t q = 0; q < np; ++q) {
-      LawCounter& laws = law_counter();
-      laws.start();
-      SideCounts counts;
-      for (int i = 0; i < n; ++i) count_side(counts, laws, cells_[regs[i]].law, sides[i * np + q]);
-      if (counts.left == 0 || counts.right == 0) continue;
-      const Score sc = score(counts, opt_);
-      if (best < 0 || sc < best_score) {
-        best = static_cast<int>(q);
-        best_score = sc;
-      }
-    }
-    if (best < 0) continue;
-    split.plane = planes[best];
-    for (int i = 0; i < n; ++i) {
-      const Side s = sides[static_cast<std::size_t>(i) * np + best];
-      if (s & kLeft) split.left.push_back(regs[i]);
-      if (s & kRight) split.right.push_back(regs[i]);
-    }
-    return split;
+    if (split_by_best(work, planes, inner_parallel, split)) return split;
   }
 
   // No plane separates what is left (overlapping or degenerate regions): the most frequent law.
   split.law = majority_law(regs);
   split.unresolved = true;
   return split;
+}
+
+std::vector<int> Builder::candidates(const Work& work) const {
+  // The facets of the cell's regions not used on the path.
+  std::vector<int> cand;
+  for (int r : work.regions)
+    cand.insert(cand.end(), cells_[r].facet_plane.begin(), cells_[r].facet_plane.end());
+  std::sort(cand.begin(), cand.end());
+  cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+  std::vector<int> used;
+  for (const PathStep& s : work.path) used.push_back(s.plane);
+  std::sort(used.begin(), used.end());
+  std::vector<int> keep;
+  std::set_difference(cand.begin(), cand.end(), used.begin(), used.end(), std::back_inserter(keep));
+  return keep;
+}
+
+std::vector<std::pair<Score, int>> Builder::rank(const Work& work, const std::vector<int>& cand,
+                                                 bool inner_parallel) const {
+  // Cheap: on a sample of the regions, bounding boxes and own facets only (estimated_side).
+  const std::vector<int>& regs = work.regions;
+  const int n = static_cast<int>(regs.size());
+  std::vector<int> sample;
+  const int ns = std::min(n, std::max(1, opt_.approx_sample));
+  for (int i = 0; i < ns; ++i) sample.push_back(regs[static_cast<std::size_t>(i) * n / ns]);
+  std::vector<std::pair<Score, int>> ranked(cand.size());
+  for_each(cand.size(), inner_parallel, [&](std::size_t q) {
+    LawCounter& laws = law_counter();
+    laws.start();
+    SideCounts counts;
+    for (int r : sample)
+      count_side(counts, laws, cells_[r].law, estimated_side(cells_[r], cand[q]));
+    ranked[q] = {score(counts, opt_), cand[q]};
+  });
+  std::sort(ranked.begin(), ranked.end());
+  return ranked;
+}
+
+bool Builder::split_by_best(const Work& work, const std::vector<int>& planes, bool inner_parallel,
+                            Split& split) {
+  // Every region's exact sides of every plane (LPs), then the best score among the usable planes.
+  const std::vector<int>& regs = work.regions;
+  const int n = static_cast<int>(regs.size());
+  const std::size_t np = planes.size();
+  std::vector<Side> sides(static_cast<std::size_t>(n) * np);
+  for_each(static_cast<std::size_t>(n), inner_parallel && n >= 32, [&](std::size_t i) {
+    thread_local DenseLp lp;
+    classify(regs[i], planes, work.path, lp, &sides[i * np]);
+  });
+  int best = -1;
+  Score best_score = kUseless;
+  for (std::size_t q = 0; q < np; ++q) {
+    LawCounter& laws = law_counter();
+    laws.start();
+    SideCounts counts;
+    for (int i = 0; i < n; ++i) count_side(counts, laws, cells_[regs[i]].law, sides[i * np + q]);
+    if (counts.left == 0 || counts.right == 0) continue;
+    const Score sc = score(counts, opt_);
+    if (best < 0 || sc < best_score) {
+      best = static_cast<int>(q);
+      best_score = sc;
+    }
+  }
+  if (best < 0) return false;
+  split.plane = planes[best];
+  for (int i = 0; i < n; ++i) {
+    const Side s = sides[static_cast<std::size_t>(i) * np + best];
+    if (s & kLeft) split.left.push_back(regs[i]);
+    if (s & kRight) split.right.push_back(regs[i]);
+  }
+  return true;
 }
 
 // A cell of a few laws becomes a lattice leaf when the safeguard accepts it (tree_lattice.hpp).
@@ -610,23 +643,13 @@ TreeBuild Builder::run() {
   const auto start = std::chrono::steady_clock::now();
   TreeBuild out;
   ExplicitController& ctl = out.controller;
-  ctl.theta_lb = reduced_.theta_lb;
-  ctl.theta_ub = reduced_.theta_ub;
-  ctl.laws = reduced_.laws;
-  if (ctl.laws.empty()) {
-    // An empty partition locates nothing; keep the format valid with one zero law.
-    ExplicitLaw zero{Eigen::MatrixXd::Zero(reduced_.nu(), p_),
-                     Eigen::VectorXd::Zero(reduced_.nu())};
-    ctl.laws.push_back(zero);
-  }
-
-  laws_only_.theta_lb = ctl.theta_lb;
-  laws_only_.theta_ub = ctl.theta_ub;
-  laws_only_.laws = ctl.laws;
+  start_controller(ctl);
   normalize_regions();
   bound_regions();
   const unsigned threads = opt_.threads ? opt_.threads : default_threads();
 
+  // Level by level from the root: each level's nodes are processed (in parallel), then their
+  // children become the next level.
   Progress progress("tree", 0, "nodes", opt_.quiet);
   std::vector<Work> level(1);
   level[0].regions.resize(cells_.size());
@@ -636,15 +659,7 @@ TreeBuild Builder::run() {
   while (!level.empty()) {
     if (opt_.max_nodes > 0 &&
         static_cast<long>(ctl.nodes.size() + 2 * level.size()) > opt_.max_nodes) {
-      st.truncated = true;  // over budget: the open cells become leaves
-      for (const Work& w : level) {
-        TreeNode& node = ctl.nodes[w.node];
-        node.law = majority_law(w.regions);
-        node.a = Eigen::VectorXd::Zero(p_);
-        ++st.leaves;
-        ++st.unresolved_leaves;
-        st.depth = std::max(st.depth, w.depth);
-      }
+      close_over_budget(level, ctl, st);
       break;
     }
     std::vector<Split> splits(level.size());
@@ -652,44 +667,81 @@ TreeBuild Builder::run() {
     for_each(level.size(), by_node,
              [&](std::size_t i) { splits[i] = process(level[i], !by_node); });
     std::vector<Work> next;
-    for (std::size_t i = 0; i < level.size(); ++i) {
-      Split& sp = splits[i];
-      TreeNode& node = ctl.nodes[level[i].node];
-      if (sp.plane < 0) {
-        node.law = sp.law;
-        node.a = Eigen::VectorXd::Zero(p_);
-        if (sp.has_lattice) {
-          node.law = -1;
-          node.lattice = static_cast<int>(ctl.lattices.size());
-          ctl.lattices.push_back(std::move(sp.lattice));
-        }
-        ++st.leaves;
-        if (sp.unresolved) ++st.unresolved_leaves;
-        st.depth = std::max(st.depth, level[i].depth);
-        continue;
-      }
-      // Back to theta: (a_s ./ r)' theta <= b_s + (a_s ./ r)' c.
-      const double* a = plane_a(sp.plane);
-      node.a.resize(p_);
-      for (int j = 0; j < p_; ++j) node.a(j) = a[j] / half_(j);
-      node.b = plane_b_[sp.plane] + node.a.dot(centre_);
-      for (int side : {1, -1}) {
-        Work child;
-        child.node = static_cast<int>(ctl.nodes.size());
-        child.depth = level[i].depth + 1;
-        child.regions = std::move(side > 0 ? sp.left : sp.right);
-        child.path = level[i].path;
-        child.path.push_back({sp.plane, static_cast<signed char>(side)});
-        (side > 0 ? ctl.nodes[level[i].node].left : ctl.nodes[level[i].node].right) = child.node;
-        ctl.nodes.emplace_back();
-        next.push_back(std::move(child));
-      }
-    }
+    for (std::size_t i = 0; i < level.size(); ++i) attach(level[i], splits[i], ctl, st, next);
     level.swap(next);
     progress.note(std::to_string(ctl.nodes.size()) + " nodes");
   }
   progress.finish(std::to_string(ctl.nodes.size()) + " nodes, depth " + std::to_string(st.depth));
+  count_stats(ctl, st);
+  st.build_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
 
+void Builder::start_controller(ExplicitController& ctl) {
+  ctl.theta_lb = reduced_.theta_lb;
+  ctl.theta_ub = reduced_.theta_ub;
+  ctl.laws = reduced_.laws;
+  if (ctl.laws.empty()) {
+    // An empty partition locates nothing; keep the format valid with one zero law.
+    ExplicitLaw zero{Eigen::MatrixXd::Zero(reduced_.nu(), p_),
+                     Eigen::VectorXd::Zero(reduced_.nu())};
+    ctl.laws.push_back(zero);
+  }
+  laws_only_.theta_lb = ctl.theta_lb;
+  laws_only_.theta_ub = ctl.theta_ub;
+  laws_only_.laws = ctl.laws;
+}
+
+void Builder::close_over_budget(const std::vector<Work>& level, ExplicitController& ctl,
+                                TreeStats& st) const {
+  st.truncated = true;  // over budget: the open cells become leaves
+  for (const Work& w : level) {
+    TreeNode& node = ctl.nodes[w.node];
+    node.law = majority_law(w.regions);
+    node.a = Eigen::VectorXd::Zero(p_);
+    ++st.leaves;
+    ++st.unresolved_leaves;
+    st.depth = std::max(st.depth, w.depth);
+  }
+}
+
+void Builder::attach(const Work& w, Split& sp, ExplicitController& ctl, TreeStats& st,
+                     std::vector<Work>& next) const {
+  TreeNode& node = ctl.nodes[w.node];
+  if (sp.plane < 0) {
+    node.law = sp.law;
+    node.a = Eigen::VectorXd::Zero(p_);
+    if (sp.has_lattice) {
+      node.law = -1;
+      node.lattice = static_cast<int>(ctl.lattices.size());
+      ctl.lattices.push_back(std::move(sp.lattice));
+    }
+    ++st.leaves;
+    if (sp.unresolved) ++st.unresolved_leaves;
+    st.depth = std::max(st.depth, w.depth);
+    return;
+  }
+  // Back to theta: (a_s ./ r)' theta <= b_s + (a_s ./ r)' c.
+  const double* a = plane_a(sp.plane);
+  node.a.resize(p_);
+  for (int j = 0; j < p_; ++j) node.a(j) = a[j] / half_(j);
+  node.b = plane_b_[sp.plane] + node.a.dot(centre_);
+  for (int side : {1, -1}) {
+    Work child;
+    child.node = static_cast<int>(ctl.nodes.size());
+    child.depth = w.depth + 1;
+    child.regions = std::move(side > 0 ? sp.left : sp.right);
+    child.path = w.path;
+    child.path.push_back({sp.plane, static_cast<signed char>(side)});
+    // Indexed, not through `node`: emplace_back below may move the nodes.
+    (side > 0 ? ctl.nodes[w.node].left : ctl.nodes[w.node].right) = child.node;
+    ctl.nodes.emplace_back();
+    next.push_back(std::move(child));
+  }
+}
+
+void Builder::count_stats(const ExplicitController& ctl, TreeStats& st) const {
   st.regions = static_cast<int>(reduced_.region_law.size());
   st.located_regions = static_cast<int>(reduced_.regions.size());
   st.unique_laws = static_cast<int>(reduced_.laws.size());
@@ -699,9 +751,6 @@ TreeBuild Builder::run() {
   st.exact_lp_calls = exact_lp_calls_.load();
   st.lattice_rejected = lattice_rejected_.load();
   finish_stats(ctl, st);
-  st.build_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return out;
 }
 
 void finish_stats(const ExplicitController& ctl, TreeStats& st) {
