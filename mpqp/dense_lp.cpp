@@ -99,7 +99,25 @@ bool DenseLp::iterate() {
 
 DenseLpResult DenseLp::maximize(const double* c) {
   DenseLpResult result;
-  // Phase 1 needs one extra column (the artificial x0, variable index n + m).
+  load_dictionary();
+  const Phase1 p1 = phase_one();
+  if (p1 != Phase1::feasible) {
+    if (p1 == Phase1::infeasible) result.status = DenseLpStatus::infeasible;
+    return result;
+  }
+  drop_artificial();
+  set_objective(c);
+  if (!iterate()) return result;
+  if (!read_point()) return result;
+  result.status = DenseLpStatus::optimal;
+  result.value = 0;
+  for (int j = 0; j < n_; ++j) result.value += c[j] * x_[j];
+  return result;
+}
+
+void DenseLp::load_dictionary() {
+  // The slack of every row basic, y nonbasic at 0; one extra column for phase 1's artificial x0
+  // (variable index n + m).
   cols_ = n_ + 1;
   D_.assign(static_cast<std::size_t>(m_) * cols_, 0.0);
   for (int i = 0; i < m_; ++i)
@@ -110,39 +128,44 @@ DenseLpResult DenseLp::maximize(const double* c) {
   nonbasic_.resize(cols_);
   for (int i = 0; i < m_; ++i) basic_[i] = n_ + i;
   for (int j = 0; j < n_; ++j) nonbasic_[j] = j;
-  const int artificial = n_ + m_;
-  nonbasic_[n_] = artificial;
+  nonbasic_[n_] = n_ + m_;
   obj_.assign(cols_, 0.0);
   z0_ = 0;
+}
 
+DenseLp::Phase1 DenseLp::phase_one() {
+  // Needed only when y = 0 violates a row: maximize -x0 over the rows a'y - x0 <= rhs, entering
+  // x0 at the most violated row, which makes the dictionary feasible.
+  const int artificial = n_ + m_;
   int worst = 0;
   for (int i = 1; i < m_; ++i)
     if (rhs_[i] < rhs_[worst]) worst = i;
-  if (m_ > 0 && rhs_[worst] < 0) {
-    // Phase 1: maximize -x0 over rows a'y - x0 <= rhs.
-    for (int i = 0; i < m_; ++i) D_[static_cast<std::size_t>(i) * cols_ + n_] = -1.0;
-    obj_[n_] = -1.0;
-    pivot(worst, n_);
-    if (!iterate()) return result;
-    if (z0_ < -tol::kDenseLpFeasibility) {
-      result.status = DenseLpStatus::infeasible;
-      return result;
+  if (!(m_ > 0 && rhs_[worst] < 0)) return Phase1::feasible;
+  for (int i = 0; i < m_; ++i) D_[static_cast<std::size_t>(i) * cols_ + n_] = -1.0;
+  obj_[n_] = -1.0;
+  pivot(worst, n_);
+  if (!iterate()) return Phase1::failed;
+  if (z0_ < -tol::kDenseLpFeasibility) return Phase1::infeasible;
+  // Drive x0 out of the basis if it stayed there (at zero).
+  for (int i = 0; i < m_; ++i) {
+    if (basic_[i] != artificial) continue;
+    int q = -1;
+    for (int k = 0; k < cols_; ++k) {
+      const double d = std::abs(D_[static_cast<std::size_t>(i) * cols_ + k]);
+      if (nonbasic_[k] != artificial && d > tol::kDenseLpPivot &&
+          (q < 0 || d > std::abs(D_[i * cols_ + q])))
+        q = k;
     }
-    // Drive x0 out of the basis if it stayed there (at zero).
-    for (int i = 0; i < m_; ++i) {
-      if (basic_[i] != artificial) continue;
-      int q = -1;
-      for (int k = 0; k < cols_; ++k) {
-        const double d = std::abs(D_[static_cast<std::size_t>(i) * cols_ + k]);
-        if (nonbasic_[k] != artificial && d > tol::kDenseLpPivot &&
-            (q < 0 || d > std::abs(D_[i * cols_ + q])))
-          q = k;
-      }
-      if (q < 0) return result;
-      pivot(i, q);
-    }
+    if (q < 0) return Phase1::failed;
+    pivot(i, q);
   }
-  // Remove the artificial column by moving the last column into its place.
+  return Phase1::feasible;
+}
+
+void DenseLp::drop_artificial() {
+  // Remove the artificial column (nonbasic now) by moving the last column into its place, then
+  // compact the dictionary to n columns.
+  const int artificial = n_ + m_;
   int qa = static_cast<int>(std::find(nonbasic_.begin(), nonbasic_.end(), artificial) -
                             nonbasic_.begin());
   const int last = cols_ - 1;
@@ -151,13 +174,14 @@ DenseLpResult DenseLp::maximize(const double* c) {
       D_[static_cast<std::size_t>(i) * cols_ + qa] = D_[static_cast<std::size_t>(i) * cols_ + last];
     nonbasic_[qa] = nonbasic_[last];
   }
-  // Compact the dictionary to n columns.
   for (int i = 0; i < m_; ++i)
     for (int k = 0; k < n_; ++k)
       D_[static_cast<std::size_t>(i) * n_ + k] = D_[static_cast<std::size_t>(i) * cols_ + k];
   cols_ = n_;
   nonbasic_.resize(n_);
+}
 
+void DenseLp::set_objective(const double* c) {
   // Phase 2 objective c'y (+ c'lb) in terms of the current nonbasic variables.
   obj_.assign(cols_, 0.0);
   z0_ = 0;
@@ -169,8 +193,9 @@ DenseLpResult DenseLp::maximize(const double* c) {
     z0_ += c[v] * rhs_[i];
     for (int k = 0; k < cols_; ++k) obj_[k] -= c[v] * D_[static_cast<std::size_t>(i) * cols_ + k];
   }
-  if (!iterate()) return result;
+}
 
+bool DenseLp::read_point() {
   x_.assign(lb_.begin(), lb_.end());
   for (int i = 0; i < m_; ++i)
     if (basic_[i] < n_) x_[basic_[i]] += std::max(rhs_[i], 0.0);
@@ -182,14 +207,11 @@ DenseLpResult DenseLp::maximize(const double* c) {
     double v = -rhs0_[static_cast<std::size_t>(i)];
     for (int j = 0; j < n_; ++j)
       v += rows_[static_cast<std::size_t>(i) * n_ + j] * (x_[j] - lb_[j]);
-    if (!(v <= tol::kDenseLpResultFeasibility)) return result;
+    if (!(v <= tol::kDenseLpResultFeasibility)) return false;
   }
   for (int j = 0; j < n_; ++j)
-    if (!(x_[j] >= lb_[j] - tol::kDenseLpResultFeasibility)) return result;
-  result.status = DenseLpStatus::optimal;
-  result.value = 0;
-  for (int j = 0; j < n_; ++j) result.value += c[j] * x_[j];
-  return result;
+    if (!(x_[j] >= lb_[j] - tol::kDenseLpResultFeasibility)) return false;
+  return true;
 }
 
 }  // namespace empc::mpqp

@@ -35,6 +35,14 @@ class DenseLp {
   const std::vector<double>& x() const { return x_; }
 
  private:
+  enum class Phase1 { feasible, infeasible, failed };
+  // The steps of maximize: the starting dictionary, phase 1 (a feasible basis), the artificial
+  // column dropped, phase 2's objective, and the optimum read off and checked against the rows.
+  void load_dictionary();
+  Phase1 phase_one();
+  void drop_artificial();
+  void set_objective(const double* c);
+  bool read_point();
   void pivot(int r, int q);
   // Runs the simplex on the current dictionary; false if it did not converge.
   bool iterate();

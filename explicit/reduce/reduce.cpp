@@ -30,8 +30,9 @@ Eigen::VectorXd max_law_difference(const ExplicitLaw& a, const ExplicitLaw& b,
   return max_abs_over_box(a.K - b.K, a.k - b.k, c, r);
 }
 
-ReducedPartition reduce_partition(const mpqp::Partition& partition, int nu,
-                                  const ReduceOptions& options) {
+namespace {
+
+void check_box(const mpqp::Partition& partition, int nu) {
   const int p = static_cast<int>(partition.theta_lb.size());
   if (p == 0 || partition.theta_ub.size() != p ||
       !(partition.theta_lb.array() < partition.theta_ub.array()).all() ||
@@ -39,12 +40,15 @@ ReducedPartition reduce_partition(const mpqp::Partition& partition, int nu,
     throw InputError(where(partition) + ": key 'theta_lb'/'theta_ub': expected a bounded box " +
                      "with theta_lb < theta_ub");
   if (nu <= 0) throw InputError(where(partition) + ": expected at least one first-move output");
-  ReducedPartition out;
-  out.theta_lb = partition.theta_lb;
-  out.theta_ub = partition.theta_ub;
+}
+
+// Each region's first-move law (the first nu rows of its K, k), checked for size; the largest
+// |u_j| over the box among them goes into out.output_scale (the law rule is relative to it).
+std::vector<ExplicitLaw> first_moves(const mpqp::Partition& partition, int nu,
+                                     ReducedPartition& out) {
+  const int p = static_cast<int>(partition.theta_lb.size());
   const Eigen::VectorXd c = 0.5 * (out.theta_lb + out.theta_ub);
   const Eigen::VectorXd r = 0.5 * (out.theta_ub - out.theta_lb);
-
   const int n = static_cast<int>(partition.regions.size());
   std::vector<ExplicitLaw> first(n);
   out.output_scale = Eigen::VectorXd::Zero(nu);
@@ -61,9 +65,17 @@ ReducedPartition reduce_partition(const mpqp::Partition& partition, int nu,
     first[i].k = reg.k.head(nu);
     out.output_scale = out.output_scale.cwiseMax(max_abs_over_box(first[i].K, first[i].k, c, r));
   }
-  const Eigen::VectorXd tol =
-      (options.law_rel_tol * out.output_scale).cwiseMin(options.law_abs_tol);
+  return first;
+}
 
+// The laws deduplicated into out.laws, out.law_regions and out.region_law: a law equal (within
+// tol per output over the whole box) to an earlier representative takes the lowest such one.
+void deduplicate(const std::vector<ExplicitLaw>& first, const Eigen::VectorXd& tol,
+                 ReducedPartition& out) {
+  const int p = static_cast<int>(out.theta_lb.size());
+  const int nu = static_cast<int>(tol.size());
+  const Eigen::VectorXd c = 0.5 * (out.theta_lb + out.theta_ub);
+  const Eigen::VectorXd r = 0.5 * (out.theta_ub - out.theta_lb);
   // Representatives indexed by their first output at the box centre: equal laws differ there by
   // at most tol_0, so only that window needs the full comparison.
   std::multimap<double, int> by_centre_value;
@@ -79,6 +91,7 @@ ReducedPartition reduce_partition(const mpqp::Partition& partition, int nu,
     }
     return true;
   };
+  const int n = static_cast<int>(first.size());
   out.region_law.resize(n);
   for (int i = 0; i < n; ++i) {
     const double key = first[i].K.row(0).dot(c) + first[i].k(0);
@@ -96,15 +109,19 @@ ReducedPartition reduce_partition(const mpqp::Partition& partition, int nu,
     out.law_regions[found].push_back(i);
     out.region_law[i] = found;
   }
+}
 
+// The regions to locate: each region as it is, or (merge) the convex unions of same-law regions.
+void located_regions(const mpqp::Partition& partition, bool merge, ReducedPartition& out) {
+  const int n = static_cast<int>(partition.regions.size());
   out.located_of.resize(n);
-  if (!options.merge) {
+  if (!merge) {
     out.regions.resize(n);
     for (int i = 0; i < n; ++i) {
       out.regions[i] = {partition.regions[i].Ath, partition.regions[i].bth, out.region_law[i]};
       out.located_of[i] = i;
     }
-    return out;
+    return;
   }
   std::vector<Eigen::MatrixXd> As(n);
   std::vector<Eigen::VectorXd> bs(n);
@@ -116,6 +133,21 @@ ReducedPartition reduce_partition(const mpqp::Partition& partition, int nu,
     for (int member : piece.members) out.located_of[member] = static_cast<int>(out.regions.size());
     out.regions.push_back({std::move(piece.A), std::move(piece.b), piece.law});
   }
+}
+
+}  // namespace
+
+ReducedPartition reduce_partition(const mpqp::Partition& partition, int nu,
+                                  const ReduceOptions& options) {
+  check_box(partition, nu);
+  ReducedPartition out;
+  out.theta_lb = partition.theta_lb;
+  out.theta_ub = partition.theta_ub;
+  const std::vector<ExplicitLaw> first = first_moves(partition, nu, out);
+  const Eigen::VectorXd tol =
+      (options.law_rel_tol * out.output_scale).cwiseMin(options.law_abs_tol);
+  deduplicate(first, tol, out);
+  located_regions(partition, options.merge, out);
   return out;
 }
 
