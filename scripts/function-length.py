@@ -10,7 +10,8 @@ one holding its closing brace, both included, as a reader sees it on screen.
 The scanner is a brace matcher, not a parser: it drops comments, string and character literals
 and preprocessor lines, then classifies each '{' that opens outside any function. It relies on
 the project's clang-format style (a function's signature ends with ')' and qualifiers before its
-'{'); lambdas and local classes count towards the function that holds them. --all prints every
+'{'); lambdas and local classes count towards the function that holds them, and a lambda is
+also listed on its own ("lambda in NAME"): a long lambda is a long function. --all prints every
 function with its length (to compare before and after a split).
 """
 import argparse
@@ -25,6 +26,25 @@ SCOPE_WORDS = re.compile(r"\b(namespace|class|struct|union|enum|extern)\b")
 # What may stand between a parameter list's ')' and the body's '{'.
 AFTER_PARAMS = re.compile(r"\)\s*((const|noexcept|override|final|mutable|&|&&)\s*|->[^;{}=]*)*$")
 CTOR_INIT = re.compile(r"\)\s*(noexcept\s*)?:(?!:)")
+# A lambda's introducer, parameters and specifiers just before its body's '{'.
+LAMBDA_TAIL = re.compile(
+    r"\[[^\[\]{};]*\]\s*(?:\((?:[^()]|\([^()]*\))*\))?\s*"
+    r"(?:(?:mutable|constexpr|noexcept)\s*)*(?:->[^{};=]*)?$")
+
+
+def lambda_start(text, i):
+    """Where the lambda whose body opens at text[i] begins ('['), or None if it is no lambda."""
+    window = text[max(0, i - 800) : i]
+    m = LAMBDA_TAIL.search(window)
+    if not m:
+        return None
+    start = i - len(window) + m.start()
+    before = text[:start].rstrip()
+    # An index (a[i] {), an array new (int[n]{}) or an attribute is no lambda: a lambda's '['
+    # follows an operator, a bracket, a comma or 'return'.
+    if before.endswith("return") or not before or not re.search(r"[\w)\]>]$", before):
+        return start
+    return None
 
 
 def strip(text):
@@ -130,7 +150,14 @@ def functions(text):
             continue
         # c == "{"
         if in_func:
-            stack.append("other")
+            start = lambda_start(text, i)
+            if start is not None:
+                owner = next((start_line[d][0] for d in range(len(stack) - 1, -1, -1)
+                              if d in start_line), "?")
+                start_line[len(stack)] = ("lambda in " + owner, text.count("\n", 0, start) + 1)
+                stack.append("func")
+            else:
+                stack.append("other")
             continue
         head = text[head_start:i]
         if ctor and re.search(r"[\w>]\s*$", head):
@@ -217,7 +244,7 @@ auto h(T t) -> decltype(t) {
 
 def self_test():
     """The scanner on a snippet with the constructs it must get right; exit 1 on a mismatch."""
-    want = [("f", 5, 5), ("S", 6, 8), ("c_fn", 12, 16), ("h", 19, 24)]
+    want = [("f", 5, 5), ("S", 6, 8), ("lambda in S", 7, 7), ("c_fn", 12, 16), ("h", 19, 24)]
     got = sorted(functions(strip(SELF_TEST.lstrip("\n"))), key=lambda r: r[1])
     if got != want:
         print("self-test failed: got %s, expected %s" % (got, want), file=sys.stderr)
