@@ -1,4 +1,4 @@
-// The tree's private dense LP against CGAL's exact LP solver on random small problems.
+// The dense LP (mpqp/dense_lp.hpp) against CGAL's exact LP solver on random small problems.
 #include <CGAL/Gmpzf.h>
 #include <CGAL/QP_functions.h>
 #include <CGAL/QP_models.h>
