@@ -181,6 +181,9 @@ class Builder {
                                  const double* objective, double rhs);
   bool reaches_beyond(const Cell& cell, const std::vector<PathStep>& path, const double* objective,
                       double rhs);
+  // The LP over a region within the cell of `path`: the region's rows, then the path's
+  // half-spaces, in the unit box (one order for every caller: the simplex's pivots depend on it).
+  void load_cell(DenseLp& lp, const Cell& cell, const std::vector<PathStep>& path) const;
   // Exact sides of `region` for each of `planes` within the cell of `path`.
   void classify(int region, const std::vector<int>& planes, const std::vector<PathStep>& path,
                 DenseLp& lp, Side* out);
@@ -287,10 +290,8 @@ void Builder::bound_regions() {
       [&](std::size_t i) {
         thread_local DenseLp lp;
         Cell& cell = cells_[i];
-        lp.reset(p_, lo_box_.data(), hi_box_.data());
+        load_cell(lp, cell, {});
         const int m = static_cast<int>(cell.rhs.size());
-        for (int r = 0; r < m; ++r)
-          lp.add_row(&cell.rows[static_cast<std::size_t>(r) * p_], cell.rhs[r]);
         cell.lo.assign(p_, -1.0);
         cell.hi.assign(p_, 1.0);
         std::vector<double> e(p_, 0.0);
@@ -359,6 +360,18 @@ Side Builder::estimated_side(const Cell& cell, int plane) const {
   return static_cast<Side>((left ? kLeft : 0) | (right ? kRight : 0));
 }
 
+void Builder::load_cell(DenseLp& lp, const Cell& cell, const std::vector<PathStep>& path) const {
+  lp.reset(p_, lo_box_.data(), hi_box_.data());
+  const int m = static_cast<int>(cell.rhs.size());
+  for (int r = 0; r < m; ++r) lp.add_row(&cell.rows[static_cast<std::size_t>(r) * p_], cell.rhs[r]);
+  std::vector<double> row(p_);
+  for (const PathStep& step : path) {
+    const double* a = plane_a(step.plane);
+    for (int j = 0; j < p_; ++j) row[j] = step.side * a[j];
+    lp.add_row(row.data(), step.side * plane_b_[step.plane]);
+  }
+}
+
 void Builder::classify(int region, const std::vector<int>& planes,
                        const std::vector<PathStep>& path, DenseLp& lp, Side* out) {
   const Cell& cell = cells_[region];
@@ -371,15 +384,7 @@ void Builder::classify(int region, const std::vector<int>& planes,
       continue;
     }
     if (!lp_ready) {
-      lp.reset(p_, lo_box_.data(), hi_box_.data());
-      const int m = static_cast<int>(cell.rhs.size());
-      for (int r = 0; r < m; ++r)
-        lp.add_row(&cell.rows[static_cast<std::size_t>(r) * p_], cell.rhs[r]);
-      for (const PathStep& step : path) {
-        const double* a = plane_a(step.plane);
-        for (int j = 0; j < p_; ++j) c[j] = step.side * a[j];
-        lp.add_row(c.data(), step.side * plane_b_[step.plane]);
-      }
+      load_cell(lp, cell, path);
       lp_ready = true;
     }
     const double* a = plane_a(planes[q]);
