@@ -19,19 +19,20 @@
 #include "common/parallel.hpp"
 #include "common/progress.hpp"
 #include "empc/blob_format.h"
-#include "explicit/detail/dense_lp.hpp"
 #include "explicit/locate/tree_cells.hpp"
 #include "explicit/locate/tree_eval.hpp"
 #include "explicit/locate/tree_lattice.hpp"
 #include "explicit/locate/tree_slivers.hpp"
+#include "explicit/tolerances.hpp"
+#include "mpqp/dense_lp.hpp"
 #include "mpqp/exact_lp.hpp"
 
 namespace empc::expl {
 
 namespace {
 
-using detail::DenseLp;
-using detail::LpStatus;
+using mpqp::DenseLp;
+using mpqp::DenseLpStatus;
 
 // The stats read off the finished controller: lattices, the location's cost, bytes.
 void finish_stats(const ExplicitController& ctl, TreeStats& st);
@@ -98,7 +99,7 @@ Score score(const SideCounts& c, const TreeOptions& opt) {
             static_cast<double>(std::max(c.left, c.right)),
             static_cast<double>(std::min(c.laws_left, c.laws_right))};
   return {std::max(c.left, c.right) + opt.cut_weight * (c.left + c.right) +
-              1e-6 * std::max(c.laws_left, c.laws_right),
+              tol::kTreeLawTieWeight * std::max(c.laws_left, c.laws_right),
           0, 0, 0};
 }
 
@@ -151,9 +152,28 @@ class Builder {
   TreeBuild run();
 
  private:
+  // The controller's box and laws (one zero law for an empty partition), before any node.
+  void start_controller(ExplicitController& ctl);
+  // Node budget reached: the open cells of `level` become leaves with their most frequent law.
+  void close_over_budget(const std::vector<Work>& level, ExplicitController& ctl,
+                         TreeStats& st) const;
+  // Node w.node becomes the leaf or the split sp; a split's two children are queued on next.
+  void attach(const Work& w, Split& sp, ExplicitController& ctl, TreeStats& st,
+              std::vector<Work>& next) const;
+  // The build's counts into st (finish_stats adds what the finished controller shows).
+  void count_stats(const ExplicitController& ctl, TreeStats& st) const;
   void normalize_regions();
   void bound_regions();
+  // One node: a leaf (one law, a lattice, or unresolved) or the best plane and its two sides.
   Split process(const Work& work, bool inner_parallel);
+  // The split's candidate planes: the cell's regions' facets not yet on the path.
+  std::vector<int> candidates(const Work& work) const;
+  // The candidates ranked by their estimated score, best first.
+  std::vector<std::pair<Score, int>> rank(const Work& work, const std::vector<int>& cand,
+                                          bool inner_parallel) const;
+  // The best of `planes` scored exactly into split; false if none separates the cell's regions.
+  bool split_by_best(const Work& work, const std::vector<int>& planes, bool inner_parallel,
+                     Split& split);
   bool try_lattice(const Work& work, Split& split);
   int majority_law(const std::vector<int>& regs) const;
   // Exactly: max objective'x over the region, the path's half-spaces and the box, against rhs.
@@ -161,6 +181,9 @@ class Builder {
                                  const double* objective, double rhs);
   bool reaches_beyond(const Cell& cell, const std::vector<PathStep>& path, const double* objective,
                       double rhs);
+  // The LP over a region within the cell of `path`: the region's rows, then the path's
+  // half-spaces, in the unit box (one order for every caller: the simplex's pivots depend on it).
+  void load_cell(DenseLp& lp, const Cell& cell, const std::vector<PathStep>& path) const;
   // Exact sides of `region` for each of `planes` within the cell of `path`.
   void classify(int region, const std::vector<int>& planes, const std::vector<PathStep>& path,
                 DenseLp& lp, Side* out);
@@ -206,7 +229,7 @@ void Builder::normalize_regions() {
         norm += a[j] * a[j];
       }
       norm = std::sqrt(norm);
-      if (!(norm > 1e-12)) continue;  // a zero row says nothing about theta
+      if (!(norm > tol::kTreeZeroRow)) continue;  // a zero row says nothing about theta
       double l1 = 0;
       int big = 0;
       for (int j = 0; j < p_; ++j) {
@@ -218,10 +241,10 @@ void Builder::normalize_regions() {
       cell.rows.insert(cell.rows.end(), a.begin(), a.end());
       cell.rhs.push_back(b);
       // Planes that do not cross the open box (its faces among them) never split anything.
-      if (std::abs(b) >= l1 - 1e-9) continue;
+      if (std::abs(b) >= l1 - tol::kTreeOpenBox) continue;
       const signed char side = a[big] > 0 ? 1 : -1;
       // Neighbours compute their shared facet from different active sets, so its two copies
-      // differ by rounding (up to ~1e-6 on real partitions): planes within side_tol of each
+      // differ by rounding (docs/point_location.md, "Tolerances"): planes within side_tol of each
       // other over the box (|da|_1 + |db|) are one candidate, so the neighbour's own facet list
       // settles its side exactly instead of an LP that sees a sliver crossing.
       // The nearest such plane, and never one this region already has: a sliver's two long
@@ -267,10 +290,8 @@ void Builder::bound_regions() {
       [&](std::size_t i) {
         thread_local DenseLp lp;
         Cell& cell = cells_[i];
-        lp.reset(p_, lo_box_.data(), hi_box_.data());
+        load_cell(lp, cell, {});
         const int m = static_cast<int>(cell.rhs.size());
-        for (int r = 0; r < m; ++r)
-          lp.add_row(&cell.rows[static_cast<std::size_t>(r) * p_], cell.rhs[r]);
         cell.lo.assign(p_, -1.0);
         cell.hi.assign(p_, 1.0);
         std::vector<double> e(p_, 0.0);
@@ -280,12 +301,12 @@ void Builder::bound_regions() {
             const auto res = lp.maximize(e.data());
             lp_calls_.fetch_add(1, std::memory_order_relaxed);
             // An LP failure keeps the box bound: the bounding box stays an outer bound.
-            if (res.status != LpStatus::optimal) continue;
+            if (res.status != DenseLpStatus::optimal) continue;
             cell.pts.insert(cell.pts.end(), lp.x().begin(), lp.x().end());
             if (sign > 0)
-              cell.hi[j] = std::min(1.0, res.value + 1e-9);
+              cell.hi[j] = std::min(1.0, res.value + tol::kTreeBoxPad);
             else
-              cell.lo[j] = std::max(-1.0, -res.value - 1e-9);
+              cell.lo[j] = std::max(-1.0, -res.value - tol::kTreeBoxPad);
           }
           e[j] = 0.0;
         }
@@ -339,8 +360,17 @@ Side Builder::estimated_side(const Cell& cell, int plane) const {
   return static_cast<Side>((left ? kLeft : 0) | (right ? kRight : 0));
 }
 
-// Band around a plane within which a floating-point "not this side" is checked exactly.
-constexpr double kConfirmBand = 1e-7;
+void Builder::load_cell(DenseLp& lp, const Cell& cell, const std::vector<PathStep>& path) const {
+  lp.reset(p_, lo_box_.data(), hi_box_.data());
+  const int m = static_cast<int>(cell.rhs.size());
+  for (int r = 0; r < m; ++r) lp.add_row(&cell.rows[static_cast<std::size_t>(r) * p_], cell.rhs[r]);
+  std::vector<double> row(p_);
+  for (const PathStep& step : path) {
+    const double* a = plane_a(step.plane);
+    for (int j = 0; j < p_; ++j) row[j] = step.side * a[j];
+    lp.add_row(row.data(), step.side * plane_b_[step.plane]);
+  }
+}
 
 void Builder::classify(int region, const std::vector<int>& planes,
                        const std::vector<PathStep>& path, DenseLp& lp, Side* out) {
@@ -354,15 +384,7 @@ void Builder::classify(int region, const std::vector<int>& planes,
       continue;
     }
     if (!lp_ready) {
-      lp.reset(p_, lo_box_.data(), hi_box_.data());
-      const int m = static_cast<int>(cell.rhs.size());
-      for (int r = 0; r < m; ++r)
-        lp.add_row(&cell.rows[static_cast<std::size_t>(r) * p_], cell.rhs[r]);
-      for (const PathStep& step : path) {
-        const double* a = plane_a(step.plane);
-        for (int j = 0; j < p_; ++j) c[j] = step.side * a[j];
-        lp.add_row(c.data(), step.side * plane_b_[step.plane]);
-      }
+      load_cell(lp, cell, path);
       lp_ready = true;
     }
     const double* a = plane_a(planes[q]);
@@ -379,7 +401,7 @@ void Builder::classify(int region, const std::vector<int>& planes,
       const auto res = lp.maximize(probe_max ? a : c.data());
       lp_calls_.fetch_add(1, std::memory_order_relaxed);
       bool reaches = false;
-      if (res.status == LpStatus::failed) {
+      if (res.status == DenseLpStatus::failed) {
         // The floating-point LP could not answer (it checks its optimum against the rows):
         // decide exactly, as the guide has it for decisions floating point is unsure of.
         const mpqp::ExactLpAnswer ans =
@@ -390,17 +412,15 @@ void Builder::classify(int region, const std::vector<int>& planes,
           break;
         }
         reaches = ans != mpqp::ExactLpAnswer::AtMost;
-      } else if (res.status == LpStatus::infeasible) {
+      } else if (res.status == DenseLpStatus::infeasible) {
         empty = true;
         break;
       } else {
         reaches = probe_max ? res.value > b + opt_.side_tol : -res.value < b - opt_.side_tol;
         // An optimum within kConfirmBand of the plane that says "not this side" is confirmed by a
-        // second LP: the dictionary simplex can stop at a vertex on the plane that is not optimal
-        // (at (3, 2) of the shipped grid, 2e-8 from the plane, while the region reached 0.016
-        // beyond it, and its centre got a neighbour's law, 0.29 off).
+        // second LP: the dictionary simplex can stop at a vertex on the plane that is not optimal.
         const double gap = probe_max ? res.value - b : -res.value - b;
-        if (!reaches && std::abs(gap) < kConfirmBand)
+        if (!reaches && std::abs(gap) < tol::kConfirmBand)
           reaches = reaches_beyond(cell, path, probe_max ? a : c.data(),
                                    probe_max ? b + opt_.side_tol : -(b - opt_.side_tol));
       }
@@ -438,9 +458,9 @@ bool Builder::reaches_beyond(const Cell& cell, const std::vector<PathStep>& path
     check.add_row(&cell.rows[static_cast<std::size_t>(r) * p_], cell.rhs[r]);
   lp_calls_.fetch_add(1, std::memory_order_relaxed);
   const auto res = check.maximize(objective);
-  if (res.status == LpStatus::failed)
+  if (res.status == DenseLpStatus::failed)
     return exact_side(cell, path, objective, rhs) == mpqp::ExactLpAnswer::Above;
-  return res.status == LpStatus::optimal;
+  return res.status == DenseLpStatus::optimal;
 }
 
 mpqp::ExactLpAnswer Builder::exact_side(const Cell& cell, const std::vector<PathStep>& path,
@@ -482,24 +502,50 @@ Split Builder::process(const Work& work, bool inner_parallel) {
     return split;
   }
   if (try_lattice(work, split)) return split;
+  const std::vector<std::pair<Score, int>> ranked = rank(work, candidates(work), inner_parallel);
 
-  // Candidates: the facets of the remaining regions not used on the path.
+  // Exact scoring of the best-ranked candidates, batch after batch until one is usable.
+  // The ranking is an inner estimate (it misses crossings), and misjudged planes near the root
+  // are repeated in every subtree below, so a large cell scores more of its best-ranked planes
+  // exactly: n / 2 of them, between kMinExact and exact_candidates (a smaller tree for the same
+  // number of LPs, since it has fewer cells to process: docs/point_location.md, "Tolerances").
+  constexpr int kMinExact = 4;
+  const int exact =
+      std::max(std::min(kMinExact, opt_.exact_candidates), std::min(opt_.exact_candidates, n / 2));
+  const std::size_t batch = static_cast<std::size_t>(std::max(1, exact));
+  for (std::size_t first = 0; first < ranked.size(); first += batch) {
+    std::vector<int> planes;
+    for (std::size_t q = first; q < std::min(ranked.size(), first + batch); ++q)
+      planes.push_back(ranked[q].second);
+    if (split_by_best(work, planes, inner_parallel, split)) return split;
+  }
+
+  // No plane separates what is left (overlapping or degenerate regions): the most frequent law.
+  split.law = majority_law(regs);
+  split.unresolved = true;
+  return split;
+}
+
+std::vector<int> Builder::candidates(const Work& work) const {
+  // The facets of the cell's regions not used on the path.
   std::vector<int> cand;
-  for (int r : regs)
+  for (int r : work.regions)
     cand.insert(cand.end(), cells_[r].facet_plane.begin(), cells_[r].facet_plane.end());
   std::sort(cand.begin(), cand.end());
   cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
-  {
-    std::vector<int> used;
-    for (const PathStep& s : work.path) used.push_back(s.plane);
-    std::sort(used.begin(), used.end());
-    std::vector<int> keep;
-    std::set_difference(cand.begin(), cand.end(), used.begin(), used.end(),
-                        std::back_inserter(keep));
-    cand.swap(keep);
-  }
+  std::vector<int> used;
+  for (const PathStep& s : work.path) used.push_back(s.plane);
+  std::sort(used.begin(), used.end());
+  std::vector<int> keep;
+  std::set_difference(cand.begin(), cand.end(), used.begin(), used.end(), std::back_inserter(keep));
+  return keep;
+}
 
-  // Cheap ranking on a sample of the regions (bounding boxes and own facets only).
+std::vector<std::pair<Score, int>> Builder::rank(const Work& work, const std::vector<int>& cand,
+                                                 bool inner_parallel) const {
+  // Cheap: on a sample of the regions, bounding boxes and own facets only (estimated_side).
+  const std::vector<int>& regs = work.regions;
+  const int n = static_cast<int>(regs.size());
   std::vector<int> sample;
   const int ns = std::min(n, std::max(1, opt_.approx_sample));
   for (int i = 0; i < ns; ++i) sample.push_back(regs[static_cast<std::size_t>(i) * n / ns]);
@@ -513,55 +559,42 @@ Split Builder::process(const Work& work, bool inner_parallel) {
     ranked[q] = {score(counts, opt_), cand[q]};
   });
   std::sort(ranked.begin(), ranked.end());
+  return ranked;
+}
 
-  // Exact scoring of the best-ranked candidates, batch after batch until one is usable.
-  // The ranking is an inner estimate (it misses crossings), and misjudged planes near the root
-  // are repeated in every subtree below, so a large cell scores more of its best-ranked planes
-  // exactly: n / 2 of them, between kMinExact and exact_candidates. On the largest FB partition
-  // of the shipped grid (77 regions) a fixed 4 gave 8 863 nodes and depth 21; this gives 5 443
-  // and 20 with the same number of LPs (the smaller tree has fewer cells to process).
-  constexpr int kMinExact = 4;
-  const int exact =
-      std::max(std::min(kMinExact, opt_.exact_candidates), std::min(opt_.exact_candidates, n / 2));
-  const std::size_t batch = static_cast<std::size_t>(std::max(1, exact));
-  for (std::size_t first = 0; first < ranked.size(); first += batch) {
-    std::vector<int> planes;
-    for (std::size_t q = first; q < std::min(ranked.size(), first + batch); ++q)
-      planes.push_back(ranked[q].second);
-    const std::size_t np = planes.size();
-    std::vector<Side> sides(static_cast<std::size_t>(n) * np);
-    for_each(static_cast<std::size_t>(n), inner_parallel && n >= 32, [&](std::size_t i) {
-      thread_local DenseLp lp;
-      classify(regs[i], planes, work.path, lp, &sides[i * np]);
-    });
-    int best = -1;
-    Score best_score = kUseless;
-    for (std::size_t q = 0; q < np; ++q) {
-      LawCounter& laws = law_counter();
-      laws.start();
-      SideCounts counts;
-      for (int i = 0; i < n; ++i) count_side(counts, laws, cells_[regs[i]].law, sides[i * np + q]);
-      if (counts.left == 0 || counts.right == 0) continue;
-      const Score sc = score(counts, opt_);
-      if (best < 0 || sc < best_score) {
-        best = static_cast<int>(q);
-        best_score = sc;
-      }
+bool Builder::split_by_best(const Work& work, const std::vector<int>& planes, bool inner_parallel,
+                            Split& split) {
+  // Every region's exact sides of every plane (LPs), then the best score among the usable planes.
+  const std::vector<int>& regs = work.regions;
+  const int n = static_cast<int>(regs.size());
+  const std::size_t np = planes.size();
+  std::vector<Side> sides(static_cast<std::size_t>(n) * np);
+  for_each(static_cast<std::size_t>(n), inner_parallel && n >= 32, [&](std::size_t i) {
+    thread_local DenseLp lp;
+    classify(regs[i], planes, work.path, lp, &sides[i * np]);
+  });
+  int best = -1;
+  Score best_score = kUseless;
+  for (std::size_t q = 0; q < np; ++q) {
+    LawCounter& laws = law_counter();
+    laws.start();
+    SideCounts counts;
+    for (int i = 0; i < n; ++i) count_side(counts, laws, cells_[regs[i]].law, sides[i * np + q]);
+    if (counts.left == 0 || counts.right == 0) continue;
+    const Score sc = score(counts, opt_);
+    if (best < 0 || sc < best_score) {
+      best = static_cast<int>(q);
+      best_score = sc;
     }
-    if (best < 0) continue;
-    split.plane = planes[best];
-    for (int i = 0; i < n; ++i) {
-      const Side s = sides[static_cast<std::size_t>(i) * np + best];
-      if (s & kLeft) split.left.push_back(regs[i]);
-      if (s & kRight) split.right.push_back(regs[i]);
-    }
-    return split;
   }
-
-  // No plane separates what is left (overlapping or degenerate regions): the most frequent law.
-  split.law = majority_law(regs);
-  split.unresolved = true;
-  return split;
+  if (best < 0) return false;
+  split.plane = planes[best];
+  for (int i = 0; i < n; ++i) {
+    const Side s = sides[static_cast<std::size_t>(i) * np + best];
+    if (s & kLeft) split.left.push_back(regs[i]);
+    if (s & kRight) split.right.push_back(regs[i]);
+  }
+  return true;
 }
 
 // A cell of a few laws becomes a lattice leaf when the safeguard accepts it (tree_lattice.hpp).
@@ -615,23 +648,13 @@ TreeBuild Builder::run() {
   const auto start = std::chrono::steady_clock::now();
   TreeBuild out;
   ExplicitController& ctl = out.controller;
-  ctl.theta_lb = reduced_.theta_lb;
-  ctl.theta_ub = reduced_.theta_ub;
-  ctl.laws = reduced_.laws;
-  if (ctl.laws.empty()) {
-    // An empty partition locates nothing; keep the format valid with one zero law.
-    ExplicitLaw zero{Eigen::MatrixXd::Zero(reduced_.nu(), p_),
-                     Eigen::VectorXd::Zero(reduced_.nu())};
-    ctl.laws.push_back(zero);
-  }
-
-  laws_only_.theta_lb = ctl.theta_lb;
-  laws_only_.theta_ub = ctl.theta_ub;
-  laws_only_.laws = ctl.laws;
+  start_controller(ctl);
   normalize_regions();
   bound_regions();
   const unsigned threads = opt_.threads ? opt_.threads : default_threads();
 
+  // Level by level from the root: each level's nodes are processed (in parallel), then their
+  // children become the next level.
   Progress progress("tree", 0, "nodes", opt_.quiet);
   std::vector<Work> level(1);
   level[0].regions.resize(cells_.size());
@@ -641,15 +664,7 @@ TreeBuild Builder::run() {
   while (!level.empty()) {
     if (opt_.max_nodes > 0 &&
         static_cast<long>(ctl.nodes.size() + 2 * level.size()) > opt_.max_nodes) {
-      st.truncated = true;  // over budget: the open cells become leaves
-      for (const Work& w : level) {
-        TreeNode& node = ctl.nodes[w.node];
-        node.law = majority_law(w.regions);
-        node.a = Eigen::VectorXd::Zero(p_);
-        ++st.leaves;
-        ++st.unresolved_leaves;
-        st.depth = std::max(st.depth, w.depth);
-      }
+      close_over_budget(level, ctl, st);
       break;
     }
     std::vector<Split> splits(level.size());
@@ -657,44 +672,81 @@ TreeBuild Builder::run() {
     for_each(level.size(), by_node,
              [&](std::size_t i) { splits[i] = process(level[i], !by_node); });
     std::vector<Work> next;
-    for (std::size_t i = 0; i < level.size(); ++i) {
-      Split& sp = splits[i];
-      TreeNode& node = ctl.nodes[level[i].node];
-      if (sp.plane < 0) {
-        node.law = sp.law;
-        node.a = Eigen::VectorXd::Zero(p_);
-        if (sp.has_lattice) {
-          node.law = -1;
-          node.lattice = static_cast<int>(ctl.lattices.size());
-          ctl.lattices.push_back(std::move(sp.lattice));
-        }
-        ++st.leaves;
-        if (sp.unresolved) ++st.unresolved_leaves;
-        st.depth = std::max(st.depth, level[i].depth);
-        continue;
-      }
-      // Back to theta: (a_s ./ r)' theta <= b_s + (a_s ./ r)' c.
-      const double* a = plane_a(sp.plane);
-      node.a.resize(p_);
-      for (int j = 0; j < p_; ++j) node.a(j) = a[j] / half_(j);
-      node.b = plane_b_[sp.plane] + node.a.dot(centre_);
-      for (int side : {1, -1}) {
-        Work child;
-        child.node = static_cast<int>(ctl.nodes.size());
-        child.depth = level[i].depth + 1;
-        child.regions = std::move(side > 0 ? sp.left : sp.right);
-        child.path = level[i].path;
-        child.path.push_back({sp.plane, static_cast<signed char>(side)});
-        (side > 0 ? ctl.nodes[level[i].node].left : ctl.nodes[level[i].node].right) = child.node;
-        ctl.nodes.emplace_back();
-        next.push_back(std::move(child));
-      }
-    }
+    for (std::size_t i = 0; i < level.size(); ++i) attach(level[i], splits[i], ctl, st, next);
     level.swap(next);
     progress.note(std::to_string(ctl.nodes.size()) + " nodes");
   }
   progress.finish(std::to_string(ctl.nodes.size()) + " nodes, depth " + std::to_string(st.depth));
+  count_stats(ctl, st);
+  st.build_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
 
+void Builder::start_controller(ExplicitController& ctl) {
+  ctl.theta_lb = reduced_.theta_lb;
+  ctl.theta_ub = reduced_.theta_ub;
+  ctl.laws = reduced_.laws;
+  if (ctl.laws.empty()) {
+    // An empty partition locates nothing; keep the format valid with one zero law.
+    ExplicitLaw zero{Eigen::MatrixXd::Zero(reduced_.nu(), p_),
+                     Eigen::VectorXd::Zero(reduced_.nu())};
+    ctl.laws.push_back(zero);
+  }
+  laws_only_.theta_lb = ctl.theta_lb;
+  laws_only_.theta_ub = ctl.theta_ub;
+  laws_only_.laws = ctl.laws;
+}
+
+void Builder::close_over_budget(const std::vector<Work>& level, ExplicitController& ctl,
+                                TreeStats& st) const {
+  st.truncated = true;  // over budget: the open cells become leaves
+  for (const Work& w : level) {
+    TreeNode& node = ctl.nodes[w.node];
+    node.law = majority_law(w.regions);
+    node.a = Eigen::VectorXd::Zero(p_);
+    ++st.leaves;
+    ++st.unresolved_leaves;
+    st.depth = std::max(st.depth, w.depth);
+  }
+}
+
+void Builder::attach(const Work& w, Split& sp, ExplicitController& ctl, TreeStats& st,
+                     std::vector<Work>& next) const {
+  TreeNode& node = ctl.nodes[w.node];
+  if (sp.plane < 0) {
+    node.law = sp.law;
+    node.a = Eigen::VectorXd::Zero(p_);
+    if (sp.has_lattice) {
+      node.law = -1;
+      node.lattice = static_cast<int>(ctl.lattices.size());
+      ctl.lattices.push_back(std::move(sp.lattice));
+    }
+    ++st.leaves;
+    if (sp.unresolved) ++st.unresolved_leaves;
+    st.depth = std::max(st.depth, w.depth);
+    return;
+  }
+  // Back to theta: (a_s ./ r)' theta <= b_s + (a_s ./ r)' c.
+  const double* a = plane_a(sp.plane);
+  node.a.resize(p_);
+  for (int j = 0; j < p_; ++j) node.a(j) = a[j] / half_(j);
+  node.b = plane_b_[sp.plane] + node.a.dot(centre_);
+  for (int side : {1, -1}) {
+    Work child;
+    child.node = static_cast<int>(ctl.nodes.size());
+    child.depth = w.depth + 1;
+    child.regions = std::move(side > 0 ? sp.left : sp.right);
+    child.path = w.path;
+    child.path.push_back({sp.plane, static_cast<signed char>(side)});
+    // Indexed, not through `node`: emplace_back below may move the nodes.
+    (side > 0 ? ctl.nodes[w.node].left : ctl.nodes[w.node].right) = child.node;
+    ctl.nodes.emplace_back();
+    next.push_back(std::move(child));
+  }
+}
+
+void Builder::count_stats(const ExplicitController& ctl, TreeStats& st) const {
   st.regions = static_cast<int>(reduced_.region_law.size());
   st.located_regions = static_cast<int>(reduced_.regions.size());
   st.unique_laws = static_cast<int>(reduced_.laws.size());
@@ -704,9 +756,6 @@ TreeBuild Builder::run() {
   st.exact_lp_calls = exact_lp_calls_.load();
   st.lattice_rejected = lattice_rejected_.load();
   finish_stats(ctl, st);
-  st.build_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return out;
 }
 
 void finish_stats(const ExplicitController& ctl, TreeStats& st) {

@@ -3,19 +3,16 @@
 #include <algorithm>
 #include <cmath>
 
-#include "explicit/detail/dense_lp.hpp"
 #include "explicit/locate/tree_cells.hpp"
 #include "explicit/locate/tree_eval.hpp"
+#include "explicit/tolerances.hpp"
+#include "mpqp/dense_lp.hpp"
 #include "mpqp/lp.hpp"
 
 namespace empc::expl {
 namespace {
 
-// A row of the sliver is kept in a leaf's chain unless it holds on all of cell ∩ (the other
-// rows) by more than this (unit-box units): a row that nearly touches is kept, since dropping a
-// row the sliver needs would hand its law to points outside it, where it is steep (a slope of
-// 1e7 turns 1e-10 outside into an error of 1e-3).
-constexpr double kRowMargin = 1e-12;
+constexpr double kRowMargin = tol::kSliverRowMargin;  // explicit/tolerances.hpp
 // A leaf is patched when its cell holds a ball of this fraction of the sliver's radius.
 constexpr double kCore = 0.5;
 
@@ -43,7 +40,7 @@ Eigen::VectorXd leaf_value(const ExplicitController& c, const TreeNode& leaf,
 Cut cutting_rows(const std::vector<HalfSpace>& rows, const MetLeaf& leaf, int p,
                  std::vector<int>& out) {
   const std::vector<double> lo(static_cast<std::size_t>(p), -1.0), hi(lo.size(), 1.0);
-  detail::DenseLp lp;
+  mpqp::DenseLp lp;
   out.clear();
   for (std::size_t r = 0; r < rows.size(); ++r) {
     if (is_box_face(rows[r])) continue;
@@ -51,9 +48,9 @@ Cut cutting_rows(const std::vector<HalfSpace>& rows, const MetLeaf& leaf, int p,
     for (const HalfSpace& hs : leaf.path) lp.add_row(hs.a.data(), hs.b);
     for (std::size_t q = 0; q < rows.size(); ++q)
       if (q != r) lp.add_row(rows[q].a.data(), rows[q].b);
-    const detail::LpResult res = lp.maximize(rows[r].a.data());
-    if (res.status == detail::LpStatus::infeasible) return Cut::Empty;
-    if (res.status != detail::LpStatus::optimal || res.value > rows[r].b - kRowMargin)
+    const mpqp::DenseLpResult res = lp.maximize(rows[r].a.data());
+    if (res.status == mpqp::DenseLpStatus::infeasible) return Cut::Empty;
+    if (res.status != mpqp::DenseLpStatus::optimal || res.value > rows[r].b - kRowMargin)
       out.push_back(static_cast<int>(r));
   }
   return Cut::Rows;

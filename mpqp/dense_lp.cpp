@@ -1,11 +1,11 @@
-#include "explicit/detail/dense_lp.hpp"
+#include "mpqp/dense_lp.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "explicit/tolerances.hpp"
+#include "mpqp/tolerances.hpp"
 
-namespace empc::expl::detail {
+namespace empc::mpqp {
 
 void DenseLp::reset(int n, const double* lb, const double* ub) {
   n_ = n;
@@ -64,11 +64,11 @@ bool DenseLp::iterate() {
   int degenerate_run = 0;
   const int max_iterations = 50 * (m_ + c) + 100;
   for (int it = 0; it < max_iterations; ++it) {
-    const bool bland = degenerate_run >= tol::kLpDegenerateRunForBland;
+    const bool bland = degenerate_run >= tol::kDenseLpDegenerateRunForBland;
     int q = -1;
-    double best = tol::kLpOptimality;
+    double best = tol::kDenseLpOptimality;
     for (int k = 0; k < c; ++k) {
-      if (obj_[k] > tol::kLpOptimality) {
+      if (obj_[k] > tol::kDenseLpOptimality) {
         if (bland) {
           if (q < 0 || nonbasic_[k] < nonbasic_[q]) q = k;
         } else if (obj_[k] > best) {
@@ -82,24 +82,42 @@ bool DenseLp::iterate() {
     double ratio = 0;
     for (int i = 0; i < m_; ++i) {
       const double d = D_[static_cast<std::size_t>(i) * c + q];
-      if (d <= tol::kLpPivot) continue;
+      if (d <= tol::kDenseLpPivot) continue;
       const double t = std::max(rhs_[i], 0.0) / d;
-      if (r < 0 || t < ratio - tol::kLpRatioTie ||
-          (t <= ratio + tol::kLpRatioTie && basic_[i] < basic_[r])) {
+      if (r < 0 || t < ratio - tol::kDenseLpRatioTie ||
+          (t <= ratio + tol::kDenseLpRatioTie && basic_[i] < basic_[r])) {
         r = i;
         ratio = t;
       }
     }
     if (r < 0) return false;  // unbounded: impossible with finite bounds, so numerical trouble
-    degenerate_run = ratio <= tol::kLpDegenerateStep ? degenerate_run + 1 : 0;
+    degenerate_run = ratio <= tol::kDenseLpDegenerateStep ? degenerate_run + 1 : 0;
     pivot(r, q);
   }
   return false;
 }
 
-LpResult DenseLp::maximize(const double* c) {
-  LpResult result;
-  // Phase 1 needs one extra column (the artificial x0, variable index n + m).
+DenseLpResult DenseLp::maximize(const double* c) {
+  DenseLpResult result;
+  load_dictionary();
+  const Phase1 p1 = phase_one();
+  if (p1 != Phase1::feasible) {
+    if (p1 == Phase1::infeasible) result.status = DenseLpStatus::infeasible;
+    return result;
+  }
+  drop_artificial();
+  set_objective(c);
+  if (!iterate()) return result;
+  if (!read_point()) return result;
+  result.status = DenseLpStatus::optimal;
+  result.value = 0;
+  for (int j = 0; j < n_; ++j) result.value += c[j] * x_[j];
+  return result;
+}
+
+void DenseLp::load_dictionary() {
+  // The slack of every row basic, y nonbasic at 0; one extra column for phase 1's artificial x0
+  // (variable index n + m).
   cols_ = n_ + 1;
   D_.assign(static_cast<std::size_t>(m_) * cols_, 0.0);
   for (int i = 0; i < m_; ++i)
@@ -110,39 +128,44 @@ LpResult DenseLp::maximize(const double* c) {
   nonbasic_.resize(cols_);
   for (int i = 0; i < m_; ++i) basic_[i] = n_ + i;
   for (int j = 0; j < n_; ++j) nonbasic_[j] = j;
-  const int artificial = n_ + m_;
-  nonbasic_[n_] = artificial;
+  nonbasic_[n_] = n_ + m_;
   obj_.assign(cols_, 0.0);
   z0_ = 0;
+}
 
+DenseLp::Phase1 DenseLp::phase_one() {
+  // Needed only when y = 0 violates a row: maximize -x0 over the rows a'y - x0 <= rhs, entering
+  // x0 at the most violated row, which makes the dictionary feasible.
+  const int artificial = n_ + m_;
   int worst = 0;
   for (int i = 1; i < m_; ++i)
     if (rhs_[i] < rhs_[worst]) worst = i;
-  if (m_ > 0 && rhs_[worst] < 0) {
-    // Phase 1: maximize -x0 over rows a'y - x0 <= rhs.
-    for (int i = 0; i < m_; ++i) D_[static_cast<std::size_t>(i) * cols_ + n_] = -1.0;
-    obj_[n_] = -1.0;
-    pivot(worst, n_);
-    if (!iterate()) return result;
-    if (z0_ < -tol::kLpFeasibility) {
-      result.status = LpStatus::infeasible;
-      return result;
+  if (!(m_ > 0 && rhs_[worst] < 0)) return Phase1::feasible;
+  for (int i = 0; i < m_; ++i) D_[static_cast<std::size_t>(i) * cols_ + n_] = -1.0;
+  obj_[n_] = -1.0;
+  pivot(worst, n_);
+  if (!iterate()) return Phase1::failed;
+  if (z0_ < -tol::kDenseLpFeasibility) return Phase1::infeasible;
+  // Drive x0 out of the basis if it stayed there (at zero).
+  for (int i = 0; i < m_; ++i) {
+    if (basic_[i] != artificial) continue;
+    int q = -1;
+    for (int k = 0; k < cols_; ++k) {
+      const double d = std::abs(D_[static_cast<std::size_t>(i) * cols_ + k]);
+      if (nonbasic_[k] != artificial && d > tol::kDenseLpPivot &&
+          (q < 0 || d > std::abs(D_[i * cols_ + q])))
+        q = k;
     }
-    // Drive x0 out of the basis if it stayed there (at zero).
-    for (int i = 0; i < m_; ++i) {
-      if (basic_[i] != artificial) continue;
-      int q = -1;
-      for (int k = 0; k < cols_; ++k) {
-        const double d = std::abs(D_[static_cast<std::size_t>(i) * cols_ + k]);
-        if (nonbasic_[k] != artificial && d > tol::kLpPivot &&
-            (q < 0 || d > std::abs(D_[i * cols_ + q])))
-          q = k;
-      }
-      if (q < 0) return result;
-      pivot(i, q);
-    }
+    if (q < 0) return Phase1::failed;
+    pivot(i, q);
   }
-  // Remove the artificial column by moving the last column into its place.
+  return Phase1::feasible;
+}
+
+void DenseLp::drop_artificial() {
+  // Remove the artificial column (nonbasic now) by moving the last column into its place, then
+  // compact the dictionary to n columns.
+  const int artificial = n_ + m_;
   int qa = static_cast<int>(std::find(nonbasic_.begin(), nonbasic_.end(), artificial) -
                             nonbasic_.begin());
   const int last = cols_ - 1;
@@ -151,13 +174,14 @@ LpResult DenseLp::maximize(const double* c) {
       D_[static_cast<std::size_t>(i) * cols_ + qa] = D_[static_cast<std::size_t>(i) * cols_ + last];
     nonbasic_[qa] = nonbasic_[last];
   }
-  // Compact the dictionary to n columns.
   for (int i = 0; i < m_; ++i)
     for (int k = 0; k < n_; ++k)
       D_[static_cast<std::size_t>(i) * n_ + k] = D_[static_cast<std::size_t>(i) * cols_ + k];
   cols_ = n_;
   nonbasic_.resize(n_);
+}
 
+void DenseLp::set_objective(const double* c) {
   // Phase 2 objective c'y (+ c'lb) in terms of the current nonbasic variables.
   obj_.assign(cols_, 0.0);
   z0_ = 0;
@@ -169,8 +193,9 @@ LpResult DenseLp::maximize(const double* c) {
     z0_ += c[v] * rhs_[i];
     for (int k = 0; k < cols_; ++k) obj_[k] -= c[v] * D_[static_cast<std::size_t>(i) * cols_ + k];
   }
-  if (!iterate()) return result;
+}
 
+bool DenseLp::read_point() {
   x_.assign(lb_.begin(), lb_.end());
   for (int i = 0; i < m_; ++i)
     if (basic_[i] < n_) x_[basic_[i]] += std::max(rhs_[i], 0.0);
@@ -182,14 +207,11 @@ LpResult DenseLp::maximize(const double* c) {
     double v = -rhs0_[static_cast<std::size_t>(i)];
     for (int j = 0; j < n_; ++j)
       v += rows_[static_cast<std::size_t>(i) * n_ + j] * (x_[j] - lb_[j]);
-    if (!(v <= tol::kLpResultFeasibility)) return result;
+    if (!(v <= tol::kDenseLpResultFeasibility)) return false;
   }
   for (int j = 0; j < n_; ++j)
-    if (!(x_[j] >= lb_[j] - tol::kLpResultFeasibility)) return result;
-  result.status = LpStatus::optimal;
-  result.value = 0;
-  for (int j = 0; j < n_; ++j) result.value += c[j] * x_[j];
-  return result;
+    if (!(x_[j] >= lb_[j] - tol::kDenseLpResultFeasibility)) return false;
+  return true;
 }
 
-}  // namespace empc::expl::detail
+}  // namespace empc::mpqp
