@@ -68,6 +68,25 @@ SetpointSettings read_setpoint(const JsonReader& sp) {
   return s;
 }
 
+// Longest measurement-filter time constant accepted: far slower than the air path's own time
+// constants (about 0.1-2.5 s), a filter would be the slowest part of the loop.
+constexpr double kFilterTauMax_s = 1.0;
+
+// The `ecu` section (EcuSettings). `lambda_floor`: limits.lambda_min, which a smoke limiter may
+// not set below (it would let the engine smoke).
+EcuSettings read_ecu(const JsonReader& ecu, double lambda_floor) {
+  EcuSettings s;
+  const JsonReader sl = ecu.object("smoke_limiter");
+  s.smoke_limiter.enabled = sl.boolean("enabled");
+  s.smoke_limiter.lambda_min = sl.number_in("lambda_min", 1.0, 5.0);
+  if (s.smoke_limiter.lambda_min < lambda_floor)
+    sl.fail("lambda_min", "a value at or above limits.lambda_min (the smoke limit)");
+  const JsonReader mf = ecu.object("measurement_filter");
+  s.measurement_filter.tau_p_im_s = mf.number_in("tau_p_im_s", 0.0, kFilterTauMax_s);
+  s.measurement_filter.tau_x_egr_s = mf.number_in("tau_x_egr_s", 0.0, kFilterTauMax_s);
+  return s;
+}
+
 }  // namespace
 
 GridConfig load_grid_config(const std::filesystem::path& path) {
@@ -122,6 +141,7 @@ GridConfig load_grid_config(const std::filesystem::path& path) {
     cal.fail("lambda_target_full_load", "a value in (limits.lambda_min, lambda_target]");
 
   c.setpoint = read_setpoint(root.object("setpoint"));
+  c.ecu = read_ecu(root.object("ecu"), c.limits.lambda_min);
   c.tuning = read_tuning_config(root.object("tuning"));
   return c;
 }

@@ -102,6 +102,31 @@ struct SetpointSettings {
   EgrSmokeGuardSettings egr_smoke_guard;
 };
 
+// The ECU functions around the air-path controller in the closed loop (not used by grid build;
+// the study, the tuning and the limit-cycle check read them from the config a grid was built
+// with, tools/sim/closed_loop.hpp). Section `ecu` of the config.
+//
+// Smoke limiter: as an ECU limits the injected fuel by the air charge, the fuel is at most what
+// gives lambda_O = lambda_min at the cylinders' present oxygen flow (the driver loses torque
+// instead of the engine smoking).
+struct SmokeLimiterSettings {
+  bool enabled = false;
+  double lambda_min = 1.25;  // the fuel is cut back to keep lambda_O at or above this
+};
+
+// Measurement filter: a first-order low-pass on each measured state before the controller
+// (sensor noise otherwise goes straight to the actuators through the FB MPC's gain). Time
+// constants in seconds; 0 passes the measurement through.
+struct MeasurementFilterSettings {
+  double tau_p_im_s = 0;
+  double tau_x_egr_s = 0;
+};
+
+struct EcuSettings {
+  SmokeLimiterSettings smoke_limiter;
+  MeasurementFilterSettings measurement_filter;
+};
+
 struct GridConfig {
   std::string source;  // file it came from (or "defaults")
   double dt_s = 0.02;
@@ -114,6 +139,7 @@ struct GridConfig {
   ExcitationSettings excitation;
   LimitSettings limits;
   SetpointSettings setpoint;
+  EcuSettings ecu;
   TuningConfig tuning;
 };
 

@@ -12,6 +12,7 @@
 #include "tools/engine/engine_parameters.hpp"
 #include "tools/sim/limit_cycles.hpp"
 #include "tools/sim/loop_controller.hpp"
+#include "tools/sim/study.hpp"
 
 namespace empc::cli {
 
@@ -22,6 +23,7 @@ namespace fs = std::filesystem;
 struct LimitCycleCliOptions {
   std::string grid, blob, engine, nodes, out_dir = "limit-cycles";
   double threshold_pct = 0.5;
+  std::vector<double> filter_tau;  // TAU or TAU_P_IM,TAU_X_EGR [s]; empty: the grid config's
   unsigned threads = 0;
   bool json = false, quiet = false, no_plot = false;
 };
@@ -37,6 +39,10 @@ void run_limit_cycles(const LimitCycleCliOptions& o) {
   lo.quiet = o.quiet;
   lo.threads = o.threads;
   if (!o.nodes.empty()) lo.nodes = sim::parse_nodes(o.nodes, grid, "--nodes");
+  lo.filter = sim::grid_ecu_settings(grid).measurement_filter;
+  if (o.filter_tau.size() > 2)
+    throw Exit(kExitUsage, "empc limit-cycles: --filter-tau: expected TAU or TAU_P_IM,TAU_X_EGR");
+  if (!o.filter_tau.empty()) lo.filter = {o.filter_tau.front(), o.filter_tau.back()};
   sim::LimitCycleResult r =
       sim::check_limit_cycles(grid, sim::read_blob_file(o.blob), o.blob, params, lo);
   sim::write_limit_cycles(o.out_dir, grid, r, !o.no_plot);
@@ -76,6 +82,11 @@ void register_limit_cycles(CLI::App& app) {
   sub->add_option("--threshold", o->threshold_pct,
                   "Amplitude above which a node oscillates, percent of the actuator's travel")
       ->check(CLI::Range(0.0, 100.0));
+  sub->add_option("--filter-tau", o->filter_tau,
+                  "The measurement filter's time constants TAU or TAU_P_IM,TAU_X_EGR in seconds "
+                  "(0: none; default: the grid config's ecu.measurement_filter, as the study runs)")
+      ->delimiter(',')
+      ->check(CLI::Range(0.0, 1.0));
   sub->add_option("--threads", o->threads, "Worker threads (0: all cores)");
   sub->add_option("-o,--out", o->out_dir, "Output folder (default: limit-cycles)");
   sub->add_flag("--no-plot", o->no_plot, "Skip the PNGs");

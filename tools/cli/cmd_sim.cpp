@@ -27,12 +27,55 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The ECU functions in the loop (grids::EcuSettings), as the config has them unless these say
+// otherwise.
+struct EcuCliOptions {
+  std::string smoke_limiter = "config";  // config (the grid config's ecu.smoke_limiter), on, off
+  double smoke_limiter_lambda = 0;       // 0: the config's
+  std::vector<double> filter_tau;        // TAU or TAU_P_IM,TAU_X_EGR [s]; empty: the config's
+};
+
+// The ECU settings of a run: the grid config's `ecu` section with the options' overrides.
+grids::EcuSettings resolve_ecu(const EcuCliOptions& o, const grids::Grid& grid,
+                               const std::string& command) {
+  grids::EcuSettings e = sim::grid_ecu_settings(grid);
+  if (o.smoke_limiter != "config") e.smoke_limiter.enabled = o.smoke_limiter == "on";
+  if (o.smoke_limiter_lambda > 0) e.smoke_limiter.lambda_min = o.smoke_limiter_lambda;
+  if (!o.filter_tau.empty()) {
+    if (o.filter_tau.size() > 2)
+      throw Exit(kExitUsage, command + ": --filter-tau: expected TAU or TAU_P_IM,TAU_X_EGR");
+    e.measurement_filter.tau_p_im_s = o.filter_tau.front();
+    e.measurement_filter.tau_x_egr_s = o.filter_tau.back();
+  }
+  return e;
+}
+
+void add_ecu_options(CLI::App* sub, EcuCliOptions& opts) {
+  EcuCliOptions* o = &opts;
+  sub->add_option("--smoke-limiter", o->smoke_limiter,
+                  "The fuel limited to what gives lambda_O = the limiter's lambda at the current "
+                  "air charge, as an ECU's smoke limiter does: config (the grid config's "
+                  "ecu.smoke_limiter), on or off")
+      ->check(CLI::IsMember({"config", "on", "off"}));
+  sub->add_option(
+         "--smoke-limiter-lambda", o->smoke_limiter_lambda,
+         "The smoke limiter's lambda_O (default: the config's ecu.smoke_limiter.lambda_min)")
+      ->check(CLI::Range(1.0, 5.0));
+  sub->add_option("--filter-tau", o->filter_tau,
+                  "The measurement filter's time constants TAU or TAU_P_IM,TAU_X_EGR in seconds "
+                  "(first-order low-pass on the measured p_im and x_egr; 0: none; default: the "
+                  "config's ecu.measurement_filter)")
+      ->delimiter(',')
+      ->check(CLI::Range(0.0, 1.0));
+}
+
 struct SimOptions {
   std::string scheme = "fb", impl = "online", scenario = "steps";
   std::string grid, blob, engine, cycle, out_dir, weights;
-  double noise_p_im = 0, noise_x_egr = 0, smoke_limiter = 0;
+  double noise_p_im = 0, noise_x_egr = 0;
   unsigned long seed = 1;
   bool json = false, quiet = false, no_plot = false;
+  EcuCliOptions ecu;
 };
 
 void run_simulate(const SimOptions& o) {
@@ -67,7 +110,8 @@ void run_simulate(const SimOptions& o) {
   sim::LoopOptions lo;
   lo.progress = &progress;
   lo.noise_sd = Eigen::Vector2d(o.noise_p_im, o.noise_x_egr);
-  lo.smoke_limiter_lambda = o.smoke_limiter;
+  sim::set_ecu(lo, resolve_ecu(o.ecu, grid, "empc simulate"));
+  lo.torque_per_mg = engine::indicated_torque_per_mg(params);
   sim::Trace trace = sim::run_closed_loop(grid, plant, *ctrl, scheme, scenario, lo);
   trace.impl = sim::impl_name(impl);
   progress.finish();
@@ -115,6 +159,7 @@ struct StudyCliOptions {
   std::string egr_guard = "config";
   std::vector<double> egr_guard_lambda;  // lambda_full, lambda_zero
   double egr_guard_recover = 0;          // per second; 0: the config's
+  EcuCliOptions ecu;
 };
 
 // The study's EGR smoke guard from the grid's config and the options that override it.
@@ -223,6 +268,9 @@ void run_study_cli(StudyCliOptions o) {
                "need --blob FILE (from empc compile)");
   o.study.formulation = online_formulation(o);
   o.study.egr_guard = resolve_egr_guard(o);
+  const grids::EcuSettings ecu = resolve_ecu(o.ecu, grids::load_grid(o.study.grid), "empc study");
+  o.study.smoke_limiter = ecu.smoke_limiter;
+  o.study.filter = ecu.measurement_filter;
   const sim::StudyResult r = sim::run_study(o.study);
   out.text() << r.markdown() << "\n(" << Progress::format_duration(r.seconds) << "; written to "
              << o.study.out_dir.string() << ")\n";
@@ -316,10 +364,7 @@ void register_simulate(CLI::App& app) {
   sub->add_option("--cycle", o->cycle, "Normalised WHTC CSV (default: the shipped one)");
   sub->add_option("-o,--out", o->out_dir, "Output folder")->required();
   sub->add_option("--seed", o->seed, "Seed of the random scenario");
-  sub->add_option("--smoke-limiter", o->smoke_limiter,
-                  "Limit the fuel to what gives this lambda_O at the current air charge, as an "
-                  "ECU's smoke limiter does (0: off)")
-      ->check(CLI::Range(0.0, 3.0));
+  add_ecu_options(sub, o->ecu);
   sub->add_option("--weights", o->weights,
                   "Weights file (empc study --tune --write-weights) for the online controllers");
   sub->add_option("--noise-p-im", o->noise_p_im,
@@ -368,10 +413,7 @@ void register_study(CLI::App& app) {
   sub->add_flag("--smoke-floor", o->study.smoke_floor,
                 "Also run the scenario with no controller (EGR shut, VGT fixed): the time below "
                 "the smoke limit that turbo lag leaves to any air-path controller");
-  sub->add_option("--smoke-limiter", o->study.smoke_limiter_lambda,
-                  "Limit the fuel to what gives this lambda_O at the current air charge, as an "
-                  "ECU's smoke limiter does (0: off)")
-      ->check(CLI::Range(0.0, 3.0));
+  add_ecu_options(sub, o->ecu);
   add_egr_guard_options(sub, *o);
   sub->add_option("--weights", o->study.weights,
                   "Weights file (from --tune --write-weights) for the online controllers, and "

@@ -44,12 +44,20 @@ double limited(double x, double lo, double hi, double dxdt) {
 
 }  // namespace
 
+double indicated_work_per_mg(const EngineParameters& p) {
+  return p.eta_igch * (1 - std::pow(p.r_c, 1 - p.gamma_c)) * 1e-6 * p.n_cyl * p.q_HV;
+}
+
+double indicated_torque_per_mg(const EngineParameters& p) {
+  return indicated_work_per_mg(p) / (4 * kPi);
+}
+
 EngineModel::EngineModel(EngineParameters p) : p_(std::move(p)) {
   rc_g1_ = std::pow(p_.r_c, p_.gamma_a - 1);
   rc_1g_ = 1 / rc_g1_;
   inv_ga_ = 1 / p_.gamma_a;
   pipe_hA_ = p_.h_tot * kPi * p_.d_pipe * p_.l_pipe * p_.n_pipe;
-  ig_factor_ = p_.eta_igch * (1 - std::pow(p_.r_c, 1 - p_.gamma_c)) * 1e-6 * p_.n_cyl * p_.q_HV;
+  ig_factor_ = indicated_work_per_mg(p_);
   wc_factor_ = p_.p_amb * kPi * p_.R_c * p_.R_c * p_.R_c / (p_.R_a * p_.T_amb);
   egr_vmax_ = -p_.c_egr[1] / (2 * p_.c_egr[0]);
 }

@@ -57,6 +57,13 @@ struct ModelLimits {
   double T_e_max = 1500, T_1_min = 273;
 };
 
+// The indicated work of one mg of fuel per cycle and cylinder at lambda_O >= 1, over the engine's
+// cycle [J/mg]: the model's M_e = (this min(1, lambda_O) u_delta - pumping - friction) / (4 pi).
+double indicated_work_per_mg(const EngineParameters& p);
+// The same as torque [Nm/mg]: M_e's slope in the fuel (what a smoke limiter's withheld fuel
+// costs the driver).
+double indicated_torque_per_mg(const EngineParameters& p);
+
 class EngineModel {
  public:
   explicit EngineModel(EngineParameters p);

@@ -9,6 +9,7 @@
 #include "common/progress.hpp"
 #include "grids/lpv.hpp"
 #include "tools/sim/egr_smoke_guard.hpp"
+#include "tools/sim/measurement_filter.hpp"
 
 namespace empc::sim {
 
@@ -19,6 +20,11 @@ const char* const kTraceCsvHeader =
 double smoke_limited_fuel(double demand_mg, double last_mg, double lambda_O, double lambda_limit) {
   if (!(last_mg > 0) || !std::isfinite(lambda_O)) return demand_mg;
   return std::min(demand_mg, last_mg * lambda_O / lambda_limit);
+}
+
+void set_ecu(LoopOptions& o, const grids::EcuSettings& ecu) {
+  o.smoke_limiter_lambda = ecu.smoke_limiter.enabled ? ecu.smoke_limiter.lambda_min : 0;
+  o.filter = ecu.measurement_filter;
 }
 
 Trace run_closed_loop(const grids::Grid& grid, grids::Plant& plant, LoopController& controller,
@@ -43,6 +49,7 @@ Trace run_closed_loop(const grids::Grid& grid, grids::Plant& plant, LoopControll
   tr.rows.reserve(s.size());
   const bool limiter = o.smoke_limiter_lambda > 0;
   EgrSmokeGuard guard(o.egr_guard, s.dt_s);
+  MeasurementFilter filter(o.filter, s.dt_s);
   double w_last = s.fuel_mg[0];
   for (std::size_t k = 0; k < s.size(); ++k) {
     const double n = s.n_e_rpm[k];
@@ -57,6 +64,7 @@ Trace run_closed_loop(const grids::Grid& grid, grids::Plant& plant, LoopControll
     ControlInput ci;
     ci.x = Eigen::Vector2d(y.p_im_Pa * 1e-5, y.x_egr);
     if (noisy) ci.x += Eigen::Vector2d(o.noise_sd[0] * gauss(rng), o.noise_sd[1] * gauss(rng));
+    ci.x = filter.step(ci.x);
     ci.r = r;
     ci.r[1] *= guard.step(lambda_expected);
     ci.speed_rpm = n;
@@ -68,7 +76,8 @@ Trace run_closed_loop(const grids::Grid& grid, grids::Plant& plant, LoopControll
     }
     tr.rows.push_back(TraceRow{s.dt_s * static_cast<double>(k), n, w, r[0] * 1e5, r[1], y.p_im_Pa,
                                y.x_egr, u.u[0], u.u[1], u.u_ff[0], u.u_ff[1], y.lambda_O, y.p_em_Pa,
-                               u.flags, at.u_ss[1], limiter ? s.fuel_mg[k] : NAN, ci.r[1]});
+                               u.flags, at.u_ss[1], limiter ? s.fuel_mg[k] : NAN, y.M_e_Nm,
+                               limiter ? (s.fuel_mg[k] - w) * o.torque_per_mg : NAN, ci.r[1]});
     in = grids::PlantInputs{n, w, u.u[0], u.u[1]};
     y = plant.step(in, s.dt_s);
     if (o.progress && (k + 1) % per_tick == 0) o.progress->tick();

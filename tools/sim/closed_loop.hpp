@@ -25,6 +25,10 @@ struct TraceRow {
   double u_ss_vgt_pct;  // the steady VGT position u_ss(rho) (not in the CSV; for the metrics)
   double u_delta_demand_mg = NAN;  // the driver's fuel demand, before the smoke limiter (not in
                                    // the CSV; NAN: no limiter, u_delta_mg is the demand)
+  double M_e_Nm = NAN;             // the engine's brake torque (not in the CSV)
+  // The torque the smoke limiter withheld: the withheld fuel times the indicated torque per mg
+  // (LoopOptions::torque_per_mg; not in the CSV; NAN: no limiter or no figure for the engine).
+  double torque_withheld_Nm = NAN;
   // The x_egr set-point the controller was given: r_x_egr (the map's, what the errors are
   // measured against) times the EGR smoke guard's scale (LoopOptions::egr_guard); NAN: as r_x_egr.
   double r_x_egr_applied = NAN;
@@ -52,10 +56,20 @@ struct LoopOptions {
   // the set-point see the fuel actually injected. After a fuel cut (no fuel to scale) the first
   // sample is unlimited.
   double smoke_limiter_lambda = 0;
+  // The indicated torque of one mg of fuel at lambda_O >= 1 [Nm/mg]
+  // (engine::indicated_torque_per_mg), for TraceRow::torque_withheld_Nm; NAN: not known.
+  double torque_per_mg = NAN;
+  // The measurement filter between the engine and the controller
+  // (tools/sim/measurement_filter.hpp; time constants 0: none). The noise is added before it,
+  // as a sensor's is.
+  grids::MeasurementFilterSettings filter;
   // The x_egr set-point's smoke guard (tools/sim/egr_smoke_guard.hpp; disabled by default): the
   // controller gets r_x_egr lowered as the expected lambda_O nears the smoke limit.
   grids::EgrSmokeGuardSettings egr_guard;
 };
+
+// The config's ECU functions (grids::EcuSettings: smoke limiter, measurement filter) in `o`.
+void set_ecu(LoopOptions& o, const grids::EcuSettings& ecu);
 
 // `plant`: the engine (tools/engine/engine_plant.hpp) or any other grids::Plant (tests run the
 // LPV model itself). The plant starts in its steady state at rho_0 and u_ss(rho_0) (the grid's),

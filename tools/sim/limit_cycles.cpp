@@ -49,7 +49,9 @@ NodeCheck run_node(const grids::Grid& grid, const grids::GridPoint& p,
                                     offsets, grid.dt_s);
   engine::EnginePlant plant(params);
   const auto ctrl = make_explicit_controller(blob, source);
-  c.trace = run_closed_loop(grid, plant, *ctrl, Scheme::Fb, sc);
+  LoopOptions lo;
+  lo.filter = o.filter;
+  c.trace = run_closed_loop(grid, plant, *ctrl, Scheme::Fb, sc, lo);
   c.trace.impl = impl_name(Impl::Explicit);
   c.trace.scenario = "node (" + std::to_string(p.i) + "," + std::to_string(p.j) + ") " +
                      std::to_string(std::lround(p.n_e_rpm)) + " rpm " +

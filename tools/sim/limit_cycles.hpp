@@ -30,8 +30,11 @@ struct LimitCycleOptions {
   std::vector<Eigen::Vector2d> steps = {{0.03, 0}, {-0.03, 0}, {0, 0.015}, {0, -0.015}};
   OscillationOptions oscillation;          // 1 s moving average, judged after 3 s
   std::vector<std::pair<int, int>> nodes;  // (speed, fuel) indices; empty: every feasible node
-  bool quiet = false;                      // progress on stderr
-  unsigned threads = 0;                    // 0: default_threads()
+  // The measurement filter between engine and controller (LoopOptions::filter): the loop checked
+  // is the one the study runs (the CLI takes the grid config's ecu.measurement_filter).
+  grids::MeasurementFilterSettings filter;
+  bool quiet = false;    // progress on stderr
+  unsigned threads = 0;  // 0: default_threads()
 };
 
 // A set-point step as the node can take it: `offset` = scale * the step asked for.

@@ -112,6 +112,7 @@ nlohmann::json LimitCycleResult::to_json() const {
           {"segment_s", options.segment_s},
           {"still_s", options.oscillation.still_s},
           {"window_s", options.oscillation.window_s},
+          {"filter_tau_s", {options.filter.tau_p_im_s, options.filter.tau_x_egr_s}},
           {"steps", steps},
           {"feasible_nodes", feasible},
           {"checked_nodes", nodes.size()},
@@ -138,7 +139,12 @@ std::string LimitCycleResult::markdown() const {
     << fmt("%.0f", options.oscillation.still_s)
     << " s after each step, largest over the segments, in percent of the actuator's travel. A "
        "node oscillates above "
-    << fmt("%.2g", options.threshold_pct) << " %.\n\n"
+    << fmt("%.2g", options.threshold_pct) << " %. Measurement filter: "
+    << (options.filter.tau_p_im_s > 0 || options.filter.tau_x_egr_s > 0
+            ? "tau " + fmt("%.3f", options.filter.tau_p_im_s) + " s on p_im, " +
+                  fmt("%.3f", options.filter.tau_x_egr_s) + " s on x_egr"
+            : std::string("none"))
+    << ".\n\n"
     << "**" << osc.size() << " of " << nodes.size() << " checked nodes oscillate** (" << feasible
     << " feasible nodes in the grid).";
   if (!osc.empty()) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 #include "empc/empc.h"
@@ -16,6 +17,7 @@ constexpr double kFuelLimitedMg = 0.01;
 // A sample counts as guarded when the guard lowers r_x_egr by more than this: far above the
 // rounding of a scale of 1, far below any x_egr error the tables show.
 constexpr double kGuardedXegr = 1e-6;
+constexpr double kRadPerSPerRpm = std::numbers::pi / 30;  // engine speed rpm -> rad/s
 }  // namespace
 
 RunMetrics run_metrics(const Trace& t, const EngineLimits& lim, double dt, double vgt_max,
@@ -24,7 +26,7 @@ RunMetrics run_metrics(const Trace& t, const EngineLimits& lim, double dt, doubl
   if (t.rows.empty()) return m;
   m.lambda_min_seen = INFINITY;
   long fuelled = 0;
-  double demand = 0, withheld = 0;
+  double demand = 0, withheld = 0, work_demand = 0, work_withheld = 0;
   for (std::size_t k = 0; k < t.rows.size(); ++k) {
     const TraceRow& r = t.rows[k];
     m.e_p_im_bar += std::abs(r.p_im_Pa - r.r_p_im_Pa) * 1e-5;
@@ -48,6 +50,12 @@ RunMetrics run_metrics(const Trace& t, const EngineLimits& lim, double dt, doubl
       withheld += r.u_delta_demand_mg - r.u_delta_mg;
       if (r.u_delta_mg < r.u_delta_demand_mg - kFuelLimitedMg) m.fuel_limited_s += dt;
     }
+    if (std::isfinite(r.torque_withheld_Nm) && std::isfinite(r.M_e_Nm)) {
+      const double omega = r.n_e_rpm * kRadPerSPerRpm;
+      m.torque_withheld_max_Nm = std::max(m.torque_withheld_max_Nm, r.torque_withheld_Nm);
+      work_demand += std::max(0.0, r.M_e_Nm + r.torque_withheld_Nm) * omega * dt;
+      work_withheld += r.torque_withheld_Nm * omega * dt;
+    }
     if (k > 0) {
       m.travel_egr_pct += std::abs(r.u_egr_pct - t.rows[k - 1].u_egr_pct);
       m.travel_vgt_pct += std::abs(r.u_vgt_pct - t.rows[k - 1].u_vgt_pct);
@@ -64,6 +72,7 @@ RunMetrics run_metrics(const Trace& t, const EngineLimits& lim, double dt, doubl
   m.e_x_egr_fuelled = fuelled ? m.e_x_egr_fuelled / static_cast<double>(fuelled) : NAN;
   m.seconds = n * dt;
   m.fuel_deficit_pct = demand > 0 ? 100 * withheld / demand : 0;
+  m.work_withheld_pct = work_demand > 0 ? 100 * work_withheld / work_demand : 0;
   m.travel_egr_pct_per_s = m.travel_egr_pct / m.seconds;
   m.travel_vgt_pct_per_s = m.travel_vgt_pct / m.seconds;
   const Oscillation osc = measure_oscillation(t, dt, u_range);
@@ -88,6 +97,8 @@ nlohmann::json metrics_json(const RunMetrics& m) {
           {"vgt_open_s", m.vgt_open_s},
           {"fuel_limited_s", m.fuel_limited_s},
           {"fuel_deficit_pct", m.fuel_deficit_pct},
+          {"torque_withheld_max_Nm", m.torque_withheld_max_Nm},
+          {"work_withheld_pct", m.work_withheld_pct},
           {"e_x_egr_applied", m.e_x_egr_applied},
           {"egr_guard_s", m.egr_guard_s},
           {"travel_egr_pct", m.travel_egr_pct},

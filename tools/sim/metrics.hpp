@@ -35,6 +35,9 @@ struct RunMetrics {
   // With the smoke limiter (LoopOptions::smoke_limiter_lambda): seconds with less fuel than
   // demanded, and the fuel withheld in percent of the demand (the driver's lost torque).
   double fuel_limited_s = 0, fuel_deficit_pct = 0;
+  // ... and what it cost the driver: the largest torque withheld [Nm], and the withheld work
+  // (torque withheld times speed) in percent of the positive work the demand would have given.
+  double torque_withheld_max_Nm = 0, work_withheld_pct = 0;
   // With the EGR smoke guard (LoopOptions::egr_guard): e_x_egr is measured against the map's
   // set-point (the driver's); this is the same against the lowered one the controller was
   // given, and egr_guard_s the seconds it was lowered.

@@ -143,6 +143,11 @@ grids::SetpointSettings grid_setpoint_settings(const grids::Grid& grid) {
   return c ? c->setpoint : grids::SetpointSettings{};
 }
 
+grids::EcuSettings grid_ecu_settings(const grids::Grid& grid) {
+  const std::optional<grids::GridConfig> c = grid_config_of(grid);
+  return c ? c->ecu : grids::EcuSettings{};
+}
+
 namespace {
 
 // What every run of the study shares: the grid, the engines of the cases, the scenario and the
@@ -153,6 +158,7 @@ struct StudySetup {
   Scenario scenario;
   EngineLimits limits;
   grids::EgrSmokeGuardSettings egr_guard;
+  grids::EcuSettings ecu;
   std::vector<std::uint8_t> blob;      // the explicit controllers (explicit impl or compare)
   std::unique_ptr<OnlineGrid> online;  // the online controllers (online impl or compare)
   Impl other = Impl::Online;           // the implementation the compare runs besides o.impl
@@ -172,6 +178,9 @@ void setup_study(const StudyOptions& o, StudySetup& s) {
                              ScenarioContext{&s.grid, o.seed});
   s.limits = o.limits ? *o.limits : grid_limits(s.grid);
   s.egr_guard = o.egr_guard ? *o.egr_guard : grid_setpoint_settings(s.grid).egr_smoke_guard;
+  s.ecu = grid_ecu_settings(s.grid);
+  if (o.smoke_limiter) s.ecu.smoke_limiter = *o.smoke_limiter;
+  if (o.filter) s.ecu.measurement_filter = *o.filter;
 
   if (o.impl == Impl::Explicit || o.compare) {
     if (o.blob.empty())
@@ -231,8 +240,12 @@ void run_jobs(const StudyOptions& o, const StudySetup& s, std::vector<Job>& jobs
         std::unique_ptr<LoopController> ctrl = controller(j.impl), shadow;
         LoopOptions lo;
         if (!j.at_node) lo.progress = &progress;
-        if (!j.at_node) lo.smoke_limiter_lambda = o.smoke_limiter_lambda;
-        if (!j.at_node) lo.egr_guard = s.egr_guard;
+        // The held runs compare two implementations' laws: nothing between engine and controller.
+        if (!j.at_node) {
+          lo.egr_guard = s.egr_guard;
+          set_ecu(lo, s.ecu);
+          lo.torque_per_mg = engine::indicated_torque_per_mg(s.params[j.case_index]);
+        }
         if (j.shadowed) {
           shadow = controller(s.other);
           lo.shadow = shadow.get();
@@ -260,7 +273,7 @@ StudyResult collect_result(const StudyOptions& o, const StudySetup& s,
   StudyResult r;
   r.scenario = o.scenario;
   r.impl = impl_name(o.impl);
-  r.smoke_limiter_lambda = o.smoke_limiter_lambda;
+  r.ecu = s.ecu;
   r.egr_guard = s.egr_guard;
   if (o.smoke_floor) r.smoke_floor = smoke_floor(s.grid, s.nominal, s.scenario, s.limits);
   auto rows_of = [&](std::size_t c, Impl impl) {

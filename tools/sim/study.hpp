@@ -27,8 +27,11 @@ struct StudyOptions {
   std::filesystem::path cycle;       // empty: the shipped WHTC
   std::filesystem::path out_dir;
   std::string scenario = "whtc";
-  unsigned long seed = 1;           // of the random scenario
-  double smoke_limiter_lambda = 0;  // LoopOptions::smoke_limiter_lambda (0: off)
+  unsigned long seed = 1;  // of the random scenario
+  // The ECU functions in the loop (LoopOptions::smoke_limiter_lambda, LoopOptions::filter);
+  // empty: the `ecu` section of the grid's config (grid_ecu_settings).
+  std::optional<grids::SmokeLimiterSettings> smoke_limiter;
+  std::optional<grids::MeasurementFilterSettings> filter;
   // The x_egr set-point's smoke guard (LoopOptions::egr_guard); empty: the `setpoint` section
   // of the grid's config (grid_setpoint_settings).
   std::optional<grids::EgrSmokeGuardSettings> egr_guard;
@@ -71,7 +74,7 @@ struct CompareRow {
 
 struct StudyResult {
   std::string scenario, impl;
-  double smoke_limiter_lambda = 0;
+  grids::EcuSettings ecu;                  // as the runs had it
   grids::EgrSmokeGuardSettings egr_guard;  // as the runs had it
   std::vector<SchemeRow> schemes;          // fb, lut-ff, mpc-ff
   std::vector<CompareRow> compare;         // with compare
@@ -99,5 +102,7 @@ EngineLimits grid_limits(const grids::Grid& grid);
 // The closed-loop set-point management of a grid's config, found as grid_limits finds the limits
 // (the defaults, guard disabled, when no config can be read).
 grids::SetpointSettings grid_setpoint_settings(const grids::Grid& grid);
+// The same for the ECU functions in the loop (the defaults, all off, when no config can be read).
+grids::EcuSettings grid_ecu_settings(const grids::Grid& grid);
 
 }  // namespace empc::sim

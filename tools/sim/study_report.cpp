@@ -83,16 +83,36 @@ nlohmann::json guard_json(const grids::EgrSmokeGuardSettings& g) {
           {"recover_per_s", g.recover_per_s}};
 }
 
-// The fuel the smoke limiter withheld and what the EGR smoke guard did, one sentence each.
+nlohmann::json ecu_json(const grids::EcuSettings& e) {
+  return {{"smoke_limiter",
+           {{"enabled", e.smoke_limiter.enabled}, {"lambda_min", e.smoke_limiter.lambda_min}}},
+          {"measurement_filter",
+           {{"tau_p_im_s", e.measurement_filter.tau_p_im_s},
+            {"tau_x_egr_s", e.measurement_filter.tau_x_egr_s}}}};
+}
+
+// The ECU functions of the runs (smoke limiter: what it withheld; measurement filter) and what
+// the EGR smoke guard did, one sentence each.
 void limiter_markdown(std::ostringstream& o, const StudyResult& r) {
-  if (r.smoke_limiter_lambda > 0) {
-    o << "\nWith the smoke limiter (fuel at most what gives lambda_O = "
-      << fmt("%.2f", r.smoke_limiter_lambda) << "): ";
+  const grids::SmokeLimiterSettings& sl = r.ecu.smoke_limiter;
+  if (sl.enabled) {
+    o << "\nSmoke limiter on (fuel at most what gives lambda_O = " << fmt("%.2f", sl.lambda_min)
+      << " at the present charge): ";
     for (const SchemeRow& s : r.schemes)
       o << s.scheme << " fuel limited " << fmt("%.1f", s.m.fuel_limited_s) << " s, "
-        << fmt("%.2f", s.m.fuel_deficit_pct) << " % of the fuel withheld"
+        << fmt("%.2f", s.m.fuel_deficit_pct) << " % of the fuel and "
+        << fmt("%.2f", s.m.work_withheld_pct) << " % of the positive work withheld (at most "
+        << fmt("%.0f", s.m.torque_withheld_max_Nm) << " Nm)"
         << (s.scheme == "mpc-ff" ? ".\n" : "; ");
+  } else {
+    o << "\nSmoke limiter: off (the engine gets the demanded fuel).\n";
   }
+  const grids::MeasurementFilterSettings& mf = r.ecu.measurement_filter;
+  if (mf.tau_p_im_s > 0 || mf.tau_x_egr_s > 0)
+    o << "\nMeasurement filter: first-order low-pass, tau " << fmt("%.3f", mf.tau_p_im_s)
+      << " s on p_im, " << fmt("%.3f", mf.tau_x_egr_s) << " s on x_egr.\n";
+  else
+    o << "\nMeasurement filter: none (the controllers get the measurement as it is).\n";
   const grids::EgrSmokeGuardSettings& g = r.egr_guard;
   if (!g.enabled) {
     o << "\nEGR smoke guard: off (the controllers get the map's x_egr set-point).\n";
@@ -131,7 +151,7 @@ void robustness_markdown(std::ostringstream& o, const std::vector<RobustCase>& c
 nlohmann::json StudyResult::to_json() const {
   nlohmann::json j = {{"scenario", scenario},
                       {"impl", impl},
-                      {"smoke_limiter_lambda", smoke_limiter_lambda},
+                      {"ecu", ecu_json(ecu)},
                       {"egr_guard", guard_json(egr_guard)},
                       {"schemes", rows_json(schemes)},
                       {"paper_ordering", {{"p_im", ordering_p_im}, {"x_egr", ordering_x_egr}}},

@@ -45,6 +45,7 @@ class TrainingRunner {
                           o.seed)),
         limits_(grid_limits(grid)),
         guard_(grid_setpoint_settings(grid).egr_smoke_guard),
+        ecu_(grid_ecu_settings(grid)),
         options_(o) {}
 
   // Every scenario's figures; a failed run (formulation rejects the weights, the engine throws)
@@ -70,6 +71,7 @@ class TrainingRunner {
             auto ctrl = make_online_controller(*online, options_.impl);
             LoopOptions lo;
             lo.egr_guard = guard_;  // the set-point management the study runs with
+            set_ecu(lo, ecu_);      // and its smoke limiter and measurement filter
             const Trace t = run_closed_loop(grid, plant, *ctrl, scheme, set_[i], lo);
             f[i].m = run_metrics(t, limits_, set_[i].dt_s, online->skeleton.u_max[1],
                                  actuator_range(grid));
@@ -95,6 +97,7 @@ class TrainingRunner {
   std::vector<Scenario> set_;
   EngineLimits limits_;
   grids::EgrSmokeGuardSettings guard_;
+  grids::EcuSettings ecu_;
   TuningOptions options_;
 };
 
