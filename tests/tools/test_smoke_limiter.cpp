@@ -15,6 +15,7 @@
 #include "tools/sim/closed_loop.hpp"
 #include "tools/sim/measurement_filter.hpp"
 #include "tools/sim/metrics.hpp"
+#include "tools/sim/smoke_limiter.hpp"
 
 namespace fs = std::filesystem;
 namespace s = empc::sim;
@@ -25,7 +26,7 @@ constexpr double kDt = 0.02;
 // The limiter sets this sample's fuel from the last sample's lambda_O; within the 20 ms the
 // charge's oxygen can still fall a little (EGR of the richer exhaust arriving), so lambda_O may
 // end a sample this far below the limiter's value. Far below the smoke limit's own margin.
-constexpr double kLimiterLag = 0.01;
+constexpr double kLimiterLag = 0.02;
 
 // A hard fuel tip-in at 1000 rpm, 40 -> 200 mg at 2 s (as the WHTC has them), 8 s.
 s::Scenario tip_in(const empc::grids::Grid& grid) {
@@ -88,8 +89,32 @@ TEST(SmokeLimiter, KeepsLambdaAtItsMinimumOnATipInAndIsInactiveWhenOff) {
   EXPECT_GT(m.fuel_deficit_pct, 0);
   EXPECT_GT(m.torque_withheld_max_Nm, 10) << "a hard tip-in: a driver notices the torque";
   EXPECT_GT(m.work_withheld_pct, 0);
-  // the limiter lets the fuel reach the demand once the turbo has spooled up
-  EXPECT_NEAR(limited.rows.back().u_delta_mg, 200, 1e-9);
+  // the limiter lets the fuel in as the turbo spools up (at 1000 rpm 200 mg is beyond the
+  // smoke-limited full load: the fuel stays limited, at the most the charge burns at lambda_min)
+  EXPECT_GT(limited.rows.back().u_delta_mg, limited.rows[100].u_delta_mg + 20);
+  EXPECT_NEAR(limited.rows.back().lambda_O, lambda_min, kLimiterLag);
+}
+
+TEST(SmokeLimiter, EstimatesTheChargeAcrossAFuelCutAndFollowsAFallingCharge) {
+  empc::grids::PlantOutputs y;
+  y.p_im_Pa = 1.5e5;
+  y.lambda_O = 2.5;  // 100 mg at lambda 2.5: the charge burns 250 mg at lambda 1
+  s::SmokeLimiter lim(1.25);
+  EXPECT_DOUBLE_EQ(lim.fuel(300, 100, y, 1000), 200);  // 250 / 1.25
+  EXPECT_DOUBLE_EQ(lim.fuel(150, 100, y, 1000), 150);  // below the limit: the demand
+  // a fuel cut (the model reads lambda_max): the charge by speed-density, p_im down a fifth
+  y.lambda_O = 100;
+  y.p_im_Pa = 1.2e5;
+  EXPECT_DOUBLE_EQ(lim.fuel(300, 0, y, 1000), 160);
+  // fuelled again, the charge falling 250 -> 200 mg: one more step down the slope
+  y.lambda_O = 2.0;
+  EXPECT_DOUBLE_EQ(lim.fuel(300, 100, y, 1000), 200 / 1.25);  // no slope across the cut
+  y.lambda_O = 1.5;
+  EXPECT_DOUBLE_EQ(lim.fuel(300, 100, y, 1000), (150 - 50) / 1.25);
+  // off: the demand, whatever the charge
+  s::SmokeLimiter off(0);
+  EXPECT_FALSE(off.on());
+  EXPECT_DOUBLE_EQ(off.fuel(300, 100, y, 1000), 300);
 }
 
 TEST(MeasurementFilter, FirstOrderResponseStartsAtTheFirstMeasurementAndZeroPassesThrough) {

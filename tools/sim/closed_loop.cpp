@@ -10,17 +10,13 @@
 #include "grids/lpv.hpp"
 #include "tools/sim/egr_smoke_guard.hpp"
 #include "tools/sim/measurement_filter.hpp"
+#include "tools/sim/smoke_limiter.hpp"
 
 namespace empc::sim {
 
 const char* const kTraceCsvHeader =
     "t_s,n_e_rpm,u_delta_mg,r_p_im_Pa,r_x_egr,p_im_Pa,x_egr,u_egr_pct,u_vgt_pct,u_ff_egr_pct,"
     "u_ff_vgt_pct,lambda_O,p_em_Pa,status,r_x_egr_applied";
-
-double smoke_limited_fuel(double demand_mg, double last_mg, double lambda_O, double lambda_limit) {
-  if (!(last_mg > 0) || !std::isfinite(lambda_O)) return demand_mg;
-  return std::min(demand_mg, last_mg * lambda_O / lambda_limit);
-}
 
 void set_ecu(LoopOptions& o, const grids::EcuSettings& ecu) {
   o.smoke_limiter_lambda = ecu.smoke_limiter.enabled ? ecu.smoke_limiter.lambda_min : 0;
@@ -47,15 +43,13 @@ Trace run_closed_loop(const grids::Grid& grid, grids::Plant& plant, LoopControll
   const bool noisy = (o.noise_sd.array() > 0).any();
   const std::size_t per_tick = std::max<std::size_t>(1, std::lround(1.0 / s.dt_s));
   tr.rows.reserve(s.size());
-  const bool limiter = o.smoke_limiter_lambda > 0;
+  SmokeLimiter limiter(o.smoke_limiter_lambda);
   EgrSmokeGuard guard(o.egr_guard, s.dt_s);
   MeasurementFilter filter(o.filter, s.dt_s);
   double w_last = s.fuel_mg[0];
   for (std::size_t k = 0; k < s.size(); ++k) {
     const double n = s.n_e_rpm[k];
-    const double w =
-        limiter ? smoke_limited_fuel(s.fuel_mg[k], w_last, y.lambda_O, o.smoke_limiter_lambda)
-                : s.fuel_mg[k];
+    const double w = limiter.fuel(s.fuel_mg[k], w_last, y, n);
     const double lambda_expected = expected_lambda(y.lambda_O, w_last, w);
     w_last = w;
     const grids::LpvPoint at = grids::interpolate(grid, n, w);
@@ -76,8 +70,8 @@ Trace run_closed_loop(const grids::Grid& grid, grids::Plant& plant, LoopControll
     }
     tr.rows.push_back(TraceRow{s.dt_s * static_cast<double>(k), n, w, r[0] * 1e5, r[1], y.p_im_Pa,
                                y.x_egr, u.u[0], u.u[1], u.u_ff[0], u.u_ff[1], y.lambda_O, y.p_em_Pa,
-                               u.flags, at.u_ss[1], limiter ? s.fuel_mg[k] : NAN, y.M_e_Nm,
-                               limiter ? (s.fuel_mg[k] - w) * o.torque_per_mg : NAN, ci.r[1]});
+                               u.flags, at.u_ss[1], limiter.on() ? s.fuel_mg[k] : NAN, y.M_e_Nm,
+                               limiter.on() ? (s.fuel_mg[k] - w) * o.torque_per_mg : NAN, ci.r[1]});
     in = grids::PlantInputs{n, w, u.u[0], u.u[1]};
     y = plant.step(in, s.dt_s);
     if (o.progress && (k + 1) % per_tick == 0) o.progress->tick();

@@ -49,12 +49,9 @@ struct LoopOptions {
   // its commands do not reach the plant, they are only compared (Trace::shadow_max_du_pct). So
   // the difference between two implementations is measured without the loop amplifying it.
   LoopController* shadow = nullptr;
-  // Smoke limiter (0: off): as an ECU limits the injected fuel by the air charge, the fuel of
-  // sample k is at most the last sample's fuel times lambda_O / smoke_limiter_lambda, which is
-  // exactly the fuel that gives lambda_O = smoke_limiter_lambda at the cylinders' current oxygen
-  // flow (lambda_O is inversely proportional to the fuel at a given charge). The controller and
-  // the set-point see the fuel actually injected. After a fuel cut (no fuel to scale) the first
-  // sample is unlimited.
+  // Smoke limiter (0: off; tools/sim/smoke_limiter.hpp): as an ECU limits the injected fuel by
+  // the air charge, the fuel is at most what keeps lambda_O at smoke_limiter_lambda given the
+  // estimated oxygen of the charge. The controller and the set-point see the fuel injected.
   double smoke_limiter_lambda = 0;
   // The indicated torque of one mg of fuel at lambda_O >= 1 [Nm/mg]
   // (engine::indicated_torque_per_mg), for TraceRow::torque_withheld_Nm; NAN: not known.
@@ -76,10 +73,6 @@ void set_ecu(LoopOptions& o, const grids::EcuSettings& ecu);
 // the controller bumplessly at that command. InputError if the engine throws (a non-finite input).
 Trace run_closed_loop(const grids::Grid& grid, grids::Plant& plant, LoopController& controller,
                       Scheme scheme, const Scenario& scenario, const LoopOptions& options = {});
-
-// The smoke limiter's fuel (LoopOptions::smoke_limiter_lambda): the demand, at most the fuel that
-// puts lambda_O at `lambda_limit` given that `last_mg` gave `lambda_O`.
-double smoke_limited_fuel(double demand_mg, double last_mg, double lambda_O, double lambda_limit);
 
 // The CSV: header "t_s,n_e_rpm,u_delta_mg,r_p_im_Pa,r_x_egr,p_im_Pa,x_egr,u_egr_pct,u_vgt_pct,
 // u_ff_egr_pct,u_ff_vgt_pct,lambda_O,p_em_Pa,status,r_x_egr_applied" and one row per sample
