@@ -40,7 +40,15 @@ grids::EcuSettings resolve_ecu(const EcuCliOptions& o, const grids::Grid& grid,
                                const std::string& command) {
   grids::EcuSettings e = sim::grid_ecu_settings(grid);
   if (o.smoke_limiter != "config") e.smoke_limiter.enabled = o.smoke_limiter == "on";
-  if (o.smoke_limiter_lambda > 0) e.smoke_limiter.lambda_min = o.smoke_limiter_lambda;
+  if (o.smoke_limiter_lambda > 0) {
+    const double floor = sim::grid_limits(grid).lambda_min;
+    if (o.smoke_limiter_lambda < floor)
+      throw Exit(kExitUsage, command +
+                                 ": --smoke-limiter-lambda: expected a value at or above "
+                                 "the smoke limit lambda_min = " +
+                                 std::to_string(floor));
+    e.smoke_limiter.lambda_min = o.smoke_limiter_lambda;
+  }
   if (!o.filter_tau.empty()) {
     if (o.filter_tau.size() > 2)
       throw Exit(kExitUsage, command + ": --filter-tau: expected TAU or TAU_P_IM,TAU_X_EGR");
