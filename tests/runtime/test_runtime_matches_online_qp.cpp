@@ -61,11 +61,13 @@ TEST(RuntimeMatchesOnlineQp, ClosedLoopAtAGridNodeFloat64) {
   expl::OnlineMpc fb(expl::MpcKind::Fb, m, m.design), ff(expl::MpcKind::Ff, m, m.design);
   const mpqp::Problem& P = fb.condensed().problem;
   const Eigen::LLT<Eigen::MatrixXd> llt(P.H);
+  const mpqp::Problem& Pf = ff.condensed().problem;
+  const Eigen::LLT<Eigen::MatrixXd> llt_ff(Pf.H);
   for (const int mode : {EMPC_MODE_FB, EMPC_MODE_MPC_FF}) {
     fb.reset_warm_start();
     ff.reset_warm_start();
     const std::vector<Recorded> rec = closed_loop(blob, p, m, mode);
-    int compared = 0, constrained = 0, saturated = 0;
+    int compared = 0, constrained = 0, saturated = 0;  // constrained: FB or FF QP
     double worst = 0;
     for (std::size_t k = 0; k < rec.size(); ++k) {
       const Recorded& s = rec[k];
@@ -95,6 +97,9 @@ TEST(RuntimeMatchesOnlineQp, ClosedLoopAtAGridNodeFloat64) {
               std::max(std::abs(u_ff[0] - s.out.u_ff[0]), std::abs(u_ff[1] - s.out.u_ff[1]));
           worst = std::max(worst, e);
           EXPECT_LE(e, 1e-9) << "FF, step " << k;
+          const Eigen::VectorXd th_ff = expl::ff_theta(m, x_ff, r);
+          const Eigen::Vector2d free_ff = -llt_ff.solve(Pf.f + Pf.F * th_ff).head<2>();
+          if ((st.move - free_ff).cwiseAbs().maxCoeff() > 1e-6) ++constrained;
         }
       }
       const Eigen::Vector2d ff_prev =
@@ -118,7 +123,8 @@ TEST(RuntimeMatchesOnlineQp, ClosedLoopAtAGridNodeFloat64) {
     }
     // The comparison covers a good part of the run (the larger set-point steps take theta_ff
     // outside the compiled box, where the runtime clamps and the QP does not), and the
-    // constraints were active in a good part of it.
+    // constraints were active in a good part of it: in FB mode in the FB QP, with the FF MPC in
+    // either QP (the FF MPC takes the set-point steps, so the FB QP is then seldom constrained).
     EXPECT_GE(compared, 250) << "mode " << mode;
     EXPECT_GE(constrained, 50) << "mode " << mode;
     RecordProperty(mode == EMPC_MODE_FB ? "fb_max_error" : "mpc_ff_max_error",
