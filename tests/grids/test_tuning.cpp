@@ -10,6 +10,7 @@
 #include "grids/grid_config.hpp"
 #include "grids/tuning_regions.hpp"
 #include "grids/weights_file.hpp"
+#include "tests/support/config_rejects.hpp"
 
 namespace g = empc::grids;
 
@@ -91,17 +92,8 @@ TEST(Tuning, RejectsGapsOverlapsWrongCountsAndIndefiniteWeights) {
 TEST(GridConfig, EgrDrivingPressureBoundIsValidated) {
   const nlohmann::json base = empc::JsonReader::from_file(kDefault).doc();
   const auto path = std::filesystem::temp_directory_path() / "empc_test_dp_egr_min.json";
-  const auto rejected = [&](const nlohmann::json& doc) -> std::string {
-    {
-      std::ofstream out(path);
-      out << doc.dump(1);
-    }
-    try {
-      (void)g::load_grid_config(path);
-    } catch (const empc::InputError& e) {
-      return e.what();
-    }
-    return "";
+  const auto rejected = [&](const nlohmann::json& doc) {
+    return empc::test::config_error(doc, path);
   };
   nlohmann::json doc = base;
   doc["calibration"]["dp_egr_min_bar"] = 0.1;
@@ -164,17 +156,8 @@ TEST(GridConfig, BoostMarginAndEgrMinimumAreValidated) {
   const nlohmann::json base = empc::JsonReader::from_file(kDefault).doc();
   const auto path = std::filesystem::temp_directory_path() /
                     ("empc_test_boost_margin_" + std::to_string(::getpid()) + ".json");
-  const auto rejected = [&](const nlohmann::json& doc) -> std::string {
-    {
-      std::ofstream out(path);
-      out << doc.dump(1);
-    }
-    try {
-      (void)g::load_grid_config(path);
-    } catch (const empc::InputError& e) {
-      return e.what();
-    }
-    return "";
+  const auto rejected = [&](const nlohmann::json& doc) {
+    return empc::test::config_error(doc, path);
   };
   const g::GridConfig c = g::load_grid_config(kDefault);
   // the boost bound is the MPC's own limit, copied from limits

@@ -10,6 +10,7 @@
 #include "common/error.hpp"
 #include "grids/grid_config.hpp"
 #include "sim_test_support.hpp"
+#include "tests/support/config_rejects.hpp"
 #include "tools/engine/engine_plant.hpp"
 #include "tools/sim/closed_loop.hpp"
 #include "tools/sim/egr_smoke_guard.hpp"
@@ -70,18 +71,9 @@ TEST(EgrSmokeGuard, ConfigSectionIsReadAndBadValuesNameFileAndField) {
   const empc::grids::GridConfig c = empc::grids::load_grid_config(shipped);
   EXPECT_GT(c.setpoint.egr_smoke_guard.lambda_full, c.setpoint.egr_smoke_guard.lambda_zero);
   nlohmann::json j = nlohmann::json::parse(empc::read_file(shipped));
-  const fs::path bad = fs::temp_directory_path() /
-                       ("empc_test_guard_config_" + std::to_string(::getpid()) + ".json");
+  const fs::path bad = empc::test::config_file("guard_config");
   const auto expect_error = [&](const nlohmann::json& cfg, const std::string& field) {
-    empc::write_file_atomic(bad, cfg.dump(2));
-    try {
-      empc::grids::load_grid_config(bad);
-      ADD_FAILURE() << "no error for " << field;
-    } catch (const empc::InputError& e) {
-      const std::string what = e.what();
-      EXPECT_NE(what.find(bad.string()), std::string::npos) << what;
-      EXPECT_NE(what.find(field), std::string::npos) << what;
-    }
+    empc::test::expect_config_rejected(cfg, field, bad);
   };
   nlohmann::json inverted = j;
   inverted["setpoint"]["egr_smoke_guard"]["lambda_full"] = 1.1;  // below lambda_zero
