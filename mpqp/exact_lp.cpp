@@ -1,5 +1,7 @@
 #include "mpqp/exact_lp.hpp"
 
+#include "mpqp/exact_lp_certificate.hpp"
+
 // CGAL's QP headers are heavy: they are included here only.
 #include <CGAL/Gmpzf.h>
 #include <CGAL/QP_functions.h>
@@ -10,6 +12,14 @@ namespace empc::mpqp {
 ExactLpAnswer exact_max_compare(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
                                 const std::vector<int>& rows, const Eigen::VectorXd& c,
                                 double rhs) {
+  // Most questions are far from their threshold: a floating-point answer proven exactly.
+  if (const auto proven = certified_max_compare(A, b, rows, c, rhs)) return *proven;
+  return exact_max_compare_solver(A, b, rows, c, rhs);
+}
+
+ExactLpAnswer exact_max_compare_solver(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                                       const std::vector<int>& rows, const Eigen::VectorXd& c,
+                                       double rhs) {
   using ET = CGAL::Gmpzf;
   // Free variables, rows "<=".
   CGAL::Quadratic_program<double> lp(CGAL::SMALLER, false, 0.0, false, 0.0);

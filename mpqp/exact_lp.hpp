@@ -9,8 +9,14 @@ namespace empc::mpqp {
 
 enum class ExactLpAnswer { AtMost, Above, Infeasible, Unbounded };
 
-// Compares max c'x s.t. A_r x <= b_r (r in `rows`, x free) with `rhs`, exactly.
+// Compares max c'x s.t. A_r x <= b_r (r in `rows`, x free) with `rhs`, exactly: a floating-point
+// answer proven exactly when there is one (exact_lp_certificate.hpp), else the exact solver.
 ExactLpAnswer exact_max_compare(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
                                 const std::vector<int>& rows, const Eigen::VectorXd& c, double rhs);
+
+// The same answer from CGAL's solver alone (milliseconds; the tests compare the two).
+ExactLpAnswer exact_max_compare_solver(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                                       const std::vector<int>& rows, const Eigen::VectorXd& c,
+                                       double rhs);
 
 }  // namespace empc::mpqp

@@ -101,6 +101,14 @@ inline constexpr double kFloatRadiusMargin = 1e-9;
 // identically satisfied or violated, as b decides.
 inline constexpr double kZeroLpRow = 1e-12;
 
+// ---- The exact LP's certified fast path (exact_lp_certificate.cpp)
+// A set whose Chebyshev radius (unit rows) is below this is left to the exact LP: too flat for
+// the floating-point solve to give a point that is inside it exactly.
+inline constexpr double kCertifiedMinRadius = 1e-12;
+// The floating-point optimum pulled towards the centre by these fractions until it lies inside
+// the rows exactly (its tight rows may round either way).
+inline constexpr double kCertifiedPulls[] = {0.0, 1e-12, 1e-9, 1e-6};
+
 // ---- LPs, rays and slices (lp.cpp, polytope.cpp, slice.cpp)
 // ---------------------------------------
 
