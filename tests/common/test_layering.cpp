@@ -15,7 +15,7 @@ namespace {
 namespace fs = std::filesystem;
 
 // The layer of a project path: its folder, and for explicit/ its stage. Files at explicit/'s top
-// are the foundation (the table type, tolerances, the dense LP) except the driver compile_grid
+// are the foundation (the table type, tolerances) except the driver compile_grid
 // and its report's JSON, which come after the blob stage. -1: not a library file.
 int layer(const std::string& path) {
   static const std::vector<std::pair<std::string, int>> prefixes = {
@@ -26,7 +26,7 @@ int layer(const std::string& path) {
       {"mpqp/", 2},
       {"explicit/controller_table.hpp", 3},
       {"explicit/tolerances.hpp", 3},
-      {"explicit/detail/", 3},
+
       {"explicit/formulate/", 4},
       {"explicit/reduce/", 5},
       {"explicit/locate/", 6},
