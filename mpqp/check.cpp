@@ -465,24 +465,12 @@ class Checker {
     A << S_.A[i], S_.A[j];
     bb << S_.b[i], S_.b[j];
     const Ball ball = chebyshev_ball(A, bb, x0_[i], kRadiusCap);
-    const bool overlap = ball.held ? ball.radius > kOverlapMargin : exact_overlap(A, bb);
+    // A ball the float LP could not hold (rows parallel to 1e-12 around a sliver) is decided
+    // exactly on the doubles.
+    const bool overlap = ball.held ? ball.radius > kOverlapMargin
+                                   : exact_holds_ball_above(A, bb, kOverlapMargin, kRadiusCap);
     if (overlap) record_overlap(i, j, ball);
     return overlap;
-  }
-
-  // Whether {A s <= b} holds a ball of radius above the margin, decided exactly on the doubles:
-  // for the pairs where the float Chebyshev LP could not hold its answer (rows parallel to
-  // 1e-12 around a sliver).
-  static bool exact_overlap(const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
-    const Eigen::Index m = A.rows(), d = A.cols();
-    Eigen::MatrixXd Ar(m + 1, d + 1);
-    Eigen::VectorXd br(m + 1), c = Eigen::VectorXd::Zero(d + 1);
-    Ar << A, Eigen::VectorXd::Ones(m), Eigen::RowVectorXd::Zero(d), 1.0;
-    br << b, kRadiusCap;
-    c(d) = 1.0;
-    std::vector<int> rows(static_cast<std::size_t>(m + 1));
-    for (std::size_t r = 0; r < rows.size(); ++r) rows[r] = static_cast<int>(r);
-    return exact_max_compare(Ar, br, rows, c, kOverlapMargin) == ExactLpAnswer::Above;
   }
 
   void record_overlap(int i, int j, const Ball& ball) {

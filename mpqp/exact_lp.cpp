@@ -41,4 +41,17 @@ ExactLpAnswer exact_max_compare_solver(const Eigen::MatrixXd& A, const Eigen::Ve
   return value >= threshold ? ExactLpAnswer::AtMost : ExactLpAnswer::Above;
 }
 
+bool exact_holds_ball_above(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, double r,
+                            double cap) {
+  const Eigen::Index m = A.rows(), d = A.cols();
+  Eigen::MatrixXd Ar(m + 1, d + 1);
+  Eigen::VectorXd br(m + 1), c = Eigen::VectorXd::Zero(d + 1);
+  Ar << A, Eigen::VectorXd::Ones(m), Eigen::RowVectorXd::Zero(d), 1.0;
+  br << b, cap;
+  c(d) = 1.0;
+  std::vector<int> rows(static_cast<std::size_t>(m + 1));
+  for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = static_cast<int>(i);
+  return exact_max_compare(Ar, br, rows, c, r) == ExactLpAnswer::Above;
+}
+
 }  // namespace empc::mpqp

@@ -19,4 +19,9 @@ ExactLpAnswer exact_max_compare_solver(const Eigen::MatrixXd& A, const Eigen::Ve
                                        const std::vector<int>& rows, const Eigen::VectorXd& c,
                                        double rhs);
 
+// Whether {A x <= b} (unit rows) holds a ball of radius above r (r < cap), exactly: the
+// Chebyshev LP max rho s.t. A x + rho <= b, rho <= cap, compared with r.
+bool exact_holds_ball_above(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, double r,
+                            double cap);
+
 }  // namespace empc::mpqp

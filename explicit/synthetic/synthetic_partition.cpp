@@ -21,6 +21,16 @@ struct RawCell {
   std::vector<double> b;
 };
 
+// Cell i becomes its part with a'x <= b; the part with a'x >= b is appended.
+void split(std::vector<RawCell>& cells, std::size_t i, const Eigen::VectorXd& a, double b) {
+  RawCell other = cells[i];
+  cells[i].a.push_back(a);
+  cells[i].b.push_back(b);
+  other.a.push_back(-a);
+  other.b.push_back(-b);
+  cells.push_back(std::move(other));
+}
+
 void load(DenseLp& lp, const RawCell& cell, const Eigen::VectorXd& lb, const Eigen::VectorXd& ub,
           int skip = -1) {
   lp.reset(static_cast<int>(lb.size()), lb.data(), ub.data());
@@ -58,12 +68,7 @@ void arrange(std::vector<RawCell>& cells, int planes, const Eigen::VectorXd& lb,
     const std::size_t n = cells.size();
     for (std::size_t i = 0; i < n; ++i) {
       if (!cut[i]) continue;
-      RawCell other = cells[i];
-      cells[i].a.push_back(a);
-      cells[i].b.push_back(b);
-      other.a.push_back(-a);
-      other.b.push_back(-b);
-      cells.push_back(std::move(other));
+      split(cells, i, a, b);
     }
   }
 }
@@ -104,12 +109,7 @@ void cut_locally(std::vector<RawCell>& cells, int cuts, const Eigen::VectorXd& l
     for (int j = 0; j < p; ++j) a(j) = normal(rng);
     a.normalize();
     const double b = a.dot(centre[i]) + 0.5 * radius * unit(rng);
-    RawCell other = cells[i];
-    cells[i].a.push_back(a);
-    cells[i].b.push_back(b);
-    other.a.push_back(-a);
-    other.b.push_back(-b);
-    cells.push_back(std::move(other));
+    split(cells, i, a, b);
     centre.emplace_back();
     for (std::size_t c : {i, cells.size() - 1}) {
       const double r = chebyshev(lp, cells[c], lb, ub, &centre[c]);

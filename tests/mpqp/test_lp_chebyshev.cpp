@@ -40,19 +40,6 @@ Pair load_pair() {
   return p;
 }
 
-// Whether {A x <= b} holds a ball of radius above r, decided exactly on the doubles.
-bool exactly_holds_ball_above(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, double r) {
-  const Eigen::Index m = A.rows(), d = A.cols();
-  Eigen::MatrixXd Ar(m + 1, d + 1);
-  Eigen::VectorXd br(m + 1), c = Eigen::VectorXd::Zero(d + 1);
-  Ar << A, Eigen::VectorXd::Ones(m), Eigen::RowVectorXd::Zero(d), 1.0;
-  br << b, 1.0;
-  c(d) = 1.0;
-  std::vector<int> rows(static_cast<std::size_t>(m + 1));
-  for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = static_cast<int>(i);
-  return exact_max_compare(Ar, br, rows, c, r) == ExactLpAnswer::Above;
-}
-
 }  // namespace
 
 TEST(ChebyshevLp, TheCentreHoldsTheRadiusNextToASliver) {
@@ -62,7 +49,7 @@ TEST(ChebyshevLp, TheCentreHoldsTheRadiusNextToASliver) {
   EXPECT_GE(held, ball.radius - 1e-12) << "radius " << ball.radius << " held " << held;
   // The intersection lies inside the sliver, whose own ball is of radius about 1e-12: the exact
   // LP says no ball of 1e-9 fits, and the float answer must not claim one.
-  EXPECT_FALSE(exactly_holds_ball_above(p.A, p.b, 1e-9));
+  EXPECT_FALSE(exact_holds_ball_above(p.A, p.b, 1e-9, 1.0));
   EXPECT_LT(ball.radius, 1e-9);
   const Eigen::MatrixXd S = p.A.bottomRows(p.sliver_rows);
   const Eigen::VectorXd sb = p.b.tail(p.sliver_rows);
