@@ -182,7 +182,10 @@ TEST(LimitCycles, AggressiveWeightsOscillateAndCalmWeightsDoNot) {
     ASSERT_EQ(r.nodes.size(), 1u);
     const s::NodeCheck& c = r.nodes[0];
     EXPECT_EQ(c.i, kNodeI);
+    // the warm-up segment runs first and is not judged: one judged hold, then the steps
     ASSERT_EQ(c.segments.size(), o.steps.size() + 1);
+    EXPECT_EQ(c.trace.rows.size(),
+              static_cast<std::size_t>((o.steps.size() + 1 + o.warmup_segments) * 10 / 0.02));
     for (const s::Oscillation& seg : c.segments) EXPECT_NEAR(seg.judged_s, 10 - 3 - 0.5, 0.05);
     ASSERT_EQ(c.steps.size(), o.steps.size());
     int taken = 0;

@@ -39,7 +39,9 @@ NodeCheck run_node(const grids::Grid& grid, const grids::GridPoint& p,
                    Progress& progress) {
   NodeCheck c;
   c.i = p.i, c.j = p.j, c.n_e_rpm = p.n_e_rpm, c.fuel_mg = p.fuel_mg;
-  std::vector<Eigen::Vector2d> offsets;
+  // the warm-up and the judged hold both at the set-point, then the steps
+  std::vector<Eigen::Vector2d> offsets(static_cast<std::size_t>(std::max(0, o.warmup_segments)),
+                                       Eigen::Vector2d::Zero());
   for (const Eigen::Vector2d& s : o.steps) {
     c.steps.push_back(reachable_step(p, s));
     offsets.push_back(c.steps.back().offset);
@@ -59,7 +61,7 @@ NodeCheck run_node(const grids::Grid& grid, const grids::GridPoint& p,
 
   const Eigen::Vector2d range = actuator_range(grid);
   const std::size_t n = c.trace.rows.size();
-  for (std::size_t part = 0; part < parts; ++part) {
+  for (std::size_t part = offsets.size() - c.steps.size(); part < parts; ++part) {
     // the segments exactly as node_scenario switches them
     std::size_t a = 0, b = 0;
     while (a < n && a * parts / n < part) ++a;

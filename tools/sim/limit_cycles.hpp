@@ -3,9 +3,13 @@
 // controller on the engine model, through small set-point steps the node can reach, and the
 // oscillation left in each actuator once the loop had time to settle.
 //
-// Per node the run has segments of `segment_s`: first the node's own set-point, then r + dr for
-// each step dr of `steps` (each scaled down to what the node can reach, see reachable_step). In
-// every segment the oscillation detector (tools/sim/oscillation.hpp) judges the samples from
+// Per node the run has segments of `segment_s`: first `warmup_segments` at the node's own
+// set-point that are not judged, then one more at the set-point, then r + dr for each step dr of
+// `steps` (each scaled down to what the node can reach, see reachable_step). The warm-up is there
+// because the engine starts at its own equilibrium under the node's u_ss: on the engine the grid
+// was identified on that is the set-point, but on a variant (a weaker turbine) it can lie 0.6 bar
+// away, and the loop's first move from there is a transient, not a limit cycle. In every judged
+// segment the oscillation detector (tools/sim/oscillation.hpp) judges the samples from
 // `oscillation.still_s` after the segment's start; the node oscillates when an actuator's
 // amplitude exceeds `threshold_pct` of its travel range in any segment.
 #include <Eigen/Dense>
@@ -25,6 +29,7 @@ namespace empc::sim {
 
 struct LimitCycleOptions {
   double segment_s = 10;       // each set-point held this long
+  int warmup_segments = 1;     // segments at the set-point first, not judged
   double threshold_pct = 0.5;  // amplitude above it, percent of travel: the node oscillates
   // The set-point steps (bar, fraction), one segment each, before scaling to what is reachable.
   std::vector<Eigen::Vector2d> steps = {{0.03, 0}, {-0.03, 0}, {0, 0.015}, {0, -0.015}};

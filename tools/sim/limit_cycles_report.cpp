@@ -110,6 +110,7 @@ nlohmann::json LimitCycleResult::to_json() const {
   return {{"format", "empc-limit-cycles"},
           {"threshold_pct", options.threshold_pct},
           {"segment_s", options.segment_s},
+          {"warmup_segments", options.warmup_segments},
           {"still_s", options.oscillation.still_s},
           {"window_s", options.oscillation.window_s},
           {"filter_tau_s", {options.filter.tau_p_im_s, options.filter.tau_x_egr_s}},
@@ -131,7 +132,10 @@ std::string LimitCycleResult::markdown() const {
   const auto osc = oscillating();
   o << "# Limit-cycle check\n\nEvery checked node held with the explicit FB controller on the "
        "engine model: "
-    << fmt("%.0f", options.segment_s) << " s at the node's set-point, then "
+    << fmt("%.0f", options.segment_s * (1 + std::max(0, options.warmup_segments)))
+    << " s at the node's set-point (the first "
+    << fmt("%.0f", options.segment_s * std::max(0, options.warmup_segments))
+    << " s a warm-up from the engine's equilibrium at u_ss, not judged), then "
     << fmt("%.0f", options.segment_s)
     << " s at each set-point step (scaled to what the node can reach). Amplitude: half the "
        "peak-to-peak of the command about its "
