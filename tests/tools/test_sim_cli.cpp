@@ -161,16 +161,24 @@ TEST(SimTuning, SearchNeverEndsWorseAndLeavesUnvisitedRegionsAlone) {
   o.phases = {s::TuningPhase::Fb};
   o.shared_evals = 4;
   o.region_evals = 2;
+  o.engine_variants = 1;
   o.quiet = true;
   const s::TuningResult r = s::tune_weights(
       grid, empc::engine::load_engine_parameters(empc::engine::default_engine_parameter_path()), o);
-  ASSERT_EQ(r.before.size(), 1u);
-  ASSERT_EQ(r.after.size(), 1u);
+  // the scenario on the nominal engine, then on the drawn variant, which runs differently
+  ASSERT_EQ(r.before.size(), 2u);
+  ASSERT_EQ(r.after.size(), 2u);
+  EXPECT_EQ(r.before[1].scenario, "mismatch @ variant 1");
   EXPECT_FALSE(r.before[0].cost.failed);
+  EXPECT_FALSE(r.before[1].cost.failed);
+  EXPECT_NE(r.before[0].m.e_p_im_bar, r.before[1].m.e_p_im_bar);
+  ASSERT_EQ(r.variants.size(), 1u);
   // the cost is the documented sum of scaled terms, and the search keeps only improvements
   const s::CostTerms c = s::cost_terms(r.before[0].m);
   EXPECT_NEAR(c.p, r.before[0].m.e_p_im_bar / s::kCostScaleP_bar, 1e-12);
-  EXPECT_LE(r.after[0].cost.total(), r.before[0].cost.total() + 1e-9);
+  // the search keeps only moves that lower the mean over both engines
+  EXPECT_LE(r.after[0].cost.total() + r.after[1].cost.total(),
+            r.before[0].cost.total() + r.before[1].cost.total() + 1e-9);
   ASSERT_FALSE(r.steps.empty());
   EXPECT_EQ(r.steps[0].region, -1);  // the shared stage first
   for (const s::TuningStep& t : r.steps) {
@@ -202,6 +210,31 @@ TEST(SimTuning, SearchNeverEndsWorseAndLeavesUnvisitedRegionsAlone) {
     EXPECT_TRUE(
         cfg.tuning.regions[i].weights.R_ff.isApprox(r.tuned.regions[i].weights.R_ff, 1e-12));
   }
+}
+
+TEST(SimTuning, EngineVariantsAreSeededDrawsWithinTheSpread) {
+  const auto a = s::draw_engine_variants(3, 0.1, 7), b = s::draw_engine_variants(3, 0.1, 7);
+  const auto c = s::draw_engine_variants(3, 0.1, 8);
+  ASSERT_EQ(a.size(), 3u);
+  EXPECT_TRUE(s::draw_engine_variants(0, 0.1, 7).empty());
+  bool differs = false;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    ASSERT_EQ(a[k].size(), 3u);
+    for (std::size_t j = 0; j < 3; ++j) {
+      EXPECT_EQ(a[k][j].name, b[k][j].name);
+      EXPECT_EQ(a[k][j].factor, b[k][j].factor);  // the same seed, the same engines
+      EXPECT_GE(a[k][j].factor, 0.9);
+      EXPECT_LE(a[k][j].factor, 1.1);
+      differs = differs || a[k][j].factor != c[k][j].factor;
+    }
+    EXPECT_EQ(a[k][0].name, "A_vgtmax");
+    EXPECT_EQ(a[k][2].name, "eta_tmmax");
+  }
+  EXPECT_TRUE(differs) << "another seed draws other engines";
+  // every name is one scale_parameters takes
+  const auto p =
+      empc::engine::load_engine_parameters(empc::engine::default_engine_parameter_path());
+  EXPECT_NO_THROW(s::scale_parameters(p, a[0]));
 }
 
 TEST(SimTuning, MovesScaleRatiosAndKeepWeightsDefinite) {

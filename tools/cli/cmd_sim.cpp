@@ -168,6 +168,8 @@ struct StudyCliOptions {
   std::string train = default_training_list(), phases = "fb,ff";
   int tune_evals = 40, tune_region_evals = 12;
   double tune_range = 3;
+  int tune_variants = sim::TuningOptions{}.engine_variants;
+  double tune_spread = sim::TuningOptions{}.variant_spread;
   std::string write_config, config, write_grid, write_weights;
   std::vector<int> blocks;  // the online design's move blocks when there is no blob
   // The EGR smoke guard: "config" (the grid config's setpoint.egr_smoke_guard), "on" or "off",
@@ -232,6 +234,8 @@ void run_tuning_cli(const StudyCliOptions& o) {
   t.shared_evals = o.tune_evals;
   t.region_evals = o.tune_region_evals;
   t.log10_range = o.tune_range;
+  t.engine_variants = o.tune_variants;
+  t.variant_spread = o.tune_spread;
   t.threads = o.study.threads;
   t.quiet = o.study.quiet;
   const sim::TuningResult r =
@@ -258,6 +262,8 @@ void run_tuning_cli(const StudyCliOptions& o) {
                          {"impl", r.impl},
                          {"training", o.train},
                          {"seed", o.study.seed},
+                         {"engine_variants", o.tune_variants},
+                         {"variant_spread", o.tune_spread},
                          {"grid", o.study.grid.string()}},
                         o.write_weights);
     j["weights_written"] = o.write_weights;
@@ -454,6 +460,14 @@ void register_study(CLI::App& app) {
   sub->add_option("--tune-range", o->tune_range,
                   "With --tune: each weight multiplier within 10^(+-range) of the start")
       ->check(CLI::Range(0.1, 6.0));
+  sub->add_option("--tune-variants", o->tune_variants,
+                  "With --tune: engine variants drawn (with --seed) for the training set besides "
+                  "the nominal engine, each of A_vgtmax, A_egrmax, eta_tmmax scaled within "
+                  "1 +- --tune-spread (0: nominal only)")
+      ->check(CLI::Range(0, 8));
+  sub->add_option("--tune-spread", o->tune_spread,
+                  "With --tune: the engine variants' largest relative change of each parameter")
+      ->check(CLI::Range(0.0, 0.3));
   sub->add_option("--write-config", o->write_config,
                   "With --tune: write the grid config with the tuned weights to this file");
   sub->add_option("--write-grid", o->write_grid,

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <nlopt.hpp>
+#include <random>
 #include <set>
 
 #include "common/error.hpp"
@@ -40,20 +41,25 @@ class TrainingRunner {
  public:
   TrainingRunner(const grids::Grid& grid, const engine::EngineParameters& params,
                  const TuningOptions& o)
-      : params_(params),
-        set_(training_set(o.training.empty() ? default_training_names() : o.training, grid, params,
+      : set_(training_set(o.training.empty() ? default_training_names() : o.training, grid, params,
                           o.seed)),
+        variants_(draw_engine_variants(o.engine_variants, o.variant_spread, o.seed)),
         limits_(grid_limits(grid)),
         guard_(grid_setpoint_settings(grid).egr_smoke_guard),
         ecu_(grid_ecu_settings(grid)),
-        options_(o) {}
+        options_(o) {
+    engines_.push_back(params);
+    for (const std::vector<ParameterScale>& v : variants_)
+      engines_.push_back(scale_parameters(params, v));
+  }
 
-  // Every scenario's figures; a failed run (formulation rejects the weights, the engine throws)
-  // gets CostTerms::failed.
+  // Every scenario's figures on every engine (the nominal one's first); a failed run
+  // (formulation rejects the weights, the engine throws) gets CostTerms::failed.
   std::vector<ScenarioFigures> run(const grids::Grid& grid, Scheme scheme) const {
-    std::vector<ScenarioFigures> f(set_.size());
-    for (std::size_t i = 0; i < set_.size(); ++i) {
-      f[i].scenario = set_[i].name;
+    std::vector<ScenarioFigures> f(runs());
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      const std::size_t e = i / set_.size();
+      f[i].scenario = set_[i % set_.size()].name + (e > 0 ? " @ variant " + std::to_string(e) : "");
       f[i].scheme = scheme_name(scheme);
       f[i].cost.failed = true;
     }
@@ -64,17 +70,18 @@ class TrainingRunner {
       return f;  // e.g. no stabilising DARE solution for these weights
     }
     parallel_for(
-        set_.size(),
+        f.size(),
         [&](std::size_t i) {
+          const Scenario& sc = set_[i % set_.size()];
           try {
-            engine::EnginePlant plant(params_);
+            engine::EnginePlant plant(engines_[i / set_.size()]);
             auto ctrl = make_online_controller(*online, options_.impl);
             LoopOptions lo;
             lo.egr_guard = guard_;  // the set-point management the study runs with
             set_ecu(lo, ecu_);      // and its smoke limiter and measurement filter
-            const Trace t = run_closed_loop(grid, plant, *ctrl, scheme, set_[i], lo);
-            f[i].m = run_metrics(t, limits_, set_[i].dt_s, online->skeleton.u_max[1],
-                                 actuator_range(grid));
+            const Trace t = run_closed_loop(grid, plant, *ctrl, scheme, sc, lo);
+            f[i].m =
+                run_metrics(t, limits_, sc.dt_s, online->skeleton.u_max[1], actuator_range(grid));
             f[i].cost = cost_terms(f[i].m);
           } catch (const InputError&) {
             f[i].cost.failed = true;
@@ -91,10 +98,13 @@ class TrainingRunner {
   }
 
   const std::vector<Scenario>& set() const { return set_; }
+  const std::vector<std::vector<ParameterScale>>& variants() const { return variants_; }
+  std::size_t runs() const { return set_.size() * engines_.size(); }
 
  private:
-  const engine::EngineParameters& params_;
   std::vector<Scenario> set_;
+  std::vector<std::vector<ParameterScale>> variants_;
+  std::vector<engine::EngineParameters> engines_;  // nominal, then the variants
   EngineLimits limits_;
   grids::EgrSmokeGuardSettings guard_;
   grids::EcuSettings ecu_;
@@ -197,6 +207,17 @@ std::vector<TuningPhase> parse_phases(const std::string& list, const std::string
   throw InputError(where + ": expected fb, ff or fb,ff, got '" + list + "'");
 }
 
+std::vector<std::vector<ParameterScale>> draw_engine_variants(int count, double spread,
+                                                              unsigned long seed) {
+  // its own stream (seed + a constant), so adding variants leaves the random scenario's drive
+  std::mt19937_64 rng(seed ^ 0x9e3779b97f4a7c15ULL);
+  std::uniform_real_distribution<double> factor(1 - spread, 1 + spread);
+  std::vector<std::vector<ParameterScale>> v(static_cast<std::size_t>(std::max(0, count)));
+  for (std::vector<ParameterScale>& e : v)
+    for (const char* name : {"A_vgtmax", "A_egrmax", "eta_tmmax"}) e.push_back({name, factor(rng)});
+  return v;
+}
+
 Eigen::Matrix2d scale_weight(const Eigen::Matrix2d& w, double a, double b) {
   const Eigen::Vector2d d(std::pow(10.0, a / 2), std::pow(10.0, b / 2));
   return d.asDiagonal() * w * d.asDiagonal();
@@ -222,6 +243,7 @@ TuningResult tune_weights(const grids::Grid& grid, const engine::EngineParameter
   const TrainingRunner runner(grid, params, o);
   const std::set<int> visited = visited_regions(grid, runner.set());
   TuningResult r;
+  r.variants = runner.variants();
   r.impl = impl_name(o.impl);
   r.tuned = grid;
   for (std::size_t i = 0; i < grid.regions.size(); ++i) {
@@ -236,10 +258,10 @@ TuningResult tune_weights(const grids::Grid& grid, const engine::EngineParameter
   for (std::size_t ph = 0; ph < o.phases.size(); ++ph) {
     const TuningPhase phase = o.phases[ph];
     // The first phase starts from the grid whose figures r.before already has.
-    double cost =
-        ph == 0 ? TrainingRunner::cost(
-                      {r.before.begin(), r.before.begin() + static_cast<long>(runner.set().size())})
-                : TrainingRunner::cost(runner.run(r.tuned, phase_scheme(phase)));
+    double cost = ph == 0
+                      ? TrainingRunner::cost(
+                            {r.before.begin(), r.before.begin() + static_cast<long>(runner.runs())})
+                      : TrainingRunner::cost(runner.run(r.tuned, phase_scheme(phase)));
     std::vector<int> all(grid.regions.size());
     for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
     r.steps.push_back(

@@ -12,6 +12,11 @@
 //     with the FB weights of phase fb.
 //   stage 1 (shared): one move applied to every region, from the config's weights;
 //   stage 2 (per region): each region the training set visits in turn, a move of its own on top.
+// The training set runs on the nominal engine and on `engine_variants` more: each of A_vgtmax,
+// A_egrmax and eta_tmmax scaled by a factor drawn (seeded) from [1 - spread, 1 + spread]. The
+// two-state LPV model is identified on the nominal engine only, so weights tuned on it alone sit
+// at the edge of the loop's stability margin: on a turbine 10 % stronger the VGT relays at 2 Hz.
+// Drawn variants, not the study's --robustness corners, so the figures on those stay a test.
 // A move is kept only if it lowers the training set's cost (tools/sim/tuning_cost.hpp: the mean
 // of the scenarios' J) by at least 0.5 %, so the result is never worse on the training set than
 // its start, and no weight moves for a gain within the training set's noise.
@@ -24,6 +29,7 @@
 #include "explicit/formulate/point_from_grid.hpp"
 #include "grids/grid.hpp"
 #include "tools/engine/engine_parameters.hpp"
+#include "tools/sim/engine_overrides.hpp"
 #include "tools/sim/loop_controller.hpp"
 #include "tools/sim/metrics.hpp"
 #include "tools/sim/tuning_cost.hpp"
@@ -37,7 +43,9 @@ std::vector<TuningPhase> parse_phases(const std::string& list, const std::string
 
 struct TuningOptions {
   std::vector<std::string> training;  // empty: default_training_names()
-  unsigned long seed = 1;             // of the random scenario
+  unsigned long seed = 1;             // of the random scenario and the engine variants
+  int engine_variants = 4;            // drawn engines besides the nominal one (0: nominal only)
+  double variant_spread = 0.1;        // each factor within 1 +- this
   std::vector<TuningPhase> phases = {TuningPhase::Fb, TuningPhase::Ff};
   Impl impl = Impl::Online;  // Online (with `formulation`) or OnlineUnblocked
   expl::FormulationOptions formulation;
@@ -68,7 +76,8 @@ struct ScenarioFigures {
 
 struct TuningResult {
   std::vector<TuningStep> steps;
-  std::vector<ScenarioFigures> before, after;  // every phase's scheme on every scenario
+  std::vector<std::vector<ParameterScale>> variants;  // the engine variants' factors
+  std::vector<ScenarioFigures> before, after;         // every phase's scheme on every scenario
   std::vector<grids::TuningWeights> weights_before, weights_after;  // per region
   std::vector<bool> visited;                                        // per region
   std::string impl;
@@ -81,6 +90,11 @@ struct TuningResult {
 
 TuningResult tune_weights(const grids::Grid& grid, const engine::EngineParameters& engine,
                           const TuningOptions& options);
+
+// The training engines' factors: `count` draws, seeded, of A_vgtmax, A_egrmax and eta_tmmax
+// within 1 +- spread.
+std::vector<std::vector<ParameterScale>> draw_engine_variants(int count, double spread,
+                                                              unsigned long seed);
 
 // D W D with D = diag(sqrt(10^a), sqrt(10^b)).
 Eigen::Matrix2d scale_weight(const Eigen::Matrix2d& w, double log10_a, double log10_b);

@@ -88,7 +88,14 @@ nlohmann::json TuningResult::to_json() const {
                     {"visited", bool(visited[i])},
                     {"before", weights_json(weights_before[i])},
                     {"after", weights_json(weights_after[i])}});
+  nlohmann::json vars = nlohmann::json::array();
+  for (const std::vector<ParameterScale>& v : variants) {
+    nlohmann::json e = nlohmann::json::object();
+    for (const ParameterScale& p : v) e[p.name] = p.factor;
+    vars.push_back(e);
+  }
   return {{"impl", impl},
+          {"engine_variants", vars},
           {"steps", st},
           {"regions", regs},
           {"before", figures_json(before)},
@@ -101,6 +108,15 @@ std::string TuningResult::markdown() const {
   std::ostringstream o;
   o << "## Weight tuning on the training set (" << impl << ", " << runs << " evaluations, "
     << static_cast<long>(seconds) << " s)\n\n";
+  for (std::size_t k = 0; k < variants.size(); ++k) {
+    o << (k == 0 ? "Engine variants in the training set (factors):" : ";") << " " << k + 1 << ":";
+    for (const ParameterScale& p : variants[k]) {
+      char f[32];
+      std::snprintf(f, sizeof f, "%.3f", p.factor);
+      o << " " << p.name << " " << f;
+    }
+  }
+  if (!variants.empty()) o << ".\n\n";
   figures_table(o, before, after);
   o << "\n| phase | region | evals | J before | J after | kept | log10 multipliers (x_egr, "
        "R_egr, R_vgt) |\n|---|---|---|---|---|---|---|\n";
