@@ -233,6 +233,33 @@ TEST(LimitCycles, CommandExitsOneOnlyWhenANodeOscillatesAndWritesTheReport) {
   fs::remove_all(dir);
 }
 
+TEST(LimitCycles, RobustnessChecksEveryStudyEngineVariantIntoItsOwnFolder) {
+  // the aggressive law oscillates on the nominal engine and on each variant; the summary counts
+  // every one, the study's nine parameter cases get a folder each, and the status is 1
+  const fs::path dir = temp_dir("robust");
+  const std::string grid = "'" + s::test::real_grid_file().string() + "'";
+  const auto r = s::test::run_empc(
+      "limit-cycles --grid " + grid + " --blob '" + unconstrained_blob(kAggressiveR, dir).string() +
+      "' --nodes '" + std::to_string(kNodeI) + "," + std::to_string(kNodeJ) +
+      "' --robustness --quiet --json --no-plot -o '" + (dir / "out").string() + "'");
+  EXPECT_EQ(r.code, 1) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j.at("cases").size(), 10u);  // nominal + the study's cases without the noise one
+  EXPECT_EQ(j.at("cases")[0].at("engine"), "nominal");
+  int listed = 0;
+  for (const nlohmann::json& c : j.at("cases")) {
+    listed += c.at("result").at("oscillating_count").get<int>();
+    EXPECT_TRUE(fs::exists(dir / "out" / c.at("folder").get<std::string>() / "limit_cycles.json"))
+        << c.at("folder");
+  }
+  EXPECT_EQ(j.at("oscillating"), listed);
+  EXPECT_GE(listed, 9) << "the chattering law chatters on (almost) every engine";
+  const std::string md = empc::read_file(dir / "out" / "robustness.md");
+  EXPECT_NE(md.find("eta_tmmax -10%"), std::string::npos);
+  EXPECT_NE(md.find("all +10%"), std::string::npos);
+  fs::remove_all(dir);
+}
+
 TEST(LimitCycles, ShippedCalibrationKeepsTheSetPointsOffTheMpcsOwnLimits) {
   // The two causes of the full-load limit cycles (docs/tuning.md): a p_im set-point on or above
   // the p_im limit the MPC enforces, and a valve a point or two off its stop for a negligible

@@ -58,17 +58,13 @@ const grids::GridPoint& compare_node(const grids::Grid& grid, const Scenario& sc
   return *best;
 }
 
-struct Case {
-  std::string name;
-  std::vector<ParameterScale> scales;
-  bool noise = false;
-};
+}  // namespace
 
-std::vector<Case> robustness_cases(double f) {
+std::vector<RobustnessCase> robustness_cases(double f) {
   char up[32], down[32];
   std::snprintf(up, sizeof up, " +%.0f%%", 100 * f);
   std::snprintf(down, sizeof down, " -%.0f%%", 100 * f);
-  std::vector<Case> cases;
+  std::vector<RobustnessCase> cases;
   for (const char* p : {"A_vgtmax", "A_egrmax", "eta_tmmax"}) {
     cases.push_back({p + std::string(up), {{p, 1 + f}}, false});
     cases.push_back({p + std::string(down), {{p, 1 - f}}, false});
@@ -87,8 +83,6 @@ std::vector<Case> robustness_cases(double f) {
   cases.push_back({"measurement noise", {}, true});
   return cases;
 }
-
-}  // namespace
 
 std::vector<SchemeRow> scheme_rows(const std::vector<RunMetrics>& metrics) {
   std::vector<SchemeRow> rows;
@@ -162,7 +156,7 @@ struct StudySetup {
   std::vector<std::uint8_t> blob;      // the explicit controllers (explicit impl or compare)
   std::unique_ptr<OnlineGrid> online;  // the online controllers (online impl or compare)
   Impl other = Impl::Online;           // the implementation the compare runs besides o.impl
-  std::vector<Case> cases;             // nominal, then the robustness cases
+  std::vector<RobustnessCase> cases;   // nominal, then the robustness cases
   std::vector<engine::EngineParameters> params;  // per case
   const grids::GridPoint* node = nullptr;        // of the compare's held runs
   Scenario held;                                 // the compare's held runs at the node
@@ -193,8 +187,8 @@ void setup_study(const StudyOptions& o, StudySetup& s) {
 
   s.cases = {{"nominal", {}, false}};
   if (o.robustness)
-    for (Case& c : robustness_cases(o.perturbation)) s.cases.push_back(c);
-  for (const Case& c : s.cases) s.params.push_back(scale_parameters(s.nominal, c.scales));
+    for (RobustnessCase& c : robustness_cases(o.perturbation)) s.cases.push_back(c);
+  for (const RobustnessCase& c : s.cases) s.params.push_back(scale_parameters(s.nominal, c.scales));
 
   // The compare's held runs: 20 s at one node with set-point steps the engine can follow. (Steps
   // it cannot follow, e.g. p_im down 0.05 bar at low load with the VGT already at its limit,

@@ -19,6 +19,16 @@
 
 namespace empc::sim {
 
+// The study's robustness cases (--robustness): each of A_vgtmax, A_egrmax and eta_tmmax up and
+// down by `perturbation`, all three up and down, the VGT's area up with the EGR valve's down,
+// and the nominal engine with measurement noise (`noise`).
+struct RobustnessCase {
+  std::string name;
+  std::vector<ParameterScale> scales;
+  bool noise = false;
+};
+std::vector<RobustnessCase> robustness_cases(double perturbation);
+
 struct StudyOptions {
   std::filesystem::path grid, blob;  // blob: needed by the explicit impl and by compare
   std::filesystem::path weights;     // a weights file (grids/weights_file.hpp) for the online
