@@ -175,10 +175,12 @@ void study_stages(const DemoPaths& p) {
   study("[4/5] study: the three schemes on the WHTC with the explicit controllers (float64)",
         {"--blob", p.blob, "--compare", "--smoke-floor", "-o", (p.dir / "study").string()});
   // a node that still oscillates is a finding for the index, not a reason to stop
-  stage("limit cycles: every feasible node held with set-point steps (explicit FB)",
-        {"limit-cycles", "--grid", p.grid, "--blob", p.blob, "--engine", p.engine, "--quiet", "-o",
-         (p.dir / "limit_cycles").string()},
-        true);
+  stage(
+      "limit cycles: every feasible node held with set-point steps (explicit FB), on the "
+      "engine and on the study's robustness variants",
+      {"limit-cycles", "--grid", p.grid, "--blob", p.blob, "--engine", p.engine, "--robustness",
+       "--quiet", "-o", (p.dir / "limit_cycles").string()},
+      true);
   study("study: the same with the float32 blob",
         {"--blob", p.blob32, "--no-plot", "-o", (p.dir / "study_f32").string()});
   if (p.reference_weights.empty()) return;
@@ -232,6 +234,8 @@ void index_studies(std::ostringstream& md, const fs::path& dir) {
   const fs::path cycles = dir / "limit_cycles" / "limit_cycles.md";
   if (fs::exists(cycles))
     md << "## Limit cycles\n\n[limit_cycles/](limit_cycles/)\n\n" << read_file(cycles) << "\n";
+  const fs::path robust = dir / "limit_cycles" / "robustness.md";
+  if (fs::exists(robust)) md << "#" << read_file(robust) << "\n";  // one level down in the index
   md << "## WHTC study (explicit controllers)\n\n";
   const fs::path table = dir / "study" / "study_whtc.md";
   if (fs::exists(table)) md << read_file(table) << "\n";
