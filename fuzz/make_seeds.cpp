@@ -1,6 +1,7 @@
 // Writes the fuzzer's seed corpus: a few tiny valid blobs from the blob writer (both scalar
 // types, one and two tuning variants, trees of depth 0 to 3, lattice leaves), two with step
-// inputs appended, and a few mutations of them (truncated, a flipped byte, a forged index).
+// inputs appended, and a few mutations of them (truncated, a flipped byte, a forged index, a
+// forged high bit of a leaf payload with the CRC made to match).
 // Run by fuzz/run.sh --seeds.
 #include <cstdio>
 #include <cstring>
@@ -9,6 +10,8 @@
 #include <vector>
 
 #include "common/atomic_file.hpp"
+#include "empc/blob_format.h"
+#include "empc/crc32.h"
 #include "explicit/blob/blob_writer.hpp"
 #include "explicit/synthetic/synthetic_table.hpp"
 
@@ -18,6 +21,28 @@ void save(const std::filesystem::path& dir, const std::string& name,
           const std::vector<std::uint8_t>& b) {
   empc::write_file_atomic(dir / name, {reinterpret_cast<const char*>(b.data()), b.size()});
   std::printf("%s: %zu bytes\n", name.c_str(), b.size());
+}
+
+std::uint32_t get(const std::vector<std::uint8_t>& b, std::size_t at) {
+  std::uint32_t v = 0;
+  for (int i = 0; i < 4; ++i) v |= std::uint32_t(b[at + i]) << (8 * i);
+  return v;
+}
+
+void set(std::vector<std::uint8_t>& b, std::size_t at, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) b[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
+}
+
+// `b` with the last split record's word 0 given a high bit of its right child's payload (blob
+// version 5) and the CRC made to match, so the fuzzer starts at empc_init's payload checks.
+std::vector<std::uint8_t> forged_high_bit(std::vector<std::uint8_t> b) {
+  const std::uint32_t last = get(b, EMPC_H_N_TREE_NODES) - 1;
+  const std::size_t w0 =
+      get(b, EMPC_H_WORDS_OFFSET) + 4u * (get(b, EMPC_H_TREE_WORDS) + last * EMPC_TREE_WORDS);
+  set(b, w0, get(b, w0) | 1u << (EMPC_TREE_HIGH_SHIFT + 4u));
+  set(b, EMPC_H_CRC32,
+      empc_crc32(0, b.data() + EMPC_H_CRC_START, get(b, EMPC_H_TOTAL_SIZE) - EMPC_H_CRC_START));
+  return b;
 }
 
 }  // namespace
@@ -85,5 +110,6 @@ int main(int argc, char** argv) {
   m = lattice;
   m[m.size() - 2] ^= 0x01;  // the last lattice record's last mask word
   save(dir, "mut_lattice_word.blob", m);
+  save(dir, "mut_high_bit.blob", forged_high_bit(lattice));
   return 0;
 }

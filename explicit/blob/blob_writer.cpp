@@ -70,11 +70,11 @@ class ControllerEncoder {
     check_lattices(c);
     std::map<std::vector<double>, std::uint32_t> hp_index, law_index;
     std::map<std::vector<std::uint32_t>, std::uint32_t> lat_index;  // record -> its offset
-    // A child's code, as its parent (or the controller record) names it: its hyperplane's index,
-    // EMPC_TREE_LEAF | its law's index, or EMPC_TREE_LEAF | EMPC_TREE_LATTICE | its lattice
-    // record's offset (blob_format.h). Splits are numbered in the order they are named, which is
-    // the order they are queued, so the k-th split taken from the queue is stored k-th:
-    // breadth-first.
+    // A child's code as the runtime holds it (its 16 bits, its payload's high bits in 16..19):
+    // its hyperplane's index, EMPC_TREE_LEAF | its law's index, or EMPC_TREE_LEAF |
+    // EMPC_TREE_LATTICE | its lattice record's offset (blob_format.h). Splits are numbered in the
+    // order they are named, which is the order they are queued, so the k-th split taken from the
+    // queue is stored k-th: breadth-first.
     const auto code = [&](std::uint32_t index, std::uint32_t max, const char* what) {
       if (index > max) {
         fail("tree",
@@ -90,11 +90,12 @@ class ControllerEncoder {
       if (n.left < 0 && n.right < 0 && n.lattice >= 0) {
         const std::uint32_t at =
             lattice(c, c.lattices[static_cast<std::size_t>(n.lattice)], p, law_index, lat_index, e);
-        return EMPC_TREE_LEAF | EMPC_TREE_LATTICE | code(at, EMPC_TREE_MAX_LEAF, "lattice words");
+        return leaf_code(EMPC_TREE_LEAF | EMPC_TREE_LATTICE,
+                         code(at, EMPC_TREE_MAX_LEAF, "lattice words"));
       }
       if (n.left < 0 && n.right < 0) {
         const std::uint32_t law = intern(law_index, law_values(c.laws[n.law], p), e.laws);
-        return EMPC_TREE_LEAF | code(law, EMPC_TREE_MAX_LEAF, "laws");
+        return leaf_code(EMPC_TREE_LEAF, code(law, EMPC_TREE_MAX_LEAF, "laws"));
       }
       const std::string at = "tree node " + std::to_string(src);
       if (n.a.size() != p) fail(at, "a hyperplane of dimension " + std::to_string(p));
@@ -119,8 +120,11 @@ class ControllerEncoder {
       const std::uint32_t first = named;
       const std::uint32_t left = name(n.left), right = name(n.right);
       level_of.resize(named, level_of[k] + 1);
-      e.tree.push_back(named > first ? first : 0u);
-      e.tree.push_back(left | right << 16);
+      // word 0: the first split child and the children's high bits; word 1: their 16 bits
+      e.tree.push_back((named > first ? code(first, EMPC_TREE_CHILD_MASK, "splits") : 0u) |
+                       (left >> 16) << EMPC_TREE_HIGH_SHIFT |
+                       (right >> 16) << (EMPC_TREE_HIGH_SHIFT + 4u));
+      e.tree.push_back((left & 0xFFFFu) | (right & 0xFFFFu) << 16);
     }
     return e;
   }
@@ -200,9 +204,14 @@ class ControllerEncoder {
                         std::map<std::vector<std::uint32_t>, std::uint32_t>& lat_index,
                         Encoded& e) const {
     std::vector<std::uint32_t> laws, masks;
-    for (const int law : l.laws)
+    for (const int law : l.laws) {
       laws.push_back(
           intern(law_index, law_values(c.laws[static_cast<std::size_t>(law)], p), e.laws));
+      if (laws.back() > kMaxLatticeLawIndex) {
+        fail("lattice", "law indices of at most 16 bits (" +
+                            std::to_string(kMaxLatticeLawIndex + 1) + " laws per controller)");
+      }
+    }
     for (const auto& t : l.terms) masks.insert(masks.end(), t.begin(), t.end());
     const auto n = static_cast<std::uint32_t>(laws.size());
     const auto t0 = static_cast<std::uint32_t>(l.terms[0].size());
@@ -288,6 +297,15 @@ class ControllerEncoder {
     index.emplace(std::move(v), i);
     return i;
   }
+
+  // A leaf's code as the runtime holds it: the flags, the payload's low bits, and its high bits
+  // at 16..19 (blob_format.h).
+  static std::uint32_t leaf_code(std::uint32_t flags, std::uint32_t payload) {
+    return flags | (payload & ((1u << EMPC_TREE_LOW_BITS) - 1u)) |
+           (payload >> EMPC_TREE_LOW_BITS) << 16;
+  }
+
+  static constexpr std::uint32_t kMaxLatticeLawIndex = 0xFFFFu;  // 16-bit halves of a record
 
   BlobScalar scalar_;
   std::string where_;

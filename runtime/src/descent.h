@@ -70,7 +70,7 @@ EMPC_HOT int is_lattice(uint32_t code) {
 
 /* Where a lattice leaf's record is. */
 EMPC_HOT const unsigned char* leaf_lattice(const ctrl_view* v, uint32_t code) {
-  return lattice_at(v, code & EMPC_TREE_MAX_LEAF);
+  return lattice_at(v, EMPC_TREE_PAYLOAD(code));
 }
 
 /* Requests a lattice leaf's record. A call of its own: the compiler cannot turn it into work
@@ -84,7 +84,7 @@ EMPC_HOT void prefetch_leaf(const ctrl_view* v, uint32_t code) {
   if (EMPC_UNLIKELY(code & EMPC_TREE_LATTICE)) {
     prefetch_lattice(v, code);
   } else {
-    EMPC_PREFETCH(law_at(v, code & EMPC_TREE_MAX_LEAF));
+    EMPC_PREFETCH(law_at(v, EMPC_TREE_PAYLOAD(code)));
   }
 }
 
@@ -104,13 +104,14 @@ EMPC_HOT void prefetch_start(const ctrl_view* v, const uint32_t p, const int f32
 }
 
 /* The split children of split `at`, from its record: the child on `side` (0 left, 1 right), as
- * its position; going left means a' theta <= b. */
+ * its position; going left means a' theta <= b. Both words of the record are one 8-byte read:
+ * the high bits of a leaf's payload (word 0) cost no load of their own. */
 EMPC_HOT tree_pos child_pos(const unsigned char* rec, const size_t side) {
-  const uint32_t codes = empc_rd_u32(rec + 4u);
+  const uint32_t first = empc_rd_u32(rec), codes = empc_rd_u32(rec + 4u);
   const uint32_t left_split = (codes & EMPC_TREE_LEAF) == 0u;
   tree_pos c;
-  c.code = (codes >> (16u * side)) & 0xFFFFu;
-  c.split = empc_rd_u32(rec) + (uint32_t)(side & left_split);
+  c.code = EMPC_TREE_CODE(first, codes, (uint32_t)side);
+  c.split = (first & EMPC_TREE_CHILD_MASK) + (uint32_t)(side & left_split);
   return c;
 }
 
@@ -127,7 +128,7 @@ EMPC_HOT void descend(const ctrl_view* v, tree_pos* pos, const double* theta, co
  * within its depth; law 0 (which init proved exists) keeps even a broken promise inside the
  * blob. */
 EMPC_HOT uint32_t leaf_law(uint32_t code) {
-  return (code & EMPC_TREE_LEAF) ? code & EMPC_TREE_MAX_LEAF : 0u;
+  return (code & EMPC_TREE_LEAF) ? EMPC_TREE_PAYLOAD(code) : 0u;
 }
 
 /* Requests what a descent reads at the child `c`: a split's record and hyperplane, or a leaf's
@@ -136,7 +137,7 @@ EMPC_HOT uint32_t leaf_law(uint32_t code) {
  * read once the descents are over, and the law address requested for it is a harmless miss. */
 EMPC_HOT void prefetch_child(const ctrl_view* v, const tree_pos c) {
   if (c.code & EMPC_TREE_LEAF) {
-    EMPC_PREFETCH(law_at(v, c.code & EMPC_TREE_MAX_LEAF));
+    EMPC_PREFETCH(law_at(v, EMPC_TREE_PAYLOAD(c.code)));
   } else {
     EMPC_PREFETCH(split_at(v, c.split));
     EMPC_PREFETCH(hp_at(v, c.code));
@@ -326,7 +327,7 @@ EMPC_HOT uint32_t blob_moves(const ctrl_view v[4], double theta[4][EMPC_P_MAX], 
     }
     if (!walking) break;
   }
-  /* One test for the four corners (a lattice code has both top bits set), then law leaves as
+  /* One test for the four corners (a lattice code has both flag bits set), then law leaves as
    * before; a test per corner inside the loop cost law leaves 3 %. */
   lattices = (pos[0].code & pos[0].code << 1) | (pos[1].code & pos[1].code << 1) |
              (pos[2].code & pos[2].code << 1) | (pos[3].code & pos[3].code << 1);

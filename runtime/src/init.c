@@ -108,9 +108,10 @@ static empc_status check_numbers(const empc_ctrl* c) {
 }
 
 /* A controller's tables, as its codes name them: hyperplanes, laws, and its lattice records (the
- * word index of the first and how many words). */
+ * word index of the first and how many words); `lat_next` is the offset of the first record not
+ * yet named, and most_* the largest counts of the records named so far. */
 typedef struct ctrl_tables {
-  uint32_t n_hp, n_laws, lat, n_lat;
+  uint32_t n_hp, n_laws, lat, n_lat, lat_next, most_laws, most_terms;
 } ctrl_tables;
 
 /* 16-bit entry i of the run of halves starting at word w (two per word, the first low). */
@@ -121,9 +122,9 @@ static uint32_t half(const empc_ctrl* c, uint32_t w, uint32_t i) {
 /* The lattice record at word w, with `avail` words left in its controller's table
  * (blob_format.h): counts within the header's bounds (so within EMPC_MAX_LATTICE_*), inside the
  * table, law indices below n_laws, masks nonzero and naming only its laws, unused halves zero.
- * Its size in words goes to *size, its counts raise *most_laws and *most_terms. */
-static empc_status check_lattice(const empc_ctrl* c, uint32_t w, uint32_t avail, uint32_t n_laws,
-                                 uint32_t* size, uint32_t* most_laws, uint32_t* most_terms) {
+ * Its size in words goes to *size, its counts raise t's most_laws and most_terms. */
+static empc_status check_lattice(const empc_ctrl* c, uint32_t w, uint32_t avail, ctrl_tables* t,
+                                 uint32_t* size) {
   const uint32_t head = empc_word(c, w);
   const uint32_t n = EMPC_LAT_N_LAWS(head);
   const uint32_t t0 = EMPC_LAT_N_TERMS(head, 0u), t1 = EMPC_LAT_N_TERMS(head, 1u);
@@ -135,7 +136,7 @@ static empc_status check_lattice(const empc_ctrl* c, uint32_t w, uint32_t avail,
   }
   if (EMPC_LAT_WORDS(n, t0, t1) > avail) return EMPC_E_RANGE;
   for (i = 0; i < n; ++i) {
-    if (half(c, w + 1u, i) >= n_laws) return EMPC_E_INDEX;
+    if (half(c, w + 1u, i) >= t->n_laws) return EMPC_E_INDEX;
   }
   if ((n & 1u) && half(c, w + 1u, n) != 0) return EMPC_E_LATTICE;
   for (i = 0; i < t0 + t1; ++i) {
@@ -144,38 +145,45 @@ static empc_status check_lattice(const empc_ctrl* c, uint32_t w, uint32_t avail,
   }
   if (((t0 + t1) & 1u) && half(c, masks, t0 + t1) != 0) return EMPC_E_LATTICE;
   *size = EMPC_LAT_WORDS(n, t0, t1);
-  if (n > *most_laws) *most_laws = n;
-  if (t0 > *most_terms) *most_terms = t0;
-  if (t1 > *most_terms) *most_terms = t1;
+  if (n > t->most_laws) t->most_laws = n;
+  if (t0 > t->most_terms) t->most_terms = t0;
+  if (t1 > t->most_terms) t->most_terms = t1;
   return EMPC_OK;
 }
 
-/* A controller's lattice records lie back to back and fill its table exactly. */
-static empc_status check_lattices(const empc_ctrl* c, const ctrl_tables* t, uint32_t* most_laws,
-                                  uint32_t* most_terms) {
-  uint32_t at = 0, size = 0;
-  while (at < t->n_lat) {
-    const empc_status s =
-        check_lattice(c, t->lat + at, t->n_lat - at, t->n_laws, &size, most_laws, most_terms);
-    if (s != EMPC_OK) return s;
-    at += size; /* size >= 2: the walk ends within n_lat / 2 records */
+/* A lattice leaf's offset `at` names the start of a record (blob_format.h). Records are stored
+ * in the order the breadth-first walk first names them, so a new record must start at
+ * t->lat_next (it is checked there, once, and the next one starts after it), and a record named
+ * again (identical records are stored once) lies before t->lat_next: found by walking the
+ * records already checked from the first, so `at` cannot point into the middle of one. That walk
+ * is the one cost above linear: leaves named again times records before them (280 k record
+ * headers on the shipped blob, all controllers). */
+static empc_status check_lattice_leaf(const empc_ctrl* c, uint32_t at, ctrl_tables* t) {
+  uint32_t w = 0, size = 0;
+  empc_status s;
+  if (at < t->lat_next) {
+    while (w < at) { /* each record before lat_next was checked: its size is at least 3 */
+      const uint32_t head = empc_word(c, t->lat + w);
+      w += EMPC_LAT_WORDS(EMPC_LAT_N_LAWS(head), EMPC_LAT_N_TERMS(head, 0u),
+                          EMPC_LAT_N_TERMS(head, 1u));
+    }
+    return w == at ? EMPC_OK : EMPC_E_INDEX;
   }
-  return EMPC_OK;
+  if (at != t->lat_next || at >= t->n_lat) return EMPC_E_INDEX;
+  s = check_lattice(c, t->lat + at, t->n_lat - at, t, &size);
+  if (s == EMPC_OK) t->lat_next += size;
+  return s;
 }
 
-/* A child's code (blob_format.h): a leaf names a law below n_laws or a valid lattice record of
- * its controller (checked where the code points, so a step reads only what was checked); a
- * split names a hyperplane below n_hp and is counted in *splits. */
-static empc_status check_code(const empc_ctrl* c, uint32_t code, const ctrl_tables* t,
-                              uint32_t* splits) {
-  uint32_t size = 0, most_laws = 0, most_terms = 0;
-  if ((code & (EMPC_TREE_LEAF | EMPC_TREE_LATTICE)) == (EMPC_TREE_LEAF | EMPC_TREE_LATTICE)) {
-    const uint32_t at = code & EMPC_TREE_MAX_LEAF;
-    if (at >= t->n_lat) return EMPC_E_INDEX;
-    return check_lattice(c, t->lat + at, t->n_lat - at, t->n_laws, &size, &most_laws, &most_terms);
-  }
-  if (code & EMPC_TREE_LEAF)
-    return (code & EMPC_TREE_MAX_LEAF) < t->n_laws ? EMPC_OK : EMPC_E_INDEX;
+/* A child's code as the runtime holds it (blob_format.h): a leaf names a law below n_laws or a
+ * valid lattice record of its controller (checked where the code points, so a step reads only
+ * what was checked); a split names a hyperplane below n_hp, has no high bits, and is counted in
+ * *splits. */
+static empc_status check_code(const empc_ctrl* c, uint32_t code, ctrl_tables* t, uint32_t* splits) {
+  if ((code & (EMPC_TREE_LEAF | EMPC_TREE_LATTICE)) == (EMPC_TREE_LEAF | EMPC_TREE_LATTICE))
+    return check_lattice_leaf(c, EMPC_TREE_PAYLOAD(code), t);
+  if (code & EMPC_TREE_LEAF) return EMPC_TREE_PAYLOAD(code) < t->n_laws ? EMPC_OK : EMPC_E_INDEX;
+  if (code > EMPC_TREE_MAX_CODE) return EMPC_E_TREE; /* a split's high bits are zero */
   if (code >= t->n_hp) return EMPC_E_INDEX;
   ++*splits;
   return EMPC_OK;
@@ -186,34 +194,35 @@ static empc_status check_code(const empc_ctrl* c, uint32_t code, const ctrl_tabl
  * order they are named, the root's first) and each split must have been named before it is
  * reached, so every split is named exactly once, by the root's record or by a split stored before
  * it: one tree, every child after its parent. The depth follows from where each level ends. Needs
- * no memory and proves the descent in empc_step ends at a leaf within `depth` levels. */
-static empc_status check_tree(const empc_ctrl* c, uint32_t rec, const ctrl_tables* t,
-                              uint32_t* depth) {
+ * no memory and proves the descent in empc_step ends at a leaf within `depth` levels. The lattice
+ * records are checked as they are first named, and must all be named. */
+static empc_status check_tree(const empc_ctrl* c, uint32_t rec, ctrl_tables* t, uint32_t* depth) {
   const uint32_t n = empc_word(c, rec + EMPC_C_N_SPLITS);
   const uint32_t first = empc_word(c, rec + EMPC_C_SPLIT_FIRST);
   const uint32_t root = empc_word(c, rec + EMPC_C_ROOT);
   uint32_t i, next = 0, level_end = 0, levels = 0;
   empc_status s;
-  if (root > 0xFFFFu) return EMPC_E_TREE;
+  if (root > EMPC_TREE_MAX_ROOT) return EMPC_E_TREE;
   s = check_code(c, root, t, &next);
   if (s != EMPC_OK) return s;
   for (i = 0; i < n; ++i) {
     const uint32_t w = c->tree_words + (first + i) * EMPC_TREE_WORDS;
-    const uint32_t codes = empc_word(c, w + 1);
+    const uint32_t w0 = empc_word(c, w), codes = empc_word(c, w + 1);
     uint32_t kids = 0;
     if (i >= next) return EMPC_E_TREE; /* never named: not part of the tree */
     if (i == level_end) {              /* a level begins; it ends where its parents' names end */
       ++levels;
       level_end = next;
     }
-    s = check_code(c, codes & 0xFFFFu, t, &kids);
-    if (s == EMPC_OK) s = check_code(c, codes >> 16, t, &kids);
+    s = check_code(c, EMPC_TREE_CODE(w0, codes, 0u), t, &kids);
+    if (s == EMPC_OK) s = check_code(c, EMPC_TREE_CODE(w0, codes, 1u), t, &kids);
     if (s != EMPC_OK) return s;
-    /* the first split child is the next one to be named; two leaves name none (word 0 is 0) */
-    if (empc_word(c, w) != (kids > 0 ? next : 0u)) return EMPC_E_TREE;
+    /* the first split child is the next one to be named; two leaves name none (its index 0) */
+    if ((w0 & EMPC_TREE_CHILD_MASK) != (kids > 0 ? next : 0u)) return EMPC_E_TREE;
     next += kids;
   }
   if (next != n) return EMPC_E_TREE; /* a split named but not stored, or stored but never named */
+  if (t->lat_next != t->n_lat) return EMPC_E_LATTICE; /* a record no leaf names */
   *depth = levels;
   return EMPC_OK;
 }
@@ -232,6 +241,7 @@ static empc_status check_controllers(const empc_ctrl* c) {
     t.n_hp = empc_word(c, w + EMPC_C_N_HP);
     t.n_laws = empc_word(c, w + EMPC_C_N_LAWS);
     t.n_lat = empc_word(c, w + EMPC_C_N_LAT_WORDS);
+    t.lat_next = t.most_laws = t.most_terms = 0;
     if (p != EMPC_P_FB && p != EMPC_P_FF) return EMPC_E_HEADER;
     if (t.n_laws < 1) return EMPC_E_TREE;
     if (!fits(empc_word(c, w + EMPC_C_SPLIT_FIRST), n_splits, 1, c->n_tree_nodes) ||
@@ -251,9 +261,10 @@ static empc_status check_controllers(const empc_ctrl* c) {
     for (m = 0; m < p; ++m) {
       if (!(empc_scalar(c, box + m) <= empc_scalar(c, box + p + m))) return EMPC_E_VALUE;
     }
-    s = check_lattices(c, &t, &most_laws, &most_terms);
-    if (s == EMPC_OK) s = check_tree(c, w, &t, &depth);
+    s = check_tree(c, w, &t, &depth);
     if (s != EMPC_OK) return s;
+    if (t.most_laws > most_laws) most_laws = t.most_laws;
+    if (t.most_terms > most_terms) most_terms = t.most_terms;
     if (depth != empc_word(c, w + EMPC_C_DEPTH)) return EMPC_E_TREE;
     if (depth > deepest) deepest = depth;
   }

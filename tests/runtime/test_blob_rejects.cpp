@@ -156,8 +156,8 @@ TEST(BlobRejects, ForgedIndicesAndTrees) {
   EXPECT_EQ(forged(word_at(good, node_words + EMPC_NW_FB + 1), ff0), EMPC_E_INDEX);
   EXPECT_EQ(forged(word_at(good, node_words + EMPC_NW_FLAGS), 6), EMPC_E_VALUE);
   // controller 0 (depth 2: splits 0..2, the root's children splits 1 and 2, theirs leaves).
-  // A split record is its first split child's index, then the children's 16-bit codes: a
-  // hyperplane index, or EMPC_TREE_LEAF | a law index.
+  // A split record is its first split child's index (bits 0..23) with the children's high bits,
+  // then the children's 16-bit codes: a hyperplane index, or EMPC_TREE_LEAF | a law index.
   const std::uint32_t n_hp = get(good, ctrl_field(good, 0, EMPC_C_N_HP));
   const std::uint32_t n_laws = get(good, ctrl_field(good, 0, EMPC_C_N_LAWS));
   const std::uint32_t root = get(good, ctrl_field(good, 0, EMPC_C_ROOT));
@@ -184,7 +184,15 @@ TEST(BlobRejects, ForgedIndicesAndTrees) {
   EXPECT_EQ(forged(tree0 + 4, codes(0, EMPC_TREE_LEAF)), EMPC_E_TREE);  // split 2 never named
   EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_ROOT), n_hp), EMPC_E_INDEX);
   EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_ROOT), EMPC_TREE_LEAF | 0), EMPC_E_TREE);
-  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_ROOT), 0x10000u | root), EMPC_E_TREE);
+  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_ROOT), 0x10000u | root), EMPC_E_TREE);  // high bits
+  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_ROOT), EMPC_TREE_MAX_ROOT + 1), EMPC_E_TREE);
+  // version 5's high bits (word 0, 24..27 left, 28..31 right): on a leaf, a payload beyond the
+  // laws; on a split child, not allowed at all; the child index is bits 0..23 only
+  EXPECT_EQ(forged(split1, 1u << EMPC_TREE_HIGH_SHIFT), EMPC_E_INDEX);
+  EXPECT_EQ(forged(split1, 8u << (EMPC_TREE_HIGH_SHIFT + 4)), EMPC_E_INDEX);
+  EXPECT_EQ(forged(tree0, 1u | 1u << EMPC_TREE_HIGH_SHIFT), EMPC_E_TREE);
+  EXPECT_EQ(forged(tree0, 1u | 1u << (EMPC_TREE_HIGH_SHIFT + 4)), EMPC_E_TREE);
+  EXPECT_EQ(forged(tree0, 1u | 1u << 23), EMPC_E_TREE);
   EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_N_SPLITS), 2), EMPC_E_TREE);  // split 2 not stored
   EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_N_SPLITS), 4), EMPC_E_TREE);  // one never named
   EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_N_SPLITS), 0), EMPC_E_TREE);
@@ -196,9 +204,10 @@ TEST(BlobRejects, ForgedIndicesAndTrees) {
             EMPC_E_RANGE);
 }
 
-// Every field version 4 added, forged one at a time on a blob whose controllers each hold one
-// lattice record (saturation_lattice: 3 laws, masks 2 + 1, so 5 words: the header, laws 1 | 2,
-// law 3 | unused, masks 0b010 | 0b101, mask 0b001 | unused), the right child of each root.
+// Every lattice field (version 4, and version 5's 18-bit offsets), forged one at a time on a blob
+// whose controllers each hold one lattice record (saturation_lattice: 3 laws, masks 2 + 1, so 5
+// words: the header, laws 1 | 2, law 3 | unused, masks 0b010 | 0b101, mask 0b001 | unused), the
+// right child of each root.
 TEST(BlobRejects, ForgedLatticeFields) {
   const std::vector<std::uint8_t> good = expl::write_blob(saturation_table(), BlobScalar::Float64);
   ASSERT_EQ(init(good), EMPC_OK);
@@ -225,13 +234,13 @@ TEST(BlobRejects, ForgedLatticeFields) {
   EXPECT_EQ(forged(EMPC_H_N_LAT_WORDS, n_lat - 1), EMPC_E_RANGE);
   EXPECT_EQ(forged(EMPC_H_LAT_WORDS, get(good, EMPC_H_N_WORDS)), EMPC_E_RANGE);
   // controller 0's record: its table outside the lattice table, or cutting a record short (or
-  // taking in a word of the next controller's, too short to be a record)
+  // taking in a word of the next controller's, which no leaf names)
   const std::uint32_t lat_from = get(good, ctrl_field(good, 0, EMPC_C_LAT_FIRST));
   EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_LAT_FIRST), 0), EMPC_E_RANGE);  // its own record
   EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_LAT_FIRST), lat_from + n_lat), EMPC_E_RANGE);
   EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_LAT_FIRST), 0xFFFFFFFFu), EMPC_E_RANGE);
   EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_N_LAT_WORDS), 4), EMPC_E_RANGE);
-  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_N_LAT_WORDS), 6), EMPC_E_RANGE);
+  EXPECT_EQ(forged(ctrl_field(good, 0, EMPC_C_N_LAT_WORDS), 6), EMPC_E_LATTICE);  // unnamed
   // the lattice leaf's code (the root's right child): beyond the controller's table, or at a
   // word that is no valid record
   const std::size_t tree0 =
@@ -241,11 +250,15 @@ TEST(BlobRejects, ForgedLatticeFields) {
   ASSERT_EQ(codes >> 16, EMPC_TREE_LEAF | EMPC_TREE_LATTICE | 0u);
   const std::uint32_t left = codes & 0xFFFFu;
   const auto lattice_code = [&](std::uint32_t offset) {
-    return left | (EMPC_TREE_LEAF | EMPC_TREE_LATTICE | offset) << 16;
+    return left | (EMPC_TREE_LEAF | EMPC_TREE_LATTICE | (offset & 0x3FFFu)) << 16;
   };
   EXPECT_EQ(forged(tree0 + 4, lattice_code(5)), EMPC_E_INDEX);
-  EXPECT_EQ(forged(tree0 + 4, lattice_code(EMPC_TREE_MAX_LEAF)), EMPC_E_INDEX);
-  EXPECT_EQ(forged(tree0 + 4, lattice_code(1)), EMPC_E_LATTICE);  // laws 1 | 2: no masks
+  EXPECT_EQ(forged(tree0 + 4, lattice_code(0x3FFF)), EMPC_E_INDEX);
+  EXPECT_EQ(forged(tree0 + 4, lattice_code(1)), EMPC_E_INDEX);  // laws 1 | 2: not a record start
+  // the offset's high bits (word 0's 28..31, the right child's): beyond the table
+  ASSERT_EQ(get(good, tree0), 0u);
+  EXPECT_EQ(forged(tree0, 1u << (EMPC_TREE_HIGH_SHIFT + 4)), EMPC_E_INDEX);
+  EXPECT_EQ(forged(tree0, 0xFu << (EMPC_TREE_HIGH_SHIFT + 4)), EMPC_E_INDEX);
   // the record: its header's counts, law indices, masks and unused halves
   const std::size_t rec =
       word_at(good, get(good, EMPC_H_CTRL_WORDS) + lat_from);  // counted from controller 0's record
@@ -267,9 +280,9 @@ TEST(BlobRejects, ForgedLatticeFields) {
   EXPECT_EQ(forged(rec + 12, 0u | 0b101u << 16), EMPC_E_LATTICE);       // an empty mask
   EXPECT_EQ(forged(rec + 12, 0b010u | 0b1001u << 16), EMPC_E_LATTICE);  // a bit beyond 3 laws
   EXPECT_EQ(forged(rec + 16, 0b001u | 1u << 16), EMPC_E_LATTICE);       // unused mask half
-  // a law leaf's code cannot reach a lattice: law indices stop at EMPC_TREE_MAX_LEAF
-  EXPECT_EQ(forged(tree0 + 4, (codes & 0xFFFF0000u) | EMPC_TREE_LEAF | EMPC_TREE_MAX_LEAF),
-            EMPC_E_INDEX);
+  // a law leaf's code cannot reach a lattice: law indices stop at n_laws, high bits or not
+  EXPECT_EQ(forged(tree0 + 4, (codes & 0xFFFF0000u) | EMPC_TREE_LEAF | 0x3FFFu), EMPC_E_INDEX);
+  EXPECT_EQ(forged(tree0, 0xFu << EMPC_TREE_HIGH_SHIFT), EMPC_E_INDEX);
 }
 
 TEST(BlobRejects, ForgedNumbers) {

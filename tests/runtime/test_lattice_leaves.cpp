@@ -185,15 +185,15 @@ TEST(LatticeLeaves, WideLatticesMatchTheReference) {
   }
 }
 
-// Without lattice leaves a version 4 blob is version 3's layout with the new fields zero (and
-// 12-word controller records): header words 104..119 and record words 10, 11.
+// Without lattice leaves a blob (version 4 or 5) is version 3's layout with the new fields zero
+// (and 12-word controller records): header words 104..119 and record words 10, 11.
 TEST(LatticeLeaves, BlobWithoutLatticesHasZeroLatticeFields) {
   expl::SyntheticTableSpec spec;
   spec.depth = 3;
   expl::BlobStats st;
   const std::vector<std::uint8_t> b =
       expl::write_blob(expl::synthetic_table(spec), BlobScalar::Float32, &st);
-  EXPECT_EQ(word(b, EMPC_H_VERSION), 4u);
+  EXPECT_EQ(word(b, EMPC_H_VERSION), EMPC_BLOB_VERSION);
   for (std::uint32_t f = EMPC_H_N_LAT_WORDS; f < EMPC_BLOB_HEADER_SIZE; f += 4)
     EXPECT_EQ(word(b, f), 0u) << f;
   const std::size_t words = word(b, EMPC_H_WORDS_OFFSET);

@@ -39,16 +39,25 @@
  *   lattice records (variable size, below), each controller's contiguous.
  *
  * Trees are stored breadth-first, one record per split (internal node); leaves are not stored
- * as nodes but named in their parent. A split record is two words:
- *   word 0: the index (from the controller's first split) of its first child that is a split:
- *     the left child if it is one, else the right; 0 when both children are leaves;
- *   word 1: the children's codes, the left child's in bits 0..15, the right child's in 16..31.
- * A code is one of
+ * as nodes but named in their parent. A split record is two words (version 5):
+ *   word 0: bits 0..23 (EMPC_TREE_CHILD_MASK) the index (from the controller's first split) of
+ *     its first child that is a split: the left child if it is one, else the right; 0 when both
+ *     children are leaves. Bits 24..27 the high bits of the left child's leaf payload, bits
+ *     28..31 those of the right child's (zero for a child that is a split);
+ *   word 1: the children's 16-bit codes, the left child's in bits 0..15, the right child's in
+ *     16..31.
+ * A child's code, as the runtime holds it, is its 16 bits with its 4 high bits from word 0 in
+ * bits 16..19 (EMPC_TREE_CODE); a leaf's payload is its code's bits 0..13 and, above them, its
+ * high bits (EMPC_TREE_PAYLOAD): 18 bits. A code is one of
  *   EMPC_TREE_LEAF | the index of the leaf's law (below n_laws, at most EMPC_TREE_MAX_LEAF),
  *   EMPC_TREE_LEAF | EMPC_TREE_LATTICE | the word offset of the leaf's lattice record from the
- *     controller's first lattice word (below its lattice words, at most EMPC_TREE_MAX_LEAF),
+ *     controller's first lattice word (the start of one of its records, at most
+ *     EMPC_TREE_MAX_LEAF),
  *   for a child that is a split, the index of the hyperplane that child tests (below n_hp, at
- *     most EMPC_TREE_MAX_CODE).
+ *     most EMPC_TREE_MAX_CODE; its high bits zero).
+ * Why the high bits live in word 0: the child index never needs 32 bits, and word 0 is read with
+ * word 1 (one 8-byte record), so 18-bit payloads cost no extra load (version 4's 14-bit payloads
+ * capped a controller at 16 384 laws and 16 384 lattice words).
  * The right child, when a split, is
  * at word 0 plus 1 if the left child is a split too (two split children are adjacent). The
  * controller record names the root by its code (EMPC_C_ROOT); a root that is a split is split 0.
@@ -61,22 +70,24 @@
  * share cache lines, every child lies after its parent, and a reader proves in one pass, without
  * memory, that the records form one tree and finds its depth.
  * Hyperplanes are deduplicated per controller and numbered in order of first use breadth-first,
- * so the hyperplanes of the top levels are contiguous too.
+ * so the hyperplanes of the top levels are contiguous too. So are lattice records: identical
+ * records of a controller are stored once (several leaves name one record), and a record is
+ * stored where the breadth-first order first names it, so a reader proves in one pass that
+ * every lattice code names the start of a record and that every record is named.
  *
- * A lattice leaf (version 4) evaluates the few laws of its cell and combines them in max-min form:
- *   u_j = max over the masks m of output j of (min over the bits i of m of law laws[i]'s row j).
- * Its record, in words:
- *   header: bits 0..7 the number of laws n (1..EMPC_MAX_LATTICE_LAWS), bits 8..15 the masks of
- *     output 0, bits 16..23 those of output 1 (each 1..EMPC_MAX_LATTICE_TERMS), bits 24..31 zero;
- *   (n + 1) / 2 words of law indices (below the controller's n_laws), 16 bits each, two per word
- *     (the first in bits 0..15); an unused last half is zero;
- *   (T0 + T1 + 1) / 2 words of masks, 16 bits each, two per word: output 0's, then output 1's;
- *     each mask nonzero with no bit at or above n; an unused last half is zero.
- * A leaf code names the record by its word offset, not by an index into a directory, so a
- * descent that reaches the leaf reads the record at once (one dependent load less when cold). */
+ * A lattice leaf (since version 4) evaluates the few laws of its cell and combines them in max-min
+ * form: u_j = max over the masks m of output j of (min over the bits i of m of law laws[i]'s row
+ * j). Its record, in words: header: bits 0..7 the number of laws n (1..EMPC_MAX_LATTICE_LAWS),
+ * bits 8..15 the masks of output 0, bits 16..23 those of output 1 (each 1..EMPC_MAX_LATTICE_TERMS),
+ * bits 24..31 zero; (n + 1) / 2 words of law indices (below the controller's n_laws), 16 bits each,
+ * two per word (the first in bits 0..15); an unused last half is zero; (T0 + T1 + 1) / 2 words of
+ * masks, 16 bits each, two per word: output 0's, then output 1's; each mask nonzero with no bit at
+ * or above n; an unused last half is zero. A leaf code names the record by its word offset, not by
+ * an index into a directory, so a descent that reaches the leaf reads the record at once (one
+ * dependent load less when cold). */
 
 #define EMPC_BLOB_MAGIC 0x43504D45u /* the bytes 'E' 'M' 'P' 'C' read as a little-endian uint32 */
-#define EMPC_BLOB_VERSION 4u
+#define EMPC_BLOB_VERSION 5u
 #define EMPC_BLOB_HEADER_SIZE 128u
 
 #define EMPC_SCALAR_FLOAT64 1u
@@ -155,12 +166,24 @@
   10 /* its first lattice word, in words from this record's first (0 without) */
 #define EMPC_C_N_LAT_WORDS 11 /* words of its lattice records; 0 without lattice leaves */
 
-/* Split record: the first split child's index, then the two children's 16-bit codes. */
+/* Split record: the first split child's index and the children's high bits, then the two
+ * children's 16-bit codes. */
 #define EMPC_TREE_WORDS 2
-#define EMPC_TREE_LEAF 0x8000u     /* a code's leaf flag */
-#define EMPC_TREE_LATTICE 0x4000u  /* with EMPC_TREE_LEAF: the rest is a lattice record's offset */
-#define EMPC_TREE_MAX_CODE 0x7FFFu /* largest hyperplane index a code holds */
-#define EMPC_TREE_MAX_LEAF 0x3FFFu /* largest law index or lattice offset a leaf's code holds */
+#define EMPC_TREE_LEAF 0x8000u           /* a code's leaf flag */
+#define EMPC_TREE_LATTICE 0x4000u        /* with EMPC_TREE_LEAF: the payload is a lattice offset */
+#define EMPC_TREE_MAX_CODE 0x7FFFu       /* largest hyperplane index a code holds */
+#define EMPC_TREE_CHILD_MASK 0x00FFFFFFu /* word 0's first split child */
+#define EMPC_TREE_HIGH_SHIFT 24u         /* word 0's high bits: left at 24..27, right at 28..31 */
+#define EMPC_TREE_LOW_BITS 14u           /* payload bits in a 16-bit code */
+#define EMPC_TREE_MAX_LEAF 0x3FFFFu /* largest law index or lattice offset a leaf's code holds */
+#define EMPC_TREE_MAX_ROOT 0xFFFFFu /* largest root code (16 bits and 4 high bits) */
+/* The code of child `side` (0 left, 1 right) of the split record whose words are w0, w1. */
+#define EMPC_TREE_CODE(w0, w1, side)      \
+  ((((w1) >> (16u * (side))) & 0xFFFFu) | \
+   ((((w0) >> (EMPC_TREE_HIGH_SHIFT + 4u * (side))) & 0xFu) << 16))
+/* A leaf code's payload: its law index or lattice offset. */
+#define EMPC_TREE_PAYLOAD(code) \
+  (((code) & ((1u << EMPC_TREE_LOW_BITS) - 1u)) | (((code) >> 16) << EMPC_TREE_LOW_BITS))
 
 /* Lattice record header: the number of laws and each output's number of masks. */
 #define EMPC_LAT_N_LAWS(head) ((head)&0xFFu)

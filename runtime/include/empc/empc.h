@@ -30,8 +30,9 @@ typedef enum empc_status {
   EMPC_E_NOT_INIT = 11, /* empc_step on a controller that empc_init did not accept */
   EMPC_E_MODE = 12,     /* an unknown mode */
   EMPC_E_LAW = 13,      /* empc_step_with: the caller's corner law reported a failure */
-  EMPC_E_LATTICE = 14   /* a lattice record malformed: its counts, masks or unused bits, or the
-                           header's most laws and terms not those of the records */
+  EMPC_E_LATTICE = 14   /* a lattice record malformed: its counts, masks or unused bits, a record
+                           no leaf names, or the header's most laws and terms not those of the
+                           records */
 } empc_status;
 
 typedef enum empc_mode {
