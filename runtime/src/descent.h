@@ -131,16 +131,25 @@ EMPC_HOT uint32_t leaf_law(uint32_t code) {
   return (code & EMPC_TREE_LEAF) ? EMPC_TREE_PAYLOAD(code) : 0u;
 }
 
-/* Requests what a descent reads at the child `c`: a split's record and hyperplane, or a leaf's
- * law. A lattice leaf's record is not requested here: telling the two leaves apart at every
- * level cost law leaves about 100 instructions a step (callgrind, demo blob), so the record is
- * read once the descents are over, and the law address requested for it is a harmless miss. */
-EMPC_HOT void prefetch_child(const ctrl_view* v, const tree_pos c) {
-  if (c.code & EMPC_TREE_LEAF) {
-    EMPC_PREFETCH(law_at(v, EMPC_TREE_PAYLOAD(c.code)));
-  } else {
-    EMPC_PREFETCH(split_at(v, c.split));
-    EMPC_PREFETCH(hp_at(v, c.code));
+/* Requests what a descent reads at the children of the split record `rec`: a split's record and
+ * hyperplane, or a leaf's law. A lattice leaf's record is not requested here: telling the two
+ * leaves apart at every level cost law leaves about 100 instructions a step (callgrind, demo
+ * blob), so the record is read once the descents are over, and the law address requested for it
+ * is a harmless miss. A leaf's high payload bits (word 0) are assembled only for a leaf child: a
+ * split child has none. */
+EMPC_HOT void prefetch_children(const ctrl_view* v, const unsigned char* rec) {
+  const uint32_t first = empc_rd_u32(rec), codes = empc_rd_u32(rec + 4u);
+  const uint32_t split = first & EMPC_TREE_CHILD_MASK;
+  const uint32_t left_split = (codes & EMPC_TREE_LEAF) == 0u;
+  uint32_t side;
+  for (side = 0; side < 2u; ++side) {
+    const uint32_t code = (codes >> (16u * side)) & 0xFFFFu;
+    if (code & EMPC_TREE_LEAF) {
+      EMPC_PREFETCH(law_at(v, EMPC_TREE_PAYLOAD(EMPC_TREE_CODE(first, codes, side))));
+    } else {
+      EMPC_PREFETCH(split_at(v, split + (side & left_split)));
+      EMPC_PREFETCH(hp_at(v, code));
+    }
   }
 }
 
@@ -317,9 +326,7 @@ EMPC_HOT uint32_t blob_moves(const ctrl_view v[4], double theta[4][EMPC_P_MAX], 
          * both children and their hyperplanes, so what the next level reads (a child split's
          * record and hyperplane, or a leaf's law) can be requested now, one memory access ahead
          * of the descent. */
-        const unsigned char* const rec = split_at(&v[n], pos[n].split);
-        prefetch_child(&v[n], child_pos(rec, 0));
-        prefetch_child(&v[n], child_pos(rec, 1));
+        prefetch_children(&v[n], split_at(&v[n], pos[n].split));
       }
       descend(&v[n], &pos[n], theta[n], p, f32);
       ++levels[n];
