@@ -71,7 +71,8 @@ int main(int argc, char** argv) {
     if (depth == 1) first = b32;
   }
   // lattice leaves (blob version 4): every other leaf a lattice of 3 laws with up to 3 masks per
-  // output, in both scalar types; the lattice table is the word section's last table
+  // output, in both scalar types; the lattice table and its record-start bitmap end the word
+  // section
   std::vector<std::uint8_t> lattice;
   {
     empc::expl::SyntheticTableSpec spec;
@@ -108,7 +109,9 @@ int main(int argc, char** argv) {
   m[m.size() - 8] = 0xFF;  // a tree word made huge
   save(dir, "mut_tree_word.blob", m);
   m = lattice;
-  m[m.size() - 2] ^= 0x01;  // the last lattice record's last mask word
+  // the last lattice record's last mask word (the record-start bitmap follows the records)
+  m[get(m, EMPC_H_WORDS_OFFSET) +
+    4u * (get(m, EMPC_H_LAT_WORDS) + get(m, EMPC_H_N_LAT_WORDS) - 1u) + 2u] ^= 0x01;
   save(dir, "mut_lattice_word.blob", m);
   save(dir, "mut_high_bit.blob", forged_high_bit(lattice));
   return 0;

@@ -29,9 +29,10 @@ namespace {
 // One controller in blob form; its tree words are byte offsets local to it (blob_format.h).
 struct Encoded {
   std::uint32_t p = 0, depth = 0, root = 0;
-  std::vector<double> box, hp, laws;  // rounded to the blob's scalar type
-  std::vector<std::uint32_t> tree;    // EMPC_TREE_WORDS per split
-  std::vector<std::uint32_t> lat;     // lattice records (blob_format.h), back to back
+  std::vector<double> box, hp, laws;      // rounded to the blob's scalar type
+  std::vector<std::uint32_t> tree;        // EMPC_TREE_WORDS per split
+  std::vector<std::uint32_t> lat;         // lattice records (blob_format.h), back to back
+  std::vector<std::uint32_t> lat_starts;  // the word offset of each record in lat
   std::uint32_t lattices = 0, max_lat_laws = 0, max_lat_terms = 0;
   int hp_reused = 0;
 
@@ -223,6 +224,7 @@ class ControllerEncoder {
     }
     const auto [it, added] = lat_index.emplace(rec, static_cast<std::uint32_t>(e.lat.size()));
     if (added) {
+      e.lat_starts.push_back(static_cast<std::uint32_t>(e.lat.size()));
       e.lat.insert(e.lat.end(), rec.begin(), rec.end());
       ++e.lattices;
       e.max_lat_laws = std::max(e.max_lat_laws, n);
@@ -361,8 +363,10 @@ ControllerBlobSize controller_blob_size(const ExplicitController& controller, in
   out.lattice_words = static_cast<int>(e.lat.size());
   out.max_lattice_laws = static_cast<int>(e.max_lat_laws);
   out.max_lattice_terms = static_cast<int>(e.max_lat_terms);
+  // its lattice words' share of the record-start bitmap rounded up to a word
   out.bytes = (e.box.size() + e.hp.size() + e.laws.size()) * z +
-              (e.tree.size() + e.lat.size() + EMPC_CTRL_WORDS) * sizeof(std::uint32_t);
+              (e.tree.size() + e.lat.size() + (e.lat.size() + 31) / 32 + EMPC_CTRL_WORDS) *
+                  sizeof(std::uint32_t);
   return out;
 }
 
@@ -463,6 +467,7 @@ NodeSection encode_nodes(const ControllerTable& table, BlobScalar scalar, Scalar
 // and lattice records into their word tables.
 struct ControllerSections {
   std::vector<std::uint32_t> ctrl_words, tree_words, lat_words;
+  std::vector<std::uint32_t> lat_starts;  // the record-start bitmap over lat_words
 };
 
 ControllerSections lay_out_controllers(const std::vector<Encoded>& ctrls, ScalarSection& sc,
@@ -496,7 +501,11 @@ ControllerSections lay_out_controllers(const std::vector<Encoded>& ctrls, Scalar
     rec[EMPC_C_N_LAT_WORDS] = static_cast<std::uint32_t>(e.lat.size());
     out.ctrl_words.insert(out.ctrl_words.end(), rec, rec + EMPC_CTRL_WORDS);
     out.tree_words.insert(out.tree_words.end(), e.tree.begin(), e.tree.end());
+    const auto lat_base = static_cast<std::uint32_t>(out.lat_words.size());
     out.lat_words.insert(out.lat_words.end(), e.lat.begin(), e.lat.end());
+    out.lat_starts.resize((out.lat_words.size() + 31) / 32, 0u);
+    for (const std::uint32_t s : e.lat_starts)
+      out.lat_starts[(lat_base + s) / 32] |= 1u << ((lat_base + s) % 32);
     st.lattices += static_cast<int>(e.lattices);
     st.max_lattice_laws = std::max(st.max_lattice_laws, static_cast<int>(e.max_lat_laws));
     st.max_lattice_terms = std::max(st.max_lattice_terms, static_cast<int>(e.max_lat_terms));
@@ -513,7 +522,7 @@ ControllerSections lay_out_controllers(const std::vector<Encoded>& ctrls, Scalar
 // The word section, node words first, and where each of its tables starts.
 struct WordSection {
   std::vector<std::uint32_t> words;
-  std::uint32_t node_words = 0, ctrl_words = 0, tree_words = 0, lat_words = 0;
+  std::uint32_t node_words = 0, ctrl_words = 0, tree_words = 0, lat_words = 0, lat_starts = 0;
 };
 
 WordSection assemble_words(const NodeSection& nodes, const ControllerSections& c) {
@@ -526,6 +535,8 @@ WordSection assemble_words(const NodeSection& nodes, const ControllerSections& c
   words.insert(words.end(), c.tree_words.begin(), c.tree_words.end());
   w.lat_words = c.lat_words.empty() ? 0u : static_cast<std::uint32_t>(words.size());
   words.insert(words.end(), c.lat_words.begin(), c.lat_words.end());
+  w.lat_starts = c.lat_starts.empty() ? 0u : static_cast<std::uint32_t>(words.size());
+  words.insert(words.end(), c.lat_starts.begin(), c.lat_starts.end());
   // EMPC_C_LAT_FIRST counts from the controller's own record (blob_format.h)
   for (std::size_t k = 0; k < nodes.ctrls.size(); ++k) {
     const std::size_t at = w.ctrl_words + k * EMPC_CTRL_WORDS;
@@ -569,6 +580,7 @@ void write_header(std::vector<std::uint8_t>& out, const ControllerTable& table, 
   put_u32(out, EMPC_H_MAX_DEPTH, u32(st.max_depth));
   put_u32(out, EMPC_H_N_LAT_WORDS, u32(c.lat_words.size()));
   put_u32(out, EMPC_H_LAT_WORDS, w.lat_words);
+  put_u32(out, EMPC_H_LAT_STARTS, w.lat_starts);
   put_u32(out, EMPC_H_MAX_LAT_LAWS, u32(st.max_lattice_laws));
   put_u32(out, EMPC_H_MAX_LAT_TERMS, u32(st.max_lattice_terms));
   put_u32(out, EMPC_H_CRC32,

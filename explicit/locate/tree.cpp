@@ -865,7 +865,9 @@ ControllerStorage controller_storage(const ExplicitController& controller, int s
   out.lattice_bytes = lattice_total;
   out.bytes = 2 * p * s + planes.size() * (p + 1) * s +
               laws.size() * static_cast<std::size_t>(EMPC_NU) * (p + 1) * s +
-              (splits * EMPC_TREE_WORDS + EMPC_CTRL_WORDS) * sizeof(std::uint32_t) + lattice_total;
+              (splits * EMPC_TREE_WORDS + EMPC_CTRL_WORDS) * sizeof(std::uint32_t) + lattice_total +
+              // the lattice words' share of the record-start bitmap (blob_format.h)
+              (lattice_total / sizeof(std::uint32_t) + 31) / 32 * sizeof(std::uint32_t);
   return out;
 }
 

@@ -71,14 +71,24 @@ static empc_status check_header(empc_ctrl* c, const unsigned char* b) {
   c->tree_words = hdr(b, EMPC_H_TREE_WORDS);
   c->n_lat_words = hdr(b, EMPC_H_N_LAT_WORDS);
   c->lat_words = hdr(b, EMPC_H_LAT_WORDS);
+  c->lat_starts = hdr(b, EMPC_H_LAT_STARTS);
   if (!fits(c->speed_axis, c->n_speed, 1, c->n_scalars) ||
       !fits(c->fuel_axis, c->n_fuel, 1, c->n_scalars) || !fits(c->limits, 5, 1, c->n_scalars) ||
       !fits(c->node_scalars, c->n_speed * c->n_fuel, EMPC_NODE_SCALARS, c->n_scalars) ||
       !fits(c->node_words, c->n_speed * c->n_fuel, EMPC_NODE_WORDS, c->n_words) ||
       !fits(c->ctrl_words, c->n_ctrl, EMPC_CTRL_WORDS, c->n_words) ||
       !fits(c->tree_words, c->n_tree_nodes, EMPC_TREE_WORDS, c->n_words) ||
-      !fits(c->lat_words, c->n_lat_words, 1, c->n_words)) {
+      !fits(c->lat_words, c->n_lat_words, 1, c->n_words) ||
+      !fits(c->lat_starts, (c->n_lat_words + 31u) / 32u, 1, c->n_words)) {
     return EMPC_E_RANGE;
+  }
+  /* the bitmap right after the lattice table (0 without one), its bits past the table zero */
+  if (c->lat_starts != (c->n_lat_words == 0 ? 0u : c->lat_words + c->n_lat_words)) {
+    return EMPC_E_RANGE;
+  }
+  if ((c->n_lat_words & 31u) != 0 &&
+      (empc_word(c, c->lat_starts + c->n_lat_words / 32u) >> (c->n_lat_words & 31u)) != 0) {
+    return EMPC_E_LATTICE;
   }
   return EMPC_OK;
 }
@@ -151,28 +161,31 @@ static empc_status check_lattice(const empc_ctrl* c, uint32_t w, uint32_t avail,
   return EMPC_OK;
 }
 
+/* Bit `at` of controller t's lattice words in the record-start bitmap (blob_format.h). */
+static uint32_t starts_here(const empc_ctrl* c, const ctrl_tables* t, uint32_t at) {
+  const uint32_t i = t->lat - c->lat_words + at; /* inside the lattice table: checked */
+  return (empc_word(c, c->lat_starts + i / 32u) >> (i & 31u)) & 1u;
+}
+
 /* A lattice leaf's offset `at` names the start of a record (blob_format.h). Records are stored
  * in the order the breadth-first walk first names them, so a new record must start at
- * t->lat_next (it is checked there, once, and the next one starts after it), and a record named
- * again (identical records are stored once) lies before t->lat_next: found by walking the
- * records already checked from the first, so `at` cannot point into the middle of one. That walk
- * is the one cost above linear: leaves named again times records before them (280 k record
- * headers on the shipped blob, all controllers). */
+ * t->lat_next: it is checked there, once, with its bits in the record-start bitmap (set at its
+ * first word, clear at the others), and the next one starts after it. A record named again
+ * (identical records are stored once) lies before t->lat_next, where every word's bit has been
+ * checked, so a set bit proves `at` is a record's start: one test, where walking the records
+ * would cost those before it (735 M record headers on the blocks-1, 2 whole grid). */
 static empc_status check_lattice_leaf(const empc_ctrl* c, uint32_t at, ctrl_tables* t) {
-  uint32_t w = 0, size = 0;
+  uint32_t size = 0, i;
   empc_status s;
-  if (at < t->lat_next) {
-    while (w < at) { /* each record before lat_next was checked: its size is at least 3 */
-      const uint32_t head = empc_word(c, t->lat + w);
-      w += EMPC_LAT_WORDS(EMPC_LAT_N_LAWS(head), EMPC_LAT_N_TERMS(head, 0u),
-                          EMPC_LAT_N_TERMS(head, 1u));
-    }
-    return w == at ? EMPC_OK : EMPC_E_INDEX;
-  }
+  if (at < t->lat_next) return starts_here(c, t, at) ? EMPC_OK : EMPC_E_INDEX;
   if (at != t->lat_next || at >= t->n_lat) return EMPC_E_INDEX;
   s = check_lattice(c, t->lat + at, t->n_lat - at, t, &size);
-  if (s == EMPC_OK) t->lat_next += size;
-  return s;
+  if (s != EMPC_OK) return s;
+  for (i = 0; i < size; ++i) {
+    if (starts_here(c, t, at + i) != (i == 0 ? 1u : 0u)) return EMPC_E_LATTICE;
+  }
+  t->lat_next += size;
+  return EMPC_OK;
 }
 
 /* A child's code as the runtime holds it (blob_format.h): a leaf names a law below n_laws or a

@@ -174,6 +174,12 @@ TEST(BlobPayloads, SharedLatticeRecordsAreNamedAtTheirStartAndAllNamed) {
   for (std::uint32_t at = 1; at <= 5; ++at) {  // inside the record, or past the table's end
     EXPECT_EQ(forged_init(same, codes, lat | (lat | at) << 16), EMPC_E_INDEX) << at;
   }
+  // the record-start bitmap (controller 0's record is the lattice table's first): a start
+  // claimed inside the record, so that the second leaf's offset 2 would pass, is caught where
+  // the record is checked
+  const std::size_t bits = get(same, EMPC_H_WORDS_OFFSET) + 4u * get(same, EMPC_H_LAT_STARTS);
+  ASSERT_EQ(get(same, bits) & 0x1Fu, 1u);
+  EXPECT_EQ(forged_init(same, bits, get(same, bits) | 1u << 2), EMPC_E_LATTICE);
   const std::vector<std::uint8_t> two = expl::write_blob(twin_table(false), BlobScalar::Float64);
   ASSERT_EQ(get(two, ctrl_field(two, 0, EMPC_C_N_LAT_WORDS)), 10u);
   const std::size_t codes2 = split_word0(two, 0, 0) + 4;

@@ -129,7 +129,7 @@ TEST(BlobRejects, ForgedHeaderValues) {
   EXPECT_EQ(forged(EMPC_H_P_FB, 6), EMPC_E_HEADER);
   EXPECT_EQ(forged(EMPC_H_N_SPEED, 1), EMPC_E_HEADER);
   EXPECT_EQ(forged(EMPC_H_N_FUEL, 100000), EMPC_E_HEADER);
-  EXPECT_EQ(forged(EMPC_H_RESERVED + 4, 1), EMPC_E_HEADER);
+  EXPECT_EQ(forged(EMPC_H_RESERVED, 1), EMPC_E_HEADER);
   EXPECT_EQ(forged(EMPC_H_MAX_DEPTH, 1000), EMPC_E_HEADER);
   EXPECT_EQ(forged(EMPC_H_MAX_DEPTH, get(good, EMPC_H_MAX_DEPTH) + 1), EMPC_E_TREE);
   EXPECT_EQ(forged(EMPC_H_N_SCALARS, 0xFFFFFFFFu), EMPC_E_RANGE);
@@ -233,6 +233,16 @@ TEST(BlobRejects, ForgedLatticeFields) {
   EXPECT_EQ(forged(EMPC_H_N_LAT_WORDS, n_lat + 1), EMPC_E_RANGE);
   EXPECT_EQ(forged(EMPC_H_N_LAT_WORDS, n_lat - 1), EMPC_E_RANGE);
   EXPECT_EQ(forged(EMPC_H_LAT_WORDS, get(good, EMPC_H_N_WORDS)), EMPC_E_RANGE);
+  // the record-start bitmap (40 lattice words: 2 words, bits 40..63 unused): outside the word
+  // section, an unused bit set, a record's start cleared, a start claimed inside a record
+  const std::uint32_t starts = get(good, EMPC_H_LAT_STARTS);
+  const std::size_t bits = word_at(good, starts);
+  ASSERT_EQ(get(good, bits), 0x42108421u);  // records at 0, 5, ..., 30
+  ASSERT_EQ(get(good, bits + 4), 1u << 3);  // and 35
+  EXPECT_EQ(forged(EMPC_H_LAT_STARTS, get(good, EMPC_H_N_WORDS) - 1), EMPC_E_RANGE);
+  EXPECT_EQ(forged(bits + 4, 1u << 3 | 1u << 8), EMPC_E_LATTICE);
+  EXPECT_EQ(forged(bits, 0x42108421u & ~1u), EMPC_E_LATTICE);
+  EXPECT_EQ(forged(bits, 0x42108421u | 1u << 2), EMPC_E_LATTICE);
   // controller 0's record: its table outside the lattice table, or cutting a record short (or
   // taking in a word of the next controller's, which no leaf names)
   const std::uint32_t lat_from = get(good, ctrl_field(good, 0, EMPC_C_LAT_FIRST));

@@ -36,7 +36,12 @@
  *     and 1, ff controller of variant 0 and 1 (a point with one variant names it twice);
  *   controller records [n_ctrl][EMPC_CTRL_WORDS] (EMPC_C_* fields);
  *   split records [n_tree_nodes][EMPC_TREE_WORDS], each controller's contiguous;
- *   lattice records (variable size, below), each controller's contiguous.
+ *   lattice records (variable size, below), each controller's contiguous;
+ *   the record-start bitmap [(n_lat_words + 31) / 32], right after the lattice table (its index
+ *     0 without lattice records): bit i (word i / 32, bit i % 32) is set
+ *     exactly where word i of the lattice table starts a record, and the bits past n_lat_words
+ *     are zero. Only empc_init reads it: it proves each lattice code names a record's start in
+ *     one test, where walking the records (without memory) would cost the records before it.
  *
  * Trees are stored breadth-first, one record per split (internal node); leaves are not stored
  * as nodes but named in their parent. A split record is two words (version 5):
@@ -72,8 +77,9 @@
  * Hyperplanes are deduplicated per controller and numbered in order of first use breadth-first,
  * so the hyperplanes of the top levels are contiguous too. So are lattice records: identical
  * records of a controller are stored once (several leaves name one record), and a record is
- * stored where the breadth-first order first names it, so a reader proves in one pass that
- * every lattice code names the start of a record and that every record is named.
+ * stored where the breadth-first order first names it, so a reader proves in one pass (with the
+ * record-start bitmap) that every lattice code names the start of a record and that every
+ * record is named.
  *
  * A lattice leaf (since version 4) evaluates the few laws of its cell and combines them in max-min
  * form: u_j = max over the masks m of output j of (min over the bits i of m of law laws[i]'s row
@@ -132,7 +138,8 @@
 #define EMPC_H_LAT_WORDS 108u     /* word index of the lattice table (0 when it is empty) */
 #define EMPC_H_MAX_LAT_LAWS 112u  /* most laws of one lattice record (0 without lattices) */
 #define EMPC_H_MAX_LAT_TERMS 116u /* most masks of one output of one lattice record (0: none) */
-#define EMPC_H_RESERVED 120u      /* reserved words up to the header's end, all zero */
+#define EMPC_H_LAT_STARTS 120u    /* word index of the record-start bitmap (0 when it is empty) */
+#define EMPC_H_RESERVED 124u      /* reserved words up to the header's end, all zero */
 
 /* Per-node scalar record. */
 #define EMPC_NODE_SCALARS 15

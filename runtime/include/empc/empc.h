@@ -82,7 +82,7 @@ typedef struct empc_ctrl {
   uint32_t n_speed, n_fuel, n_ctrl, n_tree_nodes, max_depth;
   uint32_t scalars_offset, words_offset, n_scalars, n_words;
   uint32_t speed_axis, fuel_axis, limits, node_scalars, node_words, ctrl_words, tree_words;
-  uint32_t n_lat_words, lat_words, max_lat_laws, max_lat_terms;
+  uint32_t n_lat_words, lat_words, max_lat_laws, max_lat_terms, lat_starts;
   uint32_t ready; /* EMPC_READY after a successful empc_init */
   /* step state */
   int have_prev, last_mode;
