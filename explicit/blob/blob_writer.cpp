@@ -29,9 +29,10 @@ namespace {
 // One controller in blob form; its tree words are byte offsets local to it (blob_format.h).
 struct Encoded {
   std::uint32_t p = 0, depth = 0, root = 0;
-  std::vector<double> box, hp, laws;  // rounded to the blob's scalar type
-  std::vector<std::uint32_t> tree;    // EMPC_TREE_WORDS per split
-  std::vector<std::uint32_t> lat;     // lattice records (blob_format.h), back to back
+  std::vector<double> box, hp, laws;      // rounded to the blob's scalar type
+  std::vector<std::uint32_t> tree;        // EMPC_TREE_WORDS per split
+  std::vector<std::uint32_t> lat;         // lattice records (blob_format.h), back to back
+  std::vector<std::uint32_t> lat_starts;  // the word offset of each record in lat
   std::uint32_t lattices = 0, max_lat_laws = 0, max_lat_terms = 0;
   int hp_reused = 0;
 
@@ -70,11 +71,11 @@ class ControllerEncoder {
     check_lattices(c);
     std::map<std::vector<double>, std::uint32_t> hp_index, law_index;
     std::map<std::vector<std::uint32_t>, std::uint32_t> lat_index;  // record -> its offset
-    // A child's code, as its parent (or the controller record) names it: its hyperplane's index,
-    // EMPC_TREE_LEAF | its law's index, or EMPC_TREE_LEAF | EMPC_TREE_LATTICE | its lattice
-    // record's offset (blob_format.h). Splits are numbered in the order they are named, which is
-    // the order they are queued, so the k-th split taken from the queue is stored k-th:
-    // breadth-first.
+    // A child's code as the runtime holds it (its 16 bits, its payload's high bits in 16..19):
+    // its hyperplane's index, EMPC_TREE_LEAF | its law's index, or EMPC_TREE_LEAF |
+    // EMPC_TREE_LATTICE | its lattice record's offset (blob_format.h). Splits are numbered in the
+    // order they are named, which is the order they are queued, so the k-th split taken from the
+    // queue is stored k-th: breadth-first.
     const auto code = [&](std::uint32_t index, std::uint32_t max, const char* what) {
       if (index > max) {
         fail("tree",
@@ -90,11 +91,12 @@ class ControllerEncoder {
       if (n.left < 0 && n.right < 0 && n.lattice >= 0) {
         const std::uint32_t at =
             lattice(c, c.lattices[static_cast<std::size_t>(n.lattice)], p, law_index, lat_index, e);
-        return EMPC_TREE_LEAF | EMPC_TREE_LATTICE | code(at, EMPC_TREE_MAX_LEAF, "lattice words");
+        return leaf_code(EMPC_TREE_LEAF | EMPC_TREE_LATTICE,
+                         code(at, EMPC_TREE_MAX_LEAF, "lattice words"));
       }
       if (n.left < 0 && n.right < 0) {
         const std::uint32_t law = intern(law_index, law_values(c.laws[n.law], p), e.laws);
-        return EMPC_TREE_LEAF | code(law, EMPC_TREE_MAX_LEAF, "laws");
+        return leaf_code(EMPC_TREE_LEAF, code(law, EMPC_TREE_MAX_LEAF, "laws"));
       }
       const std::string at = "tree node " + std::to_string(src);
       if (n.a.size() != p) fail(at, "a hyperplane of dimension " + std::to_string(p));
@@ -119,8 +121,11 @@ class ControllerEncoder {
       const std::uint32_t first = named;
       const std::uint32_t left = name(n.left), right = name(n.right);
       level_of.resize(named, level_of[k] + 1);
-      e.tree.push_back(named > first ? first : 0u);
-      e.tree.push_back(left | right << 16);
+      // word 0: the first split child and the children's high bits; word 1: their 16 bits
+      e.tree.push_back((named > first ? code(first, EMPC_TREE_CHILD_MASK, "splits") : 0u) |
+                       (left >> 16) << EMPC_TREE_HIGH_SHIFT |
+                       (right >> 16) << (EMPC_TREE_HIGH_SHIFT + 4u));
+      e.tree.push_back((left & 0xFFFFu) | (right & 0xFFFFu) << 16);
     }
     return e;
   }
@@ -200,9 +205,14 @@ class ControllerEncoder {
                         std::map<std::vector<std::uint32_t>, std::uint32_t>& lat_index,
                         Encoded& e) const {
     std::vector<std::uint32_t> laws, masks;
-    for (const int law : l.laws)
+    for (const int law : l.laws) {
       laws.push_back(
           intern(law_index, law_values(c.laws[static_cast<std::size_t>(law)], p), e.laws));
+      if (laws.back() > kMaxLatticeLawIndex) {
+        fail("lattice", "law indices of at most 16 bits (" +
+                            std::to_string(kMaxLatticeLawIndex + 1) + " laws per controller)");
+      }
+    }
     for (const auto& t : l.terms) masks.insert(masks.end(), t.begin(), t.end());
     const auto n = static_cast<std::uint32_t>(laws.size());
     const auto t0 = static_cast<std::uint32_t>(l.terms[0].size());
@@ -214,6 +224,7 @@ class ControllerEncoder {
     }
     const auto [it, added] = lat_index.emplace(rec, static_cast<std::uint32_t>(e.lat.size()));
     if (added) {
+      e.lat_starts.push_back(static_cast<std::uint32_t>(e.lat.size()));
       e.lat.insert(e.lat.end(), rec.begin(), rec.end());
       ++e.lattices;
       e.max_lat_laws = std::max(e.max_lat_laws, n);
@@ -289,6 +300,15 @@ class ControllerEncoder {
     return i;
   }
 
+  // A leaf's code as the runtime holds it: the flags, the payload's low bits, and its high bits
+  // at 16..19 (blob_format.h).
+  static std::uint32_t leaf_code(std::uint32_t flags, std::uint32_t payload) {
+    return flags | (payload & ((1u << EMPC_TREE_LOW_BITS) - 1u)) |
+           (payload >> EMPC_TREE_LOW_BITS) << 16;
+  }
+
+  static constexpr std::uint32_t kMaxLatticeLawIndex = 0xFFFFu;  // 16-bit halves of a record
+
   BlobScalar scalar_;
   std::string where_;
 };
@@ -343,8 +363,10 @@ ControllerBlobSize controller_blob_size(const ExplicitController& controller, in
   out.lattice_words = static_cast<int>(e.lat.size());
   out.max_lattice_laws = static_cast<int>(e.max_lat_laws);
   out.max_lattice_terms = static_cast<int>(e.max_lat_terms);
+  // its lattice words' share of the record-start bitmap rounded up to a word
   out.bytes = (e.box.size() + e.hp.size() + e.laws.size()) * z +
-              (e.tree.size() + e.lat.size() + EMPC_CTRL_WORDS) * sizeof(std::uint32_t);
+              (e.tree.size() + e.lat.size() + (e.lat.size() + 31) / 32 + EMPC_CTRL_WORDS) *
+                  sizeof(std::uint32_t);
   return out;
 }
 
@@ -445,6 +467,7 @@ NodeSection encode_nodes(const ControllerTable& table, BlobScalar scalar, Scalar
 // and lattice records into their word tables.
 struct ControllerSections {
   std::vector<std::uint32_t> ctrl_words, tree_words, lat_words;
+  std::vector<std::uint32_t> lat_starts;  // the record-start bitmap over lat_words
 };
 
 ControllerSections lay_out_controllers(const std::vector<Encoded>& ctrls, ScalarSection& sc,
@@ -478,7 +501,11 @@ ControllerSections lay_out_controllers(const std::vector<Encoded>& ctrls, Scalar
     rec[EMPC_C_N_LAT_WORDS] = static_cast<std::uint32_t>(e.lat.size());
     out.ctrl_words.insert(out.ctrl_words.end(), rec, rec + EMPC_CTRL_WORDS);
     out.tree_words.insert(out.tree_words.end(), e.tree.begin(), e.tree.end());
+    const auto lat_base = static_cast<std::uint32_t>(out.lat_words.size());
     out.lat_words.insert(out.lat_words.end(), e.lat.begin(), e.lat.end());
+    out.lat_starts.resize((out.lat_words.size() + 31) / 32, 0u);
+    for (const std::uint32_t s : e.lat_starts)
+      out.lat_starts[(lat_base + s) / 32] |= 1u << ((lat_base + s) % 32);
     st.lattices += static_cast<int>(e.lattices);
     st.max_lattice_laws = std::max(st.max_lattice_laws, static_cast<int>(e.max_lat_laws));
     st.max_lattice_terms = std::max(st.max_lattice_terms, static_cast<int>(e.max_lat_terms));
@@ -495,7 +522,7 @@ ControllerSections lay_out_controllers(const std::vector<Encoded>& ctrls, Scalar
 // The word section, node words first, and where each of its tables starts.
 struct WordSection {
   std::vector<std::uint32_t> words;
-  std::uint32_t node_words = 0, ctrl_words = 0, tree_words = 0, lat_words = 0;
+  std::uint32_t node_words = 0, ctrl_words = 0, tree_words = 0, lat_words = 0, lat_starts = 0;
 };
 
 WordSection assemble_words(const NodeSection& nodes, const ControllerSections& c) {
@@ -508,6 +535,8 @@ WordSection assemble_words(const NodeSection& nodes, const ControllerSections& c
   words.insert(words.end(), c.tree_words.begin(), c.tree_words.end());
   w.lat_words = c.lat_words.empty() ? 0u : static_cast<std::uint32_t>(words.size());
   words.insert(words.end(), c.lat_words.begin(), c.lat_words.end());
+  w.lat_starts = c.lat_starts.empty() ? 0u : static_cast<std::uint32_t>(words.size());
+  words.insert(words.end(), c.lat_starts.begin(), c.lat_starts.end());
   // EMPC_C_LAT_FIRST counts from the controller's own record (blob_format.h)
   for (std::size_t k = 0; k < nodes.ctrls.size(); ++k) {
     const std::size_t at = w.ctrl_words + k * EMPC_CTRL_WORDS;
@@ -551,6 +580,7 @@ void write_header(std::vector<std::uint8_t>& out, const ControllerTable& table, 
   put_u32(out, EMPC_H_MAX_DEPTH, u32(st.max_depth));
   put_u32(out, EMPC_H_N_LAT_WORDS, u32(c.lat_words.size()));
   put_u32(out, EMPC_H_LAT_WORDS, w.lat_words);
+  put_u32(out, EMPC_H_LAT_STARTS, w.lat_starts);
   put_u32(out, EMPC_H_MAX_LAT_LAWS, u32(st.max_lattice_laws));
   put_u32(out, EMPC_H_MAX_LAT_TERMS, u32(st.max_lattice_terms));
   put_u32(out, EMPC_H_CRC32,

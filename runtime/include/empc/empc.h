@@ -30,8 +30,9 @@ typedef enum empc_status {
   EMPC_E_NOT_INIT = 11, /* empc_step on a controller that empc_init did not accept */
   EMPC_E_MODE = 12,     /* an unknown mode */
   EMPC_E_LAW = 13,      /* empc_step_with: the caller's corner law reported a failure */
-  EMPC_E_LATTICE = 14   /* a lattice record malformed: its counts, masks or unused bits, or the
-                           header's most laws and terms not those of the records */
+  EMPC_E_LATTICE = 14   /* a lattice record malformed: its counts, masks or unused bits, a record
+                           no leaf names, or the header's most laws and terms not those of the
+                           records */
 } empc_status;
 
 typedef enum empc_mode {
@@ -81,7 +82,7 @@ typedef struct empc_ctrl {
   uint32_t n_speed, n_fuel, n_ctrl, n_tree_nodes, max_depth;
   uint32_t scalars_offset, words_offset, n_scalars, n_words;
   uint32_t speed_axis, fuel_axis, limits, node_scalars, node_words, ctrl_words, tree_words;
-  uint32_t n_lat_words, lat_words, max_lat_laws, max_lat_terms;
+  uint32_t n_lat_words, lat_words, max_lat_laws, max_lat_terms, lat_starts;
   uint32_t ready; /* EMPC_READY after a successful empc_init */
   /* step state */
   int have_prev, last_mode;
