@@ -59,6 +59,35 @@ void DenseLp::pivot(int r, int q) {
   std::swap(basic_[r], nonbasic_[q]);
 }
 
+int DenseLp::leaving_row(int q, bool bland) const {
+  // Two passes: the shortest step, then among the rows within kDenseLpRatioTie of it the largest
+  // pivot (Bland's rule: the lowest basic index, which cannot cycle). At a degenerate vertex many
+  // rows tie at a zero step; taking the first by index could pivot on an entry of 1e-9 (a cell
+  // of the whole-grid compile did), which multiplies the dictionary's rounding by 1e9 and left
+  // it claiming an optimum 0.011 below the maximum.
+  const int c = cols_;
+  double ratio = -1;
+  for (int i = 0; i < m_; ++i) {
+    const double d = D_[static_cast<std::size_t>(i) * c + q];
+    if (d <= tol::kDenseLpPivot) continue;
+    const double t = std::max(rhs_[i], 0.0) / d;
+    if (ratio < 0 || t < ratio) ratio = t;
+  }
+  if (ratio < 0) return -1;
+  int r = -1;
+  double best = 0;
+  for (int i = 0; i < m_; ++i) {
+    const double d = D_[static_cast<std::size_t>(i) * c + q];
+    if (d <= tol::kDenseLpPivot || std::max(rhs_[i], 0.0) / d > ratio + tol::kDenseLpRatioTie)
+      continue;
+    if (r < 0 || (bland ? basic_[i] < basic_[r] : d > best)) {
+      r = i;
+      best = d;
+    }
+  }
+  return r;
+}
+
 bool DenseLp::iterate() {
   const int c = cols_;
   int degenerate_run = 0;
@@ -78,20 +107,11 @@ bool DenseLp::iterate() {
       }
     }
     if (q < 0) return true;
-    int r = -1;
-    double ratio = 0;
-    for (int i = 0; i < m_; ++i) {
-      const double d = D_[static_cast<std::size_t>(i) * c + q];
-      if (d <= tol::kDenseLpPivot) continue;
-      const double t = std::max(rhs_[i], 0.0) / d;
-      if (r < 0 || t < ratio - tol::kDenseLpRatioTie ||
-          (t <= ratio + tol::kDenseLpRatioTie && basic_[i] < basic_[r])) {
-        r = i;
-        ratio = t;
-      }
-    }
+    const int r = leaving_row(q, bland);
     if (r < 0) return false;  // unbounded: impossible with finite bounds, so numerical trouble
-    degenerate_run = ratio <= tol::kDenseLpDegenerateStep ? degenerate_run + 1 : 0;
+    const double d = D_[static_cast<std::size_t>(r) * c + q];
+    degenerate_run =
+        std::max(rhs_[r], 0.0) / d <= tol::kDenseLpDegenerateStep ? degenerate_run + 1 : 0;
     pivot(r, q);
   }
   return false;
@@ -107,7 +127,17 @@ DenseLpResult DenseLp::maximize(const double* c) {
   }
   drop_artificial();
   set_objective(c);
-  if (!iterate()) return result;
+  // The dictionary is updated in place, pivot after pivot; its reduced costs can drift from the
+  // rows' (a near-singular pivot on a degenerate cell). An optimum counts only once the basis,
+  // factored afresh from the rows as given, confirms it; otherwise the dictionary is rebuilt from
+  // that factorization and the simplex goes on from there.
+  for (int round = 0;; ++round) {
+    if (!iterate()) return result;
+    if (!factor_basis()) return result;
+    if (confirmed_optimal(c)) break;
+    if (round == tol::kDenseLpRefreshes) return result;
+    refresh(c);
+  }
   if (!read_point()) return result;
   result.status = DenseLpStatus::optimal;
   result.value = 0;
@@ -195,22 +225,138 @@ void DenseLp::set_objective(const double* c) {
   }
 }
 
+bool DenseLp::factor_basis() {
+  // The nonbasic variables fix y: y_j = x_k for a nonbasic y_j, a_r'y = rhs0_r - x_k for a
+  // nonbasic slack of row r; so B y = beta + S x_N, B's row k being e_j or a_r and S = diag(+-1).
+  // B is factored as P B = L U (partial pivoting), in place in B_.
+  const int n = n_;
+  B_.assign(static_cast<std::size_t>(n) * n, 0.0);
+  beta_.assign(n, 0.0);
+  sign_.assign(n, 1.0);
+  perm_.resize(n);
+  for (int k = 0; k < n; ++k) {
+    const int v = nonbasic_[k];
+    double* row = &B_[static_cast<std::size_t>(k) * n];
+    perm_[k] = k;
+    if (v < n) {
+      row[v] = 1.0;
+      continue;
+    }
+    const double* a = &rows_[static_cast<std::size_t>(v - n) * n];
+    std::copy(a, a + n, row);
+    beta_[k] = rhs0_[static_cast<std::size_t>(v - n)];
+    sign_[k] = -1.0;
+  }
+  for (int j = 0; j < n; ++j) {
+    int p = j;
+    for (int i = j + 1; i < n; ++i)
+      if (std::abs(B_[static_cast<std::size_t>(i) * n + j]) >
+          std::abs(B_[static_cast<std::size_t>(p) * n + j]))
+        p = i;
+    if (!(std::abs(B_[static_cast<std::size_t>(p) * n + j]) > tol::kDenseLpSingularBasis))
+      return false;
+    if (p != j) {
+      std::swap_ranges(&B_[static_cast<std::size_t>(p) * n],
+                       &B_[static_cast<std::size_t>(p) * n] + n,
+                       &B_[static_cast<std::size_t>(j) * n]);
+      std::swap(perm_[p], perm_[j]);
+    }
+    const double inv = 1.0 / B_[static_cast<std::size_t>(j) * n + j];
+    for (int i = j + 1; i < n; ++i) {
+      double* row_i = &B_[static_cast<std::size_t>(i) * n];
+      const double f = row_i[j] * inv;
+      row_i[j] = f;
+      if (f == 0.0) continue;
+      for (int k = j + 1; k < n; ++k) row_i[k] -= f * B_[static_cast<std::size_t>(j) * n + k];
+    }
+  }
+  return true;
+}
+
+void DenseLp::solve(double* x) {
+  // B x = b (b in x): L U x = P b.
+  const int n = n_;
+  work_.assign(n, 0.0);
+  for (int i = 0; i < n; ++i) work_[i] = x[perm_[i]];
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < i; ++k) work_[i] -= B_[static_cast<std::size_t>(i) * n + k] * work_[k];
+  for (int i = n - 1; i >= 0; --i) {
+    for (int k = i + 1; k < n; ++k) work_[i] -= B_[static_cast<std::size_t>(i) * n + k] * work_[k];
+    work_[i] /= B_[static_cast<std::size_t>(i) * n + i];
+  }
+  std::copy(work_.begin(), work_.end(), x);
+}
+
+bool DenseLp::confirmed_optimal(const double* c) {
+  // The reduced cost of nonbasic k is s_k w_k with B' w = c: B' = U' L' P, so U' z = c, then
+  // L' u = z and w = P' u.
+  const int n = n_;
+  work_.assign(c, c + n);
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < i; ++k) work_[i] -= B_[static_cast<std::size_t>(k) * n + i] * work_[k];
+    work_[i] /= B_[static_cast<std::size_t>(i) * n + i];
+  }
+  for (int i = n - 1; i >= 0; --i)
+    for (int k = i + 1; k < n; ++k) work_[i] -= B_[static_cast<std::size_t>(k) * n + i] * work_[k];
+  for (int i = 0; i < n; ++i)
+    if (sign_[perm_[i]] * work_[i] > tol::kDenseLpConfirmedOptimality) return false;
+  return true;
+}
+
+void DenseLp::refresh(const double* c) {
+  // The dictionary of the current basis from the rows as given: y = B^-1 beta + B^-1 S x_N.
+  const int n = n_;
+  y0_ = beta_;
+  solve(y0_.data());
+  M_.assign(static_cast<std::size_t>(n) * n, 0.0);  // column k of B^-1 S, stored as row k
+  for (int k = 0; k < n; ++k) {
+    double* col = &M_[static_cast<std::size_t>(k) * n];
+    col[k] = sign_[k];
+    solve(col);
+  }
+  z0_ = 0;
+  for (int j = 0; j < n; ++j) z0_ += c[j] * y0_[j];
+  for (int k = 0; k < n; ++k) {
+    const double* col = &M_[static_cast<std::size_t>(k) * n];
+    obj_[k] = 0;
+    for (int j = 0; j < n; ++j) obj_[k] += c[j] * col[j];
+  }
+  for (int i = 0; i < m_; ++i) {
+    const int v = basic_[i];
+    double* row = &D_[static_cast<std::size_t>(i) * n];
+    if (v < n) {
+      rhs_[i] = y0_[v];
+      for (int k = 0; k < n; ++k) row[k] = -M_[static_cast<std::size_t>(k) * n + v];
+      continue;
+    }
+    const double* a = &rows_[static_cast<std::size_t>(v - n) * n];
+    rhs_[i] = rhs0_[static_cast<std::size_t>(v - n)];
+    for (int j = 0; j < n; ++j) rhs_[i] -= a[j] * y0_[j];
+    for (int k = 0; k < n; ++k) {
+      const double* col = &M_[static_cast<std::size_t>(k) * n];
+      row[k] = 0;
+      for (int j = 0; j < n; ++j) row[k] += a[j] * col[j];
+    }
+  }
+}
+
 bool DenseLp::read_point() {
+  // The vertex of the basis solved afresh from its rows (B y = beta, x = y + lb), not read off
+  // the updated dictionary, whose right-hand side carries the rounding of every pivot (2.9e-8 on
+  // a sliver cell of the whole-grid compile). It is then checked against the rows as given: a
+  // basis that rounding made infeasible would put a region on the wrong side of a plane, and is
+  // reported as a failure.
+  y0_ = beta_;
+  solve(y0_.data());
   x_.assign(lb_.begin(), lb_.end());
-  for (int i = 0; i < m_; ++i)
-    if (basic_[i] < n_) x_[basic_[i]] += std::max(rhs_[i], 0.0);
-  // The dictionary is updated in place, pivot after pivot, without refactorization; on
-  // degenerate cells (a region touching several path planes) rounding can leave it claiming an
-  // optimum at a point that violates the rows. Such an answer would put a region on the wrong
-  // side of a plane, so it is checked against the rows as given and reported as a failure.
+  for (int j = 0; j < n_; ++j) x_[j] += y0_[j];
   for (int i = 0; i < m_; ++i) {
     double v = -rhs0_[static_cast<std::size_t>(i)];
-    for (int j = 0; j < n_; ++j)
-      v += rows_[static_cast<std::size_t>(i) * n_ + j] * (x_[j] - lb_[j]);
+    for (int j = 0; j < n_; ++j) v += rows_[static_cast<std::size_t>(i) * n_ + j] * y0_[j];
     if (!(v <= tol::kDenseLpResultFeasibility)) return false;
   }
   for (int j = 0; j < n_; ++j)
-    if (!(x_[j] >= lb_[j] - tol::kDenseLpResultFeasibility)) return false;
+    if (!(y0_[j] >= -tol::kDenseLpResultFeasibility)) return false;
   return true;
 }
 

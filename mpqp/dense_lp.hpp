@@ -43,7 +43,14 @@ class DenseLp {
   void drop_artificial();
   void set_objective(const double* c);
   bool read_point();
+  // The basis factored afresh from the rows (false if singular), the optimum confirmed by its
+  // reduced costs, and the dictionary rebuilt from it when they disagree.
+  bool factor_basis();
+  bool confirmed_optimal(const double* c);
+  void refresh(const double* c);
+  void solve(double* x);  // B x = b in place, with the factors of factor_basis
   void pivot(int r, int q);
+  int leaving_row(int q, bool bland) const;
   // Runs the simplex on the current dictionary; false if it did not converge.
   bool iterate();
 
@@ -55,6 +62,10 @@ class DenseLp {
   std::vector<int> basic_, nonbasic_;
   double z0_ = 0;
   std::vector<double> x_;
+  // The basis matrix's LU factors (row k: nonbasic k's row, permuted by perm_), its right-hand
+  // side and signs, and scratch of the refresh.
+  std::vector<double> B_, beta_, sign_, work_, y0_, M_;
+  std::vector<int> perm_;
 };
 
 }  // namespace empc::mpqp

@@ -189,9 +189,19 @@ inline constexpr int kDenseLpDegenerateRunForBland = 20;
 // An optimum is checked against the rows as given (not the updated dictionary) to this: looser
 // than kDenseLpFeasibility, since the point carries the rounding of every pivot.
 inline constexpr double kDenseLpResultFeasibility = 1e-8;
-// Ratios within this are ties (the lower basic index leaves: Bland-like, no cycling on ties
-// rounding alone would break), and a ratio below kDenseLpDegenerateStep is a degenerate pivot.
-inline constexpr double kDenseLpRatioTie = 1e-15;
+// Ratios within this of the shortest step are ties: the largest pivot among them leaves (the
+// lowest basic index under Bland's rule); a ratio below kDenseLpDegenerateStep is a degenerate
+// pivot. 1e-12 lets the row of the shortest step go 1e-12 negative at most, far below
+// kDenseLpResultFeasibility, and catches the ties rounding splits at a degenerate vertex.
+inline constexpr double kDenseLpRatioTie = 1e-12;
 inline constexpr double kDenseLpDegenerateStep = 1e-14;
+// The optimum is confirmed by the reduced costs of its basis factored afresh from the rows: one
+// above this is a real improvement the updated dictionary lost (its nonbasic variables range over
+// at most 2 sqrt(n) in unit coordinates, so a reduced cost below it costs under 1e-9 of value).
+inline constexpr double kDenseLpConfirmedOptimality = 1e-10;
+// After this many rebuilds of the dictionary without a confirmed optimum the LP fails.
+inline constexpr int kDenseLpRefreshes = 3;
+// A basis whose LU pivot falls below this (rows of unit norm) is singular: not a vertex.
+inline constexpr double kDenseLpSingularBasis = 1e-12;
 
 }  // namespace empc::mpqp::tol
