@@ -122,13 +122,15 @@ CorePoint core_point(const std::vector<HalfSpace>& rows, const std::vector<HalfS
   return out;
 }
 
-// Whether the leaf's law is wrong in the core of the sliver within its cell: at the sliver's
-// deepest point in the cell, when that point lies at least kCore times the sliver's radius inside
-// it. Cells that meet the sliver only along its boundary (within the tree's side_tol, the sliver
-// being thinner) hold no such point; patching those too multiplied the nodes by 5 to 200.
+// Whether the leaf's law is wrong in the core of the sliver within its cell: at the sliver's own
+// Chebyshev centre when the cell holds it, or at the sliver's deepest point in the cell when that
+// point lies at least kCore times the sliver's radius inside it. Cells that meet the sliver only
+// along its boundary (within the tree's side_tol, the sliver being thinner) hold no such point;
+// patching those too multiplied the nodes by 5 to 200.
 bool wrong_in_core(const ExplicitController& c, const UnitBox& box, const MetLeaf& leaf,
-                   const std::vector<HalfSpace>& rows, double sliver_radius, const ExplicitLaw& law,
-                   double tol) {
+                   const std::vector<HalfSpace>& rows, const mpqp::Ball& sliver,
+                   const ExplicitLaw& law, double tol) {
+  const double sliver_radius = sliver.radius;
   const TreeNode& node = c.nodes[static_cast<std::size_t>(leaf.node)];
   auto wrong_at = [&](const Eigen::VectorXd& s) {
     const Eigen::VectorXd theta = box.theta(s);
@@ -137,6 +139,15 @@ bool wrong_in_core(const ExplicitController& c, const UnitBox& box, const MetLea
                      std::max(1.0, u.cwiseAbs().maxCoeff());
     return e > tol;
   };
+  // A long sliver's Chebyshev centres form a segment (its spine), and a lattice leaf's error
+  // varies along it: the piece's centre below is one point of that segment, where the lattice may
+  // be right while it is wrong at the sliver's own centre, the point verify checks (a lattice leaf
+  // of the one-lp experiment was right at the one and 0.128 off at the other).
+  const bool holds_centre =
+      sliver.radius >= 0 && sliver.center.size() == c.p() &&
+      std::all_of(leaf.path.begin(), leaf.path.end(),
+                  [&](const HalfSpace& hs) { return hs.a.dot(sliver.center) <= hs.b; });
+  if (holds_centre && wrong_at(sliver.center)) return true;
   const mpqp::Ball piece = ball(rows, leaf.path, c.p());
   if (piece.radius >= kCore * sliver_radius && wrong_at(piece.center)) return true;
   if (!(piece.radius >= 0)) return false;
@@ -188,11 +199,11 @@ SliverPatch patch_slivers(ExplicitController& c, const std::vector<LocatedRegion
   for (const LocatedRegion& s : slivers) {
     const std::vector<HalfSpace> rows = box.rows(s.A, s.b);
     const ExplicitLaw& law = c.laws[static_cast<std::size_t>(s.law)];
-    const double radius = ball(rows, {}, c.p()).radius;
+    const mpqp::Ball whole = ball(rows, {}, c.p());
     bool patched = false;
     for (const MetLeaf& leaf : leaves_meeting(c, rows)) {
       if (c.nodes[static_cast<std::size_t>(leaf.node)].law == s.law ||
-          !wrong_in_core(c, box, leaf, rows, radius, law, tol))
+          !wrong_in_core(c, box, leaf, rows, whole, law, tol))
         continue;
       if (cutting_rows(rows, leaf, c.p(), cut) == Cut::Empty) continue;
       patched = true;
