@@ -341,22 +341,33 @@ void DenseLp::refresh(const double* c) {
 }
 
 bool DenseLp::read_point() {
-  // The vertex of the basis solved afresh from its rows (B y = beta, x = y + lb), not read off
-  // the updated dictionary, whose right-hand side carries the rounding of every pivot (2.9e-8 on
-  // a sliver cell of the whole-grid compile). It is then checked against the rows as given: a
-  // basis that rounding made infeasible would put a region on the wrong side of a plane, and is
-  // reported as a failure.
-  y0_ = beta_;
-  solve(y0_.data());
+  // The point read off the dictionary (basic y_j = rhs, nonbasic ones 0), else the vertex of the
+  // basis solved afresh from its rows (B y = beta): the dictionary's right-hand side carries the
+  // rounding of every pivot (2.9e-8 on a sliver cell of the whole-grid compile), the solve the
+  // conditioning of the basis (a near-duplicate row in it), and either can fail where the other
+  // holds. A point is checked against the rows as given: a basis that rounding made infeasible
+  // would put a region on the wrong side of a plane, and is reported as a failure.
+  y0_.assign(n_, 0.0);
+  for (int i = 0; i < m_; ++i)
+    if (basic_[i] < n_) y0_[basic_[i]] = std::max(rhs_[i], 0.0);
+  if (!feasible(y0_.data())) {
+    y0_ = beta_;
+    solve(y0_.data());
+    if (!feasible(y0_.data())) return false;
+  }
   x_.assign(lb_.begin(), lb_.end());
   for (int j = 0; j < n_; ++j) x_[j] += y0_[j];
+  return true;
+}
+
+bool DenseLp::feasible(const double* y) const {
   for (int i = 0; i < m_; ++i) {
     double v = -rhs0_[static_cast<std::size_t>(i)];
-    for (int j = 0; j < n_; ++j) v += rows_[static_cast<std::size_t>(i) * n_ + j] * y0_[j];
+    for (int j = 0; j < n_; ++j) v += rows_[static_cast<std::size_t>(i) * n_ + j] * y[j];
     if (!(v <= tol::kDenseLpResultFeasibility)) return false;
   }
   for (int j = 0; j < n_; ++j)
-    if (!(y0_[j] >= -tol::kDenseLpResultFeasibility)) return false;
+    if (!(y[j] >= -tol::kDenseLpResultFeasibility)) return false;
   return true;
 }
 

@@ -43,6 +43,7 @@ class DenseLp {
   void drop_artificial();
   void set_objective(const double* c);
   bool read_point();
+  bool feasible(const double* y) const;  // y = x - lb against the rows and y >= 0
   // The basis factored afresh from the rows (false if singular), the optimum confirmed by its
   // reduced costs, and the dictionary rebuilt from it when they disagree.
   bool factor_basis();

@@ -191,9 +191,11 @@ inline constexpr int kDenseLpDegenerateRunForBland = 20;
 inline constexpr double kDenseLpResultFeasibility = 1e-8;
 // Ratios within this of the shortest step are ties: the largest pivot among them leaves (the
 // lowest basic index under Bland's rule); a ratio below kDenseLpDegenerateStep is a degenerate
-// pivot. 1e-12 lets the row of the shortest step go 1e-12 negative at most, far below
-// kDenseLpResultFeasibility, and catches the ties rounding splits at a degenerate vertex.
-inline constexpr double kDenseLpRatioTie = 1e-12;
+// pivot. A wider band (1e-12) doubled the whole-grid compile's tree nodes: each tie taken above
+// the shortest step leaves that row slightly negative, and 5 % of the LPs then failed their check
+// against the rows (2.4 % before the two-pass test, 1.3 % now); the tree answers a failure
+// conservatively (an exact LP, or the box bound kept).
+inline constexpr double kDenseLpRatioTie = 1e-15;
 inline constexpr double kDenseLpDegenerateStep = 1e-14;
 // The optimum is confirmed by the reduced costs of its basis factored afresh from the rows: one
 // above this is a real improvement the updated dictionary lost (its nonbasic variables range over

@@ -227,10 +227,10 @@ TEST(TreeLp, ReachesTheMaximumOverTheStoppedCell) {
     unit += c.cwiseAbs().sum() == 1.0;
   }
   EXPECT_GT(unit, 30);  // bounding-box LPs were among them
-  // Before the fix 31 of the 200 failed and 12 stopped short of the maximum; now 20 fail (their
-  // basis, as solved from its rows, is 1e-4 outside a row: the sliver is thinner than the
-  // rounding of the dictionary's pivots) and none is wrong.
-  EXPECT_LE(failed, 30);
+  // Before the fix 31 of the 200 failed and 12 stopped short of the maximum; now 2 fail (their
+  // basis, solved from its rows, lies outside a row: the sliver is thinner than the rounding of
+  // the dictionary's pivots) and none is wrong.
+  EXPECT_LE(failed, 10);
 }
 
 namespace {
