@@ -4,11 +4,14 @@
 //   maximize c'x  subject to  G x <= h,  lb <= x <= ub   (lb, ub finite).
 // Sizes are those of one critical region: a few to ~10 variables, tens of rows. It is a
 // two-phase dictionary simplex (Chvatal's form, Dantzig pricing with Bland's rule after a run of
-// degenerate pivots), allocation-free once warmed up, so one object per thread can be reused for
-// millions of calls. Tolerances are absolute (mpqp/tolerances.hpp, kDenseLp*) and assume the rows
-// are scaled to unit norm over a box of unit size (the tree works in such coordinates).
-// When to use it: many cold LPs over small boxed cells, each starting from no feasible point.
-// \sa solve_lp (mpqp/lp.hpp): the solver's LP, an active-set simplex on the inequality form
+// degenerate pivots, the largest pivot among tied ratios), allocation-free once warmed up, so one
+// object per thread can be reused for millions of calls. An optimum is confirmed by the reduced
+// costs of its basis factored afresh from the rows (an n x n LU), since the dictionary, updated
+// in place, can lose them on a degenerate sliver cell; its point is checked against the rows.
+// Tolerances are absolute (mpqp/tolerances.hpp, kDenseLp*) and assume the rows are scaled to unit
+// norm over a box of unit size (the tree works in such coordinates). When to use it: many cold LPs
+// over small boxed cells, each starting from no feasible point. \sa solve_lp (mpqp/lp.hpp): the
+// solver's LP, an active-set simplex on the inequality form
 //      without bounds, started from a feasible point and warm-started from a working set;
 //      exact_max_compare (mpqp/exact_lp.hpp): CGAL's exact LP, the referee when double
 //      rounding is in doubt.

@@ -193,7 +193,7 @@ inline constexpr double kDenseLpResultFeasibility = 1e-8;
 // lowest basic index under Bland's rule); a ratio below kDenseLpDegenerateStep is a degenerate
 // pivot. A wider band (1e-12) doubled the whole-grid compile's tree nodes: each tie taken above
 // the shortest step leaves that row slightly negative, and 5 % of the LPs then failed their check
-// against the rows (2.4 % before the two-pass test, 1.3 % now); the tree answers a failure
+// against the rows (2.4 % before the two-pass test, 1.4 % now); the tree answers a failure
 // conservatively (an exact LP, or the box bound kept).
 inline constexpr double kDenseLpRatioTie = 1e-15;
 inline constexpr double kDenseLpDegenerateStep = 1e-14;
