@@ -4,11 +4,14 @@
 //   maximize c'x  subject to  G x <= h,  lb <= x <= ub   (lb, ub finite).
 // Sizes are those of one critical region: a few to ~10 variables, tens of rows. It is a
 // two-phase dictionary simplex (Chvatal's form, Dantzig pricing with Bland's rule after a run of
-// degenerate pivots), allocation-free once warmed up, so one object per thread can be reused for
-// millions of calls. Tolerances are absolute (mpqp/tolerances.hpp, kDenseLp*) and assume the rows
-// are scaled to unit norm over a box of unit size (the tree works in such coordinates).
-// When to use it: many cold LPs over small boxed cells, each starting from no feasible point.
-// \sa solve_lp (mpqp/lp.hpp): the solver's LP, an active-set simplex on the inequality form
+// degenerate pivots, the largest pivot among tied ratios), allocation-free once warmed up, so one
+// object per thread can be reused for millions of calls. An optimum is confirmed by the reduced
+// costs of its basis factored afresh from the rows (an n x n LU), since the dictionary, updated
+// in place, can lose them on a degenerate sliver cell; its point is checked against the rows.
+// Tolerances are absolute (mpqp/tolerances.hpp, kDenseLp*) and assume the rows are scaled to unit
+// norm over a box of unit size (the tree works in such coordinates). When to use it: many cold LPs
+// over small boxed cells, each starting from no feasible point. \sa solve_lp (mpqp/lp.hpp): the
+// solver's LP, an active-set simplex on the inequality form
 //      without bounds, started from a feasible point and warm-started from a working set;
 //      exact_max_compare (mpqp/exact_lp.hpp): CGAL's exact LP, the referee when double
 //      rounding is in doubt.
@@ -43,7 +46,15 @@ class DenseLp {
   void drop_artificial();
   void set_objective(const double* c);
   bool read_point();
+  bool feasible(const double* y) const;  // y = x - lb against the rows and y >= 0
+  // The basis factored afresh from the rows (false if singular), the optimum confirmed by its
+  // reduced costs, and the dictionary rebuilt from it when they disagree.
+  bool factor_basis();
+  bool confirmed_optimal(const double* c);
+  void refresh(const double* c);
+  void solve(double* x);  // B x = b in place, with the factors of factor_basis
   void pivot(int r, int q);
+  int leaving_row(int q, bool bland) const;
   // Runs the simplex on the current dictionary; false if it did not converge.
   bool iterate();
 
@@ -55,6 +66,10 @@ class DenseLp {
   std::vector<int> basic_, nonbasic_;
   double z0_ = 0;
   std::vector<double> x_;
+  // The basis matrix's LU factors (row k: nonbasic k's row, permuted by perm_), its right-hand
+  // side and signs, and scratch of the refresh.
+  std::vector<double> B_, beta_, sign_, work_, y0_, M_;
+  std::vector<int> perm_;
 };
 
 }  // namespace empc::mpqp
