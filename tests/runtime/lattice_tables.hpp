@@ -1,7 +1,7 @@
 #pragma once
-// Hand-made controller tables with lattice leaves (blob version 4), for the runtime's tests: a
-// saturation u = clamp(K theta + k, lo, hi) as a lattice leaf next to a law leaf, and a lattice
-// leaf as a whole tree (its root).
+// Hand-made controller tables with lattice leaves, for the runtime's tests: a saturation
+// u = clamp(K theta + k, lo, hi) as a lattice leaf next to a law leaf, a lattice leaf as a whole
+// tree (its root), and a small grid around one hand-made FB controller.
 #include <cstdint>
 
 #include "explicit/controller_table.hpp"
@@ -69,6 +69,17 @@ inline expl::ControllerTable saturation_table(bool root_lattice = false) {
       for (auto& c : *set) c = saturating(c, root_lattice);
     }
   }
+  return t;
+}
+
+// A 2 x 2 synthetic grid whose node 1 FB controller (variant 0) is `fb`.
+inline expl::ControllerTable table_with_fb(const expl::ExplicitController& fb) {
+  expl::SyntheticTableSpec spec;
+  spec.n_speed = 2;
+  spec.n_fuel = 2;
+  spec.depth = 1;
+  expl::ControllerTable t = expl::synthetic_table(spec);
+  t.nodes[1].fb[0] = fb;
   return t;
 }
 

@@ -92,19 +92,8 @@ expl::ExplicitController wide_controller() {
   return c;
 }
 
-// A 2 x 2 synthetic grid whose node 1 FB controller is `fb`.
-expl::ControllerTable table_with(const expl::ExplicitController& fb) {
-  expl::SyntheticTableSpec spec;
-  spec.n_speed = 2;
-  spec.n_fuel = 2;
-  spec.depth = 1;
-  expl::ControllerTable t = expl::synthetic_table(spec);
-  t.nodes[1].fb[0] = fb;
-  return t;
-}
-
 TEST(BlobPayloads, LawsAndLatticeWordsBeyondVersion4sLimitAreEvaluatedAtEveryLeaf) {
-  const expl::ControllerTable table = table_with(wide_controller());
+  const expl::ControllerTable table = table_with_fb(wide_controller());
   const std::vector<std::uint8_t> blob = expl::write_blob(table, BlobScalar::Float32);
   const empc_ctrl c = init_or_fail(blob);
   const std::uint32_t fb =

@@ -334,23 +334,13 @@ TEST(BlobRejects, NullArguments) {
   EXPECT_EQ(empc_step(&c, &in, &out), EMPC_E_MODE);
 }
 
-expl::ControllerTable one_tree_table(const expl::ExplicitController& fb) {
-  expl::SyntheticTableSpec spec;
-  spec.n_speed = 2;
-  spec.n_fuel = 2;
-  spec.depth = 1;
-  expl::ControllerTable t = expl::synthetic_table(spec);
-  t.nodes[1].fb[0] = fb;
-  return t;
-}
-
 TEST(BlobWriterRejects, TablesTheRuntimeCouldNotRun) {
   expl::SyntheticTableSpec spec;
   spec.depth = 2;
   const expl::ExplicitController base = expl::synthetic_table(spec).nodes[0].fb[0];
   const auto rejects = [&](const expl::ExplicitController& c, const std::string& needle) {
     try {
-      expl::write_blob(one_tree_table(c), BlobScalar::Float64);
+      expl::write_blob(table_with_fb(c), BlobScalar::Float64);
       ADD_FAILURE() << "accepted: " << needle;
     } catch (const InputError& e) {
       const std::string what = e.what();
@@ -383,7 +373,7 @@ TEST(BlobWriterRejects, TablesTheRuntimeCouldNotRun) {
   c.theta_lb[3] = c.theta_ub[3] + 1;
   rejects(c, "theta_lb <= theta_ub");
   // float32 overflow is caught too
-  expl::ControllerTable t = one_tree_table(base);
+  expl::ControllerTable t = table_with_fb(base);
   t.nodes[2].u_ss[0] = 1e300;
   EXPECT_NO_THROW(expl::write_blob(t, BlobScalar::Float64));
   EXPECT_THROW(expl::write_blob(t, BlobScalar::Float32), InputError);
@@ -395,7 +385,7 @@ TEST(BlobWriterRejects, LatticesTheRuntimeCouldNotRun) {
   const expl::ExplicitController base = saturating(expl::synthetic_table(spec).nodes[0].fb[0]);
   const auto rejects = [&](const expl::ExplicitController& c, const std::string& needle) {
     try {
-      expl::write_blob(one_tree_table(c), BlobScalar::Float32);
+      expl::write_blob(table_with_fb(c), BlobScalar::Float32);
       ADD_FAILURE() << "accepted: " << needle;
     } catch (const InputError& e) {
       const std::string what = e.what();
@@ -403,7 +393,7 @@ TEST(BlobWriterRejects, LatticesTheRuntimeCouldNotRun) {
       EXPECT_NE(what.find(needle), std::string::npos) << what;
     }
   };
-  EXPECT_NO_THROW(expl::write_blob(one_tree_table(base), BlobScalar::Float32));
+  EXPECT_NO_THROW(expl::write_blob(table_with_fb(base), BlobScalar::Float32));
   expl::ExplicitController c = base;
   c.nodes[2].lattice = 1;
   rejects(c, "or a lattice index in [0, 1)");
