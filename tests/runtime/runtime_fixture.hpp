@@ -77,4 +77,15 @@ inline empc_ctrl init_or_fail(const std::vector<std::uint8_t>& blob) {
   return c;
 }
 
+// The blob's little-endian uint32 at byte `at`, read and written (forged-blob tests).
+inline std::uint32_t get(const std::vector<std::uint8_t>& b, std::size_t at) {
+  std::uint32_t v = 0;
+  for (int i = 0; i < 4; ++i) v |= std::uint32_t(b[at + i]) << (8 * i);
+  return v;
+}
+
+inline void set(std::vector<std::uint8_t>& b, std::size_t at, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) b[at + i] = std::uint8_t(v >> (8 * i));
+}
+
 }  // namespace empc::test

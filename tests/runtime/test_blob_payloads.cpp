@@ -21,16 +21,6 @@ constexpr int kLeaves = 1 << kDepth;          // leaf i covers theta_0 in [i, i 
 constexpr double kFar = 1e6;                  // the lattice's constant bounds, never active
 constexpr std::uint32_t kV4MaxLeaf = 0x3FFF;  // version 4's largest payload
 
-std::uint32_t get(const std::vector<std::uint8_t>& b, std::size_t at) {
-  std::uint32_t v = 0;
-  for (int i = 0; i < 4; ++i) v |= std::uint32_t(b[at + i]) << (8 * i);
-  return v;
-}
-
-void set(std::vector<std::uint8_t>& b, std::size_t at, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) b[at + i] = std::uint8_t(v >> (8 * i));
-}
-
 // The blob with `at` set to `v` and its CRC made to match, so the structural checks must judge.
 empc_status forged_init(std::vector<std::uint8_t> b, std::size_t at, std::uint32_t v) {
   set(b, at, v);

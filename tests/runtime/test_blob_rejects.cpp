@@ -26,16 +26,6 @@ std::vector<std::uint8_t> small_blob(BlobScalar s = BlobScalar::Float64) {
   return expl::write_blob(expl::synthetic_table(spec), s);
 }
 
-std::uint32_t get(const std::vector<std::uint8_t>& b, std::size_t at) {
-  std::uint32_t v = 0;
-  for (int i = 0; i < 4; ++i) v |= std::uint32_t(b[at + i]) << (8 * i);
-  return v;
-}
-
-void set(std::vector<std::uint8_t>& b, std::size_t at, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) b[at + i] = std::uint8_t(v >> (8 * i));
-}
-
 // Forged damage: the CRC is made to match again, so the structural checks must catch it.
 void fix_crc(std::vector<std::uint8_t>& b) {
   set(b, EMPC_H_CRC32,
