@@ -209,7 +209,8 @@ std::vector<TuningPhase> parse_phases(const std::string& list, const std::string
 
 std::vector<std::vector<ParameterScale>> draw_engine_variants(int count, double spread,
                                                               unsigned long seed) {
-  // its own stream (seed + a constant), so adding variants leaves the random scenario's drive
+  // a stream of its own (the seed mixed with a constant): the random scenario draws from the seed
+  // itself, and the two must not move together
   std::mt19937_64 rng(seed ^ 0x9e3779b97f4a7c15ULL);
   std::uniform_real_distribution<double> factor(1 - spread, 1 + spread);
   std::vector<std::vector<ParameterScale>> v(static_cast<std::size_t>(std::max(0, count)));
