@@ -65,7 +65,7 @@ std::vector<RobustnessCase> robustness_cases(double f) {
   std::snprintf(up, sizeof up, " +%.0f%%", 100 * f);
   std::snprintf(down, sizeof down, " -%.0f%%", 100 * f);
   std::vector<RobustnessCase> cases;
-  for (const char* p : {"A_vgtmax", "A_egrmax", "eta_tmmax"}) {
+  for (const char* p : kPerturbedParameters) {
     cases.push_back({p + std::string(up), {{p, 1 + f}}, false});
     cases.push_back({p + std::string(down), {{p, 1 - f}}, false});
   }

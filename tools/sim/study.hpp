@@ -22,6 +22,9 @@ namespace empc::sim {
 // The study's robustness cases (--robustness): each of A_vgtmax, A_egrmax and eta_tmmax up and
 // down by `perturbation`, all three up and down, the VGT's area up with the EGR valve's down,
 // and the nominal engine with measurement noise (`noise`).
+// The engine parameters the robustness cases and the tuning's engine variants perturb: the
+// effective areas of the VGT and the EGR valve and the turbine's efficiency.
+inline constexpr const char* kPerturbedParameters[] = {"A_vgtmax", "A_egrmax", "eta_tmmax"};
 struct RobustnessCase {
   std::string name;
   std::vector<ParameterScale> scales;

@@ -215,7 +215,7 @@ std::vector<std::vector<ParameterScale>> draw_engine_variants(int count, double 
   std::uniform_real_distribution<double> factor(1 - spread, 1 + spread);
   std::vector<std::vector<ParameterScale>> v(static_cast<std::size_t>(std::max(0, count)));
   for (std::vector<ParameterScale>& e : v)
-    for (const char* name : {"A_vgtmax", "A_egrmax", "eta_tmmax"}) e.push_back({name, factor(rng)});
+    for (const char* name : kPerturbedParameters) e.push_back({name, factor(rng)});
   return v;
 }
 
